@@ -1,0 +1,137 @@
+cmake_minimum_required(VERSION 3.25)
+project(mercator VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MERCATOR_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+option(MERCATOR_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(MERCATOR_BENCH "Build the benchmarks in bench/" OFF)
+option(MERCATOR_TESTS "Build the tests" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SuiteSparse REQUIRED)  # cmake/FindSuiteSparse.cmake: CHOLMOD, UMFPACK
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(Threads REQUIRED)
+
+set(MERCATOR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-unused-parameter)
+if(MERCATOR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------- library
+# One static library per module (src/<module>), linked in the one direction DESIGN.md allows;
+# `mercator` links them all. Every module reuses one precompiled header of CGAL + Eigen.
+add_library(mercator_pch STATIC cmake/pch.cpp)
+target_include_directories(mercator_pch PUBLIC include)
+target_compile_options(mercator_pch PUBLIC ${MERCATOR_WARNINGS})
+target_compile_definitions(mercator_pch PUBLIC MERCATOR_VERSION="${PROJECT_VERSION}"
+                                               CGAL_DISABLE_ROUNDING_MATH_CHECK)
+target_link_libraries(mercator_pch PUBLIC CGAL::CGAL Eigen3::Eigen)
+target_precompile_headers(mercator_pch PRIVATE src/pch.hpp)
+
+if(MERCATOR_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+set(MERCATOR_MODULES)
+# mercator_module(NAME [DEPS module...] [LIBS target...])
+function(mercator_module name)
+  cmake_parse_arguments(ARG "" "" "DEPS;LIBS" ${ARGN})
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS src/${name}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_library(mercator_${name} STATIC ${sources})
+  target_include_directories(mercator_${name} PRIVATE src)
+  set(deps)
+  foreach(d IN LISTS ARG_DEPS)
+    if(TARGET mercator_${d})
+      list(APPEND deps mercator_${d})
+    endif()
+  endforeach()
+  target_link_libraries(mercator_${name} PUBLIC mercator_pch ${deps} PRIVATE ${ARG_LIBS})
+  target_precompile_headers(mercator_${name} REUSE_FROM mercator_pch)
+  set(MERCATOR_MODULES ${MERCATOR_MODULES} mercator_${name} PARENT_SCOPE)
+  if(MERCATOR_TESTS)
+    file(GLOB_RECURSE tests CONFIGURE_DEPENDS tests/${name}/*.cpp)
+    if(tests)
+      add_executable(test_${name} ${tests})
+      target_include_directories(test_${name} PRIVATE tests src ${CMAKE_BINARY_DIR}/generated)
+      target_link_libraries(test_${name} PRIVATE mercator_${name} GTest::gtest GTest::gtest_main)
+      target_precompile_headers(test_${name} REUSE_FROM mercator_pch)
+      gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+                           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    endif()
+  endif()
+endfunction()
+
+mercator_module(core LIBS TBB::tbb)
+mercator_module(io DEPS core)
+mercator_module(numerics DEPS core LIBS SuiteSparse::SuiteSparse TBB::tbb)
+mercator_module(metrics DEPS core numerics)
+mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
+mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
+
+add_library(mercator INTERFACE)
+target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES})
+
+# Paths for the tests go through a generated header, not -D flags, so tests can reuse the PCH.
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/generated/test_paths.hpp CONTENT
+     "#pragma once\n#define MERCATOR_SOURCE_DIR \"${CMAKE_CURRENT_SOURCE_DIR}\"\n#define MERCATOR_CLI_PATH \"$<TARGET_FILE:mercator_cli>\"\n")
+
+# ---------------------------------------------------------------- CLI
+file(GLOB MERCATOR_APP_SOURCES CONFIGURE_DEPENDS apps/mercator/*.cpp)
+add_executable(mercator_cli ${MERCATOR_APP_SOURCES})
+set_target_properties(mercator_cli PROPERTIES OUTPUT_NAME mercator
+                                              RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(mercator_cli PRIVATE mercator CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_precompile_headers(mercator_cli REUSE_FROM mercator_pch)
+
+if(MERCATOR_TESTS)
+  # tests/cli runs the real binary (and links the library only for helpers).
+  file(GLOB MERCATOR_CLI_TESTS CONFIGURE_DEPENDS tests/cli/*.cpp)
+  if(MERCATOR_CLI_TESTS)
+    add_executable(test_cli ${MERCATOR_CLI_TESTS})
+    target_include_directories(test_cli PRIVATE tests ${CMAKE_BINARY_DIR}/generated)
+    target_link_libraries(test_cli PRIVATE mercator GTest::gtest GTest::gtest_main
+                                           nlohmann_json::nlohmann_json)
+    target_precompile_headers(test_cli REUSE_FROM mercator_pch)
+    add_dependencies(test_cli mercator_cli)
+    gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+                         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+endif()
+
+# ---------------------------------------------------------------- fuzzing
+if(MERCATOR_FUZZ)
+  add_executable(fuzz_readers fuzz/fuzz_readers.cpp)
+  target_compile_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_readers PRIVATE mercator)
+endif()
+
+# ---------------------------------------------------------------- benchmarks
+if(MERCATOR_BENCH)
+  add_subdirectory(bench)
+endif()

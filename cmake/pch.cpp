@@ -1,0 +1,1 @@
+// Anchor for the shared precompiled header (src/pch.hpp).

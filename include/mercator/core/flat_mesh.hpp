@@ -1,0 +1,32 @@
+//! \file flat_mesh.hpp
+//! Flat-array views of a SurfaceMesh for numeric hot loops (extracted once, then indexed by int).
+#pragma once
+
+#include <mercator/core/surface_mesh.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace mercator {
+
+struct FlatMesh {
+  int num_vertices = 0;
+  int num_faces = 0;
+  std::vector<double> positions;      //!< 3 * num_vertices: x0 y0 z0 x1 ...
+  std::vector<int> triangles;         //!< 3 * num_faces, counter-clockwise corners
+  std::vector<int> adjacency_offsets; //!< CSR: neighbours of v are adjacency[offsets[v] .. offsets[v+1])
+  std::vector<int> adjacency;         //!< neighbours in counter-clockwise one-ring order (one_ring_ccw)
+  std::vector<std::uint8_t> on_boundary;  //!< 1 for boundary vertices
+
+  [[nodiscard]] Vec3 position(int v) const {
+    return {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
+  }
+  [[nodiscard]] int degree(int v) const { return adjacency_offsets[v + 1] - adjacency_offsets[v]; }
+};
+
+//! Extracts the flat arrays. Vertex and face ids equal the mesh's indices.
+//! \throw InputError if the mesh has removed elements (call collect_garbage() first) or a
+//!        face that is not a triangle.
+[[nodiscard]] FlatMesh flatten(const SurfaceMesh& mesh);
+
+}  // namespace mercator

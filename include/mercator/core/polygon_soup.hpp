@@ -1,0 +1,67 @@
+//! \file polygon_soup.hpp
+//! Triangle soups as read from files, their validation, and the (repairing) build of a SurfaceMesh.
+#pragma once
+
+#include <mercator/core/surface_mesh.hpp>
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace mercator {
+
+//! Triangles indexing into points; what the readers produce before any repair.
+struct PolygonSoup {
+  std::vector<Point3> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+//! One kind of problem found by validation: how many, and the first few element ids.
+struct ValidationIssue {
+  std::size_t count = 0;
+  std::vector<std::size_t> first_ids;  //!< at most 10 ids (vertex, face or edge-as-face ids)
+};
+
+//! Problems of a soup, before repair (DESIGN.md / issue "Validation report").
+struct ValidationReport {
+  ValidationIssue non_manifold_edges;        //!< edges with three or more faces (ids: a face on it)
+  ValidationIssue non_manifold_vertices;     //!< vertices whose faces form several fans (bowties)
+  ValidationIssue degenerate_faces;          //!< repeated corner or zero area (ids: faces)
+  ValidationIssue duplicate_vertices;        //!< same coordinates as an earlier vertex
+  ValidationIssue isolated_vertices;         //!< in no face
+  ValidationIssue non_finite_coordinates;    //!< NaN or Inf (ids: vertices)
+  ValidationIssue inconsistent_orientation;  //!< edges used twice in the same direction (ids: faces)
+  [[nodiscard]] bool clean() const;
+};
+
+[[nodiscard]] ValidationReport validate(const PolygonSoup& soup);
+
+struct BuildMeshOptions {
+  bool merge_coincident_vertices = false;  //!< STL stores corners per face: merge them
+  bool remove_isolated_vertices = false;   //!< otherwise they are kept (and reported)
+};
+
+//! What build_mesh changed to make a manifold, oriented mesh; never silent.
+struct RepairReport {
+  std::size_t merged_vertices = 0;        //!< coincident vertices merged
+  std::size_t duplicated_vertices = 0;    //!< copies made to split non-manifold edges / bowties
+  std::size_t reoriented_faces = 0;       //!< faces flipped for a consistent orientation
+  std::size_t removed_faces = 0;          //!< faces with a repeated corner (index-degenerate)
+  std::size_t removed_isolated_vertices = 0;
+  std::vector<std::string> warnings;      //!< one sentence per repair that happened
+  [[nodiscard]] bool any() const { return !warnings.empty(); }
+};
+
+struct BuiltMesh {
+  SurfaceMesh mesh;
+  RepairReport repairs;
+};
+
+//! Builds a manifold SurfaceMesh from a soup, repairing non-manifold edges and vertices by
+//! duplicating vertices and reporting every change. Vertex i of the soup is vertex i of the mesh
+//! unless vertices were merged or duplicated (copies are appended at the end).
+//! \throw InputError on NaN/Inf coordinates, out-of-range indices, or a soup without faces.
+[[nodiscard]] BuiltMesh build_mesh(PolygonSoup soup, const BuildMeshOptions& options = {});
+
+}  // namespace mercator

@@ -1,0 +1,60 @@
+//! \file mesh_io.hpp
+//! Reading and writing triangle meshes: OFF, OBJ, PLY (ascii, binary), STL (ascii, binary).
+#pragma once
+
+#include <mercator/core/polygon_soup.hpp>
+#include <mercator/core/surface_mesh.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mercator {
+
+//! Formats, chosen by file extension (case-insensitive): .off .obj .ply .stl
+enum class MeshFormat { off, obj, ply, stl };
+
+//! \throw InputError naming the file when the extension is unknown.
+[[nodiscard]] MeshFormat mesh_format_from_path(const std::filesystem::path& path);
+
+//! The raw content of a mesh file: polygons already triangulated, nothing repaired yet.
+struct MeshFileContent {
+  PolygonSoup soup;
+  std::vector<Vec2> uv;             //!< per soup point when the file has them (OBJ vt, PLY u v)
+  std::size_t polygons_triangulated = 0;  //!< faces with more than three corners
+  std::vector<std::string> warnings;
+};
+
+//! Parses a file without repairing anything.
+//! \throw IOError if the file is missing, a directory, or unreadable;
+//!        InputError (message names the file and the problem) if it is empty, truncated,
+//!        malformed, has NaN/Inf coordinates, negative counts or out-of-range indices.
+[[nodiscard]] MeshFileContent read_mesh_file(const std::filesystem::path& path);
+
+struct ReadMeshResult {
+  SurfaceMesh mesh;
+  std::vector<Vec2> uv;           //!< per mesh vertex, empty if the file had none
+  ValidationReport validation;    //!< problems of the file content before repair
+  RepairReport repairs;           //!< what was changed to make it a manifold mesh
+  std::vector<std::string> warnings;  //!< reader warnings + repair warnings
+};
+
+//! read_mesh_file + validate + build_mesh (STL: coincident vertices merged).
+//! \throw as read_mesh_file; InputError for a file with zero faces.
+[[nodiscard]] ReadMeshResult read_mesh(const std::filesystem::path& path);
+
+struct WriteMeshOptions {
+  const std::vector<Vec2>* uv = nullptr;  //!< per-vertex UVs: OBJ `vt`, PLY `u v` (ignored by OFF, STL)
+  std::string texture_image;  //!< OBJ only: write OUT.mtl next to OUT.obj with map_Kd set to this
+                              //!< file name (relative to the OBJ's folder)
+  bool binary = false;        //!< PLY and STL: binary little-endian instead of ascii
+};
+
+//! Writes atomically (temporary file + rename), format by extension.
+//! \throw IOError on failure (an existing file at `path` is left untouched);
+//!        InputError if uv is given with the wrong size.
+void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                const WriteMeshOptions& options = {});
+
+}  // namespace mercator
