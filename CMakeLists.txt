@@ -92,6 +92,7 @@ mercator_module(numerics DEPS core LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(metrics DEPS core numerics)
 mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
+mercator_module(remesh DEPS core)
 
 add_library(mercator INTERFACE)
 target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES})

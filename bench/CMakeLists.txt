@@ -1,0 +1,3 @@
+# Benchmarks: side-by-side with peers in the same run (see docs/BENCHMARKS.md). `make bench`.
+add_executable(bench_io io_bench.cpp)
+target_link_libraries(bench_io PRIVATE mercator)
