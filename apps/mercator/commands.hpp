@@ -6,5 +6,8 @@
 namespace mercator::cli {
 
 Command add_info_command(CLI::App& parent);
+Command add_param_command(CLI::App& parent);
+Command add_metrics_command(CLI::App& parent);
+Command add_subdivide_command(CLI::App& parent);
 
 }  // namespace mercator::cli

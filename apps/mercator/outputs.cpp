@@ -1,0 +1,147 @@
+#include "outputs.hpp"
+
+#include <mercator/core/atomic_file.hpp>
+#include <mercator/error.hpp>
+#include <mercator/io/mesh_io.hpp>
+#include <mercator/render/plot.hpp>
+#include <mercator/render/texture.hpp>
+#include <mercator/render/uv_layout.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+namespace mercator::cli {
+namespace {
+
+//! Runs a write; library errors become exit code 3 (our output could not be written).
+template <class F>
+void writing(F&& write) {
+  try {
+    write();
+  } catch (const IOError& e) {
+    throw ExitError{kIOFailure, e.what()};
+  }
+}
+
+double finite_or_null(double x) { return std::isfinite(x) ? x : -1.0; }
+
+}  // namespace
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double convergence_fraction(double residual, double tolerance) {
+  if (!(residual > 0.0) || !(tolerance > 0.0) || tolerance >= 1.0) return 0.0;
+  return std::clamp(std::log(residual) / std::log(tolerance), 0.0, 1.0);
+}
+
+void warn_if_not_bijective(const DistortionMetrics& m) {
+  if (m.bijective) return;
+  std::string what;
+  if (m.flipped_triangles > 0) {
+    what = std::to_string(m.flipped_triangles) + " flipped triangle(s) (faces";
+    for (std::size_t i = 0; i < std::min<std::size_t>(m.flipped_faces.size(), 5); ++i)
+      what += " " + std::to_string(m.flipped_faces[i]);
+    what += m.flipped_faces.size() > 5 ? " ...)" : ")";
+  }
+  if (!m.boundary_simple) what += std::string(what.empty() ? "" : " and ") + "a self-intersecting boundary";
+  warn("the map is not bijective: " + what +
+       "; use a convex-combination method (shape-preserving, mean-value, chord) with a convex "
+       "boundary (circle, square)");
+}
+
+void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                   const std::vector<Vec2>& uv, bool texture) {
+  WriteMeshOptions options;
+  options.uv = &uv;
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  writing([&] {
+    if (texture && ext == ".obj") {
+      const std::filesystem::path image =
+          path.parent_path() / (path.stem().string() + "-checker.png");
+      write_checkerboard_texture(image);
+      options.texture_image = image.filename().string();
+    }
+    write_mesh(path, mesh, options);
+  });
+}
+
+void write_layout(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                  const std::vector<Vec2>& uv, const DistortionMetrics& metrics,
+                  const std::string& title) {
+  LayoutOptions options;
+  options.path = path;
+  options.per_face_values = metrics.per_face_mips;
+  options.value_label = "MIPS energy per face (2 = isometric up to scale)";
+  options.title = title;
+  options.highlight_faces = metrics.flipped_faces;
+  writing([&] { (void)draw_uv_layout(mesh, uv, options); });
+}
+
+void write_convergence(const std::filesystem::path& csv, const SolveStats& stats,
+                       const std::string& solver) {
+  writing([&] {
+    write_file_atomically(csv, [&](std::ostream& out) {
+      out << "iteration,residual,error\n";
+      char line[128];
+      for (const ConvergenceSample& s : stats.trace) {
+        std::snprintf(line, sizeof line, "%d,%.17g,%.17g\n", s.iteration, s.residual, s.error);
+        out << line;
+      }
+    });
+    PlotOptions plot;
+    plot.path = std::filesystem::path(csv).replace_extension(".png");
+    plot.title = "Convergence of " + solver + " (thesis Fig. 1.19-1.23)";
+    plot.x_label = "iteration k";
+    plot.y_label = "relative residual, normalized error e(k)/e(0)";
+    plot.log_y = true;
+    PlotSeries residual{"residual", {}, {}}, error{"error e(k)/e(0)", {}, {}};
+    for (const ConvergenceSample& s : stats.trace) {
+      residual.xs.push_back(s.iteration);
+      residual.ys.push_back(s.residual);
+      error.xs.push_back(s.iteration);
+      error.ys.push_back(s.error);
+    }
+    plot.series = {residual, error};
+    (void)plot_lines(plot);
+  });
+}
+
+nlohmann::json solver_stats_json(const SolveStats& s) {
+  return {{"method", s.method},
+          {"iterations", s.iterations},
+          {"residual", s.residual},
+          {"converged", s.converged}};
+}
+
+nlohmann::json metrics_json(const DistortionMetrics& m) {
+  return {{"flipped_triangles", m.flipped_triangles},
+          {"bijective", m.bijective},
+          {"boundary_simple", m.boundary_simple},
+          {"mips_energy", finite_or_null(m.mips_energy)},
+          {"mips_energy_per_face", finite_or_null(m.mips_energy_per_face)},
+          {"dirichlet_energy", finite_or_null(m.dirichlet_energy)},
+          {"stretch_l2", finite_or_null(m.stretch_l2)},
+          {"stretch_linf", finite_or_null(m.stretch_linf)},
+          {"angle_distortion", finite_or_null(m.angle_distortion)},
+          {"area_distortion", finite_or_null(m.area_distortion)}};
+}
+
+void print_summary(const nlohmann::json& r) {
+  const auto& m = r["metrics"];
+  std::printf("%s: %s weights, %s boundary, %s solver\n", r["output"].get<std::string>().c_str(),
+              r["method"].get<std::string>().c_str(), r["boundary"].get<std::string>().c_str(),
+              r["solver"].get<std::string>().c_str());
+  std::printf("  %zu vertices, %zu faces in %.3f s (assembly %.3f, factorize %.3f, solve %.3f)\n",
+              r["input"]["vertices"].get<std::size_t>(), r["input"]["faces"].get<std::size_t>(),
+              r["seconds"]["total"].get<double>(), r["seconds"]["assembly"].get<double>(),
+              r["seconds"]["factorize"].get<double>(), r["seconds"]["solve"].get<double>());
+  std::printf("  bijective %s, flipped %zu, MIPS energy per face %.6g, stretch L2 %.6g\n",
+              m["bijective"].get<bool>() ? "yes" : "no", m["flipped_triangles"].get<std::size_t>(),
+              m["mips_energy_per_face"].get<double>(), m["stretch_l2"].get<double>());
+}
+
+}  // namespace mercator::cli

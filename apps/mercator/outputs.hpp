@@ -1,0 +1,45 @@
+// Outputs shared by the parameterizing subcommands: UV meshes with texture, layout pictures,
+// convergence CSV + plot, metrics JSON, the terminal summary.
+#pragma once
+
+#include "cli_common.hpp"
+
+#include <mercator/metrics/distortion.hpp>
+#include <mercator/numerics/linear_solver.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mercator::cli {
+
+double seconds_since(std::chrono::steady_clock::time_point start);
+
+//! Progress of an iterative solve from its residual: log-scale from 1 down to the tolerance.
+double convergence_fraction(double residual, double tolerance);
+
+//! Prints a warning naming the flipped faces / boundary self-intersection when not bijective.
+void warn_if_not_bijective(const DistortionMetrics& metrics);
+
+//! Writes the mesh with per-vertex UVs; for OBJ also OUT.mtl and a checkerboard OUT-checker.png
+//! (unless texture is false). Write failures become ExitError{kIOFailure}.
+void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                   const std::vector<Vec2>& uv, bool texture);
+
+//! The UV layout coloured by per-face MIPS energy, flipped faces in red.
+void write_layout(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                  const std::vector<Vec2>& uv, const DistortionMetrics& metrics,
+                  const std::string& title);
+
+//! iteration,residual,error rows and a log-scale plot FILE.png next to FILE.csv.
+void write_convergence(const std::filesystem::path& csv, const SolveStats& stats,
+                       const std::string& solver);
+
+nlohmann::json solver_stats_json(const SolveStats& stats);
+nlohmann::json metrics_json(const DistortionMetrics& metrics);
+
+//! A few lines for the terminal: method, time, flips, energies.
+void print_summary(const nlohmann::json& report);
+
+}  // namespace mercator::cli
