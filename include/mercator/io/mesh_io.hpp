@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mercator {
@@ -21,7 +22,7 @@ enum class MeshFormat { off, obj, ply, stl };
 //! The raw content of a mesh file: polygons already triangulated, nothing repaired yet.
 struct MeshFileContent {
   PolygonSoup soup;
-  std::vector<Vec2> uv;             //!< per soup point when the file has them (OBJ vt, PLY u v)
+  std::vector<Vec2> uv;  //!< per soup point when the file has them (OBJ vt, PLY u v)
   std::size_t polygons_triangulated = 0;  //!< faces with more than three corners
   std::vector<std::string> warnings;
 };
@@ -32,11 +33,17 @@ struct MeshFileContent {
 //!        malformed, has NaN/Inf coordinates, negative counts or out-of-range indices.
 [[nodiscard]] MeshFileContent read_mesh_file(const std::filesystem::path& path);
 
+//! Parses file content already in memory, as read_mesh_file does; `name` is the file name used
+//! in messages. Never allocates much more than a small multiple of data.size().
+//! \throw InputError as read_mesh_file.
+[[nodiscard]] MeshFileContent read_mesh_file_from_buffer(std::string_view data, MeshFormat format,
+                                                         const std::string& name);
+
 struct ReadMeshResult {
   SurfaceMesh mesh;
-  std::vector<Vec2> uv;           //!< per mesh vertex, empty if the file had none
-  ValidationReport validation;    //!< problems of the file content before repair
-  RepairReport repairs;           //!< what was changed to make it a manifold mesh
+  std::vector<Vec2> uv;               //!< per mesh vertex, empty if the file had none
+  ValidationReport validation;        //!< problems of the file content before repair
+  RepairReport repairs;               //!< what was changed to make it a manifold mesh
   std::vector<std::string> warnings;  //!< reader warnings + repair warnings
 };
 
@@ -45,7 +52,8 @@ struct ReadMeshResult {
 [[nodiscard]] ReadMeshResult read_mesh(const std::filesystem::path& path);
 
 struct WriteMeshOptions {
-  const std::vector<Vec2>* uv = nullptr;  //!< per-vertex UVs: OBJ `vt`, PLY `u v` (ignored by OFF, STL)
+  const std::vector<Vec2>* uv =
+      nullptr;                //!< per-vertex UVs: OBJ `vt`, PLY `u v` (ignored by OFF, STL)
   std::string texture_image;  //!< OBJ only: write OUT.mtl next to OUT.obj with map_Kd set to this
                               //!< file name (relative to the OBJ's folder)
   bool binary = false;        //!< PLY and STL: binary little-endian instead of ascii

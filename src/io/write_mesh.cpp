@@ -1,0 +1,235 @@
+// Mesh writers: OFF, OBJ (+ MTL), PLY ascii/binary, STL ascii/binary; all atomic.
+#include <mercator/core/atomic_file.hpp>
+#include <mercator/error.hpp>
+#include <mercator/io/mesh_io.hpp>
+
+#include "io/detail/writer.hpp"
+
+#include <bit>
+#include <cmath>
+
+namespace mercator {
+
+namespace {
+
+using io_detail::BufferedWriter;
+
+static_assert(std::endian::native == std::endian::little,
+              "the binary writers assume a little-endian host");
+
+// Compact vertex numbering (skips removed vertices) and the faces as corner lists.
+struct Indexed {
+  std::vector<int> index;  // by Vertex::idx()
+  std::vector<Vertex> vertices;
+  std::vector<std::vector<int>> faces;
+};
+
+Indexed index_mesh(const SurfaceMesh& mesh) {
+  Indexed out;
+  out.index.assign(mesh.num_vertices(), -1);
+  out.vertices.reserve(mesh.number_of_vertices());
+  for (const Vertex v : mesh.vertices()) {
+    out.index[v.idx()] = static_cast<int>(out.vertices.size());
+    out.vertices.push_back(v);
+  }
+  out.faces.reserve(mesh.number_of_faces());
+  for (const Face f : mesh.faces()) {
+    std::vector<int> corners;
+    corners.reserve(3);
+    for (const Vertex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      corners.push_back(out.index[v.idx()]);
+    }
+    out.faces.push_back(std::move(corners));
+  }
+  return out;
+}
+
+void check_stream(std::ostream& os, const std::filesystem::path& path) {
+  if (!os) throw IOError(path.string() + ": write failed (disk full?)");
+}
+
+void write_off(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix) {
+  BufferedWriter w(os);
+  w.put("OFF\n").num(ix.vertices.size()).put(' ').num(ix.faces.size()).put(" 0\n");
+  for (const Vertex v : ix.vertices) {
+    const Point3& p = mesh.point(v);
+    w.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
+  }
+  for (const auto& f : ix.faces) {
+    w.num(f.size());
+    for (int c : f) w.put(' ').num(c);
+    w.put('\n');
+  }
+  w.flush();
+}
+
+void write_obj(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
+               const std::vector<Vec2>* uv, const std::string& mtl_name) {
+  BufferedWriter w(os);
+  w.put("# written by mercator\n");
+  if (!mtl_name.empty()) w.put("mtllib ").put(mtl_name).put('\n');
+  for (const Vertex v : ix.vertices) {
+    const Point3& p = mesh.point(v);
+    w.put("v ").num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
+  }
+  if (uv != nullptr) {
+    for (const Vec2& t : *uv) w.put("vt ").num(t.x()).put(' ').num(t.y()).put('\n');
+  }
+  if (!mtl_name.empty()) w.put("usemtl material0\n");
+  for (const auto& f : ix.faces) {
+    w.put('f');
+    for (int c : f) {
+      w.put(' ').num(c + 1);
+      if (uv != nullptr) w.put('/').num(c + 1);
+    }
+    w.put('\n');
+  }
+  w.flush();
+}
+
+void write_ply(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
+               const std::vector<Vec2>* uv, bool binary, const std::filesystem::path& path) {
+  BufferedWriter w(os);
+  w.put("ply\nformat ").put(binary ? "binary_little_endian" : "ascii").put(" 1.0\n");
+  w.put("comment written by mercator\nelement vertex ").num(ix.vertices.size()).put('\n');
+  w.put("property double x\nproperty double y\nproperty double z\n");
+  if (uv != nullptr) w.put("property double u\nproperty double v\n");
+  w.put("element face ").num(ix.faces.size()).put('\n');
+  w.put("property list uchar int vertex_indices\nend_header\n");
+  for (std::size_t i = 0; i < ix.vertices.size(); ++i) {
+    const Point3& p = mesh.point(ix.vertices[i]);
+    if (binary) {
+      w.raw(p.x()).raw(p.y()).raw(p.z());
+      if (uv != nullptr) w.raw((*uv)[i].x()).raw((*uv)[i].y());
+    } else {
+      w.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z());
+      if (uv != nullptr) w.put(' ').num((*uv)[i].x()).put(' ').num((*uv)[i].y());
+      w.put('\n');
+    }
+  }
+  for (std::size_t f = 0; f < ix.faces.size(); ++f) {
+    const auto& corners = ix.faces[f];
+    if (corners.size() > 255) {
+      throw InputError(path.string() + ": face " + std::to_string(f) + " has " +
+                       std::to_string(corners.size()) + " corners; PLY lists hold at most 255");
+    }
+    if (binary) {
+      w.raw(static_cast<std::uint8_t>(corners.size()));
+      for (int c : corners) w.raw(static_cast<std::int32_t>(c));
+    } else {
+      w.num(corners.size());
+      for (int c : corners) w.put(' ').num(c);
+      w.put('\n');
+    }
+  }
+  w.flush();
+}
+
+void write_stl(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix, bool binary) {
+  BufferedWriter w(os);
+  std::size_t triangles = 0;
+  for (const auto& f : ix.faces) triangles += f.size() >= 3 ? f.size() - 2 : 0;
+  if (binary) {
+    std::string header = "binary STL written by mercator";
+    header.resize(80, ' ');
+    w.put(header).raw(static_cast<std::uint32_t>(triangles));
+  } else {
+    w.put("solid mercator\n");
+  }
+  for (const auto& f : ix.faces) {
+    for (std::size_t k = 1; k + 1 < f.size(); ++k) {  // fan for polygons
+      const Point3 p[3] = {mesh.point(ix.vertices[f[0]]), mesh.point(ix.vertices[f[k]]),
+                           mesh.point(ix.vertices[f[k + 1]])};
+      Vector3 n = CGAL::cross_product(p[1] - p[0], p[2] - p[0]);
+      const double len = std::sqrt(n.squared_length());
+      if (len > 0) n = n / len;
+      if (binary) {
+        w.raw(static_cast<float>(n.x()))
+            .raw(static_cast<float>(n.y()))
+            .raw(static_cast<float>(n.z()));
+        for (const Point3& q : p) {
+          w.raw(static_cast<float>(q.x()))
+              .raw(static_cast<float>(q.y()))
+              .raw(static_cast<float>(q.z()));
+        }
+        w.raw(std::uint16_t{0});
+      } else {
+        w.put("facet normal ").num(n.x()).put(' ').num(n.y()).put(' ').num(n.z());
+        w.put("\n outer loop\n");
+        for (const Point3& q : p) {
+          w.put("  vertex ").num(q.x()).put(' ').num(q.y()).put(' ').num(q.z()).put('\n');
+        }
+        w.put(" endloop\nendfacet\n");
+      }
+    }
+  }
+  if (!binary) w.put("endsolid mercator\n");
+  w.flush();
+}
+
+}  // namespace
+
+void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                const WriteMeshOptions& options) {
+  const MeshFormat format = mesh_format_from_path(path);
+  if (options.uv != nullptr && options.uv->size() != mesh.number_of_vertices()) {
+    throw InputError(path.string() + ": " + std::to_string(options.uv->size()) +
+                     " UVs given for a mesh with " + std::to_string(mesh.number_of_vertices()) +
+                     " vertices; pass one per vertex");
+  }
+  if (options.uv != nullptr) {
+    for (std::size_t i = 0; i < options.uv->size(); ++i) {
+      if (!(*options.uv)[i].allFinite()) {
+        throw InputError(path.string() + ": UV of vertex " + std::to_string(i) + " is not finite");
+      }
+    }
+  }
+  const Indexed ix = index_mesh(mesh);
+  switch (format) {
+    case MeshFormat::off:
+      write_file_atomically(path, [&](std::ostream& os) {
+        write_off(os, mesh, ix);
+        check_stream(os, path);
+      });
+      break;
+    case MeshFormat::obj: {
+      std::string mtl_name;
+      if (!options.texture_image.empty()) {
+        std::filesystem::path mtl = path;
+        mtl.replace_extension(".mtl");
+        mtl_name = mtl.filename().string();
+        write_file_atomically(mtl, [&](std::ostream& os) {
+          os << "# written by mercator\nnewmtl material0\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\n"
+                "illum 1\nmap_Kd "
+             << options.texture_image << '\n';
+          check_stream(os, mtl);
+        });
+      }
+      write_file_atomically(path, [&](std::ostream& os) {
+        write_obj(os, mesh, ix, options.uv, mtl_name);
+        check_stream(os, path);
+      });
+      break;
+    }
+    case MeshFormat::ply:
+      write_file_atomically(
+          path,
+          [&](std::ostream& os) {
+            write_ply(os, mesh, ix, options.uv, options.binary, path);
+            check_stream(os, path);
+          },
+          options.binary);
+      break;
+    case MeshFormat::stl:
+      write_file_atomically(
+          path,
+          [&](std::ostream& os) {
+            write_stl(os, mesh, ix, options.binary);
+            check_stream(os, path);
+          },
+          options.binary);
+      break;
+  }
+}
+
+}  // namespace mercator
