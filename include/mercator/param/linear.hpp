@@ -2,46 +2,18 @@
 //! Linear parameterizations of disc-like triangulations (thesis section 1.2).
 #pragma once
 
+#include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/surface_mesh.hpp>
 #include <mercator/numerics/linear_solver.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/param/weights.hpp>
 
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace mercator {
-
-//! Edge weights of the linear system (thesis 1.2.1-1.2.4, plus mean value).
-enum class Weights {
-  uniform,           //!< eq. 1.7 with p = 0 (Tutte)
-  centripetal,       //!< eq. 1.7 with p = 1/2
-  chord,             //!< eq. 1.7 with p = 1 (chord length)
-  harmonic,          //!< eq. 1.10, cotangent weights (may be negative; map may flip, Fig. 1.11)
-  shape_preserving,  //!< eq. 1.17, Floater's shape-preserving weights (Fig. 1.14)
-  mean_value,        //!< Floater 2003 (beyond the thesis)
-};
-
-//! Boundary maps of thesis 1.2.5.
-enum class BoundaryMap {
-  circle,          //!< unit circle, chord-length spacing
-  circle_uniform,  //!< unit circle, equal spacing
-  square,          //!< unit square, four corners, chord-length along sides
-  rectangle,       //!< rectangle with side lengths the mean arc lengths of opposite sides
-  project,         //!< orthogonal projection into the boundary's least-squares plane (Prop. 1.3)
-};
-
-enum class CornerRule {
-  angle,     //!< corners at the four boundary vertices with the smallest inner angles
-  distance,  //!< corners at evenly distributed boundary arc length
-};
-
-[[nodiscard]] std::string to_string(Weights w);
-[[nodiscard]] std::string to_string(BoundaryMap b);
-[[nodiscard]] std::string to_string(CornerRule r);
-//! \throw InputError listing the valid names.
-[[nodiscard]] Weights weights_from_string(const std::string& name);
-[[nodiscard]] BoundaryMap boundary_map_from_string(const std::string& name);
-[[nodiscard]] CornerRule corner_rule_from_string(const std::string& name);
 
 struct LinearParamOptions {
   Weights weights = Weights::shape_preserving;  //!< thesis 1.2.4
@@ -61,11 +33,38 @@ struct Parameterization {
   double seconds_total = 0.0;         //!< mesh in memory to uv
 };
 
-//! Maps a disc-like mesh into the plane. Bijective for convex-combination weights and a convex
-//! boundary (Thm. 1.6); harmonic weights may flip triangles (report, never throw, for that).
+//! Maps a disc-like mesh into the plane: boundary map (1.2.5), weights (1.2.2-1.2.4), one sparse
+//! solve for u and v (1.2.6). Bijective for convex-combination weights and a convex boundary
+//! (Thm. 1.6); harmonic weights may flip triangles (reported by metrics, never thrown). With the
+//! `project` boundary, harmonic, shape_preserving and mean_value reproduce a planar mesh up to a
+//! rigid motion (Thm. 1.4, 1.7).
 //! \throw TopologyError if the mesh is not a disc (the message says loops, genus, and what to do);
-//!        InputError for invalid options (corners not on the boundary, ...).
+//!        InputError for invalid options (corners not on the boundary, cg / pcg with
+//!        non-symmetric weights, ...) or non-finite coordinates; SolverError if the
+//!        factorization fails or the solution is not finite.
 [[nodiscard]] Parameterization parameterize_linear(const SurfaceMesh& mesh,
                                                    const LinearParamOptions& options = {});
+
+//! Solves the linear system of given weights with given fixed positions: for every free vertex v
+//! (eq. 1.4 / 1.14)
+//!   psi(v) sum_w weights(v, w) - sum_{w free} weights(v, w) psi(w) = sum_{w fixed} weights(v, w)
+//!   psi(w).
+//! The matrix is assembled column by column (CSC) with the fixed columns moved to the right-hand
+//! side; it is solved as symmetric (CHOLMOD / CG) when weights.symmetric. Iterative solvers start
+//! from the orthogonal projection of the free vertices into the least-squares plane of the fixed
+//! ones (thesis 1.2.6), mapped by the similarity that best fits the fixed vertices' projections
+//! to their given positions.
+//! \param fixed vertex ids (usually the boundary loop), fixed_uv their positions.
+//! \param trace_error iterative solvers: also solve directly and pass the result as the
+//!        reference of the convergence trace (e(k)/e(0)).
+//! \return uv for all vertices; seconds_assembly covers the matrix only.
+//! \throw InputError on mismatched sizes, an out-of-range or repeated fixed vertex, no fixed
+//!        vertex, a free vertex whose weight row sums to zero or is not finite, or cg / pcg with
+//!        non-symmetric weights; SolverError as solve_linear, or when the solution is not finite.
+[[nodiscard]] Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weights,
+                                                std::span<const int> fixed,
+                                                std::span<const Vec2> fixed_uv,
+                                                const SolverOptions& solver = {},
+                                                bool trace_error = false);
 
 }  // namespace mercator
