@@ -65,7 +65,12 @@ ReadMeshResult read_mesh(const std::filesystem::path& path) {
   options.merge_coincident_vertices = format == MeshFormat::stl;
   std::vector<Point3> soup_points;
   if (!content.uv.empty()) soup_points = content.soup.points;
-  BuiltMesh built = build_mesh(std::move(content.soup), options);
+  BuiltMesh built;
+  try {
+    built = build_mesh(std::move(content.soup), options);
+  } catch (const InputError& e) {
+    throw InputError(path.string() + ": " + e.what());
+  }
   if (!content.uv.empty()) {
     result.uv = map_uv(soup_points, content.uv, built.mesh, built.repairs);
   }

@@ -247,8 +247,11 @@ void PlyReader::skip(const PlyProperty& property) {
 }
 
 void PlyReader::truncated(const PlyElement& element, std::size_t read) const {
-  fail(name_, "truncated: header says " + std::to_string(element.count) + " " + element.name +
-                  (element.count == 1 ? "" : "s") + ", file has " + std::to_string(read));
+  const std::string what = element.name == "vertex"
+                               ? (element.count == 1 ? "vertex" : "vertices")
+                               : element.name + (element.count == 1 ? "" : "s");
+  fail(name_, "truncated: header says " + std::to_string(element.count) + " " + what +
+                  ", file has " + std::to_string(read));
 }
 
 MeshFileContent parse_ply(std::string_view data, const std::string& name) {

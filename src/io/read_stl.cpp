@@ -107,7 +107,10 @@ MeshFileContent parse_stl_ascii(std::string_view data, const std::string& name) 
   std::size_t facets = 0;
   while (true) {
     const std::string_view t = in.token();
-    if (t.empty()) break;  // tolerate a missing "endsolid"
+    if (t.empty()) {
+      fail(name, "truncated: the file ends after " + std::to_string(facets) + " facets" +
+                     " without 'endsolid'");
+    }
     if (iequals(t, "endsolid")) {
       in.rest_of_line();
       const std::string_view next = in.token();
@@ -156,8 +159,13 @@ MeshFileContent parse_stl(std::string_view data, const std::string& name) {
   while (first < data.size() && is_space(data[first])) ++first;
   if (data.size() - first >= 5 && iequals(data.substr(first, 5), "solid")) {
     // Many binary files start with "solid" too: trust the size when it matches exactly.
+    // An ascii file is text: a control byte in its first kilobyte means binary.
     binary = false;
-    if (data.size() >= 84) {
+    for (std::size_t i = 0; i < std::min<std::size_t>(data.size(), 1024); ++i) {
+      const auto c = static_cast<unsigned char>(data[i]);
+      if (c < 32 && !is_space(static_cast<char>(c))) binary = true;
+    }
+    if (!binary && data.size() >= 84) {
       std::uint32_t n = 0;
       std::memcpy(&n, data.data() + 80, 4);
       if constexpr (std::endian::native == std::endian::big) n = __builtin_bswap32(n);

@@ -1,0 +1,116 @@
+// Tests of include/mercator/io/point_cloud_io.hpp.
+#include <mercator/io/point_cloud_io.hpp>
+
+#include "io/io_test_util.hpp"
+#include "test_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace fs = std::filesystem;
+using namespace mercator;
+using namespace mercator::testing;
+
+namespace {
+
+class PointCloudIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = scratch_dir(std::string("io-pc-") +
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path file(const std::string& name, std::string_view content) {
+    const fs::path p = dir_ / name;
+    write_bytes(p, content);
+    return p;
+  }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST(PointCloudData, CountsMatchTheReadme) {
+  struct Row {
+    const char* file;
+    std::size_t points;
+    bool normals;
+  };
+  // ../shared/data/README.md, table "points/".
+  for (const Row& r : {Row{"kitten.xyz", 5210, true}, Row{"sphere_20k.xyz", 21000, false},
+                       Row{"oni.pwn", 1435, true}, Row{"half.xyz", 325, false}}) {
+    const auto cloud = read_point_cloud(points_path(r.file));
+    EXPECT_EQ(cloud.points.size(), r.points) << r.file;
+    EXPECT_EQ(cloud.normals.size(), r.normals ? r.points : 0u) << r.file;
+    // Columns 4-6 really are unit normals.
+    for (const auto& n : cloud.normals) ASSERT_NEAR(std::sqrt(n.squared_length()), 1.0, 1e-3);
+  }
+  // sphere_20k is a noisy unit sphere around the origin (radii within 0.84 .. 1.19).
+  const auto sphere = read_point_cloud(points_path("sphere_20k.xyz"));
+  for (const auto& p : sphere.points) {
+    ASSERT_NEAR(std::sqrt(CGAL::squared_distance(p, Point3(0, 0, 0))), 1.0, 0.2);
+  }
+}
+
+TEST_F(PointCloudIo, ThreeAndSixColumnsWithComments) {
+  const auto three = read_point_cloud(file("a.xyz", "# header\n1 2 3\n\n4.5 -5 6e-3 # note\n"));
+  ASSERT_EQ(three.points.size(), 2u);
+  EXPECT_EQ(three.points[1], Point3(4.5, -5, 6e-3));
+  EXPECT_TRUE(three.normals.empty());
+  const auto six = read_point_cloud(file("b.xyz", "1 2 3 0 0 1\r\n4 5 6 1 0 0\r\n"));
+  ASSERT_EQ(six.normals.size(), 2u);
+  EXPECT_EQ(six.normals[1], Vector3(1, 0, 0));
+  EXPECT_EQ(six.points[1], Point3(4, 5, 6));
+}
+
+TEST_F(PointCloudIo, Errors) {
+  expect_error<IOError>([&] { (void)read_point_cloud(dir_ / "none.xyz"); }, {"none.xyz"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("e.xyz", "")); }, {"e.xyz", "empty"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("c.xyz", "# only\n")); },
+                           {"c.xyz", "no points"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("m.xyz", "1 2 3\n1 2 3 0 0 1\n")); },
+                           {"m.xyz", "line 2", "columns"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("b.xyz", "1 2 3\n\n1 2 x\n")); },
+                           {"b.xyz", "line 3", "'x'"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("f.xyz", "1 2\n")); },
+                           {"f.xyz", "line 1", "2 columns"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("n.xyz", "1 2 3\nnan 0 0\n")); },
+                           {"n.xyz", "line 2", "non-finite"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("p.pwn", "1 2 3\n")); },
+                           {"p.pwn", "6 columns"});
+  expect_error<InputError>([&] { (void)read_point_cloud(file("p.txt", "1 2 3\n")); }, {"p.txt"});
+  expect_error<InputError>(
+      [&] {
+        (void)read_point_cloud(file("t.ply",
+                                    "ply\nformat ascii 1.0\nelement vertex 3\n"
+                                    "property float x\nproperty float y\n"
+                                    "property float z\nend_header\n1 2 3\n"));
+      },
+      {"t.ply", "header says 3 vertices, file has 1"});
+}
+
+TEST_F(PointCloudIo, WriteReadRoundTripsExactly) {
+  PointCloud cloud;
+  for (int i = 0; i < 50; ++i) {
+    cloud.points.emplace_back(std::sin(i) / 3.0, std::cos(i * 0.7) * 1e5, i * 1e-9);
+    cloud.normals.emplace_back(std::cos(i), 0.5, -std::sin(i) / 7.0);
+  }
+  for (const char* name : {"a.xyz", "a.pwn", "a.ply"}) {
+    write_point_cloud(dir_ / name, cloud);
+    const auto back = read_point_cloud(dir_ / name);
+    EXPECT_EQ(back.points, cloud.points) << name;
+    EXPECT_EQ(back.normals, cloud.normals) << name;
+  }
+  PointCloud bare;
+  bare.points = cloud.points;
+  write_point_cloud(dir_ / "b.xyz", bare);
+  write_point_cloud(dir_ / "b.ply", bare);
+  EXPECT_EQ(read_point_cloud(dir_ / "b.xyz").points, bare.points);
+  EXPECT_TRUE(read_point_cloud(dir_ / "b.ply").normals.empty());
+  EXPECT_THROW(write_point_cloud(dir_ / "b.pwn", bare), InputError);
+  PointCloud bad = cloud;
+  bad.normals.pop_back();
+  EXPECT_THROW(write_point_cloud(dir_ / "c.xyz", bad), InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "c.xyz"));
+}
