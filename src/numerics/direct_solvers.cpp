@@ -1,0 +1,224 @@
+// Direct solvers: CHOLMOD supernodal Cholesky (symmetric positive definite) and UMFPACK LU with
+// an Eigen::SparseLU fallback (general). One factorization serves all right-hand-side columns.
+#include <mercator/error.hpp>
+
+#include "numerics/solver_detail.hpp"
+
+#include <cholmod.h>
+#include <umfpack.h>
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+
+namespace mercator::numerics_detail {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+//! Direct solves count as converged below this relative residual (or the tolerance, if larger).
+constexpr double kDirectResidual = 1e-8;
+
+//! A direct solution whose relative residual exceeds this has no correct digit: A is singular
+//! to working precision (a pivot of rounding-error size that the factorization did not catch).
+//! Regular mesh Laplacians give residuals near 1e-15.
+constexpr double kSingularResidual = 1e-6;
+
+//! CHOLMOD workspace and factor, released on every path (exceptions included).
+class Cholmod {
+ public:
+  Cholmod() {
+    cholmod_start(&common_);
+    common_.print = 0;  // the library never prints
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+    // Ordering: METIS nested dissection gave the least fill and the fastest factorization on
+    // 2D-manifold Laplacians (bench/solver_bench.cpp; CHOLMOD's default tries AMD first).
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_METIS;
+    common_.postorder = 1;
+  }
+  ~Cholmod() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  Cholmod(const Cholmod&) = delete;
+  Cholmod& operator=(const Cholmod&) = delete;
+
+  cholmod_common common_{};
+  cholmod_factor* factor_ = nullptr;
+};
+
+//! CHOLMOD view (no copy) of the upper triangle of a symmetric compressed sorted matrix.
+cholmod_sparse view_symmetric(const SparseMatrix& A) {
+  cholmod_sparse s{};
+  s.nrow = static_cast<size_t>(A.rows());
+  s.ncol = static_cast<size_t>(A.cols());
+  s.nzmax = static_cast<size_t>(A.nonZeros());
+  s.p = const_cast<int*>(A.outerIndexPtr());
+  s.i = const_cast<int*>(A.innerIndexPtr());
+  s.nz = nullptr;
+  s.x = const_cast<double*>(A.valuePtr());
+  s.z = nullptr;
+  s.stype = 1;  // use the upper triangle (row <= column); the lower one mirrors it
+  s.itype = CHOLMOD_INT;
+  s.xtype = CHOLMOD_REAL;
+  s.dtype = CHOLMOD_DOUBLE;
+  s.sorted = 1;
+  s.packed = 1;
+  return s;
+}
+
+cholmod_dense view_dense(const Eigen::MatrixXd& B) {
+  cholmod_dense d{};
+  d.nrow = static_cast<size_t>(B.rows());
+  d.ncol = static_cast<size_t>(B.cols());
+  d.nzmax = d.nrow * d.ncol;
+  d.d = d.nrow;
+  d.x = const_cast<double*>(B.data());
+  d.z = nullptr;
+  d.xtype = CHOLMOD_REAL;
+  d.dtype = CHOLMOD_DOUBLE;
+  return d;
+}
+
+LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B, double& rcond) {
+  LinearSolveResult result;
+  result.stats.method = "cholmod-supernodal";
+  Cholmod cm;
+  cholmod_sparse a = view_symmetric(A);
+
+  auto t0 = std::chrono::steady_clock::now();
+  cm.factor_ = cholmod_analyze(&a, &cm.common_);
+  if (!cm.factor_ || cm.common_.status < CHOLMOD_OK)
+    throw SolverError("CHOLMOD could not analyze the " + std::to_string(A.rows()) +
+                      "-row matrix (status " + std::to_string(cm.common_.status) +
+                      ", out of memory?)");
+  const int ok = cholmod_factorize(&a, cm.factor_, &cm.common_);
+  if (!ok || cm.common_.status < CHOLMOD_OK)
+    throw SolverError("CHOLMOD factorization failed (status " + std::to_string(cm.common_.status) +
+                      ", out of memory?)");
+  const cholmod_factor* L = cm.factor_;
+  if (cm.common_.status == CHOLMOD_NOT_POSDEF || L->minor < L->n) {
+    const auto* perm = static_cast<const int*>(L->Perm);
+    const size_t col = perm && L->minor < L->n ? static_cast<size_t>(perm[L->minor]) : L->minor;
+    std::ostringstream msg;
+    msg << "the symmetric matrix is singular or not positive definite (Cholesky pivot of row "
+        << col << " is not positive); fix every boundary vertex or a row with a positive "
+        << "diagonal, or pass symmetric = false to use LU";
+    throw SolverError(msg.str());
+  }
+  rcond = cholmod_rcond(cm.factor_, &cm.common_);
+  result.stats.seconds_factorize = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  cholmod_dense b = view_dense(B);
+  cholmod_dense* x = cholmod_solve(CHOLMOD_A, cm.factor_, &b, &cm.common_);
+  if (!x)
+    throw SolverError("CHOLMOD solve failed (status " + std::to_string(cm.common_.status) + ")");
+  result.x.resize(B.rows(), B.cols());
+  std::copy_n(static_cast<const double*>(x->x), B.size(), result.x.data());
+  cholmod_free_dense(&x, &cm.common_);
+  result.stats.seconds_solve = seconds_since(t0);
+  return result;
+}
+
+//! UMFPACK symbolic/numeric objects, released on every path.
+struct Umfpack {
+  void* symbolic = nullptr;
+  void* numeric = nullptr;
+  ~Umfpack() {
+    if (symbolic) umfpack_di_free_symbolic(&symbolic);
+    if (numeric) umfpack_di_free_numeric(&numeric);
+  }
+};
+
+[[noreturn]] void throw_singular_lu(const SparseMatrix& A, const std::string& detail) {
+  throw SolverError("the " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+                    " matrix is singular (" + detail +
+                    "); the system has no unique solution: fix at least one vertex (a boundary "
+                    "condition) in every connected component");
+}
+
+//! UMFPACK LU; returns false (result untouched) when UMFPACK itself fails, e.g. out of memory.
+bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveResult& result,
+                   double& rcond) {
+  double control[UMFPACK_CONTROL];
+  double info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  control[UMFPACK_PRL] = 0;
+  const int n = static_cast<int>(A.rows());
+  const int* ap = A.outerIndexPtr();
+  const int* ai = A.innerIndexPtr();
+  const double* ax = A.valuePtr();
+  Umfpack um;
+
+  auto t0 = std::chrono::steady_clock::now();
+  int status = umfpack_di_symbolic(n, n, ap, ai, ax, &um.symbolic, control, info);
+  if (status != UMFPACK_OK) return false;
+  status = umfpack_di_numeric(ap, ai, ax, um.symbolic, &um.numeric, control, info);
+  if (status == UMFPACK_WARNING_singular_matrix) throw_singular_lu(A, "UMFPACK found a zero pivot");
+  if (status != UMFPACK_OK) return false;
+  rcond = info[UMFPACK_RCOND];
+  const double seconds_factorize = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  Eigen::MatrixXd x(B.rows(), B.cols());
+  std::vector<int> wi(static_cast<size_t>(n));
+  std::vector<double> w(static_cast<size_t>(5) * static_cast<size_t>(n));
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    status = umfpack_di_wsolve(UMFPACK_A, ap, ai, ax, x.col(c).data(), B.col(c).data(), um.numeric,
+                               control, info, wi.data(), w.data());
+    if (status == UMFPACK_WARNING_singular_matrix)
+      throw_singular_lu(A, "UMFPACK found a zero pivot");
+    if (status != UMFPACK_OK) return false;
+  }
+  result.x = std::move(x);
+  result.stats.method = "umfpack";
+  result.stats.seconds_factorize = seconds_factorize;
+  result.stats.seconds_solve = seconds_since(t0);
+  return true;
+}
+
+void solve_sparselu(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveResult& result) {
+  result.stats.method = "sparselu";
+  auto t0 = std::chrono::steady_clock::now();
+  Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
+  lu.analyzePattern(A);
+  lu.factorize(A);
+  if (lu.info() != Eigen::Success) throw_singular_lu(A, "SparseLU: " + lu.lastErrorMessage());
+  result.stats.seconds_factorize = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  result.x = lu.solve(B);
+  if (lu.info() != Eigen::Success)
+    throw SolverError("SparseLU solve failed: " + lu.lastErrorMessage());
+  result.stats.seconds_solve = seconds_since(t0);
+}
+
+}  // namespace
+
+LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                               const SolverOptions& options) {
+  LinearSolveResult result;
+  double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
+  if (options.symmetric) {
+    result = solve_cholmod(A, B, rcond);
+  } else if (!solve_umfpack(A, B, result, rcond)) {
+    solve_sparselu(A, B, result);
+  }
+  result.stats.iterations = 1;
+  result.stats.residual = relative_residual(A, B, result.x);
+  if (!(result.stats.residual <= kSingularResidual)) {
+    std::ostringstream msg;
+    msg << "the " << A.rows() << "x" << A.cols() << " matrix is singular to working precision ("
+        << result.stats.method << " solution has relative residual " << result.stats.residual
+        << ", reciprocal condition estimate " << rcond
+        << "); the system has no unique solution: fix at least one vertex (a boundary condition) "
+           "in every connected component";
+    throw SolverError(msg.str());
+  }
+  result.stats.converged = result.stats.residual <= std::max(options.tolerance, kDirectResidual);
+  return result;
+}
+
+}  // namespace mercator::numerics_detail

@@ -1,0 +1,199 @@
+// Entry point of the linear solvers: names, precondition checks, dispatch (thesis 1.2.6).
+#include <mercator/error.hpp>
+#include <mercator/numerics/linear_solver.hpp>
+
+#include "numerics/solver_detail.hpp"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace mercator {
+
+namespace {
+
+constexpr std::array<std::pair<SolverKind, const char*>, 8> kSolverNames = {{
+    {SolverKind::direct, "direct"},
+    {SolverKind::jacobi, "jacobi"},
+    {SolverKind::gauss_seidel, "gauss-seidel"},
+    {SolverKind::sor, "sor"},
+    {SolverKind::cg, "cg"},
+    {SolverKind::pcg, "pcg"},
+    {SolverKind::bicg, "bicg"},
+    {SolverKind::bicgstab, "bicgstab"},
+}};
+
+//! True when the row indices of every column are strictly ascending.
+bool has_sorted_columns(const SparseMatrix& A) {
+  const int* ptr = A.outerIndexPtr();
+  const int* idx = A.innerIndexPtr();
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+    for (int p = ptr[j] + 1; p < ptr[j + 1]; ++p)
+      if (idx[p] <= idx[p - 1]) return false;
+  return true;
+}
+
+void check_finite(const SparseMatrix& A) {
+  for (Eigen::Index j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it)
+      if (!std::isfinite(it.value())) {
+        std::ostringstream msg;
+        msg << "solve_linear: A(" << it.row() << ", " << it.col() << ") = " << it.value()
+            << " is not finite; check the weights that assembled the matrix";
+        throw InputError(msg.str());
+      }
+}
+
+void check_finite(const Eigen::MatrixXd& M, const char* name) {
+  for (Eigen::Index c = 0; c < M.cols(); ++c)
+    for (Eigen::Index r = 0; r < M.rows(); ++r)
+      if (!std::isfinite(M(r, c))) {
+        std::ostringstream msg;
+        msg << "solve_linear: " << name << "(" << r << ", " << c << ") = " << M(r, c)
+            << " is not finite";
+        throw InputError(msg.str());
+      }
+}
+
+//! Compares A with its transpose `rows` (A stored by rows): both hold, for index j, the
+//! entries of column j resp. row j sorted by the other index. Entries missing on one side
+//! count as zero; a relative difference above 1e-12 of max |a_ij| is an error.
+void check_symmetric(const SparseMatrix& A, const numerics_detail::RowMajorMatrix& rows) {
+  double max_abs = 0.0;
+  for (Eigen::Index p = 0; p < A.nonZeros(); ++p)
+    max_abs = std::max(max_abs, std::abs(A.valuePtr()[p]));
+  const double tol = 1e-12 * max_abs;
+  const int* cp = A.outerIndexPtr();
+  const int* ci = A.innerIndexPtr();
+  const double* cv = A.valuePtr();
+  const int* rp = rows.outerIndexPtr();
+  const int* ri = rows.innerIndexPtr();
+  const double* rv = rows.valuePtr();
+  for (int j = 0; j < static_cast<int>(A.cols()); ++j) {
+    int p = cp[j], q = rp[j];
+    while (p < cp[j + 1] || q < rp[j + 1]) {
+      int i;
+      double a_ij = 0.0, a_ji = 0.0;
+      if (q >= rp[j + 1] || (p < cp[j + 1] && ci[p] < ri[q])) {
+        i = ci[p];
+        a_ij = cv[p++];
+      } else if (p >= cp[j + 1] || ri[q] < ci[p]) {
+        i = ri[q];
+        a_ji = rv[q++];
+      } else {
+        i = ci[p];
+        a_ij = cv[p++];
+        a_ji = rv[q++];
+      }
+      if (std::abs(a_ij - a_ji) > tol) {
+        std::ostringstream msg;
+        msg.precision(17);
+        msg << "solve_linear: symmetric = true but A(" << i << ", " << j << ") = " << a_ij
+            << " differs from A(" << j << ", " << i << ") = " << a_ji
+            << "; pass symmetric = false (and use direct, bicg or bicgstab)";
+        throw InputError(msg.str());
+      }
+    }
+  }
+}
+
+bool is_iterative(SolverKind kind) {
+  return kind != SolverKind::direct;
+}
+
+}  // namespace
+
+std::string to_string(SolverKind kind) {
+  for (const auto& [k, name] : kSolverNames)
+    if (k == kind) return name;
+  throw InputError("to_string: unknown SolverKind value " + std::to_string(static_cast<int>(kind)));
+}
+
+SolverKind solver_kind_from_string(const std::string& name) {
+  for (const auto& [k, n] : kSolverNames)
+    if (name == n) return k;
+  std::string valid;
+  for (const auto& [k, n] : kSolverNames) valid += std::string(valid.empty() ? "" : ", ") + n;
+  throw InputError("unknown solver '" + name + "'; valid solvers: " + valid);
+}
+
+LinearSolveResult solve_linear(const SparseMatrix& A_in, const Eigen::MatrixXd& B,
+                               const SolverOptions& options, const Eigen::MatrixXd* x0) {
+  // ---- preconditions (release builds too)
+  if (A_in.rows() != A_in.cols())
+    throw InputError("solve_linear: A is " + std::to_string(A_in.rows()) + " x " +
+                     std::to_string(A_in.cols()) + "; the matrix must be square");
+  const Eigen::Index n = A_in.rows();
+  if (B.rows() != n)
+    throw InputError("solve_linear: B has " + std::to_string(B.rows()) + " rows but A has " +
+                     std::to_string(n) + "; they must match");
+  if (x0 && (x0->rows() != n || x0->cols() != B.cols()))
+    throw InputError("solve_linear: x0 is " + std::to_string(x0->rows()) + " x " +
+                     std::to_string(x0->cols()) + " but must be " + std::to_string(n) + " x " +
+                     std::to_string(B.cols()) + " like the solution");
+  if (options.reference &&
+      (options.reference->rows() != n || options.reference->cols() != B.cols()))
+    throw InputError("solve_linear: reference is " + std::to_string(options.reference->rows()) +
+                     " x " + std::to_string(options.reference->cols()) + " but must be " +
+                     std::to_string(n) + " x " + std::to_string(B.cols()) + " like the solution");
+  if (options.kind == SolverKind::sor && !(options.omega > 0.0 && options.omega < 2.0))
+    throw InputError("solve_linear: SOR relaxation omega = " + std::to_string(options.omega) +
+                     " is outside (0, 2), where SOR cannot converge (thesis 1.2.6)");
+  if ((options.kind == SolverKind::cg || options.kind == SolverKind::pcg) && !options.symmetric)
+    throw InputError("solve_linear: cg needs a symmetric system; use bicg or bicgstab");
+  if (is_iterative(options.kind)) {
+    if (!(options.tolerance > 0.0) || !std::isfinite(options.tolerance))
+      throw InputError("solve_linear: tolerance = " + std::to_string(options.tolerance) +
+                       " must be positive and finite");
+    if (options.max_iterations < 0)
+      throw InputError("solve_linear: max_iterations = " + std::to_string(options.max_iterations) +
+                       " must be >= 0");
+  }
+  if (n > 0 && options.kind != SolverKind::direct && A_in.nonZeros() == 0)
+    throw InputError("solve_linear: A has no entries");
+
+  // ---- compressed, sorted storage (a copy only when the caller's matrix is not)
+  SparseMatrix copy;
+  const SparseMatrix* A = &A_in;
+  if (!A_in.isCompressed() || !has_sorted_columns(A_in)) {
+    numerics_detail::RowMajorMatrix t = A_in;  // storage-order conversion sorts
+    copy = t;
+    A = &copy;
+  }
+  check_finite(*A);
+  check_finite(B, "B");
+  if (x0) check_finite(*x0, "x0");
+  if (options.reference) check_finite(*options.reference, "reference");
+
+  if (B.cols() == 0 || n == 0) {
+    LinearSolveResult result;
+    result.x = Eigen::MatrixXd::Zero(n, B.cols());
+    result.stats.method = options.kind == SolverKind::direct
+                              ? (options.symmetric ? "cholmod-supernodal" : "umfpack")
+                              : to_string(options.kind);
+    result.stats.converged = true;
+    return result;
+  }
+
+  const bool need_rows = options.symmetric || is_iterative(options.kind);
+  numerics_detail::RowMajorMatrix rows;
+  if (need_rows) rows = *A;
+  if (options.symmetric) check_symmetric(*A, rows);
+
+  if (options.kind == SolverKind::direct) return numerics_detail::solve_direct(*A, B, options);
+  return numerics_detail::solve_iterative(*A, rows, B, options, x0);
+}
+
+namespace numerics_detail {
+
+double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                         const Eigen::MatrixXd& X) {
+  const double bnorm = B.norm();
+  const double rnorm = (B - A * X).norm();
+  return bnorm > 0.0 ? rnorm / bnorm : rnorm;
+}
+
+}  // namespace numerics_detail
+
+}  // namespace mercator

@@ -1,0 +1,43 @@
+//! \file solver_detail.hpp
+//! Internals shared by the direct and the iterative solvers of linear_solver.hpp (not public).
+#pragma once
+
+#include <mercator/numerics/linear_solver.hpp>
+
+#include <chrono>
+
+namespace mercator::numerics_detail {
+
+//! Row-major matrix (compressed sparse rows) borrowed from an Eigen matrix; rows sorted.
+struct CsrView {
+  int n = 0;
+  const int* ptr = nullptr;     //!< n + 1 row starts
+  const int* idx = nullptr;     //!< column of each entry, ascending within a row
+  const double* val = nullptr;  //!< value of each entry
+};
+
+using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+//! Seconds since `start`.
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+//! ||B - A X||_F / ||B||_F (||B||_F replaced by 1 when B = 0).
+[[nodiscard]] double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                                       const Eigen::MatrixXd& X);
+
+//! Direct solve (CHOLMOD supernodal Cholesky when options.symmetric, else UMFPACK with an
+//! Eigen::SparseLU fallback). A is compressed with sorted columns.
+//! \throw SolverError when A is singular (or, when symmetric, not positive definite).
+[[nodiscard]] LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                                             const SolverOptions& options);
+
+//! Iterative solve of thesis 1.2.6. A is compressed with sorted columns; `rows` is the same
+//! matrix stored by rows; options are validated.
+[[nodiscard]] LinearSolveResult solve_iterative(const SparseMatrix& A, const RowMajorMatrix& rows,
+                                                const Eigen::MatrixXd& B,
+                                                const SolverOptions& options,
+                                                const Eigen::MatrixXd* x0);
+
+}  // namespace mercator::numerics_detail
