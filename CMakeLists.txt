@@ -92,6 +92,9 @@ mercator_module(numerics DEPS core LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(metrics DEPS core numerics)
 mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
+if(TARGET test_render)  # the render tests decode PNGs with cairo
+  target_link_libraries(test_render PRIVATE PkgConfig::CAIRO)
+endif()
 mercator_module(remesh DEPS core)
 
 add_library(mercator INTERFACE)
