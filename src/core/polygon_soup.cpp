@@ -47,38 +47,40 @@ EdgeTable build_edge_table(std::size_t num_points, const std::vector<Tri>& tris,
     for (int i = 0; i < 3; ++i) ++bucket[std::min(tris[f][i], tris[f][(i + 1) % 3]) + 1];
   }
   for (std::size_t v = 0; v < num_points; ++v) bucket[v + 1] += bucket[v];
-  std::vector<int> sides(static_cast<std::size_t>(bucket[num_points]));
+  // key = (larger vertex << 32) | side: sorting a bucket by key orders it by edge, then side.
+  std::vector<std::uint64_t> keys(static_cast<std::size_t>(bucket[num_points]));
   {
     std::vector<int> fill(bucket.begin(), bucket.end() - 1);
     for (std::size_t f = 0; f < nf; ++f) {
       if (skip && (*skip)[f]) continue;
       for (int i = 0; i < 3; ++i) {
-        const int lo = std::min(tris[f][i], tris[f][(i + 1) % 3]);
-        sides[fill[lo]++] = static_cast<int>(3 * f) + i;
+        const int a = tris[f][i], b = tris[f][(i + 1) % 3];
+        keys[fill[std::min(a, b)]++] = (static_cast<std::uint64_t>(std::max(a, b)) << 32) |
+                                       static_cast<std::uint32_t>(3 * f + i);
       }
     }
   }
   EdgeTable table;
-  table.offsets.reserve(sides.size() / 2 + 2);
-  auto other = [&](int s) { return std::max(side_from(tris, s), side_to(tris, s)); };
+  table.offsets.reserve(keys.size() / 2 + 2);
+  table.sides.resize(keys.size());
   for (std::size_t v = 0; v < num_points; ++v) {
     const int b = bucket[v], e = bucket[v + 1];
-    // Buckets are small (about three sides per vertex): insertion sort by (other end, side).
+    // Buckets are small (about three sides per vertex): insertion sort.
     for (int i = b + 1; i < e; ++i) {
-      const int s = sides[i];
-      const int key = other(s);
+      const std::uint64_t k = keys[i];
       int j = i - 1;
-      while (j >= b && (other(sides[j]) > key || (other(sides[j]) == key && sides[j] > s))) {
-        sides[j + 1] = sides[j];
+      while (j >= b && keys[j] > k) {
+        keys[j + 1] = keys[j];
         --j;
       }
-      sides[j + 1] = s;
+      keys[j + 1] = k;
     }
-    for (int i = b; i < e; ++i)
-      if (i == b || other(sides[i]) != other(sides[i - 1])) table.offsets.push_back(i);
+    for (int i = b; i < e; ++i) {
+      if (i == b || (keys[i] >> 32) != (keys[i - 1] >> 32)) table.offsets.push_back(i);
+      table.sides[i] = static_cast<int>(keys[i] & 0xffffffffu);
+    }
   }
-  table.offsets.push_back(static_cast<int>(sides.size()));
-  table.sides = std::move(sides);
+  table.offsets.push_back(static_cast<int>(keys.size()));
   return table;
 }
 
@@ -344,10 +346,12 @@ BuildProblems try_build_direct(const std::vector<Point3>& pts, const std::vector
       problems.bad_vertices.push_back(static_cast<int>(v));
   if (!problems.none()) return problems;
 
+  // Elements are created in bulk (resize) and linked by hand: vertex i, edge e = halfedges 2e and
+  // 2e + 1, face f.
+  using Index = SurfaceMesh::size_type;
   mesh.clear();
-  mesh.reserve(static_cast<SurfaceMesh::size_type>(nv), static_cast<SurfaceMesh::size_type>(ne),
-               static_cast<SurfaceMesh::size_type>(nf));
-  for (const Point3& p : pts) mesh.add_vertex(p);
+  mesh.resize(static_cast<Index>(nv), static_cast<Index>(ne), static_cast<Index>(nf));
+  for (std::size_t v = 0; v < nv; ++v) mesh.point(Vertex(static_cast<Index>(v))) = pts[v];
   std::vector<Halfedge> side_halfedge(3 * nf);
   std::vector<Halfedge> border;
   std::vector<int> edge_degree(nv, 0);
@@ -356,18 +360,20 @@ BuildProblems try_build_direct(const std::vector<Point3>& pts, const std::vector
     const int a = side_from(tris, s[0]), b = side_to(tris, s[0]);
     ++edge_degree[a];
     ++edge_degree[b];
-    const Halfedge h = mesh.add_edge(Vertex(static_cast<SurfaceMesh::size_type>(a)),
-                                     Vertex(static_cast<SurfaceMesh::size_type>(b)));  // a -> b
+    const Halfedge h(static_cast<Index>(2 * e));  // a -> b
+    const Halfedge o(static_cast<Index>(2 * e + 1));
+    mesh.set_target(h, Vertex(static_cast<Index>(b)));
+    mesh.set_target(o, Vertex(static_cast<Index>(a)));
     side_halfedge[s[0]] = h;
     if (edges.count(e) == 2) {
-      side_halfedge[s[1]] = mesh.opposite(h);
+      side_halfedge[s[1]] = o;
     } else {
-      mesh.set_face(mesh.opposite(h), mesh.null_face());
-      border.push_back(mesh.opposite(h));
+      mesh.set_face(o, mesh.null_face());
+      border.push_back(o);
     }
   }
   for (std::size_t f = 0; f < nf; ++f) {
-    const Face face = mesh.add_face();
+    const Face face(static_cast<Index>(f));
     const Halfedge* h = &side_halfedge[3 * f];
     for (int i = 0; i < 3; ++i) {
       mesh.set_face(h[i], face);
@@ -388,7 +394,7 @@ BuildProblems try_build_direct(const std::vector<Point3>& pts, const std::vector
   // not reach all its edges.
   for (std::size_t v = 0; v < nv; ++v) {
     if (edge_degree[v] == 0) continue;
-    const Halfedge start = mesh.halfedge(Vertex(static_cast<SurfaceMesh::size_type>(v)));
+    const Halfedge start = mesh.halfedge(Vertex(static_cast<Index>(v)));
     Halfedge h = start;
     int steps = 0;
     do {
