@@ -1,18 +1,15 @@
 #include "render/drawing.hpp"
 
+#include <mercator/core/atomic_file.hpp>
 #include <mercator/error.hpp>
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <system_error>
 
 namespace mercator::render_detail {
@@ -45,38 +42,6 @@ namespace {
 cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
-}
-
-// Writes bytes to a temporary file beside path, then renames it over path; on any failure the
-// temporary file is removed and path is untouched.
-void write_bytes_atomically(const fs::path& path, const std::string& bytes) {
-  static std::atomic<unsigned> counter{0};
-  const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
-  const fs::path temp =
-      folder / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                std::to_string(counter++) + "-" + std::to_string(stamp % 1000000));
-  std::error_code ec;
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw IOError("cannot write '" + path.string() + "': cannot create a file in folder '" +
-                    folder.string() + "' (missing or not writable)");
-    }
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(temp, ec);
-      throw IOError("cannot write '" + path.string() + "': writing failed (disk full?)");
-    }
-  }
-  fs::rename(temp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw IOError("cannot write '" + path.string() + "': " + ec.message());
-  }
 }
 
 }  // namespace
@@ -126,7 +91,12 @@ void Canvas::save() {
   if (status != CAIRO_STATUS_SUCCESS) {
     throw IOError("cannot render '" + path_.string() + "': " + cairo_status_to_string(status));
   }
-  write_bytes_atomically(path_, bytes_);
+  write_file_atomically(
+      path_,
+      [this](std::ostream& out) {
+        out.write(bytes_.data(), static_cast<std::streamsize>(bytes_.size()));
+      },
+      true);
 }
 
 void set_color(cairo_t* cr, const Rgb& c, double alpha) {

@@ -284,7 +284,44 @@ PlotResult plot_lines(const PlotOptions& options) {
     const double row = 1.45 * font, pad = 0.6 * font, swatch = 2.0 * font;
     const double box_w = pad + swatch + 0.5 * font + name_w + pad;
     const double box_h = 2 * pad + row * static_cast<double>(named.size()) - 0.45 * font;
-    const double bx = f.right - 0.6 * font - box_w, by = f.top + 0.6 * font;
+    // The corner whose box covers the fewest samples of the drawn lines (top right on ties).
+    const double inset = 0.6 * font;
+    const std::array<std::array<double, 2>, 4> corners{
+        {{f.right - inset - box_w, f.top + inset},
+         {f.left + inset, f.top + inset},
+         {f.right - inset - box_w, f.bottom - inset - box_h},
+         {f.left + inset, f.bottom - inset - box_h}}};
+    std::array<std::size_t, 4> covered{};
+    auto sample = [&](double px, double py) {
+      for (std::size_t c = 0; c < 4; ++c) {
+        if (px >= corners[c][0] && px <= corners[c][0] + box_w && py >= corners[c][1] &&
+            py <= corners[c][1] + box_h) {
+          ++covered[c];
+        }
+      }
+    };
+    for (const PlotSeries& series : options.series) {
+      bool have_previous = false;
+      double qx = 0.0, qy = 0.0;
+      for (std::size_t i = 0; i < series.xs.size(); ++i) {
+        if (!valid(series.xs[i], series.ys[i])) {
+          have_previous = false;
+          continue;
+        }
+        const double px = f.x.map(series.xs[i]), py = f.y.map(series.ys[i]);
+        if (have_previous) {
+          for (int k = 1; k <= 8; ++k) sample(qx + k / 8.0 * (px - qx), qy + k / 8.0 * (py - qy));
+        } else {
+          sample(px, py);
+        }
+        qx = px;
+        qy = py;
+        have_previous = true;
+      }
+    }
+    const std::size_t best = static_cast<std::size_t>(
+        std::min_element(covered.begin(), covered.end()) - covered.begin());
+    const double bx = corners[best][0], by = corners[best][1];
     cairo_rectangle(cr, bx, by, box_w, box_h);
     cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.88);
     cairo_fill_preserve(cr);
