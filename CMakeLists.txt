@@ -36,6 +36,10 @@ if(MERCATOR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(MERCATOR_FUZZ)  # coverage feedback + sanitizers in the library code the fuzz targets reach
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---------------------------------------------------------------- library
 # One static library per module (src/<module>), linked in the one direction DESIGN.md allows;
@@ -132,7 +136,7 @@ if(MERCATOR_FUZZ)
   add_executable(fuzz_readers fuzz/fuzz_readers.cpp)
   target_compile_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_readers PRIVATE mercator)
+  target_link_libraries(fuzz_readers PRIVATE mercator_io)  # the readers only
 endif()
 
 # ---------------------------------------------------------------- benchmarks
