@@ -93,13 +93,16 @@ endfunction()
 mercator_module(core LIBS TBB::tbb)
 mercator_module(io DEPS core)
 mercator_module(numerics DEPS core LIBS SuiteSparse::SuiteSparse TBB::tbb)
-mercator_module(metrics DEPS core numerics)
+mercator_module(metrics DEPS core numerics LIBS TBB::tbb)
 mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
 if(TARGET test_render)  # the render tests decode PNGs with cairo
   target_link_libraries(test_render PRIVATE PkgConfig::CAIRO)
 endif()
 mercator_module(remesh DEPS core)
+if(TARGET test_param)  # the param tests read the shared meshes
+  target_link_libraries(test_param PRIVATE mercator_io)
+endif()
 
 add_library(mercator INTERFACE)
 target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES})

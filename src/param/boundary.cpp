@@ -4,6 +4,7 @@
 #include <mercator/param/boundary.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>

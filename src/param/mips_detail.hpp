@@ -1,0 +1,110 @@
+//! \file mips_detail.hpp
+//! Internals of the MIPS optimizers (mips.hpp): flat level meshes, the local sweep, the collapse
+//! hierarchy and the global Newton solver. Not public.
+#pragma once
+
+#include <mercator/param/mips.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace mercator::mips_detail {
+
+//! SplitMix64: a small deterministic generator (the same sequence on every platform).
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  //! Uniform in [0, n).
+  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
+  template <class T>
+  void shuffle(std::vector<T>& items) {
+    for (std::size_t i = items.size(); i > 1; --i) std::swap(items[i - 1], items[below(i)]);
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+//! Signed double area of the uv triangle (a, b, c): positive when counter-clockwise.
+inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+//! One level of the hierarchy (or the input mesh) as flat arrays over global vertex ids.
+struct LevelMesh {
+  int num_vertices = 0;            //!< global vertex count (uv array size)
+  std::vector<int> tris;           //!< 3 per face, counter-clockwise
+  std::vector<double> cot;         //!< 3 per face: cot of the 3D angle at each corner
+  std::vector<int> vertices;       //!< the vertices that belong to this level
+  std::vector<int> corner_offsets; //!< CSR over global ids: corners (3 f + k) at each vertex
+  std::vector<int> corners;
+  std::vector<std::uint8_t> movable;  //!< per global id
+  [[nodiscard]] std::size_t num_faces() const { return tris.size() / 3; }
+};
+
+//! Builds cotangents and the corner CSR. Faces of (near) zero 3D area get zero cotangents: they
+//! carry no energy but are still kept from flipping.
+[[nodiscard]] LevelMesh make_level(int num_vertices, std::vector<int> tris,
+                                   const std::vector<double>& positions,
+                                   const std::vector<std::uint8_t>& on_boundary,
+                                   bool free_boundary);
+
+//! E_M of the level (eq. 1.23 via eq. 1.21); +inf when a weighted face is not counter-clockwise.
+[[nodiscard]] double level_energy(const LevelMesh& level, const std::vector<Vec2>& uv);
+//! Number of faces whose signed uv area is not positive.
+[[nodiscard]] std::size_t level_flips(const LevelMesh& level, const std::vector<Vec2>& uv);
+
+//! One sweep of *optimize*: every movable vertex of the level once, in the order given.
+void local_sweep(const LevelMesh& level, const std::vector<int>& order, std::vector<Vec2>& uv,
+                 int newton_iterations);
+
+//! A removed vertex and where to put it back (Fig. 1.34, 1.35): psi(v) = sum tau_k psi(corner_k)
+//! with corners[0] the vertex v was collapsed into.
+struct CollapseRecord {
+  int v = -1;
+  int corners[3] = {-1, -1, -1};
+  double tau[3] = {0, 0, 0};
+};
+
+//! Levels coarsest first; records[i] (i >= 1) reinserts the vertices of level i into level i - 1.
+struct Hierarchy {
+  std::vector<std::vector<int>> level_tris;
+  std::vector<std::vector<CollapseRecord>> records;
+  std::size_t rejected = 0;
+};
+
+//! Random independent sets of half-edge collapses (thesis 1.3.3), each level keeping topology
+//! (link condition, boundary edges only for boundary vertices) and keeping every triangle
+//! counter-clockwise in initial_uv, so that the initial map restricted to any level is flip-free.
+[[nodiscard]] Hierarchy build_hierarchy(int num_vertices, const std::vector<int>& tris,
+                                        const std::vector<double>& positions,
+                                        const std::vector<std::uint8_t>& on_boundary,
+                                        const std::vector<Vec2>& initial_uv,
+                                        std::size_t coarsest_faces, int max_levels, Rng& rng);
+
+//! Puts the vertices of `records` back (Fig. 1.35) into `fine` (the level they belong to). A
+//! vertex whose parametric position would flip one of its triangles is moved into the kernel of
+//! its one-ring instead; returns how many were.
+//! \throw SolverError if no kernel point is found (cannot happen for a flip-free coarse map).
+std::size_t reinsert(const LevelMesh& fine, const std::vector<CollapseRecord>& records,
+                     std::vector<Vec2>& uv);
+
+//! Projected Newton on E_M over all movable vertices (global optimizer).
+class GlobalNewton {
+ public:
+  GlobalNewton(const LevelMesh& level, const std::vector<double>& positions);
+  ~GlobalNewton();
+  //! One iteration; returns the new energy (never above the old one).
+  double iterate(std::vector<Vec2>& uv);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mercator::mips_detail
