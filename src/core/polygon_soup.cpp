@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -136,11 +137,35 @@ bool repeated_corner(const Tri& t) {
   return t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
 }
 
-//! Index of the first point of each run of exactly equal coordinates (sorted lexicographically);
-//! rep[i] == i for the first occurrence. Non-finite points are their own representatives.
+//! For each point, the smallest index of a point with exactly the same coordinates (itself when it
+//! is the first); non-finite points are their own representatives. Points are bucketed by a hash
+//! of their coordinates (sorting 64-bit keys is much faster than sorting points), then each bucket
+//! of equal hashes is sorted exactly.
 std::vector<int> coincident_representatives(const std::vector<Point3>& pts) {
-  std::vector<int> order(pts.size());
-  std::iota(order.begin(), order.end(), 0);
+  auto bits = [](double x) {
+    if (x == 0.0) x = 0.0;  // -0 == +0
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  };
+  auto mix = [](std::uint64_t h) {  // splitmix64 finalizer
+    h ^= h >> 30;
+    h *= 0xbf58476d1ce4e5b9ULL;
+    h ^= h >> 27;
+    h *= 0x94d049bb133111ebULL;
+    return h ^ (h >> 31);
+  };
+  std::vector<std::pair<std::uint64_t, int>> keys;
+  keys.reserve(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Point3& p = pts[i];
+    if (!finite(p)) continue;
+    const std::uint64_t h = mix(mix(mix(bits(p.x())) ^ bits(p.y())) ^ bits(p.z()));
+    keys.emplace_back(h, static_cast<int>(i));
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<int> rep(pts.size());
+  std::iota(rep.begin(), rep.end(), 0);
   auto less = [&](int a, int b) {
     const Point3 &p = pts[a], &q = pts[b];
     if (p.x() != q.x()) return p.x() < q.x();
@@ -148,16 +173,18 @@ std::vector<int> coincident_representatives(const std::vector<Point3>& pts) {
     if (p.z() != q.z()) return p.z() < q.z();
     return a < b;
   };
-  std::vector<int> rep(pts.size());
-  std::iota(rep.begin(), rep.end(), 0);
-  std::vector<int> finite_order;
-  finite_order.reserve(pts.size());
-  for (int i : order)
-    if (finite(pts[i])) finite_order.push_back(i);
-  std::sort(finite_order.begin(), finite_order.end(), less);
-  for (std::size_t k = 1; k < finite_order.size(); ++k) {
-    const int a = finite_order[k - 1], b = finite_order[k];
-    if (pts[a] == pts[b]) rep[b] = rep[a];  // runs are sorted by index, so rep[a] is the first
+  std::vector<int> run;
+  for (std::size_t b = 0; b < keys.size();) {
+    std::size_t e = b + 1;
+    while (e < keys.size() && keys[e].first == keys[b].first) ++e;
+    if (e - b > 1) {
+      run.clear();
+      for (std::size_t k = b; k < e; ++k) run.push_back(keys[k].second);
+      std::sort(run.begin(), run.end(), less);
+      for (std::size_t k = 1; k < run.size(); ++k)
+        if (pts[run[k - 1]] == pts[run[k]]) rep[run[k]] = rep[run[k - 1]];
+    }
+    b = e;
   }
   return rep;
 }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -166,6 +167,20 @@ TEST(Validate, FindsNonFiniteDuplicateIsolatedDegenerateAndOutOfRange) {
     EXPECT_EQ(issues(r), std::set<std::string>{"out_of_range_indices"});
     EXPECT_EQ(r.out_of_range_indices.first_ids, Ids{2});
   }
+}
+
+TEST(Validate, DuplicatesCompareCoordinatesExactly) {
+  // -0 equals +0; a difference in the last bit is no duplicate; many copies of one point
+  PolygonSoup s;
+  s.points = {Point3(0, 1, 2), Point3(-0.0, 1, 2), Point3(std::nextafter(0.0, 1.0), 1, 2)};
+  for (int i = 0; i < 50; ++i) s.points.emplace_back(5, 5, 5);
+  for (int i = 0; i + 2 < static_cast<int>(s.points.size()); i += 3)
+    s.triangles.push_back({i, i + 1, i + 2});
+  s.triangles.push_back({0, 1, 2});
+  const ValidationReport r = validate(s);
+  EXPECT_EQ(r.duplicate_vertices.count, 1u + 49u);
+  EXPECT_EQ(r.duplicate_vertices.first_ids.front(), 1u);
+  EXPECT_EQ(r.duplicate_vertices.first_ids[1], 4u);  // 3 is the first (5, 5, 5)
 }
 
 TEST(Validate, KeepsOnlyTheFirstTenIds) {
