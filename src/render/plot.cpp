@@ -212,7 +212,8 @@ PlotResult plot_lines(const PlotOptions& options) {
     result.warnings.push_back(std::to_string(result.points_skipped) +
                               " points were left out (not finite, or <= 0 on a log axis)");
   }
-  if (result.points_drawn == 0) result.warnings.push_back("no drawable points; empty axes drawn");
+  if (result.points_drawn == 0)
+    result.warnings.emplace_back("no drawable points; empty axes drawn");
 
   Axis xa, ya;
   xa.log = options.log_x;
