@@ -309,6 +309,19 @@ LayoutResult draw_uv_layout(const SurfaceMesh& mesh, const std::vector<Vec2>& uv
     cairo_stroke(cr);
   }
 
+  if (!options.highlight_faces.empty() && !options.highlight_label.empty()) {
+    const double small = 0.85 * font;
+    const double cy = size - 0.5 * margin;
+    cairo_rectangle(cr, margin, cy - 0.4 * small, 0.8 * small, 0.8 * small);
+    set_color(cr, options.highlight_color);
+    cairo_fill(cr);
+    set_color(cr, kInk);
+    set_font(cr, small);
+    draw_text(cr, margin + 1.3 * small, cy,
+              options.highlight_label + ": " + std::to_string(options.highlight_faces.size()), 0.0,
+              0.5);
+  }
+
   // ---- title
   if (!options.title.empty()) {
     set_color(cr, kInk);

@@ -35,6 +35,8 @@ struct LayoutOptions {
   //! Faces drawn on top in highlight_color with an outline, e.g. DistortionMetrics::flipped_faces.
   std::vector<int> highlight_faces;
   Rgb highlight_color{1.0, 0.0, 0.0};
+  //! With highlight faces: a swatch and "<label>: <count>" in the bottom-left corner; empty: none.
+  std::string highlight_label = "flipped faces";
   //! Draw the triangle edges; unset (auto): only for at most 200,000 faces whose mean edge is at
   //! least 2 pixels long in the picture.
   std::optional<bool> draw_edges;
