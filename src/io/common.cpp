@@ -26,11 +26,15 @@ std::string read_file_bytes(const std::filesystem::path& path) {
   if (!file) {
     throw IOError(path.string() + ": cannot open: " + std::strerror(errno));
   }
+  // Read straight into the string when the size is known (one copy), then whatever follows.
   std::string bytes;
   if (std::fseek(file.get(), 0, SEEK_END) == 0) {
     const long size = std::ftell(file.get());
-    if (size > 0) bytes.reserve(static_cast<std::size_t>(size));
     std::fseek(file.get(), 0, SEEK_SET);
+    if (size > 0) {
+      bytes.resize(static_cast<std::size_t>(size));
+      bytes.resize(std::fread(bytes.data(), 1, bytes.size(), file.get()));
+    }
   }
   char chunk[1 << 16];
   while (true) {

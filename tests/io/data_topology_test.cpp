@@ -56,8 +56,8 @@ TEST_P(DataTopology, MatchesTheReadmeTable) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedMeshes, DataTopology, ::testing::ValuesIn(kTable),
-                         [](const auto& info) {
-                           std::string name = info.param.file;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param.file;
                            name = name.substr(0, name.size() - 4);
                            for (char& c : name) {
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';

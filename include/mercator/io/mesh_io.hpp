@@ -27,7 +27,11 @@ struct MeshFileContent {
   std::vector<std::string> warnings;
 };
 
-//! Parses a file without repairing anything.
+//! Parses a file without repairing anything. Polygons with more than three corners are
+//! triangulated by ear clipping in their best-fit plane (fanned beyond 512 corners). OBJ `vt`
+//! become per-vertex UVs when every face corner has one (a vertex used with several different
+//! `vt` keeps the first, with a warning). STL corners are one point per facet corner, unmerged.
+//! A file without faces is returned as it is (read_mesh rejects it).
 //! \throw IOError if the file is missing, a directory, or unreadable;
 //!        InputError (message names the file and the problem) if it is empty, truncated,
 //!        malformed, has NaN/Inf coordinates, negative counts or out-of-range indices.
@@ -59,9 +63,11 @@ struct WriteMeshOptions {
   bool binary = false;        //!< PLY and STL: binary little-endian instead of ascii
 };
 
-//! Writes atomically (temporary file + rename), format by extension.
+//! Writes atomically (temporary file + rename), format by extension, numbers in the shortest
+//! form that reads back to the same double. `uv` is indexed like mesh.vertices() in order.
 //! \throw IOError on failure (an existing file at `path` is left untouched);
-//!        InputError if uv is given with the wrong size.
+//!        InputError if the extension is unknown, uv is given with the wrong size or non-finite
+//!        values, or (PLY) a face has more than 255 corners.
 void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
                 const WriteMeshOptions& options = {});
 
