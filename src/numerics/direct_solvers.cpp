@@ -32,10 +32,10 @@ class Cholmod {
     cholmod_start(&common_);
     common_.print = 0;  // the library never prints
     common_.supernodal = CHOLMOD_SUPERNODAL;
-    // Ordering: METIS nested dissection gave the least fill and the fastest factorization on
-    // 2D-manifold Laplacians (bench/solver_bench.cpp; CHOLMOD's default tries AMD first).
-    common_.nmethods = 1;
-    common_.method[0].ordering = CHOLMOD_METIS;
+    // Ordering: CHOLMOD's default (nmethods = 0: AMD, and METIS only when AMD's fill is poor).
+    // On 2D-manifold Laplacians METIS saves 15-20% of the fill but its ordering costs more than
+    // that saves: 530k-unknown grid, AMD 3.1 CPU-s in total vs METIS 6.0 (bench/solver_bench.cpp).
+    common_.nmethods = 0;
     common_.postorder = 1;
   }
   ~Cholmod() {

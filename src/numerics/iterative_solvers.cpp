@@ -18,24 +18,16 @@ namespace mercator::numerics_detail {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMaxColumns = kMaxIterativeColumns;
 
-//! Per-column accumulators: a stack array for K known at compile time, else a heap buffer
-//! allocated once (outside the loops).
+//! Per-column accumulators on the stack: K of them, or kMaxColumns when K = 0 (the column
+//! count is only known at run time).
 template <int K>
 struct Lanes {
-  std::array<double, K> v{};
+  std::array<double, (K > 0 ? K : kMaxColumns)> v{};
   explicit Lanes(int /*k*/) {}
   double& operator[](int c) { return v[static_cast<size_t>(c)]; }
   double operator[](int c) const { return v[static_cast<size_t>(c)]; }
-  double* data() { return v.data(); }
-};
-template <>
-struct Lanes<0> {
-  std::vector<double> v;
-  explicit Lanes(int k) : v(static_cast<size_t>(k), 0.0) {}
-  double& operator[](int c) { return v[static_cast<size_t>(c)]; }
-  double operator[](int c) const { return v[static_cast<size_t>(c)]; }
-  double* data() { return v.data(); }
 };
 
 //! The system in the form the kernels read.
@@ -743,6 +735,10 @@ const char* method_title(SolverKind kind) {
 LinearSolveResult solve_iterative(const SparseMatrix& A, const RowMajorMatrix& rows,
                                   const Eigen::MatrixXd& B, const SolverOptions& options,
                                   const Eigen::MatrixXd* x0) {
+  if (B.cols() > kMaxColumns)
+    throw InputError("solve_linear: " + std::to_string(B.cols()) + " right-hand sides; the " +
+                     "iterative solvers take at most " + std::to_string(kMaxColumns) +
+                     " at once (use direct, or split B)");
   System s;
   s.n = static_cast<int>(A.rows());
   s.k = static_cast<int>(B.cols());

@@ -8,6 +8,9 @@
 
 namespace mercator::numerics_detail {
 
+//! Most right-hand-side columns an iterative solve iterates together.
+constexpr int kMaxIterativeColumns = 64;
+
 //! Row-major matrix (compressed sparse rows) borrowed from an Eigen matrix; rows sorted.
 struct CsrView {
   int n = 0;

@@ -22,8 +22,8 @@ enum class SolverKind {
   sor,           //!< M = D + omega L (successive over-relaxation)
   cg,            //!< conjugate gradients (symmetric positive definite only)
   pcg,           //!< CG with the diagonal preconditioner M = diag(A) (Prop. 1.4)
-  bicg,          //!< biconjugate gradients (non-symmetric)
-  bicgstab,      //!< stabilized BiCG (van der Vorst)
+  bicg,          //!< biconjugate gradients (non-symmetric), M = diag(A) (identity for eq. 1.15)
+  bicgstab,      //!< stabilized BiCG (van der Vorst), right-preconditioned with M = diag(A)
 };
 
 //! Name as used on the command line ("gauss-seidel", ...); and the inverse.
@@ -33,26 +33,33 @@ enum class SolverKind {
 
 //! One iteration's convergence sample (thesis Fig. 1.19-1.23).
 struct ConvergenceSample {
-  int iteration = 0;
-  double residual = 0.0;  //!< ||B - A X||_F / ||B||_F
+  int iteration = 0;      //!< k; sample 0 is the starting guess
+  double residual = 0.0;  //!< ||B - A X(k)||_F / ||B||_F (Krylov methods: their recursive residual)
   double error = 0.0;     //!< e(k)/e(0) against `reference` (mean row distance), NaN without one
 };
 
 struct SolverOptions {
   SolverKind kind = SolverKind::direct;
-  bool symmetric = false;          //!< A is symmetric positive definite (enables CHOLMOD, CG, PCG)
-  double omega = 1.9;              //!< SOR relaxation, 0 < omega < 2 (thesis: 2 - eps)
-  double tolerance = 1e-10;        //!< iterative: stop when the relative residual is below this
-  int max_iterations = 100000;     //!< iterative: give up after this many iterations
-  bool record_trace = false;       //!< fill SolveStats::trace, one sample per iteration
-  const Eigen::MatrixXd* reference = nullptr;  //!< exact solution for the normalized error e(k)/e(0)
-  std::function<void(int iteration, double residual)> progress;  //!< optional, every iteration
+  //! A is symmetric positive definite (enables CHOLMOD, CG, PCG); checked: A(i,j) and A(j,i)
+  //! may differ by at most 1e-12 max|A|.
+  bool symmetric = false;
+  double omega = 1.9;  //!< SOR relaxation, 0 < omega < 2 (thesis: 2 - eps); checked for sor only
+  //! Iterative: stop when every column c has ||b_c - A x_c|| <= tolerance ||b_c|| (||B||_F for a
+  //! zero column). Direct: converged when the relative residual is below max(tolerance, 1e-8).
+  double tolerance = 1e-10;
+  int max_iterations = 100000;  //!< iterative: give up after this many iterations
+  bool record_trace = false;    //!< fill SolveStats::trace, one sample per iteration (and k = 0)
+  const Eigen::MatrixXd* reference =
+      nullptr;  //!< exact solution for the normalized error e(k)/e(0)
+  //! Optional, called with each trace sample (k = 0, 1, ...), whether or not it is recorded.
+  std::function<void(int iteration, double residual)> progress;
 };
 
 struct SolveStats {
-  std::string method;  //!< "cholmod-supernodal", "umfpack", "pcg", ...
-  int iterations = 0;  //!< 1 for a direct solve
-  double residual = 0.0;
+  std::string
+      method;  //!< "cholmod-supernodal", "umfpack", "sparselu" (fallback), or to_string(kind)
+  int iterations = 0;     //!< 1 for a direct solve; iterative: until the last column converged
+  double residual = 0.0;  //!< true ||B - A X||_F / ||B||_F of the returned X
   bool converged = false;
   double seconds_factorize = 0.0;  //!< symbolic + numeric factorization (direct)
   double seconds_solve = 0.0;      //!< triangular solves or iterations
@@ -64,10 +71,17 @@ struct LinearSolveResult {
   SolveStats stats;
 };
 
-//! Solves A X = B. `x0` is the starting guess of the iterative methods (zero if null).
-//! Non-convergence is reported in stats, not thrown.
-//! \throw InputError on mismatched sizes or invalid options (cg on a non-symmetric system,
-//!        omega outside (0, 2)); SolverError when a direct factorization fails (singular A).
+//! Solves A X = B (all columns of B at once: one factorization, or one sweep of the matrix per
+//! iteration for all columns). `x0` is the starting guess of the iterative methods (zero if null).
+//! Non-convergence of an iterative method is reported in stats, not thrown.
+//! \pre A square, B.rows() == A.rows(), all entries finite.
+//! \throw InputError on mismatched sizes, non-finite entries or invalid options: cg/pcg on a
+//!        non-symmetric system, symmetric = true for a matrix that is not, omega outside (0, 2)
+//!        for sor, tolerance <= 0, max_iterations < 0, a zero diagonal entry for jacobi /
+//!        gauss_seidel / sor, a non-positive one for pcg, more than 64 columns in B for an
+//!        iterative method.
+//! \throw SolverError when a direct factorization fails: A singular (a zero pivot, not positive
+//!        definite when symmetric, or singular to working precision: residual above 1e-6).
 [[nodiscard]] LinearSolveResult solve_linear(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                              const SolverOptions& options = {},
                                              const Eigen::MatrixXd* x0 = nullptr);
