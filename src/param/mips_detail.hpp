@@ -33,15 +33,17 @@ class Rng {
 };
 
 //! Signed double area of the uv triangle (a, b, c): positive when counter-clockwise.
-inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 //! One level of the hierarchy (or the input mesh) as flat arrays over global vertex ids.
 struct LevelMesh {
-  int num_vertices = 0;            //!< global vertex count (uv array size)
-  std::vector<int> tris;           //!< 3 per face, counter-clockwise
-  std::vector<double> cot;         //!< 3 per face: cot of the 3D angle at each corner
-  std::vector<int> vertices;       //!< the vertices that belong to this level
-  std::vector<int> corner_offsets; //!< CSR over global ids: corners (3 f + k) at each vertex
+  int num_vertices = 0;             //!< global vertex count (uv array size)
+  std::vector<int> tris;            //!< 3 per face, counter-clockwise
+  std::vector<double> cot;          //!< 3 per face: cot of the 3D angle at each corner
+  std::vector<int> vertices;        //!< the vertices that belong to this level
+  std::vector<int> corner_offsets;  //!< CSR over global ids: corners (3 f + k) at each vertex
   std::vector<int> corners;
   std::vector<std::uint8_t> movable;  //!< per global id
   [[nodiscard]] std::size_t num_faces() const { return tris.size() / 3; }
