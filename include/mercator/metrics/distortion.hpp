@@ -44,7 +44,9 @@
 //!   this is the degree argument: with every face positively oriented the number of preimages of a
 //!   point equals the sum of the loops' winding numbers around it.
 //!
-//! Means and sums are over V; with V empty the means and stretches are +infinity and the sums 0.
+//! Means and sums are over V; with V empty the means and stretches are +infinity, mips_energy is 0
+//! (dirichlet_energy still sums the non-degenerate faces) and per_face_area_ratio is a_t / A_t.
+//! A closed mesh has no boundary loop: boundary_simple holds vacuously, and it always has flips.
 #pragma once
 
 #include <mercator/core/surface_mesh.hpp>
