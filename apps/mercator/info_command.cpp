@@ -24,7 +24,8 @@ IssueList validation_issues(const ValidationReport& v) {
           {"duplicate_vertices", &v.duplicate_vertices},
           {"isolated_vertices", &v.isolated_vertices},
           {"non_finite_coordinates", &v.non_finite_coordinates},
-          {"inconsistent_orientation", &v.inconsistent_orientation}};
+          {"inconsistent_orientation", &v.inconsistent_orientation},
+          {"out_of_range_indices", &v.out_of_range_indices}};
 }
 
 nlohmann::json validation_json(const ValidationReport& v) {

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "outputs.hpp"
 
+#include <mercator/error.hpp>
 #include <mercator/metrics/distortion.hpp>
 #include <mercator/param/linear.hpp>
 
