@@ -120,6 +120,7 @@ TEST(Figure113, ConvexWeightsWithANonConvexBoundaryAreNotBijective) {
 
 TEST(Bijectivity, ConvexCombinationMapsWithConvexBoundariesNeverFlip) {
   for (const std::string& name : testing::disc_meshes()) {
+    if (testing::sanitized() && name == "lion-head.off") continue;  // slow under ASan
     const SurfaceMesh m = testing::load(name);
     for (Weights w : {Weights::uniform, Weights::centripetal, Weights::chord,
                       Weights::shape_preserving, Weights::mean_value})
