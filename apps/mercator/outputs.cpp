@@ -110,6 +110,29 @@ void write_convergence(const std::filesystem::path& csv, const SolveStats& stats
   });
 }
 
+void write_energy_trace(const std::filesystem::path& csv, const std::vector<double>& energies,
+                        const std::string& optimizer) {
+  writing([&] {
+    write_file_atomically(csv, [&](std::ostream& out) {
+      out << "sweep,energy\n";
+      char line[64];
+      for (std::size_t i = 0; i < energies.size(); ++i) {
+        std::snprintf(line, sizeof line, "%zu,%.17g\n", i, energies[i]);
+        out << line;
+      }
+    });
+    PlotOptions plot;
+    plot.path = std::filesystem::path(csv).replace_extension(".png");
+    plot.title = "MIPS energy, " + optimizer + " optimizer (thesis 1.3)";
+    plot.x_label = "sweep (finest level)";
+    plot.y_label = "E_M";
+    PlotSeries e{"E_M", {}, energies};
+    for (std::size_t i = 0; i < energies.size(); ++i) e.xs.push_back(double(i));
+    plot.series = {e};
+    (void)plot_lines(plot);
+  });
+}
+
 nlohmann::json solver_stats_json(const SolveStats& s) {
   return {{"method", s.method},
           {"iterations", s.iterations},

@@ -36,6 +36,10 @@ void write_layout(const std::filesystem::path& path, const SurfaceMesh& mesh,
 void write_convergence(const std::filesystem::path& csv, const SolveStats& stats,
                        const std::string& solver);
 
+//! sweep,energy rows and a plot FILE.png next to FILE.csv.
+void write_energy_trace(const std::filesystem::path& csv, const std::vector<double>& energies,
+                        const std::string& optimizer);
+
 nlohmann::json solver_stats_json(const SolveStats& stats);
 nlohmann::json metrics_json(const DistortionMetrics& metrics);
 
