@@ -15,6 +15,7 @@
 #include <tbb/parallel_reduce.h>
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include <cmath>
@@ -28,6 +29,7 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix4d = Eigen::Matrix4d;
 using Vector4d = Eigen::Vector4d;
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+constexpr int kSupernodalVariables = 100000;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Smallest t > 0 with s0 + s1 t + s2 t^2 = 0 (infinity if none).
@@ -62,7 +64,11 @@ struct GlobalNewton::Impl {
   std::vector<int> slot;  // per face, 21 lower-triangle entries of the 6 x 6 block (or -1)
   std::vector<Vector6d> face_grad;
   std::vector<Matrix6d> face_hess;
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
+  // Small systems: Eigen's simplicial Cholesky (no BLAS threads to wake); large ones: CHOLMOD's
+  // supernodal factorization. The symbolic analysis is done once either way.
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> supernodal;
+  Eigen::SimplicialLLT<SparseMatrix, Eigen::Lower> simplicial;
+  bool use_supernodal = false;
   bool analyzed = false;
   double shift = 1e-8;
 
@@ -230,14 +236,25 @@ struct GlobalNewton::Impl {
       SparseMatrix shifted = hessian;
       for (int i = 0; i < num_vars; ++i) shifted.coeffRef(i, i) += shift * mean_diag;
       if (!analyzed) {
-        llt.analyzePattern(shifted);
+        use_supernodal = num_vars > kSupernodalVariables;
+        if (use_supernodal) {
+          supernodal.analyzePattern(shifted);
+        } else {
+          simplicial.analyzePattern(shifted);
+        }
         analyzed = true;
       }
-      llt.factorize(shifted);
-      if (llt.info() == Eigen::Success) {
-        dir = -llt.solve(grad);
-        if (llt.info() == Eigen::Success && dir.allFinite()) break;
+      bool ok = false;
+      if (use_supernodal) {
+        supernodal.factorize(shifted);
+        ok = supernodal.info() == Eigen::Success;
+        if (ok) dir = -supernodal.solve(grad);
+      } else {
+        simplicial.factorize(shifted);
+        ok = simplicial.info() == Eigen::Success;
+        if (ok) dir = -simplicial.solve(grad);
       }
+      if (ok && dir.allFinite()) break;
       dir.resize(0);
       shift *= 10.0;
     }

@@ -87,18 +87,28 @@ Vec2 newton_local(const LocalTri* t, int n, int max_iterations, double& e_before
     }
     double step = std::min(1.0, 0.9 * t_max);
     double e_new = kInf;
-    int halvings = 0;
-    for (; halvings < 40; ++halvings) {
+    bool accepted = false;
+    for (int halvings = 0; halvings < 40 && !accepted; ++halvings) {
       e_new = local_energy(t, n, x + step * d);
-      if (e_new <= e + 1e-4 * step * slope) break;
+      if (e_new <= e + 1e-4 * step * slope) {
+        accepted = true;
+        break;
+      }
+      // Next to the minimum E_u is flat to rounding (the error is squared): take the full
+      // Newton step when it changes E_u by rounding only, so the position still converges.
+      if (halvings == 0 && step == 1.0 && e_new <= e + 1e-14 * std::abs(e)) {
+        accepted = true;
+        break;
+      }
       step *= 0.5;
     }
-    if (halvings == 40 || !(e_new < e)) break;
+    if (!accepted) break;
     x += step * d;
     ++iterations;
     const double decrease = e - e_new;
     e = e_new;
-    if ((step * d).squaredNorm() < 1e-24 * scale2 || decrease < 1e-15 * e) break;
+    // Quadratic convergence: after a step of relative length 1e-7 the error is negligible.
+    if ((step * d).squaredNorm() < 1e-14 * scale2 || !(decrease > 0.0)) break;
   }
   e_after = e;
   return x;

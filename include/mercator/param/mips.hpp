@@ -71,8 +71,9 @@ struct MipsOptions {
   std::size_t coarsest_faces = 64;
   //! hierarchical: at most this many levels (including the input mesh).
   int max_levels = 64;
-  //! hierarchical: tolerance on the levels coarser than the input (they only give a start).
-  double coarse_tolerance = 1e-4;
+  //! hierarchical: tolerance on the levels coarser than the input. Converging them well is cheap
+  //! and removes the smooth error that sweeps on the fine level are slow to remove.
+  double coarse_tolerance = 1e-6;
   //! Optional, called after every sweep (iteration) of every level.
   std::function<void(const MipsProgress&)> progress;
 };
