@@ -364,12 +364,12 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MipsOnDiscs,
                                            DiscCase{"patch-01.off", MipsOptimizer::hierarchical},
                                            DiscCase{"patch-01.off", MipsOptimizer::global},
                                            DiscCase{"lion-head.off", MipsOptimizer::global}),
-                         [](const auto& info) {
-                           std::string name = info.param.mesh;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param.mesh;
                            name = name.substr(0, name.find('.'));
                            for (char& ch : name)
                              if (ch == '-') ch = '_';
-                           return name + "_" + to_string(info.param.optimizer);
+                           return name + "_" + to_string(param_info.param.optimizer);
                          });
 
 // The three optimizers find the same minimum (thesis: "optimize yielded the same minimum for
@@ -415,8 +415,8 @@ TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Meshes, MipsAgreement, ::testing::Values("nefertiti.off", "lion-head.off"),
-                         [](const auto& info) {
-                           std::string n = info.param;
+                         [](const auto& param_info) {
+                           std::string n = param_info.param;
                            n = n.substr(0, n.find('.'));
                            for (char& ch : n)
                              if (ch == '-') ch = '_';
