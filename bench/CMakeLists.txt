@@ -1,3 +1,5 @@
 # Benchmarks: side-by-side with peers in the same run (see docs/BENCHMARKS.md). `make bench`.
 add_executable(bench_io io_bench.cpp)
 target_link_libraries(bench_io PRIVATE mercator)
+add_executable(bench_param param_bench.cpp)
+target_link_libraries(bench_param PRIVATE mercator)

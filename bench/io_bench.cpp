@@ -5,7 +5,7 @@
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/remesh/subdivision.hpp>
 
-#include <CGAL/IO/polygon_mesh_io.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 
 #include <filesystem>
 #include <iostream>

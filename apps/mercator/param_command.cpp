@@ -202,7 +202,9 @@ int run_param(const ParamArgs& a) {
   const auto write_start = std::chrono::steady_clock::now();
   write_uv_mesh(a.output, read.mesh, param.uv, !a.no_texture);
   if (!a.layout.empty())
-    write_layout(a.layout, read.mesh, param.uv, metrics, a.method + " / " + a.boundary);
+    write_layout(a.layout, read.mesh, param.uv, metrics,
+                 a.method == "mips" ? "mips (" + a.optimizer + "), free boundary, from " + a.init + " / " + a.boundary
+                                    : a.method + " / " + a.boundary);
   if (!a.convergence.empty()) write_convergence(a.convergence, param.stats, a.solver);
 
   report["input"] = input_json(read.mesh, summarize_topology(read.mesh));

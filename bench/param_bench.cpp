@@ -1,0 +1,112 @@
+// Linear parameterizations, mercator vs CGAL 5.5 Surface_mesh_parameterization, same meshes, same
+// run: uniform (Barycentric_mapping), harmonic (Discrete_conformal_map), mean value
+// (Mean_value_coordinates), all with the arc-length circle boundary. In-process times (file I/O
+// excluded), medians, peak memory per run (forked child), and E_M of both results.
+// Usage: bench_param [data-dir] [out-dir] [max-level]
+#include "bench_util.hpp"
+
+#include <mercator/io/mesh_io.hpp>
+#include <mercator/metrics/distortion.hpp>
+#include <mercator/param/linear.hpp>
+#include <mercator/remesh/subdivision.hpp>
+
+#include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/parameterize.h>
+
+#include <filesystem>
+#include <iostream>
+
+namespace fs = std::filesystem;
+namespace SMP = CGAL::Surface_mesh_parameterization;
+using namespace mercator;
+
+namespace {
+
+using Border = SMP::Circular_border_arc_length_parameterizer_3<SurfaceMesh>;
+
+template <class Parameterizer>
+std::pair<double, double> run_cgal(const SurfaceMesh& input) {
+  SurfaceMesh mesh = input;
+  auto uvmap = mesh.add_property_map<Vertex, Kernel::Point_2>("v:uv").first;
+  const auto start = std::chrono::steady_clock::now();
+  Halfedge border;  // a disc has one border: any border halfedge
+  for (Halfedge h : mesh.halfedges())
+    if (mesh.is_border(h)) {
+      border = h;
+      break;
+    }
+  const SMP::Error_code err = SMP::parameterize(mesh, Parameterizer(), border, uvmap);
+  const double seconds = bench::seconds_since(start);
+  if (err != SMP::OK) throw std::runtime_error("CGAL parameterize failed");
+  std::vector<Vec2> uv(mesh.number_of_vertices());
+  for (Vertex v : mesh.vertices()) uv[v.idx()] = {uvmap[v].x(), uvmap[v].y()};
+  return {seconds, measure_distortion(mesh, uv).mips_energy};
+}
+
+std::pair<double, double> run_ours(const SurfaceMesh& mesh, Weights w) {
+  LinearParamOptions o;
+  o.weights = w;
+  o.boundary = BoundaryMap::circle;
+  const auto start = std::chrono::steady_clock::now();
+  const Parameterization p = parameterize_linear(mesh, o);
+  const double seconds = bench::seconds_since(start);
+  return {seconds, measure_distortion(mesh, p.uv).mips_energy};
+}
+
+SurfaceMesh load_or_subdivide(const fs::path& data, const fs::path& out, int level) {
+  if (level == 0) return read_mesh(data / "lion-head.off").mesh;
+  const fs::path cached = out / ("lion-head-loop" + std::to_string(level) + ".off");
+  if (fs::exists(cached)) return read_mesh(cached).mesh;
+  SurfaceMesh m = read_mesh(data / "lion-head.off").mesh;
+  (void)loop_subdivide(m, {.levels = level});
+  write_mesh(cached, m);
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/meshes");
+  const fs::path out = argc > 2 ? fs::path(argv[2]) : fs::path("bench-out");
+  const int max_level = argc > 3 ? std::atoi(argv[3]) : 3;
+  fs::create_directories(out);
+  struct Case {
+    std::string name;
+    SurfaceMesh mesh;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"nefertiti", read_mesh(data / "nefertiti.off").mesh});
+  for (int level = 0; level <= max_level; ++level)
+    cases.push_back({level == 0 ? "lion-head" : "lion-head loop" + std::to_string(level),
+                     load_or_subdivide(data, out, level)});
+
+  std::printf("| mesh | vertices | method | mercator s | CGAL s | speed-up | mercator MB | CGAL MB "
+              "| E_M mercator | E_M CGAL | rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases) {
+    const bool huge = c.mesh.number_of_vertices() > 200000;
+    const int ours_runs = huge ? 3 : 5, cgal_runs = huge ? 1 : 3;
+    const std::pair<Weights, std::string> methods[] = {
+        {Weights::uniform, "uniform"}, {Weights::harmonic, "harmonic"}, {Weights::mean_value, "mean-value"}};
+    for (const auto& [w, name] : methods) {
+      const bench::Sample ours = bench::median_of(ours_runs, [&] { return run_ours(c.mesh, w); });
+      bench::Sample cgal;
+      if (w == Weights::uniform)
+        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+      else if (w == Weights::harmonic)
+        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Discrete_conformal_map_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+      else
+        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+      std::printf("| %s | %zu | %s | %.4f | %.4f | %.1fx | %.0f | %.0f | %.8g | %.8g | %.1e |\n",
+                  c.name.c_str(), std::size_t(c.mesh.number_of_vertices()), name.c_str(), ours.seconds,
+                  cgal.seconds, cgal.seconds / ours.seconds, ours.peak_rss_mb, cgal.peak_rss_mb,
+                  ours.value, cgal.value, std::abs(ours.value - cgal.value) / cgal.value);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\nmedians of 5 (mercator) and 3 (CGAL) runs; 3 and 1 above 200k vertices; %s\n",
+              bench::machine_description().c_str());
+  return 0;
+}
