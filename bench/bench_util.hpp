@@ -18,9 +18,9 @@
 namespace mercator::bench {
 
 struct Sample {
-  double seconds = 0.0;       //!< what the work measured itself (in-process, I/O as it decides)
-  double peak_rss_mb = 0.0;   //!< peak resident memory of the child process
-  double value = 0.0;         //!< a result to compare (energy, face count ...)
+  double seconds = 0.0;      //!< what the work measured itself (in-process, I/O as it decides)
+  double peak_rss_mb = 0.0;  //!< peak resident memory of the child process
+  double value = 0.0;        //!< a result to compare (energy, face count ...)
 };
 
 //! Runs work() in a child process; work returns {seconds, value}.

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 using namespace mercator;
 
 int main(int argc, char** argv) {
-  const fs::path source = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/meshes/lion-head.off");
+  const fs::path source =
+      argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/meshes/lion-head.off");
   const fs::path out_dir = argc > 2 ? fs::path(argv[2]) : fs::path("bench-out");
   fs::create_directories(out_dir);
   const fs::path big = out_dir / "lion-head-loop3.off";
@@ -33,12 +34,15 @@ int main(int argc, char** argv) {
   const bench::Sample cgal = bench::median_of(kRuns, [&] {
     const auto t = std::chrono::steady_clock::now();
     SurfaceMesh mesh;
-    if (!CGAL::IO::read_polygon_mesh(big.string(), mesh)) throw std::runtime_error("CGAL read failed");
+    if (!CGAL::IO::read_polygon_mesh(big.string(), mesh))
+      throw std::runtime_error("CGAL read failed");
     return std::pair{bench::seconds_since(t), double(mesh.number_of_faces())};
   });
   std::cout << "| reader | faces | median s | peak MB |\n|---|---|---|---|\n";
-  std::printf("| mercator read_mesh | %.0f | %.3f | %.0f |\n", ours.value, ours.seconds, ours.peak_rss_mb);
-  std::printf("| CGAL read_polygon_mesh | %.0f | %.3f | %.0f |\n", cgal.value, cgal.seconds, cgal.peak_rss_mb);
+  std::printf("| mercator read_mesh | %.0f | %.3f | %.0f |\n", ours.value, ours.seconds,
+              ours.peak_rss_mb);
+  std::printf("| CGAL read_polygon_mesh | %.0f | %.3f | %.0f |\n", cgal.value, cgal.seconds,
+              cgal.peak_rss_mb);
   std::printf("\nspeed-up %.2fx, %d runs each, %s\n", cgal.seconds / ours.seconds, kRuns,
               bench::machine_description().c_str());
   return 0;

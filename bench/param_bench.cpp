@@ -83,26 +83,35 @@ int main(int argc, char** argv) {
     cases.push_back({level == 0 ? "lion-head" : "lion-head loop" + std::to_string(level),
                      load_or_subdivide(data, out, level)});
 
-  std::printf("| mesh | vertices | method | mercator s | CGAL s | speed-up | mercator MB | CGAL MB "
-              "| E_M mercator | E_M CGAL | rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| mesh | vertices | method | mercator s | CGAL s | speed-up | mercator MB | CGAL MB "
+      "| E_M mercator | E_M CGAL | rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const bool huge = c.mesh.number_of_vertices() > 200000;
     const int ours_runs = huge ? 3 : 5, cgal_runs = huge ? 1 : 3;
-    const std::pair<Weights, std::string> methods[] = {
-        {Weights::uniform, "uniform"}, {Weights::harmonic, "harmonic"}, {Weights::mean_value, "mean-value"}};
+    const std::pair<Weights, std::string> methods[] = {{Weights::uniform, "uniform"},
+                                                       {Weights::harmonic, "harmonic"},
+                                                       {Weights::mean_value, "mean-value"}};
     for (const auto& [w, name] : methods) {
       const bench::Sample ours = bench::median_of(ours_runs, [&] { return run_ours(c.mesh, w); });
       bench::Sample cgal;
       if (w == Weights::uniform)
-        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+        cgal = bench::median_of(cgal_runs, [&] {
+          return run_cgal<SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+        });
       else if (w == Weights::harmonic)
-        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Discrete_conformal_map_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+        cgal = bench::median_of(cgal_runs, [&] {
+          return run_cgal<SMP::Discrete_conformal_map_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+        });
       else
-        cgal = bench::median_of(cgal_runs, [&] { return run_cgal<SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, Border>>(c.mesh); });
+        cgal = bench::median_of(cgal_runs, [&] {
+          return run_cgal<SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+        });
       std::printf("| %s | %zu | %s | %.4f | %.4f | %.1fx | %.0f | %.0f | %.8g | %.8g | %.1e |\n",
-                  c.name.c_str(), std::size_t(c.mesh.number_of_vertices()), name.c_str(), ours.seconds,
-                  cgal.seconds, cgal.seconds / ours.seconds, ours.peak_rss_mb, cgal.peak_rss_mb,
-                  ours.value, cgal.value, std::abs(ours.value - cgal.value) / cgal.value);
+                  c.name.c_str(), std::size_t(c.mesh.number_of_vertices()), name.c_str(),
+                  ours.seconds, cgal.seconds, cgal.seconds / ours.seconds, ours.peak_rss_mb,
+                  cgal.peak_rss_mb, ours.value, cgal.value,
+                  std::abs(ours.value - cgal.value) / cgal.value);
       std::fflush(stdout);
     }
   }

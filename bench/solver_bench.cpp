@@ -12,10 +12,12 @@
 //       -o build-numerics/solver_bench
 //   build-numerics/solver_bench [repetitions=3] [mesh=../shared/data/meshes/lion-head.off]
 #include <mercator/numerics/linear_solver.hpp>
+#include <mercator/numerics/ordering.hpp>
 
 #include "bench_util.hpp"
 
 #include <cholmod.h>
+#include <umfpack.h>
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
 
@@ -155,6 +157,7 @@ Problem mesh_problem(const std::string& path, int levels) {
 }
 
 struct Timing {
+  double order = 0;      //!< CPU s: mercator's ordering alone (nd only)
   double analyze = 0;    //!< CPU s: ordering + symbolic factorization
   double factorize = 0;  //!< CPU s: analyze + numeric factorization
   double solve = 0;      //!< CPU s: both right-hand sides
@@ -164,12 +167,29 @@ struct Timing {
 };
 
 //! CHOLMOD C API; ordering < 0: CHOLMOD's default strategy (nmethods = 0).
-Timing run_cholmod(const Problem& p, int ordering, int stype) {
+//! nd_leaf > 0: mercator's nested_dissection_ordering (timed in analyze), given to CHOLMOD.
+//! Supernode relaxation (CHOLMOD's nrelax / zrelax) tried by the "nd" mode; all 0: defaults.
+struct Relax {
+  int n[3] = {0, 0, 0};
+  double z[3] = {0, 0, 0};
+  int supernodal = CHOLMOD_SUPERNODAL;
+};
+Relax g_relax;
+
+Timing run_cholmod(const Problem& p, int ordering, int stype, int nd_leaf = 0) {
   cholmod_common c;
   cholmod_start(&c);
   c.print = 0;
-  c.supernodal = CHOLMOD_SUPERNODAL;
-  if (ordering >= 0) {
+  c.supernodal = g_relax.supernodal;
+  if (g_relax.n[0] > 0)
+    for (int k = 0; k < 3; ++k) {
+      c.nrelax[k] = static_cast<size_t>(g_relax.n[k]);
+      c.zrelax[k] = g_relax.z[k];
+    }
+  if (nd_leaf > 0) {
+    c.nmethods = 1;
+    c.method[0].ordering = CHOLMOD_GIVEN;
+  } else if (ordering >= 0) {
     c.nmethods = 1;
     c.method[0].ordering = ordering;
   }
@@ -193,7 +213,14 @@ Timing run_cholmod(const Problem& p, int ordering, int stype) {
   a.packed = 1;
   Timing t;
   Stopwatch t0;
-  cholmod_factor* L = cholmod_analyze(&a, &c);
+  cholmod_factor* L = nullptr;
+  if (nd_leaf > 0) {
+    std::vector<int> perm = mercator::nested_dissection_ordering(p.A, nd_leaf);
+    t.order = t0.cpu();
+    L = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &c);
+  } else {
+    L = cholmod_analyze(&a, &c);
+  }
   t.analyze = t0.cpu();
   cholmod_factorize(&a, L, &c);
   t.factorize = t0.cpu();
@@ -217,6 +244,56 @@ Timing run_cholmod(const Problem& p, int ordering, int stype) {
   cholmod_free_dense(&x, &c);
   cholmod_free_factor(&L, &c);
   cholmod_finish(&c);
+  return t;
+}
+
+//! The same system made non-symmetric (rows scaled; the pattern stays symmetric), as the
+//! shape-preserving / mean value weights give.
+Problem row_scaled(const Problem& p) {
+  Problem q = p;
+  for (int k = 0; k < q.A.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(q.A, k); it; ++it)
+      it.valueRef() *= 1.0 + 0.5 * std::sin(static_cast<double>(it.row()));
+  return q;
+}
+
+//! UMFPACK LU with the given strategy; nd: mercator's ordering given (UMFPACK_ORDERING_GIVEN).
+Timing run_umfpack(const Problem& p, int strategy, bool nd) {
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  control[UMFPACK_STRATEGY] = strategy;
+  const int n = static_cast<int>(p.A.rows());
+  const int* ap = p.A.outerIndexPtr();
+  const int* ai = p.A.innerIndexPtr();
+  const double* ax = p.A.valuePtr();
+  Timing t;
+  Stopwatch t0;
+  void* sym = nullptr;
+  void* num = nullptr;
+  if (nd) {
+    std::vector<int> perm = mercator::nested_dissection_ordering(p.A, 64);
+    t.order = t0.cpu();
+    control[UMFPACK_ORDERING] = UMFPACK_ORDERING_GIVEN;
+    umfpack_di_qsymbolic(n, n, ap, ai, ax, perm.data(), &sym, control, info);
+  } else {
+    umfpack_di_symbolic(n, n, ap, ai, ax, &sym, control, info);
+  }
+  t.analyze = t0.cpu();
+  umfpack_di_numeric(ap, ai, ax, sym, &num, control, info);
+  t.factorize = t0.cpu();
+  t.wall_factorize = t0.wall();
+  t.flops = info[UMFPACK_FLOPS];
+  t.lnz = info[UMFPACK_LNZ] + info[UMFPACK_UNZ];
+  t0 = Stopwatch();
+  Eigen::MatrixXd X(p.B.rows(), 2);
+  for (int c = 0; c < 2; ++c)
+    umfpack_di_solve(UMFPACK_A, ap, ai, ax, X.col(c).data(), p.B.col(c).data(), num, control,
+                     info);
+  t.solve = t0.cpu();
+  t.wall_solve = t0.wall();
+  t.residual = (p.B - p.A * X).norm() / p.B.norm();
+  umfpack_di_free_symbolic(&sym);
+  umfpack_di_free_numeric(&num);
   return t;
 }
 
@@ -309,11 +386,12 @@ std::pair<Timing, double> timing_in_child(const std::function<Timing()>& f) {
 //! Best (least disturbed) of `reps` child runs for each time; the machine may be shared.
 void measure(const char* what, int reps, const std::function<Timing()>& f) {
   Timing b;
-  b.analyze = b.factorize = b.solve = b.wall_factorize = b.wall_solve = b.cpu = 1e300;
+  b.order = b.analyze = b.factorize = b.solve = b.wall_factorize = b.wall_solve = b.cpu = 1e300;
   double mb = 0;
   auto keep = [](double& best, double x) { best = std::isnan(x) ? x : std::min(best, x); };
   for (int r = 0; r < reps; ++r) {
     const auto [t, peak] = timing_in_child(f);
+    keep(b.order, t.order);
     keep(b.analyze, t.analyze);
     keep(b.factorize, t.factorize);
     keep(b.solve, t.solve);
@@ -326,9 +404,10 @@ void measure(const char* what, int reps, const std::function<Timing()>& f) {
     mb = std::max(mb, peak);
   }
   std::printf(
-      "| %-36s | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f | %7.1e | %8.3g | %8.3g | %5.0f |\n",
-      what, b.analyze, b.factorize, b.solve, b.cpu, b.wall_factorize, b.wall_solve, b.residual,
-      b.lnz, b.flops, mb);
+      "| %-36s | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f | %6.3f | %7.1e | %8.3g | %8.3g | "
+      "%5.0f |\n",
+      what, b.order, b.analyze, b.factorize, b.solve, b.cpu, b.wall_factorize, b.wall_solve,
+      b.residual, b.lnz, b.flops, mb);
   std::fflush(stdout);
 }
 
@@ -345,12 +424,18 @@ int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::atoi(argv[1]) : 3;
   const std::string mesh = argc > 2 ? argv[2] : "../shared/data/meshes/lion-head.off";
   std::printf("machine: %s\n\n", mercator::bench::machine_description().c_str());
+  // argv[3] = "quick": the mesh problems and the orderings only.
+  // argv[3] = "nd": the 133k mesh, AMD against mercator's ordering only.
+  const bool quick = argc > 3 && std::string(argv[3]) == "quick";
+  const bool nd_only = argc > 3 && std::string(argv[3]) == "nd";
   std::vector<Problem> problems;
-  problems.push_back(grid_problem(361));  // 130 321 unknowns
-  problems.push_back(grid_problem(728));  // 529 984 unknowns
+  if (!quick && !nd_only) {
+    problems.push_back(grid_problem(361));  // 130 321 unknowns
+    problems.push_back(grid_problem(728));  // 529 984 unknowns
+  }
   try {
     problems.push_back(mesh_problem(mesh, 2));
-    problems.push_back(mesh_problem(mesh, 3));
+    if (!nd_only) problems.push_back(mesh_problem(mesh, 3));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skipping mesh problems: %s\n", e.what());
   }
@@ -358,14 +443,49 @@ int main(int argc, char** argv) {
     std::printf("### %s: %td unknowns, %td non-zeros, 2 right-hand sides (best of %d)\n\n",
                 p.name.c_str(), p.A.rows(), p.A.nonZeros(), reps);
     std::printf(
-        "| solver | analyze CPU s | factorize CPU s (incl. analyze) | solve CPU s | "
+        "| solver | own ordering CPU s | analyze CPU s | factorize CPU s (incl. analyze) | solve "
+        "CPU s | "
         "child CPU s | factorize wall s | solve wall s | residual | nnz(L) | flops | "
         "peak MB |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    if (nd_only) {
+      measure("CHOLMOD AMD", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
+      measure("mercator ND (leaf 64) given", reps,
+              [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, 64); });
+      const Relax defaults = g_relax;
+      for (const auto& [label, r] :
+           {std::pair<const char*, Relax>{"AMD, nrelax 8/32/96 zrelax .8/.2/.1",
+                                          Relax{{8, 32, 96}, {0.8, 0.2, 0.1}}},
+            {"AMD, nrelax 16/64/128 zrelax .9/.3/.1", Relax{{16, 64, 128}, {0.9, 0.3, 0.1}}},
+            {"AMD, simplicial", Relax{{0, 0, 0}, {0, 0, 0}, CHOLMOD_SIMPLICIAL}}}) {
+        g_relax = r;
+        measure(label, reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
+        if (g_relax.supernodal == CHOLMOD_SUPERNODAL)
+          measure("  same, METIS", reps, [&] { return run_cholmod(p, CHOLMOD_METIS, 1); });
+      }
+      g_relax = defaults;
+      measure("CHOLMOD METIS", reps, [&] { return run_cholmod(p, CHOLMOD_METIS, 1); });
+      const Problem q = row_scaled(p);
+      measure("UMFPACK auto (non-symmetric values)", reps,
+              [&] { return run_umfpack(q, UMFPACK_STRATEGY_AUTO, false); });
+      measure("UMFPACK symmetric strategy (AMD)", reps,
+              [&] { return run_umfpack(q, UMFPACK_STRATEGY_SYMMETRIC, false); });
+      measure("UMFPACK symmetric, mercator ND given", reps,
+              [&] { return run_umfpack(q, UMFPACK_STRATEGY_SYMMETRIC, true); });
+      continue;
+    }
     measure("mercator solve_linear (direct)", reps, [&] { return run_mercator(p); });
     measure("CHOLMOD default (AMD, METIS if bad)", reps, [&] { return run_cholmod(p, -1, 1); });
     measure("CHOLMOD AMD", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
     measure("CHOLMOD METIS", reps, [&] { return run_cholmod(p, CHOLMOD_METIS, 1); });
+    for (const int leaf : {32, 64, 128, 256}) {
+      const std::string what = "mercator ND (leaf " + std::to_string(leaf) + ") given";
+      measure(what.c_str(), reps, [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, leaf); });
+    }
+    if (quick) {
+      std::printf("\n");
+      continue;
+    }
     measure("CHOLMOD METIS, lower triangle", reps,
             [&] { return run_cholmod(p, CHOLMOD_METIS, -1); });
     measure("CHOLMOD NESDIS", reps, [&] { return run_cholmod(p, CHOLMOD_NESDIS, 1); });

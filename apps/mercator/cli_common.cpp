@@ -29,11 +29,13 @@ void check_output_extension(const std::filesystem::path& path,
     if (ext == a) return;
   std::string list;
   for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  throw ExitError{kBadInput, path.string() + ": unknown " + what + " format '" + ext +
-                                 "'; use one of " + list};
+  throw ExitError{
+      kBadInput, path.string() + ": unknown " + what + " format '" + ext + "'; use one of " + list};
 }
 
-void warn(const std::string& message) { std::cerr << "mercator: warning: " << message << '\n'; }
+void warn(const std::string& message) {
+  std::cerr << "mercator: warning: " << message << '\n';
+}
 
 nlohmann::json input_json(const SurfaceMesh& mesh, const TopologySummary& t) {
   return {{"vertices", t.vertices},
@@ -80,12 +82,16 @@ int run_guarded(const std::function<int()>& body) {
   }
 }
 
-bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
+bool stderr_is_terminal() {
+  return isatty(fileno(stderr)) != 0;
+}
 
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(stderr_is_terminal()) {}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  finish();
+}
 
 void ProgressBar::update(double fraction, const std::string& detail) {
   if (!enabled_ || finished_) return;

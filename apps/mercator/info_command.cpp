@@ -53,11 +53,8 @@ nlohmann::json info_json(const std::string& path, const ReadMeshResult& read,
                          {"max", {box.max.x(), box.max.y(), box.max.z()}},
                          {"diagonal", box.diagonal()}};
   const EdgeLengthStats e = edge_length_stats(read.mesh);
-  out["edge_length"] = {{"min", e.min},
-                        {"max", e.max},
-                        {"mean", e.mean},
-                        {"median", e.median},
-                        {"stddev", e.stddev}};
+  out["edge_length"] = {
+      {"min", e.min}, {"max", e.max}, {"mean", e.mean}, {"median", e.median}, {"stddev", e.stddev}};
   out["has_uv"] = !read.uv.empty();
   out["validation"] = validation_json(read.validation);
   out["repairs"] = repairs_json(read.repairs);

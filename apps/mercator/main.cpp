@@ -18,8 +18,9 @@ int main(int argc, char** argv) {
   CLI::App app{kDescription, "mercator"};
   app.set_version_flag("--version", std::string("mercator ") + MERCATOR_VERSION);
   app.require_subcommand(0, 1);
-  app.footer("Run `mercator help SUBCOMMAND` for the options of one subcommand. Exit codes: "
-             "0 success, 1 the algorithm failed, 2 bad usage or input, 3 I/O error.");
+  app.footer(
+      "Run `mercator help SUBCOMMAND` for the options of one subcommand. Exit codes: "
+      "0 success, 1 the algorithm failed, 2 bad usage or input, 3 I/O error.");
 
   std::vector<Command> commands = {add_info_command(app), add_param_command(app),
                                    add_metrics_command(app), add_subdivide_command(app)};

@@ -59,8 +59,9 @@ int run_metrics(const MetricsArgs& a) {
                                    ": not a folder; create it first or name an existing one"};
   const ReadMeshResult read = load_mesh(a.mesh);
   if (read.uv.empty())
-    throw ExitError{kBadInput, a.mesh + ": has no texture coordinates (OBJ vt or PLY u v); "
-                               "make some with `mercator param`"};
+    throw ExitError{kBadInput, a.mesh +
+                                   ": has no texture coordinates (OBJ vt or PLY u v); "
+                                   "make some with `mercator param`"};
   const DistortionMetrics metrics = measure_distortion(read.mesh, read.uv);
   warn_if_not_bijective(metrics);
   nlohmann::json report;
@@ -75,7 +76,8 @@ int run_metrics(const MetricsArgs& a) {
   } else {
     const auto& m = report["metrics"];
     std::printf("%s\n", a.mesh.c_str());
-    for (const auto& [key, value] : m.items()) std::printf("  %-22s %s\n", key.c_str(), value.dump().c_str());
+    for (const auto& [key, value] : m.items())
+      std::printf("  %-22s %s\n", key.c_str(), value.dump().c_str());
   }
   return kSuccess;
 }

@@ -24,7 +24,9 @@ void writing(F&& write) {
   }
 }
 
-double finite_or_null(double x) { return std::isfinite(x) ? x : -1.0; }
+double finite_or_null(double x) {
+  return std::isfinite(x) ? x : -1.0;
+}
 
 }  // namespace
 
@@ -46,7 +48,8 @@ void warn_if_not_bijective(const DistortionMetrics& m) {
       what += " " + std::to_string(m.flipped_faces[i]);
     what += m.flipped_faces.size() > 5 ? " ...)" : ")";
   }
-  if (!m.boundary_simple) what += std::string(what.empty() ? "" : " and ") + "a self-intersecting boundary";
+  if (!m.boundary_simple)
+    what += std::string(what.empty() ? "" : " and ") + "a self-intersecting boundary";
   warn("the map is not bijective: " + what +
        "; use a convex-combination method (shape-preserving, mean-value, chord) with a convex "
        "boundary (circle, square)");
@@ -81,56 +84,61 @@ void write_layout(const std::filesystem::path& path, const SurfaceMesh& mesh,
   writing([&] { (void)draw_uv_layout(mesh, uv, options); });
 }
 
-void write_convergence(const std::filesystem::path& csv, const SolveStats& stats,
-                       const std::string& solver) {
+namespace {
+
+//! Writes the series as CSV columns (x, then each series' y; all share the first series' xs) and
+//! plots them into FILE.png next to FILE.csv.
+void write_series(const std::filesystem::path& csv, const std::string& header, PlotOptions plot) {
   writing([&] {
     write_file_atomically(csv, [&](std::ostream& out) {
-      out << "iteration,residual,error\n";
-      char line[128];
-      for (const ConvergenceSample& s : stats.trace) {
-        std::snprintf(line, sizeof line, "%d,%.17g,%.17g\n", s.iteration, s.residual, s.error);
-        out << line;
+      out << header << '\n';
+      char value[32];
+      const std::vector<double>& xs = plot.series.front().xs;
+      for (std::size_t i = 0; i < xs.size(); ++i) {
+        std::snprintf(value, sizeof value, "%.17g", xs[i]);
+        out << value;
+        for (const PlotSeries& series : plot.series) {
+          std::snprintf(value, sizeof value, ",%.17g", series.ys[i]);
+          out << value;
+        }
+        out << '\n';
       }
     });
-    PlotOptions plot;
     plot.path = std::filesystem::path(csv).replace_extension(".png");
-    plot.title = "Convergence of " + solver + " (thesis Fig. 1.19-1.23)";
-    plot.x_label = "iteration k";
-    plot.y_label = "relative residual, normalized error e(k)/e(0)";
-    plot.log_y = true;
-    PlotSeries residual{"residual", {}, {}}, error{"error e(k)/e(0)", {}, {}};
-    for (const ConvergenceSample& s : stats.trace) {
-      residual.xs.push_back(s.iteration);
-      residual.ys.push_back(s.residual);
-      error.xs.push_back(s.iteration);
-      error.ys.push_back(s.error);
-    }
-    plot.series = {residual, error};
     (void)plot_lines(plot);
   });
 }
 
+}  // namespace
+
+void write_convergence(const std::filesystem::path& csv, const SolveStats& stats,
+                       const std::string& solver) {
+  PlotOptions plot;
+  plot.title = "Convergence of " + solver + " (thesis Fig. 1.19-1.23)";
+  plot.x_label = "iteration k";
+  plot.y_label = "relative residual, normalized error e(k)/e(0)";
+  plot.log_y = true;
+  PlotSeries residual{"residual", {}, {}}, error{"error e(k)/e(0)", {}, {}};
+  for (const ConvergenceSample& s : stats.trace) {
+    residual.xs.push_back(s.iteration);
+    residual.ys.push_back(s.residual);
+    error.xs.push_back(s.iteration);
+    error.ys.push_back(s.error);
+  }
+  plot.series = {residual, error};
+  write_series(csv, "iteration,residual,error", std::move(plot));
+}
+
 void write_energy_trace(const std::filesystem::path& csv, const std::vector<double>& energies,
                         const std::string& optimizer) {
-  writing([&] {
-    write_file_atomically(csv, [&](std::ostream& out) {
-      out << "sweep,energy\n";
-      char line[64];
-      for (std::size_t i = 0; i < energies.size(); ++i) {
-        std::snprintf(line, sizeof line, "%zu,%.17g\n", i, energies[i]);
-        out << line;
-      }
-    });
-    PlotOptions plot;
-    plot.path = std::filesystem::path(csv).replace_extension(".png");
-    plot.title = "MIPS energy, " + optimizer + " optimizer (thesis 1.3)";
-    plot.x_label = "sweep (finest level)";
-    plot.y_label = "E_M";
-    PlotSeries e{"E_M", {}, energies};
-    for (std::size_t i = 0; i < energies.size(); ++i) e.xs.push_back(double(i));
-    plot.series = {e};
-    (void)plot_lines(plot);
-  });
+  PlotOptions plot;
+  plot.title = "MIPS energy, " + optimizer + " optimizer (thesis 1.3)";
+  plot.x_label = "sweep (finest level)";
+  plot.y_label = "E_M";
+  PlotSeries e{"E_M", {}, energies};
+  for (std::size_t i = 0; i < energies.size(); ++i) e.xs.push_back(double(i));
+  plot.series = {e};
+  write_series(csv, "sweep,energy", std::move(plot));
 }
 
 nlohmann::json solver_stats_json(const SolveStats& s) {

@@ -52,8 +52,9 @@ std::vector<int> parse_corners(const std::string& text) {
       ids.push_back(std::stoi(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw ExitError{kBadInput, "--corners: '" + item + "' is not a vertex id; give four ids, "
-                                 "e.g. --corners 0,10,20,30"};
+      throw ExitError{kBadInput, "--corners: '" + item +
+                                     "' is not a vertex id; give four ids, "
+                                     "e.g. --corners 0,10,20,30"};
     }
   }
   if (ids.size() != 4)
@@ -74,8 +75,9 @@ LinearParamOptions linear_options(const ParamArgs& a) {
   o.solver.max_iterations = a.max_iterations;
   if (!a.convergence.empty()) {
     if (o.solver.kind == SolverKind::direct)
-      throw ExitError{kBadInput, "--convergence needs an iterative --solver (jacobi, gauss-seidel, "
-                                 "sor, cg, pcg, bicg, bicgstab)"};
+      throw ExitError{kBadInput,
+                      "--convergence needs an iterative --solver (jacobi, gauss-seidel, "
+                      "sor, cg, pcg, bicg, bicgstab)"};
     o.solver.record_trace = true;
     o.trace_error = true;
   }
@@ -92,8 +94,9 @@ void check_outputs(const ParamArgs& a) {
     if (a.method != "mips") throw ExitError{kBadInput, "--energy-trace needs --method mips"};
   }
   if (!a.interior.empty() && a.interior != "harmonic")
-    throw ExitError{kBadInput, "--interior: '" + a.interior + "' is unknown; the one choice is "
-                               "harmonic (thesis Fig. 1.32)"};
+    throw ExitError{kBadInput, "--interior: '" + a.interior +
+                                   "' is unknown; the one choice is "
+                                   "harmonic (thesis Fig. 1.32)"};
   if (!a.interior.empty() && a.method != "mips")
     throw ExitError{kBadInput, "--interior needs --method mips"};
 }
@@ -170,7 +173,8 @@ int run_param(const ParamArgs& a) {
   ProgressBar progress("param");
   if (options.solver.kind != SolverKind::direct) {
     options.solver.progress = [&progress, tol = options.solver.tolerance](int it, double residual) {
-      if (it % 16 == 0) progress.update(convergence_fraction(residual, tol), "it " + std::to_string(it));
+      if (it % 16 == 0)
+        progress.update(convergence_fraction(residual, tol), "it " + std::to_string(it));
     };
   }
   const auto start = std::chrono::steady_clock::now();
@@ -203,7 +207,8 @@ int run_param(const ParamArgs& a) {
   write_uv_mesh(a.output, read.mesh, param.uv, !a.no_texture);
   if (!a.layout.empty())
     write_layout(a.layout, read.mesh, param.uv, metrics,
-                 a.method == "mips" ? "mips (" + a.optimizer + "), free boundary, from " + a.init + " / " + a.boundary
+                 a.method == "mips" ? "mips (" + a.optimizer + "), free boundary, from " + a.init +
+                                          " / " + a.boundary
                                     : a.method + " / " + a.boundary);
   if (!a.convergence.empty()) write_convergence(a.convergence, param.stats, a.solver);
 
@@ -258,10 +263,12 @@ Command add_param_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--optimizer", a->optimizer, "mips: local | hierarchical | global")
       ->capture_default_str();
-  app->add_option("--init", a->init, "mips: the linear method of the starting map (with --boundary)")
+  app->add_option("--init", a->init,
+                  "mips: the linear method of the starting map (with --boundary)")
       ->capture_default_str();
-  app->add_option("--interior", a->interior,
-                  "mips: 'harmonic' keeps the MIPS boundary and re-solves the interior (Fig. 1.32)");
+  app->add_option(
+      "--interior", a->interior,
+      "mips: 'harmonic' keeps the MIPS boundary and re-solves the interior (Fig. 1.32)");
   app->add_option("--max-sweeps", a->max_sweeps, "mips: at most this many sweeps / iterations")
       ->capture_default_str();
   app->add_option("--seed", a->seed, "mips: seed of the vertex order and collapses")

@@ -45,8 +45,8 @@ inline CliRun run_cli(const std::vector<std::string>& args) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("mercator-cli-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
   std::filesystem::create_directories(dir);
-  std::string cmd = "cd " + shell_quote(source_dir().string()) + " && " +
-                    shell_quote(cli_path().string());
+  std::string cmd =
+      "cd " + shell_quote(source_dir().string()) + " && " + shell_quote(cli_path().string());
   for (const std::string& a : args) cmd += " " + shell_quote(a);
   cmd += " >" + shell_quote((dir / "out").string()) + " 2>" + shell_quote((dir / "err").string());
   const int status = std::system(cmd.c_str());

@@ -79,8 +79,8 @@ TEST(CliInfo, HumanReadableOutputNamesTheGenus) {
 TEST(CliInfo, ReportFileEqualsJsonOutput) {
   const fs::path dir = scratch_dir("info-report");
   const fs::path report = dir / "r.json";
-  const CliRun r = run_cli({"info", mesh_path("nefertiti.off").string(), "--json", "--report",
-                            report.string()});
+  const CliRun r =
+      run_cli({"info", mesh_path("nefertiti.off").string(), "--json", "--report", report.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(report)), nlohmann::json::parse(r.out));
 }
@@ -88,8 +88,8 @@ TEST(CliInfo, ReportFileEqualsJsonOutput) {
 TEST(CliInfo, ReportIntoMissingFolderIsAnIOErrorAndWritesNothing) {
   const fs::path dir = scratch_dir("info-missing");
   const fs::path report = dir / "no" / "such" / "r.json";
-  const CliRun r = run_cli({"info", mesh_path("nefertiti.off").string(), "--report",
-                            report.string()});
+  const CliRun r =
+      run_cli({"info", mesh_path("nefertiti.off").string(), "--report", report.string()});
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_FALSE(fs::exists(report));
 }
@@ -116,7 +116,8 @@ TEST_P(CliBadInput, ExitsTwoWithOneLineNamingTheFileAndWritesNoReport) {
   const auto lines = r.err_lines();
   ASSERT_EQ(lines.size(), 1u) << bad.name << ": " << r.err;
   EXPECT_EQ(lines[0].rfind("mercator: error: ", 0), 0u) << lines[0];
-  EXPECT_NE(lines[0].find(bad.name), std::string::npos) << "message must name the file: " << lines[0];
+  EXPECT_NE(lines[0].find(bad.name), std::string::npos)
+      << "message must name the file: " << lines[0];
   EXPECT_FALSE(fs::exists(report));
 }
 

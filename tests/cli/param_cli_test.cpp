@@ -15,7 +15,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool folder_is_empty(const fs::path& dir) { return fs::is_empty(dir); }
+bool folder_is_empty(const fs::path& dir) {
+  return fs::is_empty(dir);
+}
 
 TEST(CliParam, WritesTexturedObjAndAReportWithEveryDesignField) {
   const fs::path dir = scratch_dir("param-ok");
@@ -43,8 +45,8 @@ TEST(CliParam, WritesTexturedObjAndAReportWithEveryDesignField) {
   for (const char* k : {"iterations", "residual", "converged"})
     EXPECT_TRUE(j["solver_stats"].contains(k)) << k;
   for (const char* k :
-       {"flipped_triangles", "bijective", "mips_energy", "mips_energy_per_face",
-        "dirichlet_energy", "stretch_l2", "stretch_linf", "angle_distortion", "area_distortion"})
+       {"flipped_triangles", "bijective", "mips_energy", "mips_energy_per_face", "dirichlet_energy",
+        "stretch_l2", "stretch_linf", "angle_distortion", "area_distortion"})
     EXPECT_TRUE(j["metrics"].contains(k)) << k;
   EXPECT_TRUE(j["metrics"]["bijective"].get<bool>());  // Thm. 1.6: convex weights, circle
   EXPECT_EQ(j["metrics"]["flipped_triangles"], 0);
@@ -149,8 +151,8 @@ TEST(CliParam, BadOptionsAreUsageErrorsAndWriteNothing) {
 
 TEST(CliParam, OutputIntoAMissingFolderIsAnIOError) {
   const fs::path dir = scratch_dir("param-io");
-  const CliRun r = run_cli({"param", mesh_path("nefertiti.off").string(), "-o",
-                            (dir / "missing" / "uv.obj").string()});
+  const CliRun r = run_cli(
+      {"param", mesh_path("nefertiti.off").string(), "-o", (dir / "missing" / "uv.obj").string()});
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_FALSE(fs::exists(dir / "missing"));
 }
@@ -164,8 +166,8 @@ TEST(CliMetrics, MeshWithoutUvIsBadInput) {
 TEST(CliSubdivide, QuadruplesTheFaces) {
   const fs::path dir = scratch_dir("subdivide");
   const fs::path out = dir / "big.off";
-  const CliRun r = run_cli({"subdivide", mesh_path("nefertiti.off").string(), "-o", out.string(),
-                            "--levels", "2"});
+  const CliRun r = run_cli(
+      {"subdivide", mesh_path("nefertiti.off").string(), "-o", out.string(), "--levels", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_mesh(out).mesh.number_of_faces(), 16u * 562u);
 }
