@@ -280,28 +280,90 @@ Outcome run_stationary(const System& s, const SolverOptions& options, Monitor& m
 
 // ------------------------------------------------------------------ Krylov methods
 
-//! After the recursive residuals of all columns fell below the tolerance: true residuals into
-//! `r_true`/`rt2`; returns the columns that must go on (true residual still too large).
-template <int K>
-std::vector<int> columns_to_resume(const System& s, const std::vector<double>& x, double* r_true,
-                                   double* rt2, const std::vector<char>& failed) {
-  residual<K>(s, x.data(), r_true, rt2);
-  std::vector<int> resume;
-  for (int c = 0; c < s.k; ++c)
-    if (!failed[static_cast<size_t>(c)] && std::isfinite(rt2[c]) &&
-        rt2[c] > s.threshold2[static_cast<size_t>(c)])
-      resume.push_back(c);
-  return resume;
-}
-
 //! Copies column c of interleaved `from` into `to`.
 void copy_column(const double* from, double* to, int n, int k, int c) {
   for (int i = 0; i < n; ++i)
     to[static_cast<size_t>(i) * k + c] = from[static_cast<size_t>(i) * k + c];
 }
 
-//! At most this many restarts from the true residual when the recursive one drifted.
+//! At most this many restarts from the true residual when the recursive one drifted (and as
+//! many breakdown restarts per column).
 constexpr int kMaxResumes = 8;
+
+//! Buffers a Krylov method lends its driver: the residual r (interleaved n x k) with the squared
+//! column norms rr, and scratch of the same shapes for the true residual.
+struct KrylovBuffers {
+  double* r = nullptr;
+  double* rr = nullptr;
+  double* r_true = nullptr;
+  double* rt2 = nullptr;
+};
+
+//! Column bookkeeping shared by CG, PCG, BiCG and BiCGSTAB. `restart(c)` rebuilds column c's
+//! search directions from r and rr; `step(active, failed)` runs one iteration, updating x, r and
+//! rr of the active columns (it may deactivate a column and mark it failed); `broke_down(c)`
+//! says whether column c must restart from its current residual after that step. Each column
+//! stops on its own recursive residual; once all have, the columns whose true residual is still
+//! too large go on from it.
+template <int K, class Restart, class Step, class BrokeDown>
+Outcome run_krylov(const System& s, const SolverOptions& options, Monitor& monitor,
+                   std::vector<double>& x, const KrylovBuffers& buf, Restart&& restart, Step&& step,
+                   BrokeDown&& broke_down) {
+  const int k = K > 0 ? K : s.k;
+  const auto kk = static_cast<size_t>(k);
+  std::vector<char> active(kk), failed(kk, 0);
+  std::vector<int> breakdowns(kk, 0);
+
+  residual<K>(s, x.data(), buf.r, buf.rr);
+  for (int c = 0; c < k; ++c) restart(c);
+  monitor.sample(0, buf.rr, x.data());
+  for (size_t c = 0; c < kk; ++c) active[c] = buf.rr[c] > s.threshold2[c];
+
+  Outcome out;
+  int resumes = 0;
+  for (;;) {
+    bool any = false;
+    for (size_t c = 0; c < kk; ++c) any = any || active[c];
+    if (!any) {
+      if (resumes++ >= kMaxResumes) break;
+      residual<K>(s, x.data(), buf.r_true, buf.rt2);
+      for (int c = 0; c < k; ++c) {
+        const auto cc = static_cast<size_t>(c);
+        if (failed[cc] || !std::isfinite(buf.rt2[cc]) || !(buf.rt2[cc] > s.threshold2[cc]))
+          continue;
+        copy_column(buf.r_true, buf.r, s.n, k, c);
+        buf.rr[cc] = buf.rt2[cc];
+        restart(c);
+        active[cc] = 1;
+        any = true;
+      }
+      if (!any) break;
+    }
+    if (out.iterations >= options.max_iterations) break;
+    ++out.iterations;
+
+    step(active.data(), failed.data());
+    monitor.sample(out.iterations, buf.rr, x.data());
+    for (int c = 0; c < k; ++c) {
+      const auto cc = static_cast<size_t>(c);
+      if (!active[cc]) continue;
+      if (!std::isfinite(buf.rr[cc])) {
+        active[cc] = 0;
+        failed[cc] = 1;
+      } else if (buf.rr[cc] <= s.threshold2[cc]) {
+        active[cc] = 0;
+      } else if (broke_down(c)) {
+        if (++breakdowns[cc] > kMaxResumes) {
+          active[cc] = 0;
+          failed[cc] = 1;
+        } else {
+          restart(c);
+        }
+      }
+    }
+  }
+  return out;
+}
 
 //! Conjugate gradients; with kPrecond, M = diag(A) (thesis Prop. 1.4).
 template <int K, bool kPrecond>
@@ -313,51 +375,22 @@ Outcome run_cg(const System& s, const SolverOptions& options, Monitor& monitor,
   std::vector<double> r(nk), z(kPrecond ? nk : 0), p(nk), q(nk);
   std::vector<double> rr(static_cast<size_t>(k)), rz(static_cast<size_t>(k)),
       pq(static_cast<size_t>(k)), alpha(static_cast<size_t>(k)), beta(static_cast<size_t>(k));
-  std::vector<char> active(static_cast<size_t>(k)), failed(static_cast<size_t>(k), 0);
   const double* dinv = s.inv_diag.data();
   double* zp = kPrecond ? z.data() : r.data();
 
-  // z = M^{-1} r, p = z, rz = r.z for column c (all columns when c < 0).
-  auto restart = [&](int only) {
-    for (int c = 0; c < k; ++c) {
-      if (only >= 0 && c != only) continue;
-      double sum = 0.0;
-      for (int i = 0; i < n; ++i) {
-        const size_t ic = static_cast<size_t>(i) * k + c;
-        if constexpr (kPrecond) z[ic] = dinv[i] * r[ic];
-        p[ic] = zp[ic];
-        sum += r[ic] * zp[ic];
-      }
-      rz[static_cast<size_t>(c)] = sum;
+  // z = M^{-1} r, p = z, rz = r.z for column c.
+  auto restart = [&](int c) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const size_t ic = static_cast<size_t>(i) * k + c;
+      if constexpr (kPrecond) z[ic] = dinv[i] * r[ic];
+      p[ic] = zp[ic];
+      sum += r[ic] * zp[ic];
     }
+    rz[static_cast<size_t>(c)] = sum;
   };
 
-  residual<K>(s, x.data(), r.data(), rr.data());
-  restart(-1);
-  monitor.sample(0, rr.data(), x.data());
-  for (int c = 0; c < k; ++c)
-    active[static_cast<size_t>(c)] =
-        rr[static_cast<size_t>(c)] > s.threshold2[static_cast<size_t>(c)];
-
-  Outcome out;
-  int resumes = 0;
-  for (;;) {
-    bool any = false;
-    for (int c = 0; c < k; ++c) any = any || active[static_cast<size_t>(c)];
-    if (!any) {
-      if (resumes++ >= kMaxResumes) break;
-      std::vector<int> resume = columns_to_resume<K>(s, x, q.data(), pq.data(), failed);
-      if (resume.empty()) break;
-      for (int c : resume) {
-        copy_column(q.data(), r.data(), n, k, c);
-        rr[static_cast<size_t>(c)] = pq[static_cast<size_t>(c)];
-        restart(c);
-        active[static_cast<size_t>(c)] = 1;
-      }
-    }
-    if (out.iterations >= options.max_iterations) break;
-    ++out.iterations;
-
+  auto step = [&](char* active, char* failed) {
     matvec<K>(s.a, k, p.data(), q.data(), p.data(), pq.data());
     for (int c = 0; c < k; ++c) {
       const auto cc = static_cast<size_t>(c);
@@ -401,18 +434,10 @@ Outcome run_cg(const System& s, const SolverOptions& options, Monitor& monitor,
       const size_t ik = i * k;
       for (int c = 0; c < k; ++c) p[ik + c] = zp[ik + c] + b[c] * p[ik + c];
     }
-    monitor.sample(out.iterations, rr.data(), x.data());
-    for (int c = 0; c < k; ++c) {
-      const auto cc = static_cast<size_t>(c);
-      if (!std::isfinite(rr[cc])) {
-        active[cc] = 0;
-        failed[cc] = 1;
-      } else if (rr[cc] <= s.threshold2[cc]) {
-        active[cc] = 0;
-      }
-    }
-  }
-  return out;
+  };
+
+  return run_krylov<K>(s, options, monitor, x, {r.data(), rr.data(), q.data(), pq.data()}, restart,
+                       step, [](int) { return false; });
 }
 
 //! Biconjugate gradients (thesis 1.2.6, [132]) with the diagonal preconditioner M = diag(A)
@@ -426,51 +451,22 @@ Outcome run_bicg(const System& s, const SolverOptions& options, Monitor& monitor
   std::vector<double> r(nk), rt(nk), z(nk), zt(nk), p(nk), pt(nk), q(nk), qt(nk);
   const auto kk = static_cast<size_t>(k);
   std::vector<double> rr(kk), rho(kk), pq(kk), alpha(kk);
-  std::vector<char> active(kk), failed(kk, 0);
-  std::vector<int> breakdowns(kk, 0);
+  Lanes<K> b(k);
   const double* dinv = s.inv_diag.data();
 
   // Shadow residual reset to r: rt = r, z = zt = M^{-1} r, p = z, pt = zt, rho = z.rt.
-  auto restart = [&](int only) {
-    for (int c = 0; c < k; ++c) {
-      if (only >= 0 && c != only) continue;
-      double sum = 0.0;
-      for (int i = 0; i < n; ++i) {
-        const size_t ic = static_cast<size_t>(i) * k + c;
-        rt[ic] = r[ic];
-        z[ic] = zt[ic] = p[ic] = pt[ic] = dinv[i] * r[ic];
-        sum += z[ic] * rt[ic];
-      }
-      rho[static_cast<size_t>(c)] = sum;
+  auto restart = [&](int c) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const size_t ic = static_cast<size_t>(i) * k + c;
+      rt[ic] = r[ic];
+      z[ic] = zt[ic] = p[ic] = pt[ic] = dinv[i] * r[ic];
+      sum += z[ic] * rt[ic];
     }
+    rho[static_cast<size_t>(c)] = sum;
   };
 
-  residual<K>(s, x.data(), r.data(), rr.data());
-  restart(-1);
-  monitor.sample(0, rr.data(), x.data());
-  for (int c = 0; c < k; ++c)
-    active[static_cast<size_t>(c)] =
-        rr[static_cast<size_t>(c)] > s.threshold2[static_cast<size_t>(c)];
-
-  Outcome out;
-  int resumes = 0;
-  for (;;) {
-    bool any = false;
-    for (int c = 0; c < k; ++c) any = any || active[static_cast<size_t>(c)];
-    if (!any) {
-      if (resumes++ >= kMaxResumes) break;
-      std::vector<int> resume = columns_to_resume<K>(s, x, q.data(), pq.data(), failed);
-      if (resume.empty()) break;
-      for (int c : resume) {
-        copy_column(q.data(), r.data(), n, k, c);
-        rr[static_cast<size_t>(c)] = pq[static_cast<size_t>(c)];
-        restart(c);
-        active[static_cast<size_t>(c)] = 1;
-      }
-    }
-    if (out.iterations >= options.max_iterations) break;
-    ++out.iterations;
-
+  auto step = [&](const char* active, char* /*failed*/) {
     matvec<K>(s.a, k, p.data(), q.data(), pt.data(), pq.data());
     matvec<K>(s.at, k, pt.data(), qt.data(), nullptr, nullptr);
     for (int c = 0; c < k; ++c) {
@@ -478,7 +474,7 @@ Outcome run_bicg(const System& s, const SolverOptions& options, Monitor& monitor
       alpha[cc] = 0.0;
       if (!active[cc]) continue;
       const double a = rho[cc] / pq[cc];
-      if (pq[cc] == 0.0 || !std::isfinite(a)) {  // breakdown: restart on the next pass below
+      if (pq[cc] == 0.0 || !std::isfinite(a)) {  // breakdown: restart after this step
         alpha[cc] = kNaN;
         continue;
       }
@@ -505,7 +501,6 @@ Outcome run_bicg(const System& s, const SolverOptions& options, Monitor& monitor
         sum_rho[c] += zi * rti;
       }
     }
-    Lanes<K> b(k);
     for (int c = 0; c < k; ++c) {
       const auto cc = static_cast<size_t>(c);
       rr[cc] = sum_rr[c];
@@ -519,27 +514,16 @@ Outcome run_bicg(const System& s, const SolverOptions& options, Monitor& monitor
         pt[ik + c] = zt[ik + c] + b[c] * pt[ik + c];
       }
     }
-    monitor.sample(out.iterations, rr.data(), x.data());
-    for (int c = 0; c < k; ++c) {
-      const auto cc = static_cast<size_t>(c);
-      if (!active[cc]) continue;
-      if (!std::isfinite(rr[cc])) {
-        active[cc] = 0;
-        failed[cc] = 1;
-      } else if (rr[cc] <= s.threshold2[cc]) {
-        active[cc] = 0;
-      } else if (std::isnan(alpha[cc]) || rho[cc] == 0.0 || !std::isfinite(b[c])) {
-        // (near) breakdown of the two-sided Lanczos process: restart from the current residual
-        if (++breakdowns[cc] > kMaxResumes) {
-          active[cc] = 0;
-          failed[cc] = 1;
-        } else {
-          restart(c);
-        }
-      }
-    }
-  }
-  return out;
+  };
+
+  // (near) breakdown of the two-sided Lanczos process: restart from the current residual
+  auto broke_down = [&](int c) {
+    const auto cc = static_cast<size_t>(c);
+    return std::isnan(alpha[cc]) || rho[cc] == 0.0 || !std::isfinite(b[c]);
+  };
+
+  return run_krylov<K>(s, options, monitor, x, {r.data(), rr.data(), q.data(), pq.data()}, restart,
+                       step, broke_down);
 }
 
 //! BiCGSTAB (van der Vorst), right-preconditioned with M = diag(A).
@@ -553,8 +537,7 @@ Outcome run_bicgstab(const System& s, const SolverOptions& options, Monitor& mon
   const auto kk = static_cast<size_t>(k);
   std::vector<double> rr(kk), rho(kk), rho_prev(kk, 1.0), alpha(kk, 1.0), omega(kk, 1.0), tmp(kk),
       tmp2(kk), ss(kk);
-  std::vector<char> active(kk), failed(kk, 0), fresh(kk, 1);
-  std::vector<int> breakdowns(kk, 0);
+  std::vector<char> fresh(kk, 1);
   const double* dinv = s.inv_diag.data();
 
   // rh = r, rho = r.r, and the next iteration starts with p = r.
@@ -567,32 +550,7 @@ Outcome run_bicgstab(const System& s, const SolverOptions& options, Monitor& mon
     fresh[static_cast<size_t>(c)] = 1;
   };
 
-  residual<K>(s, x.data(), r.data(), rr.data());
-  for (int c = 0; c < k; ++c) restart(c);
-  monitor.sample(0, rr.data(), x.data());
-  for (int c = 0; c < k; ++c)
-    active[static_cast<size_t>(c)] =
-        rr[static_cast<size_t>(c)] > s.threshold2[static_cast<size_t>(c)];
-
-  Outcome out;
-  int resumes = 0;
-  for (;;) {
-    bool any = false;
-    for (int c = 0; c < k; ++c) any = any || active[static_cast<size_t>(c)];
-    if (!any) {
-      if (resumes++ >= kMaxResumes) break;
-      std::vector<int> resume = columns_to_resume<K>(s, x, t.data(), tmp.data(), failed);
-      if (resume.empty()) break;
-      for (int c : resume) {
-        copy_column(t.data(), r.data(), n, k, c);
-        rr[static_cast<size_t>(c)] = tmp[static_cast<size_t>(c)];
-        restart(c);
-        active[static_cast<size_t>(c)] = 1;
-      }
-    }
-    if (out.iterations >= options.max_iterations) break;
-    ++out.iterations;
-
+  auto step = [&](const char* active, char* /*failed*/) {
     // p = r + beta (p - omega v), ph = M^{-1} p
     Lanes<K> beta(k), om(k);
     for (int c = 0; c < k; ++c) {
@@ -670,27 +628,16 @@ Outcome run_bicgstab(const System& s, const SolverOptions& options, Monitor& mon
         rho[cc] = sum_rho[c];
       }
     }
-    monitor.sample(out.iterations, rr.data(), x.data());
-    for (int c = 0; c < k; ++c) {
-      const auto cc = static_cast<size_t>(c);
-      if (!active[cc]) continue;
-      if (!std::isfinite(rr[cc])) {
-        active[cc] = 0;
-        failed[cc] = 1;
-      } else if (rr[cc] <= s.threshold2[cc]) {
-        active[cc] = 0;
-      } else if (alpha[cc] == 0.0 || omega[cc] == 0.0 || rho[cc] == 0.0) {
-        // breakdown (rh.v = 0, rh.r = 0) or stagnation (t.s = 0): restart with rh = r
-        if (++breakdowns[cc] > kMaxResumes) {
-          active[cc] = 0;
-          failed[cc] = 1;
-        } else {
-          restart(c);
-        }
-      }
-    }
-  }
-  return out;
+  };
+
+  // breakdown (rh.v = 0, rh.r = 0) or stagnation (t.s = 0): restart with rh = r
+  auto broke_down = [&](int c) {
+    const auto cc = static_cast<size_t>(c);
+    return alpha[cc] == 0.0 || omega[cc] == 0.0 || rho[cc] == 0.0;
+  };
+
+  return run_krylov<K>(s, options, monitor, x, {r.data(), rr.data(), t.data(), tmp.data()}, restart,
+                       step, broke_down);
 }
 
 template <int K>
