@@ -240,34 +240,90 @@ Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weight
   return result;
 }
 
+namespace {
+
+// The longest boundary loop of a disc, found with one scan of the halfedges' face slots and the
+// components with one breadth-first pass over the flat CSR rings (same neighbours as
+// halfedges_around_target). Equivalent to is_disc + boundary_loops().front() without walking the
+// halfedge structure three times. Returns false when the mesh is not a disc.
+bool disc_boundary(const SurfaceMesh& mesh, const FlatMesh& flat, std::vector<int>& loop) {
+  const int nv = flat.num_vertices;
+  if (flat.num_faces == 0 || nv == 0) return false;
+  // thesis sec. 1.1: chi = 2c - 2g - b; one component (so no isolated vertex), one loop, g = 0.
+  if (nv - static_cast<long>(mesh.number_of_edges()) + flat.num_faces != 1) return false;
+  std::vector<std::uint8_t> seen(nv, 0);
+  std::vector<int> queue(nv);
+  const int* off = flat.adjacency_offsets.data();
+  const int* adj = flat.adjacency.data();
+  int head = 0, tail = 0;
+  queue[tail++] = 0;
+  seen[0] = 1;
+  while (head < tail) {
+    const int v = queue[head++];
+    for (int k = off[v]; k < off[v + 1]; ++k)
+      if (!seen[adj[k]]) {
+        seen[adj[k]] = 1;
+        queue[tail++] = adj[k];
+      }
+  }
+  if (tail != nv) return false;
+  // Border halfedges: count them all and walk the first one's loop backwards (prev), the mesh on
+  // the left, exactly as boundary_loops() does.
+  std::size_t borders = 0;
+  Halfedge first = mesh.null_halfedge();
+  for (Halfedge h : mesh.halfedges())
+    if (mesh.is_border(h)) {
+      if (borders++ == 0) first = h;
+    }
+  if (borders == 0) return false;
+  loop.clear();
+  loop.reserve(borders);
+  Halfedge h = first;
+  do {
+    loop.push_back(static_cast<int>(mesh.source(h).idx()));
+    h = mesh.prev(h);
+  } while (h != first && loop.size() <= borders);
+  return loop.size() == borders && h == first;
+}
+
+[[noreturn]] void throw_not_disc(const SurfaceMesh& mesh) {
+  const auto loops = boundary_loops(mesh);
+  const int components = connected_components(mesh);
+  std::string what = "it has " + std::to_string(loops.size()) + " boundary loop" +
+                     (loops.size() == 1 ? "" : "s") + " and genus " + std::to_string(genus(mesh));
+  if (components != 1) what += " in " + std::to_string(components) + " components";
+  throw TopologyError("the mesh is not a disc: " + what +
+                      "; use `mercator atlas` for closed or higher-genus meshes");
+}
+
+}  // namespace
+
 Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamOptions& options) {
   const auto t_start = Clock::now();
-  if (!is_disc(mesh)) {
-    const auto loops = boundary_loops(mesh);
-    const int components = connected_components(mesh);
-    std::string what = "it has " + std::to_string(loops.size()) + " boundary loop" +
-                       (loops.size() == 1 ? "" : "s") + " and genus " + std::to_string(genus(mesh));
-    if (components != 1) what += " in " + std::to_string(components) + " components";
-    throw TopologyError("the mesh is not a disc: " + what +
-                        "; use `mercator atlas` for closed or higher-genus meshes");
-  }
   if ((options.solver.kind == SolverKind::cg || options.solver.kind == SolverKind::pcg) &&
-      !is_symmetric(options.weights))
+      !is_symmetric(options.weights)) {
+    if (!is_disc(mesh)) throw_not_disc(mesh);  // the topology error comes first
     throw InputError("solver " + to_string(options.solver.kind) + " needs symmetric weights; " +
                      to_string(options.weights) +
                      " weights give a non-symmetric system: use bicgstab, bicg or direct");
+  }
 
-  const FlatMesh flat = flatten(mesh);
-  const auto loops = boundary_loops(mesh);
-  std::vector<int> loop(loops.front().vertices.size());
-  for (std::size_t i = 0; i < loop.size(); ++i)
-    loop[i] = static_cast<int>(loops.front().vertices[i].idx());
+  FlatMesh flat;
+  try {
+    flat = flatten(mesh);
+  } catch (const InputError&) {
+    if (!is_disc(mesh)) throw_not_disc(mesh);  // the topology error comes first
+    throw;
+  }
+  std::vector<int> loop;
+  if (!disc_boundary(mesh, flat, loop)) throw_not_disc(mesh);
 
   BoundaryOptions boundary;
   boundary.map = options.boundary;
   boundary.corner_rule = options.corner_rule;
   boundary.corners = options.corners;
   const BoundaryParameterization border = map_boundary(flat, loop, boundary);
+  const double seconds_setup = seconds_since(t_start);
 
   const auto t_weights = Clock::now();
   WeightRows weights = compute_weights(flat, options.weights);
@@ -275,6 +331,8 @@ Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamO
 
   Parameterization result = solve_linear_map(flat, weights, border.vertices, border.uv,
                                              options.solver, options.trace_error);
+  result.seconds_weights = seconds_weights;
+  result.seconds_setup = seconds_setup;
   result.seconds_assembly += seconds_weights;
   result.warnings.insert(result.warnings.begin(), weights.warnings.begin(), weights.warnings.end());
   result.seconds_total = seconds_since(t_start);

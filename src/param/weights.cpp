@@ -25,25 +25,32 @@ struct Geometry {
   [[nodiscard]] Vec3 at(int v) const { return {p[3 * v], p[3 * v + 1], p[3 * v + 2]}; }
 };
 
-// Zero area or a zero-length edge. Evaluated on the ids in sorted order, so every caller (any
-// vertex of the triangle, or the face scan) gets the same answer.
-bool degenerate_triangle(const Geometry& g, int a, int b, int c, double min_length) {
+// |(pb - pa) x (pc - pa)| (twice the area) of the triangle with its ids sorted, or 0 when it is
+// degenerate as in degenerate_triangle (same test, one pass).
+double triangle_cross(const Geometry& g, int a, int b, int c, double min_length) {
   if (a > b) std::swap(a, b);
   if (b > c) std::swap(b, c);
   if (a > b) std::swap(a, b);
   const Vec3 pa = g.at(a), pb = g.at(b), pc = g.at(c);
   const double l0 = (pb - pa).norm(), l1 = (pc - pb).norm(), l2 = (pa - pc).norm();
   const double lmax = std::max({l0, l1, l2});
-  if (std::min({l0, l1, l2}) <= min_length) return true;
-  return (pb - pa).cross(pc - pa).norm() <= kAreaClamp * lmax * lmax;
+  if (std::min({l0, l1, l2}) <= min_length) return 0.0;
+  const double cross = (pb - pa).cross(pc - pa).norm();
+  return cross <= kAreaClamp * lmax * lmax ? 0.0 : cross;
 }
 
-// cot of the angle at r in the triangle (lo, hi, r); computed from the ids in sorted order so
-// that D_vw and D_wv are bit-identical.
-double cot_at(const Geometry& g, int v, int w, int r) {
+// Zero area or a zero-length edge. Evaluated on the ids in sorted order, so every caller (any
+// vertex of the triangle, or the face scan) gets the same answer.
+bool degenerate_triangle(const Geometry& g, int a, int b, int c, double min_length) {
+  return triangle_cross(g, a, b, c, min_length) == 0.0;
+}
+
+// (lo - r) . (hi - r) for the edge (v, w) seen from r; divided by triangle_cross it is the cot
+// of the angle at r, with the ids in sorted order so that D_vw and D_wv are bit-identical.
+double cot_dot(const Geometry& g, int v, int w, int r) {
   const int lo = std::min(v, w), hi = std::max(v, w);
-  const Vec3 a = g.at(lo) - g.at(r), b = g.at(hi) - g.at(r);
-  return a.dot(b) / a.cross(b).norm();
+  const Vec3 pr = g.at(r);
+  return (g.at(lo) - pr).dot(g.at(hi) - pr);
 }
 
 }  // namespace
@@ -91,6 +98,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& range) {
     std::vector<double> angle, delta, length, tau;
     std::vector<Vec2> q;
+    std::vector<double> area;
     for (int v = range.begin(); v < range.end(); ++v) {
       const int b = off[v], n = off[v + 1] - b;
       if (n == 0) continue;
@@ -113,17 +121,18 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
           break;
         }
         case Weights::harmonic: {  // eq. 1.10: (cot alpha + cot beta) / 2, one term on the border
+          // Per triangle t_i = [v, w_i, w_{i+1}]: |cross| in the sorted-id frame (so every vertex
+          // of the triangle gets bit-identical cotangents), 0 if absent or degenerate.
+          area.resize(n);
+          for (int i = 0; i < n; ++i)
+            area[i] =
+                has_triangle(i) ? triangle_cross(g, v, ring(i), ring(i + 1), min_length) : 0.0;
           for (int i = 0; i < n; ++i) {
             const int w = ring(i);
             double d = 0.0;
-            if (i > 0 || !boundary) {  // t_{i-1} = [v, w_{i-1}, w_i]
-              const int r = ring(i - 1);
-              if (!degenerate_triangle(g, v, w, r, min_length)) d += 0.5 * cot_at(g, v, w, r);
-            }
-            if (has_triangle(i)) {
-              const int r = ring(i + 1);
-              if (!degenerate_triangle(g, v, w, r, min_length)) d += 0.5 * cot_at(g, v, w, r);
-            }
+            if (const double a = area[i > 0 ? i - 1 : n - 1]; a > 0.0)  // t_{i-1}
+              d += 0.5 * cot_dot(g, v, w, ring(i - 1)) / a;
+            if (area[i] > 0.0) d += 0.5 * cot_dot(g, v, w, ring(i + 1)) / area[i];
             out[b + i] = d;
           }
           break;
@@ -220,10 +229,15 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   });
 
   // Reports: degenerate faces (all of them) and fallback rows.
+  std::vector<std::uint8_t> degenerate(mesh.num_faces);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, mesh.num_faces), [&](const tbb::blocked_range<int>& range) {
+        const int* t = mesh.triangles.data();
+        for (int f = range.begin(); f < range.end(); ++f)
+          degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1], t[3 * f + 2], min_length);
+      });
   for (int f = 0; f < mesh.num_faces; ++f)
-    if (degenerate_triangle(g, mesh.triangles[3 * f], mesh.triangles[3 * f + 1],
-                            mesh.triangles[3 * f + 2], min_length))
-      rows.degenerate_faces.push_back(f);
+    if (degenerate[f]) rows.degenerate_faces.push_back(f);
   for (int v = 0; v < nv; ++v)
     if (fallback[v]) rows.fallback_vertices.push_back(v);
 

@@ -30,7 +30,10 @@ struct Parameterization {
   SolveStats stats;
   std::vector<std::string> warnings;  //!< degenerate faces, clamped weights, ...
   double seconds_assembly = 0.0;      //!< weights + matrix
-  double seconds_total = 0.0;         //!< mesh in memory to uv
+  double seconds_weights = 0.0;       //!< the weights alone (part of seconds_assembly)
+  //! topology check, flat arrays, boundary loop and its map (parameterize_linear only)
+  double seconds_setup = 0.0;
+  double seconds_total = 0.0;  //!< mesh in memory to uv
 };
 
 //! Maps a disc-like mesh into the plane: boundary map (1.2.5), weights (1.2.2-1.2.4), one sparse
