@@ -8,7 +8,9 @@
 
 namespace mercator::testing {
 
-inline std::filesystem::path source_dir() { return MERCATOR_SOURCE_DIR; }
+inline std::filesystem::path source_dir() {
+  return MERCATOR_SOURCE_DIR;
+}
 
 //! ../shared/data (or $MERCATOR_DATA_DIR when set).
 inline std::filesystem::path data_dir() {
@@ -24,7 +26,9 @@ inline std::filesystem::path points_path(const std::string& name) {
 inline std::filesystem::path test_data(const std::string& name) {
   return source_dir() / "tests" / "data" / name;
 }
-inline std::filesystem::path cli_path() { return MERCATOR_CLI_PATH; }
+inline std::filesystem::path cli_path() {
+  return MERCATOR_CLI_PATH;
+}
 
 //! A fresh empty folder under the build's temporary area, removed by the caller when it likes.
 inline std::filesystem::path scratch_dir(const std::string& name) {
