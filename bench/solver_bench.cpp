@@ -287,8 +287,7 @@ Timing run_umfpack(const Problem& p, int strategy, bool nd) {
   t0 = Stopwatch();
   Eigen::MatrixXd X(p.B.rows(), 2);
   for (int c = 0; c < 2; ++c)
-    umfpack_di_solve(UMFPACK_A, ap, ai, ax, X.col(c).data(), p.B.col(c).data(), num, control,
-                     info);
+    umfpack_di_solve(UMFPACK_A, ap, ai, ax, X.col(c).data(), p.B.col(c).data(), num, control, info);
   t.solve = t0.cpu();
   t.wall_solve = t0.wall();
   t.residual = (p.B - p.A * X).norm() / p.B.norm();
@@ -297,9 +296,9 @@ Timing run_umfpack(const Problem& p, int strategy, bool nd) {
   return t;
 }
 
-Timing run_mercator(const Problem& p) {
+Timing run_mercator(const Problem& p, bool symmetric = true) {
   mercator::SolverOptions o;
-  o.symmetric = true;
+  o.symmetric = symmetric;
   const Stopwatch t0;
   const auto r = mercator::solve_linear(p.A, p.B, o);
   Timing t;  // solve_linear reports wall time per phase; the CPU time is the whole call's
@@ -449,7 +448,11 @@ int main(int argc, char** argv) {
         "peak MB |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     if (nd_only) {
-      measure("CHOLMOD AMD", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
+      measure("CHOLMOD AMD (no huge pages)", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
+      measure("mercator solve_linear (direct)", reps, [&] { return run_mercator(p); });
+      measure("mercator solve_linear, non-symmetric", reps,
+              [&] { return run_mercator(row_scaled(p), false); });
+      if (std::getenv("SOLVER_BENCH_AMD_ONLY")) continue;
       measure("mercator ND (leaf 64) given", reps,
               [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, 64); });
       const Relax defaults = g_relax;

@@ -1,15 +1,22 @@
 // Direct solvers: CHOLMOD supernodal Cholesky (symmetric positive definite) and UMFPACK LU with
 // an Eigen::SparseLU fallback (general). One factorization serves all right-hand-side columns.
 #include <mercator/error.hpp>
+#include <mercator/numerics/ordering.hpp>
 
 #include "numerics/solver_detail.hpp"
 
+#include <SuiteSparse_config.h>
 #include <cholmod.h>
+#include <sys/mman.h>
 #include <umfpack.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <vector>
 
 namespace mercator::numerics_detail {
 
@@ -24,6 +31,58 @@ constexpr double kDirectResidual = 1e-8;
 //! to working precision (a pivot of rounding-error size that the factorization did not catch).
 //! Regular mesh Laplacians give residuals near 1e-15.
 constexpr double kSingularResidual = 1e-6;
+
+//! Size of a transparent huge page (x86-64, aarch64 with 4k pages).
+constexpr size_t kHugePage = size_t{2} << 20;
+
+//! SuiteSparse's malloc for the large blocks (the factor L, UMFPACK's LU and fronts): aligned to
+//! huge pages and advised to use them. On the virtual machines the benchmarks run on, the first
+//! touch of each 4k page costs a trap (the page faults of filling L took ~40% of CHOLMOD's
+//! numeric factorization); 2M pages take 512 times fewer. The block is an ordinary heap block:
+//! SuiteSparse's free and realloc (the C library's) accept it.
+void* huge_page_malloc(size_t size) {
+  if (size < 4 * kHugePage) return std::malloc(size);
+  void* p = nullptr;
+  if (posix_memalign(&p, kHugePage, size) != 0) return nullptr;
+#ifdef MADV_HUGEPAGE
+  madvise(p, size & ~(kHugePage - 1), MADV_HUGEPAGE);  // advice only; failure is harmless
+#endif
+  return p;
+}
+
+void* huge_page_calloc(size_t count, size_t size) {
+  if (size != 0 && count > std::numeric_limits<size_t>::max() / size) return nullptr;
+  const size_t bytes = count * size;
+  if (bytes < 4 * kHugePage) return std::calloc(count, size);
+  void* p = huge_page_malloc(bytes);
+  if (p) std::memset(p, 0, bytes);
+  return p;
+}
+
+//! Installs the allocators above in SuiteSparse (process-wide, once, before our first factor).
+void use_huge_pages_in_suitesparse() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    SuiteSparse_config.malloc_func = huge_page_malloc;
+    SuiteSparse_config.calloc_func = huge_page_calloc;
+  });
+}
+
+//! Leaf size of the nested dissection (the blocks left in BFS order).
+constexpr int kNestedDissectionLeaf = 64;
+
+//! Our ordering for A, or empty for the solver's default (AMD). MERCATOR_ORDERING=nd selects our
+//! nested dissection (benchmarks and tests): on the lion-head Laplacians it is as cheap to
+//! compute as AMD but its BFS-level separators give 1.3x AMD's nnz(L) and 2x its flops, so AMD
+//! stays the default (bench/solver_bench.cpp; METIS has 0.74x the fill but costs 4x AMD's
+//! ordering time).
+std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
+  const char* env = std::getenv("MERCATOR_ORDERING");
+  const std::string choice = env ? env : "";
+  const bool nd = choice == "nd";
+  if (!nd) return {};
+  return nested_dissection_ordering(A, kNestedDissectionLeaf);
+}
 
 //! CHOLMOD workspace and factor, released on every path (exceptions included).
 class Cholmod {
@@ -89,7 +148,14 @@ LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B,
   cholmod_sparse a = view_symmetric(A);
 
   auto t0 = std::chrono::steady_clock::now();
-  cm.factor_ = cholmod_analyze(&a, &cm.common_);
+  std::vector<int> order = fill_reducing_ordering(A);
+  if (!order.empty()) {
+    cm.common_.nmethods = 1;
+    cm.common_.method[0].ordering = CHOLMOD_GIVEN;
+    cm.factor_ = cholmod_analyze_p(&a, order.data(), nullptr, 0, &cm.common_);
+  } else {
+    cm.factor_ = cholmod_analyze(&a, &cm.common_);
+  }
   if (!cm.factor_ || cm.common_.status < CHOLMOD_OK)
     throw SolverError("CHOLMOD could not analyze the " + std::to_string(A.rows()) +
                       "-row matrix (status " + std::to_string(cm.common_.status) +
@@ -123,6 +189,14 @@ LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B,
   return result;
 }
 
+//! The pattern of A equals that of A^T (values may differ). A is compressed with sorted columns.
+bool is_structurally_symmetric(const SparseMatrix& A) {
+  const SparseMatrix At = A.transpose();
+  if (At.nonZeros() != A.nonZeros()) return false;
+  return std::equal(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1, At.outerIndexPtr()) &&
+         std::equal(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), At.innerIndexPtr());
+}
+
 //! UMFPACK symbolic/numeric objects, released on every path.
 struct Umfpack {
   void* symbolic = nullptr;
@@ -154,7 +228,18 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveR
   Umfpack um;
 
   auto t0 = std::chrono::steady_clock::now();
-  int status = umfpack_di_symbolic(n, n, ap, ai, ax, &um.symbolic, control, info);
+  int status = UMFPACK_OK;
+  std::vector<int> perm;
+  if (is_structurally_symmetric(A)) perm = fill_reducing_ordering(A);
+  if (!perm.empty()) {
+    // Symmetric strategy: the column order is taken as given and pivots are sought on the
+    // diagonal first, so the LU keeps the fill of the symmetric ordering.
+    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+    control[UMFPACK_ORDERING] = UMFPACK_ORDERING_GIVEN;
+    status = umfpack_di_qsymbolic(n, n, ap, ai, ax, perm.data(), &um.symbolic, control, info);
+  } else {
+    status = umfpack_di_symbolic(n, n, ap, ai, ax, &um.symbolic, control, info);
+  }
   if (status != UMFPACK_OK) return false;
   status = umfpack_di_numeric(ap, ai, ax, um.symbolic, &um.numeric, control, info);
   if (status == UMFPACK_WARNING_singular_matrix) throw_singular_lu(A, "UMFPACK found a zero pivot");
@@ -199,6 +284,7 @@ void solve_sparselu(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolve
 
 LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                const SolverOptions& options) {
+  use_huge_pages_in_suitesparse();
   LinearSolveResult result;
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {

@@ -1,0 +1,174 @@
+// nested_dissection_ordering: a permutation, a fill close to AMD's (below it on large 2D
+// meshes, where nested dissection is asymptotically optimal: O(n log n) vs AMD's larger fill),
+// and direct solves with it that agree with the default ordering's to rounding.
+#include <mercator/error.hpp>
+#include <mercator/numerics/linear_solver.hpp>
+#include <mercator/numerics/ordering.hpp>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using mercator::SparseMatrix;
+
+//! Laplacian-plus-identity of an m x m grid triangulated with one diagonal per square (the
+//! 6-neighbour graph of a regular triangle mesh), SPD.
+SparseMatrix triangulated_grid(int m) {
+  std::vector<Eigen::Triplet<double>> t;
+  const int n = m * m;
+  std::vector<double> diag(static_cast<size_t>(n), 1.0);
+  auto edge = [&](int a, int b) {
+    t.emplace_back(a, b, -1.0);
+    t.emplace_back(b, a, -1.0);
+    diag[static_cast<size_t>(a)] += 1.0;
+    diag[static_cast<size_t>(b)] += 1.0;
+  };
+  for (int y = 0; y < m; ++y)
+    for (int x = 0; x < m; ++x) {
+      const int v = y * m + x;
+      if (x + 1 < m) edge(v, v + 1);
+      if (y + 1 < m) edge(v, v + m);
+      if (x + 1 < m && y + 1 < m) edge(v, v + m + 1);
+    }
+  for (int i = 0; i < n; ++i) t.emplace_back(i, i, diag[static_cast<size_t>(i)]);
+  SparseMatrix A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+bool is_permutation_of_n(const std::vector<int>& perm, int n) {
+  if (static_cast<int>(perm.size()) != n) return false;
+  std::vector<char> seen(static_cast<size_t>(n), 0);
+  for (const int p : perm) {
+    if (p < 0 || p >= n || seen[static_cast<size_t>(p)]) return false;
+    seen[static_cast<size_t>(p)] = 1;
+  }
+  return true;
+}
+
+//! nnz(L) of the Cholesky factor of P A P^T with perm[k] = the k-th eliminated row (Eigen's
+//! simplicial factorization, independent of CHOLMOD).
+double factor_nonzeros(const SparseMatrix& A, const std::vector<int>& perm) {
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P(static_cast<int>(perm.size()));
+  for (size_t k = 0; k < perm.size(); ++k) P.indices()[perm[k]] = static_cast<int>(k);
+  SparseMatrix B;
+  B = A.selfadjointView<Eigen::Lower>().twistedBy(P);
+  Eigen::SimplicialLLT<SparseMatrix, Eigen::Lower, Eigen::NaturalOrdering<int>> llt(B);
+  EXPECT_EQ(llt.info(), Eigen::Success);
+  return static_cast<double>(SparseMatrix(llt.matrixL()).nonZeros());
+}
+
+double amd_factor_nonzeros(const SparseMatrix& A) {
+  Eigen::SimplicialLLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> llt(A);
+  EXPECT_EQ(llt.info(), Eigen::Success);
+  return static_cast<double>(SparseMatrix(llt.matrixL()).nonZeros());
+}
+
+//! Sets MERCATOR_ORDERING for one scope.
+struct OrderingEnv {
+  explicit OrderingEnv(const char* value) { setenv("MERCATOR_ORDERING", value, 1); }
+  ~OrderingEnv() { unsetenv("MERCATOR_ORDERING"); }
+  OrderingEnv(const OrderingEnv&) = delete;
+  OrderingEnv& operator=(const OrderingEnv&) = delete;
+};
+
+TEST(NestedDissection, IsAPermutationOnGridsOfEverySize) {
+  for (const int m : {1, 2, 3, 7, 8, 9, 31, 64}) {
+    const SparseMatrix A = triangulated_grid(m);
+    for (const int leaf : {1, 2, 8, 64}) {
+      SCOPED_TRACE("m = " + std::to_string(m) + ", leaf = " + std::to_string(leaf));
+      EXPECT_TRUE(is_permutation_of_n(mercator::nested_dissection_ordering(A, leaf), m * m));
+    }
+  }
+}
+
+TEST(NestedDissection, DisconnectedAndEdgelessGraphs) {
+  // A diagonal matrix (no edges), and two grids side by side (block diagonal).
+  SparseMatrix D(100, 100);
+  D.setIdentity();
+  EXPECT_TRUE(is_permutation_of_n(mercator::nested_dissection_ordering(D, 4), 100));
+  const SparseMatrix G = triangulated_grid(20);
+  SparseMatrix two(800, 800);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < G.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(G, k); it; ++it) {
+      t.emplace_back(static_cast<int>(it.row()), k, it.value());
+      t.emplace_back(static_cast<int>(it.row()) + 400, k + 400, it.value());
+    }
+  two.setFromTriplets(t.begin(), t.end());
+  const auto perm = mercator::nested_dissection_ordering(two, 16);
+  ASSERT_TRUE(is_permutation_of_n(perm, 800));
+  // No fill couples the two components: nnz(L) is twice that of one grid in the same order.
+  std::vector<int> one;
+  for (const int p : perm)
+    if (p < 400) one.push_back(p);
+  EXPECT_DOUBLE_EQ(factor_nonzeros(two, perm), 2.0 * factor_nonzeros(G, one));
+  EXPECT_TRUE(mercator::nested_dissection_ordering(SparseMatrix(0, 0)).empty());
+}
+
+TEST(NestedDissection, FillBelowAmdOnLargeGridAndNaturalFarWorse) {
+  // Nested dissection of an m x m grid: nnz(L) = O(m^2 log m) (George 1973) vs the natural
+  // (banded) order's m^3; on regular grids AMD lands within a constant of it.
+  const int m = std::getenv("MERCATOR_SANITIZED") ? 60 : 150;
+  const SparseMatrix A = triangulated_grid(m);
+  const auto perm = mercator::nested_dissection_ordering(A, 64);
+  ASSERT_TRUE(is_permutation_of_n(perm, m * m));
+  std::vector<int> natural(static_cast<size_t>(m * m));
+  for (int i = 0; i < m * m; ++i) natural[static_cast<size_t>(i)] = i;
+  const double nd = factor_nonzeros(A, perm);
+  const double amd = amd_factor_nonzeros(A);
+  const double band = factor_nonzeros(A, natural);
+  EXPECT_LT(nd, 1.1 * amd) << "nd " << nd << " amd " << amd;
+  EXPECT_LT(nd, 0.5 * band) << "nd " << nd << " natural " << band;
+}
+
+TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
+  const SparseMatrix A = triangulated_grid(std::getenv("MERCATOR_SANITIZED") ? 40 : 120);
+  const auto n = A.rows();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Eigen::MatrixXd B(n, 2);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
+  // A non-symmetric matrix with the same (symmetric) pattern: scale the rows.
+  SparseMatrix N = A;
+  for (int k = 0; k < N.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(N, k); it; ++it)
+      it.valueRef() *= 1.0 + 0.5 * std::sin(static_cast<double>(it.row()));
+  for (const bool symmetric : {true, false}) {
+    SCOPED_TRACE(symmetric ? "cholmod" : "umfpack");
+    const SparseMatrix& M = symmetric ? A : N;
+    mercator::SolverOptions o;
+    o.symmetric = symmetric;
+    mercator::LinearSolveResult amd, nd;
+    {
+      const OrderingEnv env("amd");
+      amd = mercator::solve_linear(M, B, o);
+    }
+    {
+      const OrderingEnv env("nd");
+      nd = mercator::solve_linear(M, B, o);
+    }
+    EXPECT_LT(nd.stats.residual, 1e-12);
+    EXPECT_LT(amd.stats.residual, 1e-12);
+    EXPECT_LT((nd.x - amd.x).norm(), 1e-10 * amd.x.norm());
+    // Independent check of the residual.
+    EXPECT_LT((B - M * nd.x).norm(), 1e-12 * B.norm());
+  }
+}
+
+TEST(NestedDissection, Preconditions) {
+  EXPECT_THROW((void)mercator::nested_dissection_ordering(SparseMatrix(3, 4)),
+               mercator::InputError);
+  EXPECT_THROW((void)mercator::nested_dissection_ordering(triangulated_grid(3), 0),
+               mercator::InputError);
+}
+
+}  // namespace
