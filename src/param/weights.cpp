@@ -3,9 +3,8 @@
 #include <mercator/error.hpp>
 #include <mercator/param/weights.hpp>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
+#include "parallel.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -72,14 +71,12 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   const std::size_t nadj = mesh.adjacency.size();
 
   // Mean edge length: the scale of the clamps.
-  const double length_sum = tbb::parallel_reduce(
-      tbb::blocked_range<int>(0, nv), 0.0,
-      [&](const tbb::blocked_range<int>& r, double acc) {
+  const double length_sum =
+      param_detail::parallel_sum(nv, [&](const tbb::blocked_range<int>& r, double acc) {
         for (int v = r.begin(); v < r.end(); ++v)
           for (int k = off[v]; k < off[v + 1]; ++k) acc += (g.at(adj[k]) - g.at(v)).norm();
         return acc;
-      },
-      [](double a, double b) { return a + b; });
+      });
   const double mean_length = nadj > 0 ? length_sum / static_cast<double>(nadj) : 1.0;
   const double min_length = kLengthClamp * (mean_length > 0.0 ? mean_length : 1.0);
 
@@ -95,7 +92,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
     fallback[v] = 1;
   };
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& range) {
+  param_detail::parallel_range(nv, [&](const tbb::blocked_range<int>& range) {
     std::vector<double> angle, delta, length, tau;
     std::vector<Vec2> q;
     std::vector<double> area;
@@ -230,12 +227,11 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
 
   // Reports: degenerate faces (all of them) and fallback rows.
   std::vector<std::uint8_t> degenerate(mesh.num_faces);
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, mesh.num_faces), [&](const tbb::blocked_range<int>& range) {
-        const int* t = mesh.triangles.data();
-        for (int f = range.begin(); f < range.end(); ++f)
-          degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1], t[3 * f + 2], min_length);
-      });
+  param_detail::parallel_range(mesh.num_faces, [&](const tbb::blocked_range<int>& range) {
+    const int* t = mesh.triangles.data();
+    for (int f = range.begin(); f < range.end(); ++f)
+      degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1], t[3 * f + 2], min_length);
+  });
   for (int f = 0; f < mesh.num_faces; ++f)
     if (degenerate[f]) rows.degenerate_faces.push_back(f);
   for (int v = 0; v < nv; ++v)
