@@ -424,7 +424,7 @@ int main(int argc, char** argv) {
   const std::string mesh = argc > 2 ? argv[2] : "../shared/data/meshes/lion-head.off";
   std::printf("machine: %s\n\n", mercator::bench::machine_description().c_str());
   // argv[3] = "quick": the mesh problems and the orderings only.
-  // argv[3] = "nd": the 133k mesh, AMD against mercator's ordering only.
+  // argv[3] = "nd": AMD against mercator's ordering, relaxation and UMFPACK variants only.
   const bool quick = argc > 3 && std::string(argv[3]) == "quick";
   const bool nd_only = argc > 3 && std::string(argv[3]) == "nd";
   std::vector<Problem> problems;
@@ -434,7 +434,7 @@ int main(int argc, char** argv) {
   }
   try {
     problems.push_back(mesh_problem(mesh, 2));
-    if (!nd_only) problems.push_back(mesh_problem(mesh, 3));
+    problems.push_back(mesh_problem(mesh, 3));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skipping mesh problems: %s\n", e.what());
   }

@@ -41,7 +41,7 @@ constexpr size_t kHugePage = size_t{2} << 20;
 //! numeric factorization); 2M pages take 512 times fewer. The block is an ordinary heap block:
 //! SuiteSparse's free and realloc (the C library's) accept it.
 void* huge_page_malloc(size_t size) {
-  if (size < 4 * kHugePage) return std::malloc(size);
+  if (size < kHugePage) return std::malloc(size);
   void* p = nullptr;
   if (posix_memalign(&p, kHugePage, size) != 0) return nullptr;
 #ifdef MADV_HUGEPAGE
@@ -53,7 +53,7 @@ void* huge_page_malloc(size_t size) {
 void* huge_page_calloc(size_t count, size_t size) {
   if (size != 0 && count > std::numeric_limits<size_t>::max() / size) return nullptr;
   const size_t bytes = count * size;
-  if (bytes < 4 * kHugePage) return std::calloc(count, size);
+  if (bytes < kHugePage) return std::calloc(count, size);
   void* p = huge_page_malloc(bytes);
   if (p) std::memset(p, 0, bytes);
   return p;
@@ -92,8 +92,10 @@ class Cholmod {
     common_.print = 0;  // the library never prints
     common_.supernodal = CHOLMOD_SUPERNODAL;
     // Ordering: CHOLMOD's default (nmethods = 0: AMD, and METIS only when AMD's fill is poor).
-    // On 2D-manifold Laplacians METIS saves 15-20% of the fill but its ordering costs more than
-    // that saves: 530k-unknown grid, AMD 3.1 CPU-s in total vs METIS 6.0 (bench/solver_bench.cpp).
+    // On 2D-manifold Laplacians METIS saves 15-30% of the fill (2.5x fewer flops) but its
+    // ordering costs more than that saves: 533k-unknown lion-head, AMD 4.1 CPU-s in total vs
+    // METIS 6.4; the numeric factorization is bound by memory traffic, not flops
+    // (bench/solver_bench.cpp). Supernode relaxation other than the default gains nothing there.
     common_.nmethods = 0;
     common_.postorder = 1;
   }
