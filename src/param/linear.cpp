@@ -133,6 +133,7 @@ Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weight
   const int* off = mesh.adjacency_offsets.data();
   const int* adj = mesh.adjacency.data();
   const double* val = weights.values.data();
+  const bool symmetric = weights.symmetric;
 
   // Column c (free vertex w) holds row w (diagonal: the row sum of w, eq. 1.6) and rows v for the
   // free neighbours v of w with value -weight(v, w) taken from v's row; so the matrix is exactly
@@ -168,13 +169,17 @@ Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weight
           bv += val[k] * fixed_uv[fu].y();
           continue;
         }
-        // weight(u, w) from u's row
-        double wuw = 0.0;
-        for (int l = off[u]; l < off[u + 1]; ++l)
-          if (adj[l] == w) {
-            wuw = val[l];
-            break;
-          }
+        // weight(u, w) from u's row; symmetric weights are equal in both rows (bit for bit,
+        // see compute_weights), so w's own entry is used without searching u's row.
+        double wuw = val[k];
+        if (!symmetric) {
+          wuw = 0.0;
+          for (int l = off[u]; l < off[u + 1]; ++l)
+            if (adj[l] == w) {
+              wuw = val[l];
+              break;
+            }
+        }
         inner[pos] = free_index[u];
         values[pos] = -wuw;
         ++pos;
@@ -223,7 +228,9 @@ Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weight
       options.record_trace = true;
     }
   }
+  const auto t_solver = Clock::now();
   LinearSolveResult solved = solve_linear(A, rhs, options, x0.size() ? &x0 : nullptr);
+  result.seconds_solver = seconds_since(t_solver);
   if (solved.x.rows() != n || solved.x.cols() != 2)
     throw SolverError("the linear solver returned a solution of the wrong size");
   for (int c = 0; c < n; ++c) {

@@ -33,6 +33,8 @@ struct Parameterization {
   double seconds_weights = 0.0;       //!< the weights alone (part of seconds_assembly)
   //! topology check, flat arrays, boundary loop and its map (parameterize_linear only)
   double seconds_setup = 0.0;
+  //! the whole solve_linear call (stats.seconds_factorize + seconds_solve + the solver's set-up)
+  double seconds_solver = 0.0;
   double seconds_total = 0.0;  //!< mesh in memory to uv
 };
 
@@ -53,10 +55,11 @@ struct Parameterization {
 //!   psi(v) sum_w weights(v, w) - sum_{w free} weights(v, w) psi(w) = sum_{w fixed} weights(v, w)
 //!   psi(w).
 //! The matrix is assembled column by column (CSC) with the fixed columns moved to the right-hand
-//! side; it is solved as symmetric (CHOLMOD / CG) when weights.symmetric. Iterative solvers start
-//! from the orthogonal projection of the free vertices into the least-squares plane of the fixed
-//! ones (thesis 1.2.6), mapped by the similarity that best fits the fixed vertices' projections
-//! to their given positions.
+//! side; it is solved as symmetric (CHOLMOD / CG) when weights.symmetric, which then must
+//! mean weight(v, w) == weight(w, v) (each column is read from its own row, no transpose search).
+//! Iterative solvers start from the orthogonal projection of the free vertices into the
+//! least-squares plane of the fixed ones (thesis 1.2.6), mapped by the similarity that best fits
+//! the fixed vertices' projections to their given positions.
 //! \param fixed vertex ids (usually the boundary loop), fixed_uv their positions.
 //! \param trace_error iterative solvers: also solve directly and pass the result as the
 //!        reference of the convergence trace (e(k)/e(0)).
