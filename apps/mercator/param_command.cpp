@@ -222,7 +222,9 @@ int run_param(const ParamArgs& a) {
   report["warnings"] = param.warnings;
   report["output"] = a.output;
   report["seconds"] = {{"total", seconds_total},
+                       {"setup", param.seconds_setup},
                        {"assembly", param.seconds_assembly},
+                       {"solver", param.seconds_solver},
                        {"factorize", param.stats.seconds_factorize},
                        {"solve", param.stats.seconds_solve},
                        {"io", seconds_read + seconds_since(write_start)}};
