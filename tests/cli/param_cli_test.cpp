@@ -174,3 +174,51 @@ TEST(CliSubdivide, QuadruplesTheFaces) {
 
 }  // namespace
 }  // namespace mercator::testing
+
+namespace mercator::testing {
+namespace {
+
+TEST(CliParamMips, LowersTheEnergyWithoutFlipsAndTracesIt) {
+  const std::filesystem::path dir = scratch_dir("param-mips");
+  const std::filesystem::path trace = dir / "energy.csv";
+  const CliRun r = run_cli({"param", mesh_path("nefertiti.off").string(), "-o",
+                            (dir / "uv.obj").string(), "--method", "mips", "--energy-trace",
+                            trace.string(), "--interior", "harmonic", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& m = j["mips"];
+  EXPECT_LT(m["final_energy"].get<double>(), m["initial_energy"].get<double>());
+  // The MIPS minimum lies below the harmonic interior on the same boundary (thesis Fig. 1.32).
+  EXPECT_LE(m["final_energy"].get<double>(), m["harmonic_interior_energy"].get<double>());
+  EXPECT_GT(m["levels"].get<int>(), 1);  // hierarchical by default
+  std::ifstream in(trace);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "sweep,energy");
+  double previous = 1e300;
+  int rows = 0;
+  for (; std::getline(in, line); ++rows) {
+    const double e = std::stod(line.substr(line.find(',') + 1));
+    EXPECT_LE(e, previous * (1 + 1e-12)) << "E_M increased at row " << rows;
+    previous = e;
+  }
+  EXPECT_GT(rows, 1);
+  EXPECT_TRUE(std::filesystem::exists(dir / "energy.png"));
+}
+
+TEST(CliParamMips, MipsOnlyOptionsNeedMips) {
+  const std::filesystem::path dir = scratch_dir("param-mips-bad");
+  const std::string mesh = mesh_path("nefertiti.off").string();
+  const std::string out = (dir / "uv.obj").string();
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"param", mesh, "-o", out, "--energy-trace", (dir / "e.csv").string()},
+           {"param", mesh, "-o", out, "--method", "mips", "--interior", "chord"},
+           {"param", mesh, "-o", out, "--method", "mips", "--optimizer", "annealing"}}) {
+    const CliRun r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
+    EXPECT_TRUE(std::filesystem::is_empty(dir)) << args.back();
+  }
+}
+
+}  // namespace
+}  // namespace mercator::testing
