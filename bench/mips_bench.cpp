@@ -64,7 +64,8 @@ Run run_arap(const SurfaceMesh& input) {
       break;
     }
   const auto start = std::chrono::steady_clock::now();
-  const SMP::Error_code err = SMP::parameterize(mesh, SMP::ARAP_parameterizer_3<SurfaceMesh>(), border, uvmap);
+  const SMP::Error_code err =
+      SMP::parameterize(mesh, SMP::ARAP_parameterizer_3<SurfaceMesh>(), border, uvmap);
   Run run{"CGAL ARAP"};
   run.seconds = bench::seconds_since(start);
   if (err != SMP::OK) run.name += " (error " + std::to_string(int(err)) + ")";
@@ -102,12 +103,14 @@ int main(int argc, char** argv) {
     }
     cases.push_back({"lion-head loop2", read_mesh(big).mesh});
   }
-  std::printf("| mesh | faces | optimizer | seconds | s to 0.1%% of best | E_M | E_M / faces | flipped |\n"
-              "|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| mesh | faces | optimizer | seconds | s to 0.1%% of best | E_M | E_M / faces | flipped |\n"
+      "|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, mesh] : cases) {
     const std::vector<Vec2> init = parameterize_linear(mesh).uv;  // shape-preserving, circle
     std::vector<Run> runs;
-    for (MipsOptimizer o : {MipsOptimizer::hierarchical, MipsOptimizer::global, MipsOptimizer::local})
+    for (MipsOptimizer o :
+         {MipsOptimizer::hierarchical, MipsOptimizer::global, MipsOptimizer::local})
       runs.push_back(run_mips(mesh, init, o, o == MipsOptimizer::local ? local_budget : 600.0));
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs) best = std::min(best, r.energy);
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
                   r.energy / faces, r.flips);
     std::fflush(stdout);
   }
-  std::printf("\none run each (in-process, mesh in memory); %s\n", bench::machine_description().c_str());
+  std::printf("\none run each (in-process, mesh in memory); %s\n",
+              bench::machine_description().c_str());
   return 0;
 }
