@@ -129,9 +129,15 @@ struct Atlas {
   //! Per face of T' and corner: barycentric coordinates in its patch's base triangle
   //! (corners in the order of BaseMesh::faces[face_patch[f]]). A vertex on a path has one set of
   //! coordinates per adjacent patch; they name the same point of the shared base edge.
+  //! The corners of face f are in FlatMesh order: source(halfedge(f)) first, then along the face
+  //! (the order of FlatMesh::triangles and of WriteMeshOptions::corner_uv).
   std::vector<std::array<Vec3, 3>> corner_barycentric;
-  //! Per face of T' and corner: its texture coordinate in the unit square (charts packed).
+  //! Per face of T' and corner: its texture coordinate in the unit square (charts packed),
+  //! the chart's affine image of corner_barycentric.
   std::vector<std::array<Vec2, 3>> corner_uv;
+  //! Per face of T': E_2 = (s1^2 + s2^2) / (s1 s2) of its patch map (eq. 1.22, the same in the
+  //! chart, a similarity of the base triangle); +inf for a flipped face, NaN for a degenerate one.
+  std::vector<double> face_mips;
   //! Per vertex of T': one base face containing it and its barycentric coordinates there.
   std::vector<int> vertex_base_face;
   std::vector<Vec3> vertex_barycentric;
@@ -149,5 +155,18 @@ struct Atlas {
 //! The same with a given base mesh (from base_mesh_from_mesh).
 [[nodiscard]] Atlas build_atlas(const SurfaceMesh& mesh, const BaseMesh& base,
                                 const AtlasOptions& options = {});
+
+//! Step 3 alone, on paths already traced (or made by hand): chord-length parameterization of
+//! each path over its base edge (thesis 1.2.1), the shape-preserving map (eq. 1.17) of each
+//! patch's interior over its base triangle laid out isometrically in the plane, and the charts
+//! packed into the unit square. options.base and options.paths are not used.
+//! \pre paths.refined has no removed elements; its first vertices include base.vertices (the
+//!      positions of the base vertices are read from paths.refined).
+//! \throw InputError on inconsistent sizes or indices (face_patch, paths not joining their base
+//!        edge's vertices, a base face edge without a path, a vertex inside two paths);
+//!        SolverError when a patch is not a disc bounded by exactly its three paths, or a
+//!        solve fails.
+[[nodiscard]] Atlas build_atlas_from_paths(BaseMesh base, SurfacePaths paths,
+                                           const AtlasOptions& options = {});
 
 }  // namespace mercator
