@@ -176,6 +176,11 @@ struct Relax {
 };
 Relax g_relax;
 
+//! Options of mercator's nested dissection for run_cholmod's nd_leaf > 0 (leaf_size = nd_leaf).
+mercator::NestedDissectionOptions g_nd;
+//! false: analyze only (ordering + symbolic; nnz(L) and flops are known then).
+bool g_numeric = true;
+
 Timing run_cholmod(const Problem& p, int ordering, int stype, int nd_leaf = 0) {
   cholmod_common c;
   cholmod_start(&c);
@@ -215,18 +220,26 @@ Timing run_cholmod(const Problem& p, int ordering, int stype, int nd_leaf = 0) {
   Stopwatch t0;
   cholmod_factor* L = nullptr;
   if (nd_leaf > 0) {
-    std::vector<int> perm = mercator::nested_dissection_ordering(p.A, nd_leaf);
+    mercator::NestedDissectionOptions o = g_nd;
+    o.leaf_size = nd_leaf;
+    std::vector<int> perm = mercator::nested_dissection_ordering(p.A, o);
     t.order = t0.cpu();
     L = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &c);
   } else {
     L = cholmod_analyze(&a, &c);
   }
   t.analyze = t0.cpu();
+  t.lnz = c.lnz;
+  t.flops = c.fl;
+  if (!g_numeric) {
+    cholmod_free_factor(&L, &c);
+    cholmod_finish(&c);
+    t.factorize = t.analyze;
+    return t;
+  }
   cholmod_factorize(&a, L, &c);
   t.factorize = t0.cpu();
   t.wall_factorize = t0.wall();
-  t.lnz = c.lnz;
-  t.flops = c.fl;
   cholmod_dense b{};
   b.nrow = static_cast<size_t>(p.B.rows());
   b.ncol = 2;
@@ -427,8 +440,12 @@ int main(int argc, char** argv) {
   // argv[3] = "nd": AMD against mercator's ordering, relaxation and UMFPACK variants only.
   const bool quick = argc > 3 && std::string(argv[3]) == "quick";
   const bool nd_only = argc > 3 && std::string(argv[3]) == "nd";
+  // argv[3] = "order": orderings only, analyze (ordering + symbolic) without the numeric
+  // factorization: nnz(L), flops and the ordering's CPU time; "order+": with the factorization.
+  const bool order_only = argc > 3 && std::string(argv[3]).rfind("order", 0) == 0;
+  g_numeric = !(order_only && std::string(argv[3]) == "order");
   std::vector<Problem> problems;
-  if (!quick && !nd_only) {
+  if (!quick && !nd_only && !order_only) {
     problems.push_back(grid_problem(361));  // 130 321 unknowns
     problems.push_back(grid_problem(728));  // 529 984 unknowns
   }
@@ -447,6 +464,22 @@ int main(int argc, char** argv) {
         "child CPU s | factorize wall s | solve wall s | residual | nnz(L) | flops | "
         "peak MB |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    if (order_only) {
+      measure("CHOLMOD AMD", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
+      measure("CHOLMOD METIS", reps, [&] { return run_cholmod(p, CHOLMOD_METIS, 1); });
+      for (const int leaf : {64, 256, 1024})
+        for (const int passes : {0, 4})
+          for (const bool camd : {false, true}) {
+            g_nd.refinement_passes = passes;
+            g_nd.minimum_degree_leaves = camd;
+            const std::string what = "ND leaf " + std::to_string(leaf) + ", FM " +
+                                     std::to_string(passes) + (camd ? ", CAMD" : ", BFS leaves");
+            measure(what.c_str(), reps, [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, leaf); });
+          }
+      g_nd = {};
+      std::printf("\n");
+      continue;
+    }
     if (nd_only) {
       measure("CHOLMOD AMD (no huge pages)", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
       measure("mercator solve_linear (direct)", reps, [&] { return run_mercator(p); });

@@ -68,20 +68,21 @@ void use_huge_pages_in_suitesparse() {
   });
 }
 
-//! Leaf size of the nested dissection (the blocks left in BFS order).
-constexpr int kNestedDissectionLeaf = 64;
+//! Systems from this many unknowns on are ordered by our nested dissection, smaller ones by
+//! AMD. On the lion-head Laplacians (bench/solver_bench.cpp `order` mode, nnz(L) / flops):
+//! 33k unknowns ND 1.20e6 / 1.54e8 vs AMD 1.23e6 / 1.51e8 (no gain, ordering 2x AMD's cost);
+//! 133k ND 5.6e6 / 1.07e9 vs AMD 6.7e6 / 1.58e9; 533k ND 2.7e7 / 8.8e9 vs AMD 3.4e7 / 1.56e10.
+constexpr Eigen::Index kNestedDissectionMin = 60000;
 
-//! Our ordering for A, or empty for the solver's default (AMD). MERCATOR_ORDERING=nd selects our
-//! nested dissection (benchmarks and tests): on the lion-head Laplacians it is as cheap to
-//! compute as AMD but its BFS-level separators give 1.3x AMD's nnz(L) and 2x its flops, so AMD
-//! stays the default (bench/solver_bench.cpp; METIS has 0.74x the fill but costs 4x AMD's
-//! ordering time).
+//! Our ordering for A, or empty for the solver's default (AMD). MERCATOR_ORDERING=nd / amd
+//! forces one (benchmarks and tests); otherwise nested dissection from kNestedDissectionMin
+//! unknowns on.
 std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
   const char* env = std::getenv("MERCATOR_ORDERING");
   const std::string choice = env ? env : "";
-  const bool nd = choice == "nd";
+  const bool nd = choice == "nd" || (choice != "amd" && A.rows() >= kNestedDissectionMin);
   if (!nd) return {};
-  return nested_dissection_ordering(A, kNestedDissectionLeaf);
+  return nested_dissection_ordering(A);
 }
 
 //! CHOLMOD workspace and factor, released on every path (exceptions included).
@@ -91,12 +92,12 @@ class Cholmod {
     cholmod_start(&common_);
     common_.print = 0;  // the library never prints
     common_.supernodal = CHOLMOD_SUPERNODAL;
-    // Ordering: CHOLMOD's default (nmethods = 0: AMD, and METIS only when AMD's fill is poor).
-    // On 2D-manifold Laplacians METIS saves 15-30% of the fill (2.5x fewer flops) but its
-    // ordering costs more than that saves: 533k-unknown lion-head, AMD 4.1 CPU-s in total vs
-    // METIS 6.4; the numeric factorization is bound by memory traffic, not flops
-    // (bench/solver_bench.cpp). Supernode relaxation other than the default gains nothing there.
-    common_.nmethods = 0;
+    // Ordering when none is given (small systems, see fill_reducing_ordering): AMD alone
+    // (nmethods = 1; CHOLMOD's default would also try METIS when AMD's fill is poor, whose
+    // ordering costs more than it saves here: bench/solver_bench.cpp). Supernode relaxation
+    // other than the default gains nothing on these matrices.
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_AMD;
     common_.postorder = 1;
   }
   ~Cholmod() {

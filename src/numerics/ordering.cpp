@@ -1,8 +1,12 @@
-// Nested-dissection ordering by BFS level-structure bisection (see ordering.hpp).
+// Nested-dissection ordering: two-point bisector separators refined by FM, leaves ordered by
+// constrained minimum degree (see ordering.hpp).
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
 
+#include <camd.h>
+
 #include <algorithm>
+#include <queue>
 #include <string>
 #include <utility>
 
@@ -10,7 +14,7 @@ namespace mercator {
 
 namespace {
 
-//! Adjacency (CSR, no self loops) of the pattern of A + A^T.
+//! Adjacency (CSR, no self loops, each row sorted, no duplicates) of the pattern of A + A^T.
 struct Graph {
   int n = 0;
   std::vector<int> ptr, adj;
@@ -31,249 +35,530 @@ Graph symmetric_graph(const SparseMatrix& A) {
   for (size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
   std::vector<int> raw(static_cast<size_t>(start[n]));
   std::vector<int> fill(start.begin(), start.end() - 1);
+  // Column j in ascending order: row i receives j in ascending order, and column j's own rows
+  // (ascending) are appended to row j; a merge of both sorted runs per row below.
   for (int j = 0; j < g.n; ++j)
     for (SparseMatrix::InnerIterator it(A, j); it; ++it)
       if (const int i = static_cast<int>(it.row()); i != j) {
         raw[static_cast<size_t>(fill[static_cast<size_t>(i)]++)] = j;
         raw[static_cast<size_t>(fill[static_cast<size_t>(j)]++)] = i;
       }
-  // Remove duplicates (an entry stored in both triangles appears twice).
   g.ptr.assign(n + 1, 0);
   g.adj.reserve(raw.size() / 2 + 1);
   std::vector<int> seen(n, -1);
   for (int v = 0; v < g.n; ++v) {
+    const auto row_begin = g.adj.size();
     for (int k = start[static_cast<size_t>(v)]; k < start[static_cast<size_t>(v) + 1]; ++k) {
       const int u = raw[static_cast<size_t>(k)];
-      if (seen[static_cast<size_t>(u)] != v) {
+      if (seen[static_cast<size_t>(u)] != v) {  // an entry stored in both triangles: once
         seen[static_cast<size_t>(u)] = v;
         g.adj.push_back(u);
       }
     }
+    std::sort(g.adj.begin() + static_cast<std::ptrdiff_t>(row_begin), g.adj.end());
     g.ptr[static_cast<size_t>(v) + 1] = static_cast<int>(g.adj.size());
   }
   return g;
 }
 
-class Dissector {
+enum Side : signed char { kPartA = 0, kPartB = 1, kSeparator = 2 };
+
+//! Vertex bisection of one connected graph (local ids): sides A, B and a separator S with no
+//! edge between A and B.
+class Bisector {
  public:
-  Dissector(const Graph& g, int leaf_size)
+  Bisector(const Graph& g, const NestedDissectionOptions& options)
       : g_(g),
-        leaf_(leaf_size),
-        where_(static_cast<size_t>(g.n), 0),
-        level_(static_cast<size_t>(g.n), -1),
-        perm_(static_cast<size_t>(g.n)),
-        queue_(static_cast<size_t>(g.n)),
-        stamp_of_(static_cast<size_t>(g.n), 0) {
-    for (int v = 0; v < g.n; ++v) perm_[static_cast<size_t>(v)] = v;
+        opt_(options),
+        queue_(size()),
+        dist_r_(size(), 0),
+        dist_s_(size(), 0),
+        key_(size(), 0),
+        low_(size(), 0),
+        low_other_(size(), 0),
+        stamp_of_(size(), 0),
+        locked_(size(), 0),
+        count_a_(size(), 0),
+        count_b_(size(), 0) {}
+
+  enum class Outcome { separated, disconnected, no_separator };
+
+  //! Fills side (size n). disconnected: side = A for the component of vertex 0, B for the rest,
+  //! no separator. no_separator: the graph is (nearly) a clique.
+  Outcome bisect(std::vector<Side>& side) {
+    side.assign(size(), kPartB);
+    side_ = &side;
+    // Two far-apart vertices r, s (pseudo-peripheral: r farthest from vertex 0, s farthest
+    // from r), then the cheaper separator of two: a level of the BFS from r (George & Liu's
+    // level structure) or a level of d_r - d_s (a "bisector" of r and s, which crosses the
+    // domain across its long direction where the former is a circular arc around r).
+    int r = -1, s = -1;
+    const int n = g_.n;
+    const int count = bfs(0, dist_s_, r);
+    if (count < n) {
+      for (int k = 0; k < count; ++k)
+        side[static_cast<size_t>(queue_[static_cast<size_t>(k)])] = kPartA;
+      return Outcome::disconnected;
+    }
+    bfs(r, dist_r_, s);
+    if (dist_r_[static_cast<size_t>(s)] < 3) return Outcome::no_separator;
+    int ignored = -1;
+    bfs(s, dist_s_, ignored);
+    for (int v = 0; v < n; ++v)
+      key_[static_cast<size_t>(v)] =
+          dist_r_[static_cast<size_t>(v)] - dist_s_[static_cast<size_t>(v)];
+    neighbour_minima();
+    auto [t, cost] = best_threshold(key_, low_);
+    const auto [t_level, cost_level] = best_threshold(dist_r_, low_other_);
+    const bool level = cost_level < cost;
+    if (level) t = t_level;
+    const std::vector<int>& key = level ? dist_r_ : key_;
+    const std::vector<int>& low = level ? low_other_ : low_;
+    int na = 0, nb = 0, ns = 0;
+    for (int v = 0; v < n; ++v) {
+      const auto sv = static_cast<size_t>(v);
+      if (key[sv] < t) {
+        side[sv] = kPartA;
+        ++na;
+      } else if (low[sv] < t) {
+        side[sv] = kSeparator;
+        ++ns;
+      } else {
+        side[sv] = kPartB;
+        ++nb;
+      }
+    }
+    if (opt_.refinement_passes > 0) refine(na, nb, ns);
+    return Outcome::separated;
   }
 
+ private:
+  [[nodiscard]] size_t size() const { return static_cast<size_t>(g_.n); }
+  void mark(int v) { stamp_of_[static_cast<size_t>(v)] = stamp_; }
+  [[nodiscard]] bool marked(int v) const { return stamp_of_[static_cast<size_t>(v)] == stamp_; }
+  [[nodiscard]] int begin(int v) const { return g_.ptr[static_cast<size_t>(v)]; }
+  [[nodiscard]] int end(int v) const { return g_.ptr[static_cast<size_t>(v) + 1]; }
+  [[nodiscard]] int nbr(int k) const { return g_.adj[static_cast<size_t>(k)]; }
+  [[nodiscard]] Side side(int v) const { return (*side_)[static_cast<size_t>(v)]; }
+  void set_side(int v, Side sd) { (*side_)[static_cast<size_t>(v)] = sd; }
+
+  //! BFS from `root`, distances into `dist`, visit order into queue_. Returns the number
+  //! reached; `far` = a vertex of the last level with fewest neighbours.
+  int bfs(int root, std::vector<int>& dist, int& far) {
+    int head = 0, tail = 0;
+    queue_[static_cast<size_t>(tail++)] = root;
+    dist[static_cast<size_t>(root)] = 0;
+    ++stamp_;
+    mark(root);
+    while (head < tail) {
+      const int v = queue_[static_cast<size_t>(head++)];
+      const int dv = dist[static_cast<size_t>(v)] + 1;
+      for (int k = begin(v); k < end(v); ++k) {
+        const int u = nbr(k);
+        if (!marked(u)) {
+          mark(u);
+          dist[static_cast<size_t>(u)] = dv;
+          queue_[static_cast<size_t>(tail++)] = u;
+        }
+      }
+    }
+    const int last = dist[static_cast<size_t>(queue_[static_cast<size_t>(tail - 1)])];
+    far = -1;
+    int far_degree = 0;
+    for (int k = tail - 1; k >= 0; --k) {
+      const int v = queue_[static_cast<size_t>(k)];
+      if (dist[static_cast<size_t>(v)] != last) break;
+      const int d = end(v) - begin(v);
+      if (far < 0 || d < far_degree) far = v, far_degree = d;
+    }
+    return tail;
+  }
+
+  //! low_[v] = least bisector key (key_) and low_other_[v] = least BFS level (dist_r_) over v
+  //! and its neighbours: one pass over the edges.
+  void neighbour_minima() {
+    for (int v = 0; v < g_.n; ++v) {
+      int low_key = key_[static_cast<size_t>(v)], low_level = dist_r_[static_cast<size_t>(v)];
+      for (int e = begin(v); e < end(v); ++e) {
+        const auto u = static_cast<size_t>(nbr(e));
+        low_key = std::min(low_key, key_[u]);
+        low_level = std::min(low_level, dist_r_[u]);
+      }
+      low_[static_cast<size_t>(v)] = low_key;
+      low_other_[static_cast<size_t>(v)] = low_level;
+    }
+  }
+
+  //! Best threshold t of `key`: part A = {key < t}, separator = the vertices with key >= t and
+  //! a neighbour with key < t (lows < t), part B = the rest. Minimizes
+  //! |S| (|A| + |B|)^2 / (4 |A| |B|) over the thresholds leaving >= 25% on either side (else
+  //! the median). Returns {t, cost}.
+  std::pair<int, double> best_threshold(const std::vector<int>& key, const std::vector<int>& lows) {
+    const int count = g_.n;
+    const auto [lo_it, hi_it] = std::minmax_element(key.begin(), key.begin() + count);
+    const int kmin = *lo_it, kmax = *hi_it;
+    const auto span = static_cast<size_t>(kmax - kmin) + 2;
+    hist_.assign(span, 0);
+    sep_diff_.assign(span, 0);
+    for (int v = 0; v < count; ++v) {
+      const int kv = key[static_cast<size_t>(v)] - kmin, low = lows[static_cast<size_t>(v)] - kmin;
+      ++hist_[static_cast<size_t>(kv)];
+      if (low < kv) {  // in the separator for low < t <= kv
+        ++sep_diff_[static_cast<size_t>(low) + 1];
+        --sep_diff_[static_cast<size_t>(kv) + 1];
+      }
+    }
+    int best_t = kmin;
+    double best_cost = -1.0;
+    long below = hist_[0], sep = sep_diff_[0];
+    int median_t = kmin + 1;
+    for (size_t t = 1; t + 1 < span; ++t) {  // thresholds kmin + 1 .. kmax
+      sep += sep_diff_[t];
+      const long a = below, b = count - below - sep;
+      if (2 * below < count) median_t = kmin + static_cast<int>(t) + 1;
+      if (a > 0 && b > 0 && 4 * std::min(a, b) >= a + b) {
+        const double cost = static_cast<double>(sep) * static_cast<double>(a + b) *
+                            static_cast<double>(a + b) /
+                            (4.0 * static_cast<double>(a) * static_cast<double>(b));
+        if (best_cost < 0.0 || cost < best_cost)
+          best_cost = cost, best_t = kmin + static_cast<int>(t);
+      }
+      below += hist_[t];
+    }
+    if (best_cost < 0.0) return {std::min(median_t, kmax), 1e300};
+    return {best_t, best_cost};
+  }
+
+  //! Counts of A and B neighbours of separator vertex v.
+  void count_neighbours(int v) {
+    int a = 0, b = 0;
+    for (int e = begin(v); e < end(v); ++e) {
+      const Side su = side(nbr(e));
+      a += su == kPartA;
+      b += su == kPartB;
+    }
+    count_a_[static_cast<size_t>(v)] = a;
+    count_b_[static_cast<size_t>(v)] = b;
+  }
+
+  //! Fiduccia-Mattheyses refinement of the vertex separator: moving a separator vertex to one
+  //! part pulls its neighbours in the other part into the separator; each pass moves the best
+  //! unlocked vertex while the larger part stays below max(its size, 60% of all), and rolls back
+  //! to the smallest separator seen.
+  void refine(int& na, int& nb, int& ns) {
+    const int count = g_.n;
+    const int max_part = std::max(std::max(na, nb), static_cast<int>(0.6 * count));
+    using Entry = std::pair<int, int>;  // (gain, vertex); stale entries are skipped
+    for (int pass = 0; pass < opt_.refinement_passes; ++pass) {
+      std::priority_queue<Entry> to_a, to_b;
+      ++stamp_;
+      const int pass_stamp = stamp_;
+      for (int v = 0; v < count; ++v) {
+        if (side(v) != kSeparator) continue;
+        count_neighbours(v);
+        to_a.emplace(1 - count_b_[static_cast<size_t>(v)], v);
+        to_b.emplace(1 - count_a_[static_cast<size_t>(v)], v);
+      }
+      moves_.clear();
+      pulled_.clear();
+      const int start_ns = ns;
+      int best_ns = ns, best_imbalance = std::abs(na - nb), best_moves = 0;
+      int best_na = na, best_nb = nb;
+      auto valid = [&](std::priority_queue<Entry>& q, bool to_part_a) {
+        while (!q.empty()) {
+          const auto [gain, v] = q.top();
+          const auto sv = static_cast<size_t>(v);
+          if (side(v) == kSeparator && locked_[sv] != pass_stamp &&
+              gain == 1 - (to_part_a ? count_b_[sv] : count_a_[sv]))
+            return true;
+          q.pop();
+        }
+        return false;
+      };
+      const int patience = std::max(64, ns / 2);
+      while (true) {
+        const bool can_a = na < max_part && valid(to_a, true);
+        const bool can_b = nb < max_part && valid(to_b, false);
+        if (!can_a && !can_b) break;
+        bool move_a;
+        if (can_a && can_b) {
+          const int ga = to_a.top().first, gb = to_b.top().first;
+          move_a = ga > gb || (ga == gb && na <= nb);
+        } else {
+          move_a = can_a;
+        }
+        const int v = (move_a ? to_a : to_b).top().second;
+        (move_a ? to_a : to_b).pop();
+        const Side to = move_a ? kPartA : kPartB, from = move_a ? kPartB : kPartA;
+        locked_[static_cast<size_t>(v)] = pass_stamp;
+        set_side(v, to);
+        --ns;
+        ++(move_a ? na : nb);
+        moves_.emplace_back(v, static_cast<int>(pulled_.size()));
+        // v left the separator for `to`: its separator neighbours gain a `to` neighbour.
+        for (int e = begin(v); e < end(v); ++e) {
+          const int u = nbr(e);
+          const auto su = static_cast<size_t>(u);
+          if (side(u) != kSeparator) continue;
+          if (move_a) {
+            ++count_a_[su];
+            to_b.emplace(1 - count_a_[su], u);
+          } else {
+            ++count_b_[su];
+            to_a.emplace(1 - count_b_[su], u);
+          }
+        }
+        // Its neighbours in `from` join the separator.
+        for (int e = begin(v); e < end(v); ++e) {
+          const int u = nbr(e);
+          const auto su = static_cast<size_t>(u);
+          if (side(u) != from) continue;
+          set_side(u, kSeparator);
+          pulled_.push_back(u);
+          ++ns;
+          --(move_a ? nb : na);
+          for (int f = begin(u); f < end(u); ++f) {
+            const int w = nbr(f);
+            const auto sw = static_cast<size_t>(w);
+            if (w == u || side(w) != kSeparator) continue;
+            if (move_a) {
+              --count_b_[sw];
+              to_a.emplace(1 - count_b_[sw], w);
+            } else {
+              --count_a_[sw];
+              to_b.emplace(1 - count_a_[sw], w);
+            }
+          }
+          count_neighbours(u);
+          to_a.emplace(1 - count_b_[su], u);
+          to_b.emplace(1 - count_a_[su], u);
+        }
+        const int imbalance = std::abs(na - nb);
+        if (ns < best_ns || (ns == best_ns && imbalance < best_imbalance)) {
+          best_ns = ns;
+          best_imbalance = imbalance;
+          best_moves = static_cast<int>(moves_.size());
+          best_na = na;
+          best_nb = nb;
+        } else if (static_cast<int>(moves_.size()) - best_moves > patience) {
+          break;
+        }
+      }
+      // Roll back the moves after the best state.
+      for (auto m = static_cast<int>(moves_.size()) - 1; m >= best_moves; --m) {
+        const auto [v, first_pulled] = moves_[static_cast<size_t>(m)];
+        const int end_pulled = m + 1 < static_cast<int>(moves_.size())
+                                   ? moves_[static_cast<size_t>(m) + 1].second
+                                   : static_cast<int>(pulled_.size());
+        const Side from = side(v) == kPartA ? kPartB : kPartA;
+        for (int p = first_pulled; p < end_pulled; ++p)
+          set_side(pulled_[static_cast<size_t>(p)], from);
+        set_side(v, kSeparator);
+      }
+      na = best_na;
+      nb = best_nb;
+      ns = best_ns;
+      if (ns >= start_ns) break;  // no gain in this pass
+    }
+  }
+
+  const Graph& g_;
+  const NestedDissectionOptions& opt_;
+  std::vector<Side>* side_ = nullptr;
+  std::vector<int> queue_, dist_r_, dist_s_, key_, low_, low_other_, stamp_of_, locked_;
+  std::vector<int> count_a_, count_b_, hist_, sep_diff_, pulled_;
+  std::vector<std::pair<int, int>> moves_;  // (vertex, first index in pulled_)
+  int stamp_ = 0;
+};
+
+//! The subgraph of g induced by the vertices with part[v] == which, renumbered in order;
+//! ids: the global id of each (ids of g's vertices given).
+void induced_subgraph(const Graph& g, const std::vector<int>& ids, const std::vector<Side>& part,
+                      Side which, std::vector<int>& local, Graph& sub, std::vector<int>& sub_ids) {
+  sub.n = 0;
+  sub_ids.clear();
+  for (int v = 0; v < g.n; ++v)
+    if (part[static_cast<size_t>(v)] == which) {
+      local[static_cast<size_t>(v)] = sub.n++;
+      sub_ids.push_back(ids[static_cast<size_t>(v)]);
+    }
+  sub.ptr.assign(static_cast<size_t>(sub.n) + 1, 0);
+  sub.adj.clear();
+  int i = 0;
+  for (int v = 0; v < g.n; ++v) {
+    if (part[static_cast<size_t>(v)] != which) continue;
+    for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
+      if (const int u = g.adj[static_cast<size_t>(k)]; part[static_cast<size_t>(u)] == which)
+        sub.adj.push_back(local[static_cast<size_t>(u)]);
+    sub.ptr[static_cast<size_t>(++i)] = static_cast<int>(sub.adj.size());
+  }
+}
+
+//! Nested dissection of the whole graph g (global ids): parts are split on compact copies
+//! (cache-friendly at depth); leaves are ordered against the global graph.
+class Dissector {
+ public:
+  Dissector(const Graph& g, const NestedDissectionOptions& options)
+      : g_(g),
+        opt_(options),
+        perm_(static_cast<size_t>(g.n)),
+        local_(static_cast<size_t>(g.n), -1),
+        stamp_of_(static_cast<size_t>(g.n), 0) {}
+
+  //! The ND post-order: each part's leaves, then its separator.
   std::vector<int> run() {
-    // Work list of ranges [lo, hi) of perm_; the vertices of a range have where_ == lo.
-    std::vector<std::pair<int, int>> work;
-    if (g_.n > 0) work.emplace_back(0, g_.n);
+    if (g_.n == 0) return {};
+    struct Task {
+      Graph graph;
+      std::vector<int> ids;
+      int lo;
+    };
+    std::vector<Task> work;
+    {
+      Task all{g_, std::vector<int>(static_cast<size_t>(g_.n)), 0};
+      for (int v = 0; v < g_.n; ++v) all.ids[static_cast<size_t>(v)] = v;
+      work.push_back(std::move(all));
+    }
+    std::vector<Side> side;
+    std::vector<int> scratch;
     while (!work.empty()) {
-      const auto [lo, hi] = work.back();
+      Task task = std::move(work.back());
       work.pop_back();
-      split(lo, hi, work);
+      const Graph& g = task.graph;
+      if (g.n <= opt_.leaf_size) {
+        order_leaf(task.ids, task.lo);
+        continue;
+      }
+      const Bisector::Outcome outcome = Bisector(g, opt_).bisect(side);
+      if (outcome == Bisector::Outcome::no_separator) {
+        order_leaf(task.ids, task.lo);
+        continue;
+      }
+      scratch.resize(static_cast<size_t>(g.n));
+      Task a, b;
+      induced_subgraph(g, task.ids, side, kPartA, scratch, a.graph, a.ids);
+      induced_subgraph(g, task.ids, side, kPartB, scratch, b.graph, b.ids);
+      a.lo = task.lo;
+      b.lo = task.lo + a.graph.n;
+      int at = b.lo + b.graph.n;  // the separator: after both parts
+      for (int v = 0; v < g.n; ++v)
+        if (side[static_cast<size_t>(v)] == kSeparator)
+          perm_[static_cast<size_t>(at++)] = task.ids[static_cast<size_t>(v)];
+      task = Task{};  // release the parent before descending
+      if (b.graph.n > 0) work.push_back(std::move(b));
+      if (a.graph.n > 0) work.push_back(std::move(a));
     }
     return std::move(perm_);
   }
 
  private:
-  [[nodiscard]] bool inside(int u, int lo) const { return where_[static_cast<size_t>(u)] == lo; }
-
-  //! BFS within range `lo` from `root`: fills queue_[0, count), level_; returns the count and
-  //! sets last_level_.
-  int bfs(int root, int lo) {
-    int head = 0, tail = 0;
-    queue_[static_cast<size_t>(tail++)] = root;
-    level_[static_cast<size_t>(root)] = 0;
-    ++stamp_;
-    mark(root);
-    while (head < tail) {
-      const int v = queue_[static_cast<size_t>(head++)];
-      const int lv = level_[static_cast<size_t>(v)];
-      for (int k = g_.ptr[static_cast<size_t>(v)]; k < g_.ptr[static_cast<size_t>(v) + 1]; ++k) {
-        const int u = g_.adj[static_cast<size_t>(k)];
-        if (inside(u, lo) && !marked(u)) {
-          mark(u);
-          level_[static_cast<size_t>(u)] = lv + 1;
-          queue_[static_cast<size_t>(tail++)] = u;
-        }
-      }
-    }
-    last_level_ = level_[static_cast<size_t>(queue_[static_cast<size_t>(tail - 1)])];
-    return tail;
-  }
-
-  void mark(int v) { stamp_of_[static_cast<size_t>(v)] = stamp_; }
-  [[nodiscard]] bool marked(int v) const { return stamp_of_[static_cast<size_t>(v)] == stamp_; }
-
-  [[nodiscard]] int degree_in(int v, int lo) const {
-    int d = 0;
-    for (int k = g_.ptr[static_cast<size_t>(v)]; k < g_.ptr[static_cast<size_t>(v) + 1]; ++k)
-      d += inside(g_.adj[static_cast<size_t>(k)], lo) ? 1 : 0;
-    return d;
-  }
-
-  //! Moves `vertices` (in order) into perm_[at, at + size) and labels them with `label`.
-  void place(const std::vector<int>& vertices, int at, int label) {
-    for (const int v : vertices) {
-      perm_[static_cast<size_t>(at++)] = v;
-      where_[static_cast<size_t>(v)] = label;
-    }
-  }
-
-  void split(int lo, int hi, std::vector<std::pair<int, int>>& work) {
-    const int size = hi - lo;
-    if (size <= leaf_) {
-      // A leaf: keep BFS order (banded, little fill) within each connected piece.
-      order_leaf(lo, hi);
+  //! Leaf vertices `ids` (global) into perm_[lo, lo + size): in the given (BFS-local) order,
+  //! or by minimum degree: CAMD on the leaf and its halo (the separator vertices next to it, a
+  //! later constraint set), so that fill into the separators counts in the degrees.
+  void order_leaf(const std::vector<int>& ids, int lo) {
+    const int m = static_cast<int>(ids.size());
+    if (!opt_.minimum_degree_leaves || m <= 2) {
+      std::copy(ids.begin(), ids.end(), perm_.begin() + lo);
       return;
     }
-    // Pseudo-peripheral root: repeat BFS from a minimum-degree vertex of the last level while
-    // the eccentricity grows (George & Liu).
-    int root = perm_[static_cast<size_t>(lo)];
-    int count = bfs(root, lo);
-    if (count < size) {  // disconnected: split off this component, no separator
-      split_component(lo, hi, count, work);
-      return;
-    }
-    for (int pass = 0; pass < 3; ++pass) {
-      const int ecc = last_level_;
-      int best = -1, best_degree = 0;
-      for (int k = count - 1; k >= 0; --k) {
-        const int v = queue_[static_cast<size_t>(k)];
-        if (level_[static_cast<size_t>(v)] != ecc) break;
-        const int d = degree_in(v, lo);
-        if (best < 0 || d < best_degree) best = v, best_degree = d;
-      }
-      count = bfs(best, lo);
-      if (last_level_ <= ecc) break;
-      root = best;
-    }
-    if (last_level_ < 2) {  // (nearly) a clique: no useful separator
-      order_leaf(lo, hi);
-      return;
-    }
-    // Separator level: among the levels that leave at least 30% of the vertices on either
-    // side, the one of fewest vertices, weighted by the imbalance (a level is a separator of
-    // the BFS level structure; George & Liu's automatic nested dissection takes the middle one).
-    level_count_.assign(static_cast<size_t>(last_level_) + 1, 0);
-    for (int k = 0; k < count; ++k)
-      ++level_count_[static_cast<size_t>(
-          level_[static_cast<size_t>(queue_[static_cast<size_t>(k)])])];
-    int mid = -1;
-    {
-      double best_cost = 0.0;
-      long before = 0;
-      for (int l = 0; l <= last_level_; ++l) {
-        const long here = level_count_[static_cast<size_t>(l)];
-        const long after = count - before - here;
-        const bool balanced = 10 * before >= 3L * count && 10 * after >= 3L * count;
-        if (l > 0 && l < last_level_ && balanced) {
-          const double cost = static_cast<double>(here) * static_cast<double>(count) *
-                              static_cast<double>(count) /
-                              (4.0 * static_cast<double>(before) * static_cast<double>(after));
-          if (mid < 0 || cost < best_cost) mid = l, best_cost = cost;
+    local_ptr_.assign(1, 0);
+    local_adj_.clear();
+    halo_.clear();
+    for (int i = 0; i < m; ++i) local_[static_cast<size_t>(ids[static_cast<size_t>(i)])] = i;
+    for (int i = 0; i < m; ++i) {
+      const int v = ids[static_cast<size_t>(i)];
+      const auto row = local_adj_.size();
+      for (int e = g_.ptr[static_cast<size_t>(v)]; e < g_.ptr[static_cast<size_t>(v) + 1]; ++e) {
+        const auto su = static_cast<size_t>(g_.adj[static_cast<size_t>(e)]);
+        if (local_[su] < 0) {  // outside the leaf: a separator vertex, into the halo
+          local_[su] = m + static_cast<int>(halo_.size());
+          halo_.push_back(static_cast<int>(su));
         }
-        before += here;
+        local_adj_.push_back(local_[su]);
       }
-      if (mid < 0) {  // no balanced level: the one holding the median vertex
-        mid = std::clamp(level_[static_cast<size_t>(queue_[static_cast<size_t>(count / 2)])], 1,
-                         last_level_ - 1);
-      }
+      std::sort(local_adj_.begin() + static_cast<std::ptrdiff_t>(row), local_adj_.end());
+      local_ptr_.push_back(static_cast<int>(local_adj_.size()));
     }
-    // Separator: vertices of level mid with a neighbour in level mid + 1. Part A: levels < mid
-    // and the rest of level mid; part B: levels > mid.
-    part_a_.clear();
-    part_b_.clear();
-    sep_.clear();
-    for (int k = 0; k < count; ++k) {
-      const int v = queue_[static_cast<size_t>(k)];
-      const int lv = level_[static_cast<size_t>(v)];
-      if (lv < mid) {
-        part_a_.push_back(v);
-      } else if (lv > mid) {
-        part_b_.push_back(v);
-      } else {
-        bool touches = false;
-        for (int e = g_.ptr[static_cast<size_t>(v)]; e < g_.ptr[static_cast<size_t>(v) + 1]; ++e) {
-          const int u = g_.adj[static_cast<size_t>(e)];
-          if (inside(u, lo) && level_[static_cast<size_t>(u)] == mid + 1) {
-            touches = true;
-            break;
-          }
-        }
-        (touches ? sep_ : part_a_).push_back(v);
-      }
-    }
-    const int na = static_cast<int>(part_a_.size());
-    const int nb = static_cast<int>(part_b_.size());
-    place(part_a_, lo, lo);
-    place(part_b_, lo + na, lo + na);
-    place(sep_, lo + na + nb, -1);  // ordered last; no longer part of any subgraph
-    work.emplace_back(lo, lo + na);
-    work.emplace_back(lo + na, lo + na + nb);
-  }
-
-  //! queue_[0, count) is one component of range [lo, hi): it goes first, the rest after.
-  void split_component(int lo, int hi, int count, std::vector<std::pair<int, int>>& work) {
-    part_a_.assign(queue_.begin(), queue_.begin() + count);
-    part_b_.clear();
-    for (int k = lo; k < hi; ++k) {
-      const int v = perm_[static_cast<size_t>(k)];
-      if (!marked(v)) part_b_.push_back(v);
-    }
-    place(part_a_, lo, lo);
-    place(part_b_, lo + count, lo + count);
-    work.emplace_back(lo, lo + count);
-    work.emplace_back(lo + count, hi);
-  }
-
-  void order_leaf(int lo, int hi) {
-    part_a_.clear();
-    ++stamp_;
-    const int stamp = stamp_;
-    for (int k = lo; k < hi; ++k) {
-      const int r = perm_[static_cast<size_t>(k)];
-      if (stamp_of_[static_cast<size_t>(r)] == stamp) continue;
-      stamp_of_[static_cast<size_t>(r)] = stamp;
-      size_t head = part_a_.size();
-      part_a_.push_back(r);
-      while (head < part_a_.size()) {
-        const int v = part_a_[head++];
-        for (int e = g_.ptr[static_cast<size_t>(v)]; e < g_.ptr[static_cast<size_t>(v) + 1]; ++e) {
-          const int u = g_.adj[static_cast<size_t>(e)];
-          if (inside(u, lo) && stamp_of_[static_cast<size_t>(u)] != stamp) {
-            stamp_of_[static_cast<size_t>(u)] = stamp;
-            part_a_.push_back(u);
-          }
-        }
-      }
-    }
-    place(part_a_, lo, -1);
+    const int total = m + static_cast<int>(halo_.size());
+    local_ptr_.resize(static_cast<size_t>(total) + 1, local_ptr_.back());  // halo: no columns
+    local_set_.assign(static_cast<size_t>(total), 1);
+    std::fill(local_set_.begin(), local_set_.begin() + m, 0);
+    local_order_.resize(static_cast<size_t>(total));
+    double control[CAMD_CONTROL];
+    double info[CAMD_INFO];
+    camd_defaults(control);
+    const int status = camd_order(total, local_ptr_.data(), local_adj_.data(), local_order_.data(),
+                                  control, info, local_set_.data());
+    for (const int v : ids) local_[static_cast<size_t>(v)] = -1;
+    for (const int u : halo_) local_[static_cast<size_t>(u)] = -1;
+    bool ok = status == CAMD_OK || status == CAMD_OK_BUT_JUMBLED;
+    for (int k = 0; ok && k < m; ++k) ok = local_order_[static_cast<size_t>(k)] < m;
+    for (int k = 0; k < m; ++k)  // CAMD's order, or the given one if CAMD failed
+      perm_[static_cast<size_t>(lo + k)] =
+          ids[static_cast<size_t>(ok ? local_order_[static_cast<size_t>(k)] : k)];
   }
 
   const Graph& g_;
-  int leaf_;
-  std::vector<int> where_, level_, perm_, queue_, stamp_of_;
-  std::vector<int> part_a_, part_b_, sep_, level_count_;
-  int stamp_ = 0;
-  int last_level_ = 0;
+  const NestedDissectionOptions& opt_;
+  std::vector<int> perm_, local_, stamp_of_;
+  std::vector<int> local_ptr_, local_adj_, local_set_, local_order_, halo_;
 };
 
 }  // namespace
 
-std::vector<int> nested_dissection_ordering(const SparseMatrix& A, int leaf_size) {
+std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
+                                            const NestedDissectionOptions& options) {
   if (A.rows() != A.cols())
     throw InputError("nested_dissection_ordering needs a square matrix, got " +
                      std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
-  if (leaf_size < 1)
+  if (options.leaf_size < 1)
     throw InputError("nested_dissection_ordering: leaf_size must be at least 1, got " +
-                     std::to_string(leaf_size));
+                     std::to_string(options.leaf_size));
+  if (options.refinement_passes < 0)
+    throw InputError("nested_dissection_ordering: refinement_passes must be >= 0, got " +
+                     std::to_string(options.refinement_passes));
   const Graph g = symmetric_graph(A);
-  return Dissector(g, leaf_size).run();
+  // Renumber by breadth-first search (each component from its first vertex): the dissection's
+  // many passes then touch nearby memory.
+  std::vector<int> old_of, new_of(static_cast<size_t>(g.n), -1);
+  old_of.reserve(static_cast<size_t>(g.n));
+  for (int root = 0; root < g.n; ++root) {
+    if (new_of[static_cast<size_t>(root)] >= 0) continue;
+    size_t head = old_of.size();
+    new_of[static_cast<size_t>(root)] = static_cast<int>(old_of.size());
+    old_of.push_back(root);
+    while (head < old_of.size()) {
+      const int v = old_of[head++];
+      for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
+        if (const int u = g.adj[static_cast<size_t>(k)]; new_of[static_cast<size_t>(u)] < 0) {
+          new_of[static_cast<size_t>(u)] = static_cast<int>(old_of.size());
+          old_of.push_back(u);
+        }
+    }
+  }
+  Graph h;
+  h.n = g.n;
+  h.ptr.resize(g.ptr.size());
+  h.adj.resize(g.adj.size());
+  h.ptr[0] = 0;
+  for (int i = 0; i < g.n; ++i) {
+    const int v = old_of[static_cast<size_t>(i)];
+    int at = h.ptr[static_cast<size_t>(i)];
+    const int first = at;
+    for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
+      h.adj[static_cast<size_t>(at++)] = new_of[static_cast<size_t>(g.adj[static_cast<size_t>(k)])];
+    std::sort(h.adj.begin() + first, h.adj.begin() + at);
+    h.ptr[static_cast<size_t>(i) + 1] = at;
+  }
+  std::vector<int> perm = Dissector(h, options).run();
+  for (int& p : perm) p = old_of[static_cast<size_t>(p)];
+  return perm;
+}
+
+std::vector<int> nested_dissection_ordering(const SparseMatrix& A, int leaf_size) {
+  NestedDissectionOptions options;
+  options.leaf_size = leaf_size;
+  return nested_dissection_ordering(A, options);
 }
 
 }  // namespace mercator

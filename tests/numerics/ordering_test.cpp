@@ -165,10 +165,48 @@ TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
   }
 }
 
+TEST(NestedDissection, EveryOptionGivesAPermutation) {
+  const SparseMatrix A = triangulated_grid(45);
+  for (const int passes : {0, 1, 4})
+    for (const bool camd : {false, true})
+      for (const int leaf : {1, 16, 512}) {
+        mercator::NestedDissectionOptions o;
+        o.refinement_passes = passes;
+        o.minimum_degree_leaves = camd;
+        o.leaf_size = leaf;
+        SCOPED_TRACE(std::to_string(passes) + " passes, camd " + std::to_string(camd) + ", leaf " +
+                     std::to_string(leaf));
+        EXPECT_TRUE(is_permutation_of_n(mercator::nested_dissection_ordering(A, o), 45 * 45));
+      }
+}
+
+TEST(NestedDissection, RefinedSeparatorsAndMinimumDegreeLeavesBeatPlainDissectionAndAmd) {
+  // m x m triangulated grid: the defaults (FM-refined separators, CAMD leaves) against plain
+  // level-structure dissection (no refinement, BFS-ordered leaves) and against AMD.
+  const int m = std::getenv("MERCATOR_SANITIZED") ? 70 : 120;
+  const SparseMatrix A = triangulated_grid(m);
+  mercator::NestedDissectionOptions plain;
+  plain.refinement_passes = 0;
+  plain.minimum_degree_leaves = false;
+  plain.leaf_size = 64;
+  const double best = factor_nonzeros(A, mercator::nested_dissection_ordering(A));
+  const double base = factor_nonzeros(A, mercator::nested_dissection_ordering(A, plain));
+  const double amd = amd_factor_nonzeros(A);
+  RecordProperty("nnz_default", std::to_string(best));
+  RecordProperty("nnz_plain", std::to_string(base));
+  RecordProperty("nnz_amd", std::to_string(amd));
+  EXPECT_LT(best, base) << "default " << best << " plain " << base;
+  EXPECT_LT(best, (m >= 120 ? 1.0 : 1.05) * amd) << "default " << best << " amd " << amd;
+}
+
 TEST(NestedDissection, Preconditions) {
   EXPECT_THROW((void)mercator::nested_dissection_ordering(SparseMatrix(3, 4)),
                mercator::InputError);
   EXPECT_THROW((void)mercator::nested_dissection_ordering(triangulated_grid(3), 0),
+               mercator::InputError);
+  mercator::NestedDissectionOptions o;
+  o.refinement_passes = -1;
+  EXPECT_THROW((void)mercator::nested_dissection_ordering(triangulated_grid(3), o),
                mercator::InputError);
 }
 

@@ -8,15 +8,31 @@
 
 namespace mercator {
 
+struct NestedDissectionOptions {
+  //! Parts of at most this many vertices are not split further (they are leaves).
+  int leaf_size = 512;
+  //! Fiduccia-Mattheyses passes that shrink each separator (0: the level separator as found).
+  int refinement_passes = 4;
+  //! Order the leaves and, within each, the separators by constrained approximate minimum
+  //! degree (SuiteSparse CAMD with the dissection tree as constraint sets); false: leaves in
+  //! BFS order, separators in the order found.
+  bool minimum_degree_leaves = true;
+};
+
 //! Nested-dissection ordering of the graph of a structurally symmetric matrix (the pattern of
-//! A + A^T without the diagonal): recursive bisection by BFS level structures rooted at a
-//! pseudo-peripheral vertex; each separator (the vertices of the middle level that touch the
-//! far side) is ordered after both halves, down to blocks of at most `leaf_size` vertices, which
-//! keep their BFS order. Linear-time per level, O(n log n) in all; on 2D-manifold meshes its fill
-//! is close to METIS' at a small fraction of its cost.
+//! A + A^T without the diagonal). Each part is bisected at two far-apart vertices r and s
+//! (pseudo-peripheral, by breadth-first search): the separator is the cheaper of a level of the
+//! BFS from r (George & Liu's level structure) and a level of d_r - d_s (the "bisector" of r and
+//! s), for size over balance, then shrunk by Fiduccia-Mattheyses moves of separator vertices.
+//! Separators are ordered after the parts they separate. Three BFS and a refinement pass per
+//! part: O(n log n). On 2D-manifold meshes the flops of the Cholesky factorization grow like
+//! n^1.5, below AMD's.
 //! \return perm with perm[k] = the row/column eliminated k-th (the CHOLMOD / UMFPACK convention).
-//! \throw InputError if A is not square or leaf_size < 1.
-[[nodiscard]] std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
-                                                          int leaf_size = 64);
+//! \throw InputError if A is not square, leaf_size < 1 or refinement_passes < 0.
+[[nodiscard]] std::vector<int> nested_dissection_ordering(
+    const SparseMatrix& A, const NestedDissectionOptions& options = {});
+
+//! The same with only the leaf size given.
+[[nodiscard]] std::vector<int> nested_dissection_ordering(const SparseMatrix& A, int leaf_size);
 
 }  // namespace mercator
