@@ -12,6 +12,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <atomic>
@@ -422,7 +423,8 @@ Packing shelf_pack(const std::vector<ShelfTriangle>& order, double shelf_width, 
                    std::size_t charts) {
   Packing out;
   out.corners.resize(charts);
-  std::vector<Polygon> shelf;  // padded hulls of the triangles on the current shelf
+  std::vector<Polygon> shelf;       // padded hulls of the triangles on the current shelf
+  std::vector<double> shelf_right;  // their largest x
   double y0 = 0.0, shelf_height = 0.0;
   const std::array<Vec2, 4> square = {Vec2(-pad, -pad), Vec2(pad, -pad), Vec2(pad, pad),
                                       Vec2(-pad, pad)};
@@ -430,7 +432,9 @@ Packing shelf_pack(const std::vector<ShelfTriangle>& order, double shelf_width, 
     Polygon p(tri.begin(), tri.end());
     for (Vec2& v : p) v.y() += dy;
     dx = 0.0;
-    for (const Polygon& q : shelf) dx = std::max(dx, shift_to_clear(q, p));
+    // Newest first: a hull that ends left of the shift found so far cannot push p further.
+    for (std::size_t i = shelf.size(); i-- > 0;)
+      if (shelf_right[i] > dx) dx = std::max(dx, shift_to_clear(shelf[i], p));
     return p;
   };
   for (const ShelfTriangle& s : order) {
@@ -443,6 +447,7 @@ Packing shelf_pack(const std::vector<ShelfTriangle>& order, double shelf_width, 
     if (!shelf.empty() && dx + s.length > shelf_width) {  // next shelf
       y0 += shelf_height + pad;
       shelf.clear();
+      shelf_right.clear();
       shelf_height = s.height;
       up = place(s.up, y0, dx_up);
       use_down = false;
@@ -459,6 +464,9 @@ Packing shelf_pack(const std::vector<ShelfTriangle>& order, double shelf_width, 
     for (const Vec2& v : p)
       for (const Vec2& d : square) padded.push_back(v + d);
     shelf.push_back(convex_hull(std::move(padded)));
+    double right = -std::numeric_limits<double>::infinity();
+    for (const Vec2& v : shelf.back()) right = std::max(right, v.x());
+    shelf_right.push_back(right);
   }
   return out;
 }
@@ -482,10 +490,13 @@ Packing pack_world(const std::vector<ShelfTriangle>& order, double pad, std::siz
 }
 
 //! Charts of the given shapes (world units) packed into [padding, 1 - padding]^2 with gaps of at
-//! least `padding` between them, uniformly scaled. The padding in world units depends on the
-//! final scale, so the packing is repeated until the scale it assumed is reached.
+//! least `padding` between them, uniformly scaled. The gap in world units, g, depends on the final
+//! scale room / E(g) (E: the packing's extent), so g is iterated to the fixed point
+//! g = padding E(g) / room from below, 1% over-relaxed so that it ends in a few packings.
 std::vector<std::array<Vec2, 3>> pack_charts(const std::vector<std::array<Vec2, 3>>& shapes,
                                              double padding, std::vector<std::string>& warnings) {
+  if (!(padding >= 0.0) || padding >= 0.25)
+    throw InputError("chart_padding " + std::to_string(padding) + " must be in [0, 0.25)");
   std::vector<ShelfTriangle> order;
   order.reserve(shapes.size());
   for (std::size_t i = 0; i < shapes.size(); ++i)
@@ -493,34 +504,31 @@ std::vector<std::array<Vec2, 3>> pack_charts(const std::vector<std::array<Vec2, 
   std::stable_sort(order.begin(), order.end(), [](const ShelfTriangle& a, const ShelfTriangle& b) {
     return a.height > b.height;
   });
-  if (!(padding >= 0.0) || padding >= 0.25)
-    throw InputError("chart_padding " + std::to_string(padding) + " must be in [0, 0.25)");
-  for (int attempt = 0;; ++attempt) {
-    const double room = 1.0 - 2.0 * padding;
-    Packing p = pack_world(order, 0.0, shapes.size());
-    double scale = room / std::max(p.width, p.height);
-    bool ok = padding == 0.0;
-    for (int it = 0; it < 60 && !ok; ++it) {
-      p = pack_world(order, padding / scale, shapes.size());
-      const double s = room / std::max(p.width, p.height);
-      if (s >= scale * (1.0 - 1e-12)) {
-        scale = std::min(scale, s);
-        ok = true;
-      } else {
-        scale = s;
-      }
+  const double room = 1.0 - 2.0 * padding;
+  const auto extent = [](const Packing& p) { return std::max(p.width, p.height); };
+  Packing p = pack_world(order, 0.0, shapes.size());
+  double gap = padding * extent(p) / room;
+  bool ok = padding == 0.0;
+  for (int it = 0; it < 100 && !ok; ++it) {
+    p = pack_world(order, gap, shapes.size());
+    const double needed = padding * extent(p) / room;
+    if (gap >= needed) {
+      ok = true;
+    } else {
+      gap = 1.01 * needed;
     }
-    if (ok) {
-      std::vector<std::array<Vec2, 3>> out(shapes.size());
-      for (std::size_t i = 0; i < shapes.size(); ++i)
-        for (int k = 0; k < 3; ++k) out[i][k] = Vec2(padding, padding) + scale * p.corners[i][k];
-      return out;
-    }
-    warnings.push_back("chart_padding " + std::to_string(padding) + " leaves no room for " +
-                       std::to_string(shapes.size()) + " charts; halved");
-    padding *= 0.5;
-    if (attempt > 20) padding = 0.0;
   }
+  if (!ok) {  // the gaps alone need more than the square (about sqrt(charts) * padding >= 1)
+    warnings.push_back("chart_padding " + std::to_string(padding) + " leaves no room for " +
+                       std::to_string(shapes.size()) +
+                       " charts; they were packed without gaps (use a smaller padding)");
+    p = pack_world(order, 0.0, shapes.size());
+  }
+  const double scale = room / extent(p);
+  std::vector<std::array<Vec2, 3>> out(shapes.size());
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    for (int k = 0; k < 3; ++k) out[i][k] = Vec2(padding, padding) + scale * p.corners[i][k];
+  return out;
 }
 
 }  // namespace
