@@ -5,8 +5,11 @@
 
 #include "io/detail/writer.hpp"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
+#include <utility>
 
 namespace mercator {
 
@@ -64,7 +67,8 @@ void write_off(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix) {
 }
 
 void write_obj(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
-               const std::vector<Vec2>* uv, const std::string& mtl_name) {
+               const std::vector<Vec2>* uv, const std::vector<std::array<Vec2, 3>>* corner_uv,
+               const std::string& mtl_name) {
   BufferedWriter w(os);
   w.put("# written by mercator\n");
   if (!mtl_name.empty()) w.put("mtllib ").put(mtl_name).put('\n');
@@ -75,7 +79,41 @@ void write_obj(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
   if (uv != nullptr) {
     for (const Vec2& t : *uv) w.put("vt ").num(t.x()).put(' ').num(t.y()).put('\n');
   }
+  // Per-corner UVs: one vt per distinct (vertex, UV) pair, in order of first use.
+  std::vector<std::array<int, 3>> corner_vt;
+  if (corner_uv != nullptr) {
+    std::vector<std::vector<std::pair<Vec2, int>>> seen(ix.vertices.size());
+    corner_vt.resize(ix.faces.size());
+    int count = 0;
+    for (std::size_t f = 0; f < ix.faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        // FlatMesh corner k; ix.faces lists target(halfedge(f)) first, source(halfedge(f)) last
+        const int v = ix.faces[f][(k + 2) % 3];
+        const Vec2& t = (*corner_uv)[f][k];
+        auto& list = seen[v];
+        const auto it = std::find_if(list.begin(), list.end(),
+                                     [&](const std::pair<Vec2, int>& e) { return e.first == t; });
+        if (it != list.end()) {
+          corner_vt[f][k] = it->second;
+        } else {
+          list.emplace_back(t, count);
+          corner_vt[f][k] = count++;
+          w.put("vt ").num(t.x()).put(' ').num(t.y()).put('\n');
+        }
+      }
+    }
+  }
   if (!mtl_name.empty()) w.put("usemtl material0\n");
+  if (corner_uv != nullptr) {
+    for (std::size_t f = 0; f < ix.faces.size(); ++f) {
+      w.put('f');
+      for (int k = 0; k < 3; ++k)
+        w.put(' ').num(ix.faces[f][(k + 2) % 3] + 1).put('/').num(corner_vt[f][k] + 1);
+      w.put('\n');
+    }
+    w.flush();
+    return;
+  }
   for (const auto& f : ix.faces) {
     w.put('f');
     for (int c : f) {
@@ -184,7 +222,29 @@ void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
       }
     }
   }
+  if (options.corner_uv != nullptr) {
+    if (options.uv != nullptr)
+      throw InputError(path.string() + ": give per-vertex or per-corner UVs, not both");
+    if (format != MeshFormat::obj)
+      throw InputError(path.string() +
+                       ": per-corner UVs (texture seams) can only be written to OBJ files");
+    if (options.corner_uv->size() != mesh.number_of_faces())
+      throw InputError(path.string() + ": " + std::to_string(options.corner_uv->size()) +
+                       " corner UV triples given for a mesh with " +
+                       std::to_string(mesh.number_of_faces()) + " faces; pass one per face");
+    for (std::size_t f = 0; f < options.corner_uv->size(); ++f)
+      for (const Vec2& t : (*options.corner_uv)[f])
+        if (!t.allFinite())
+          throw InputError(path.string() + ": a corner UV of face " + std::to_string(f) +
+                           " is not finite");
+  }
   const Indexed ix = index_mesh(mesh);
+  if (options.corner_uv != nullptr) {
+    for (std::size_t f = 0; f < ix.faces.size(); ++f)
+      if (ix.faces[f].size() != 3)
+        throw InputError(path.string() + ": face " + std::to_string(f) +
+                         " is not a triangle; per-corner UVs need a triangle mesh");
+  }
   switch (format) {
     case MeshFormat::off:
       write_file_atomically(path, [&](std::ostream& os) {
@@ -206,7 +266,7 @@ void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
         });
       }
       write_file_atomically(path, [&](std::ostream& os) {
-        write_obj(os, mesh, ix, options.uv, mtl_name);
+        write_obj(os, mesh, ix, options.uv, options.corner_uv, mtl_name);
         check_stream(os, path);
       });
       break;

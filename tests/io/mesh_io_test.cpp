@@ -14,6 +14,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <set>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using namespace mercator;
@@ -609,6 +611,89 @@ TEST_F(MeshIo, ObjWithTextureWritesAMaterial) {
   EXPECT_NE(obj.find("usemtl "), std::string::npos);
   const auto back = read_mesh(dir_ / "tex.obj");
   EXPECT_EQ(back.uv, uv);
+}
+
+TEST_F(MeshIo, PerCornerUvsRoundTripThroughObj) {
+  // A texture atlas: every face has its own UVs (a seam at every edge for faces f % 3 != 0), so a
+  // vertex has up to one vt per face around it; equal (vertex, UV) pairs share a vt.
+  const auto original = read_mesh(mesh_path("nefertiti.off"));
+  const SurfaceMesh& mesh = original.mesh;
+  std::vector<std::array<Vec2, 3>> corner_uv;
+  std::vector<std::array<int, 3>> corner_vertex;
+  std::set<std::pair<int, std::pair<double, double>>> distinct;
+  for (const Face f : mesh.faces()) {
+    const Halfedge h = mesh.halfedge(f);
+    const std::array<Vertex, 3> c = {mesh.source(h), mesh.target(h), mesh.target(mesh.next(h))};
+    std::array<Vec2, 3> t;
+    for (int k = 0; k < 3; ++k) {
+      const Point3& p = mesh.point(c[k]);
+      t[k] = Vec2(p.x() / 7.0 + (f.idx() % 3 == 0 ? 0.0 : f.idx() * 0.001), p.y() / 3.0);
+      distinct.insert({int(c[k].idx()), {t[k].x(), t[k].y()}});
+    }
+    corner_uv.push_back(t);
+    corner_vertex.push_back({int(c[0].idx()), int(c[1].idx()), int(c[2].idx())});
+  }
+  WriteMeshOptions options;
+  options.corner_uv = &corner_uv;
+  options.texture_image = "atlas.png";
+  write_mesh(dir_ / "atlas.obj", mesh, options);
+
+  // Parse the file: every face lists its corners in FlatMesh order with its own UVs.
+  std::ifstream in(dir_ / "atlas.obj");
+  std::vector<Vec2> vt;
+  std::size_t face = 0, vertices = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      ++vertices;
+    } else if (tag == "vt") {
+      double u, v;
+      ls >> u >> v;
+      vt.emplace_back(u, v);
+    } else if (tag == "f") {
+      ASSERT_LT(face, corner_uv.size());
+      for (int k = 0; k < 3; ++k) {
+        std::string corner;
+        ls >> corner;
+        const std::size_t slash = corner.find('/');
+        ASSERT_NE(slash, std::string::npos) << corner;
+        EXPECT_EQ(std::stoi(corner.substr(0, slash)) - 1, corner_vertex[face][k]);
+        const int t = std::stoi(corner.substr(slash + 1)) - 1;
+        ASSERT_LT(t, int(vt.size()));
+        EXPECT_EQ(vt[t], corner_uv[face][k]);  // shortest exact decimal form
+      }
+      ++face;
+    }
+  }
+  EXPECT_EQ(face, corner_uv.size());
+  EXPECT_EQ(vertices, mesh.number_of_vertices());
+  EXPECT_EQ(vt.size(), distinct.size());
+  EXPECT_GT(vt.size(), mesh.number_of_vertices());
+  EXPECT_NE(read_bytes(dir_ / "atlas.mtl").find("map_Kd atlas.png"), std::string::npos);
+  // The reader gets the same mesh back (and keeps the first UV of each seam vertex).
+  const auto back = read_mesh(dir_ / "atlas.obj");
+  expect_same_mesh(mesh, back.mesh, 1e-12);
+  EXPECT_EQ(back.uv.size(), mesh.number_of_vertices());
+  EXPECT_FALSE(back.warnings.empty());
+
+  // Misuse: other formats, wrong count, both kinds of UVs, non-finite values.
+  expect_error<InputError>([&] { write_mesh(dir_ / "atlas.ply", mesh, options); }, {"OBJ"});
+  std::vector<std::array<Vec2, 3>> short_uv(corner_uv.begin(), corner_uv.end() - 1);
+  WriteMeshOptions wrong;
+  wrong.corner_uv = &short_uv;
+  expect_error<InputError>([&] { write_mesh(dir_ / "x.obj", mesh, wrong); }, {"per face"});
+  std::vector<Vec2> uv(mesh.number_of_vertices(), Vec2(0, 0));
+  WriteMeshOptions both = options;
+  both.uv = &uv;
+  expect_error<InputError>([&] { write_mesh(dir_ / "x.obj", mesh, both); }, {"not both"});
+  std::vector<std::array<Vec2, 3>> nan_uv = corner_uv;
+  nan_uv[5][1].x() = std::nan("");
+  WriteMeshOptions bad;
+  bad.corner_uv = &nan_uv;
+  expect_error<InputError>([&] { write_mesh(dir_ / "x.obj", mesh, bad); }, {"face 5"});
+  EXPECT_FALSE(fs::exists(dir_ / "x.obj"));
 }
 
 TEST_F(MeshIo, StlWritersAsciiAndBinaryMergeBackToTheSameMesh) {

@@ -5,6 +5,7 @@
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/surface_mesh.hpp>
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -57,7 +58,12 @@ struct ReadMeshResult {
 
 struct WriteMeshOptions {
   const std::vector<Vec2>* uv =
-      nullptr;                //!< per-vertex UVs: OBJ `vt`, PLY `u v` (ignored by OFF, STL)
+      nullptr;  //!< per-vertex UVs: OBJ `vt`, PLY `u v` (ignored by OFF, STL)
+  //! OBJ only, instead of `uv`: one UV per face corner (texture atlases, seams), indexed like
+  //! mesh.faces() in order; corner k of face f is the k-th vertex of FlatMesh::triangles (the
+  //! source of halfedge(f) first, then along the face). Triangle meshes only. Equal (vertex, UV)
+  //! pairs share one `vt`.
+  const std::vector<std::array<Vec2, 3>>* corner_uv = nullptr;
   std::string texture_image;  //!< OBJ only: write OUT.mtl next to OUT.obj with map_Kd set to this
                               //!< file name (relative to the OBJ's folder)
   bool binary = false;        //!< PLY and STL: binary little-endian instead of ascii
@@ -67,7 +73,8 @@ struct WriteMeshOptions {
 //! form that reads back to the same double. `uv` is indexed like mesh.vertices() in order.
 //! \throw IOError on failure (an existing file at `path` is left untouched);
 //!        InputError if the extension is unknown, uv is given with the wrong size or non-finite
-//!        values, or (PLY) a face has more than 255 corners.
+//!        values, or (PLY) a face has more than 255 corners; corner_uv with uv, with another
+//!        format than OBJ, with the wrong size, non-finite values, or a face that is no triangle.
 void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
                 const WriteMeshOptions& options = {});
 
