@@ -9,8 +9,11 @@
 //   g++ -O2 -DNDEBUG -std=c++20 -Iinclude -I/usr/include/eigen3 -I/usr/include/suitesparse \
 //       bench/solver_bench.cpp build-numerics/libmercator_numerics.a \
 //       -lcholmod -lumfpack -lamd -lcolamd -lcamd -lccolamd -lsuitesparseconfig -llapack -lblas \
-//       -o build-numerics/solver_bench
-//   build-numerics/solver_bench [repetitions=3] [mesh=../shared/data/meshes/lion-head.off]
+//       -ltbb -o build-numerics/solver_bench
+//   build-numerics/solver_bench [repetitions=3] [mesh=../shared/data/meshes/lion-head.off] [mode]
+// mode: (none) everything; quick; nd; order (orderings: nnz(L), flops, ordering CPU time, no
+// numeric factorization; the mesh subdivided 1, 2 and 3 times); order+ (the same factorized,
+// and UMFPACK on a row-scaled copy).
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/numerics/ordering.hpp>
 
@@ -284,7 +287,7 @@ Timing run_umfpack(const Problem& p, int strategy, bool nd) {
   void* sym = nullptr;
   void* num = nullptr;
   if (nd) {
-    std::vector<int> perm = mercator::nested_dissection_ordering(p.A, 64);
+    std::vector<int> perm = mercator::nested_dissection_ordering(p.A);
     t.order = t0.cpu();
     control[UMFPACK_ORDERING] = UMFPACK_ORDERING_GIVEN;
     umfpack_di_qsymbolic(n, n, ap, ai, ax, perm.data(), &sym, control, info);
@@ -450,6 +453,7 @@ int main(int argc, char** argv) {
     problems.push_back(grid_problem(728));  // 529 984 unknowns
   }
   try {
+    if (order_only) problems.push_back(mesh_problem(mesh, 1));
     problems.push_back(mesh_problem(mesh, 2));
     problems.push_back(mesh_problem(mesh, 3));
   } catch (const std::exception& e) {
@@ -467,16 +471,21 @@ int main(int argc, char** argv) {
     if (order_only) {
       measure("CHOLMOD AMD", reps, [&] { return run_cholmod(p, CHOLMOD_AMD, 1); });
       measure("CHOLMOD METIS", reps, [&] { return run_cholmod(p, CHOLMOD_METIS, 1); });
-      for (const int leaf : {64, 256, 1024})
-        for (const int passes : {0, 4})
-          for (const bool camd : {false, true}) {
-            g_nd.refinement_passes = passes;
-            g_nd.minimum_degree_leaves = camd;
-            const std::string what = "ND leaf " + std::to_string(leaf) + ", FM " +
-                                     std::to_string(passes) + (camd ? ", CAMD" : ", BFS leaves");
-            measure(what.c_str(), reps, [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, leaf); });
-          }
       g_nd = {};
+      measure("mercator ND (defaults)", reps,
+              [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, g_nd.leaf_size); });
+      g_nd.refinement_passes = 0;
+      g_nd.minimum_degree_leaves = false;
+      measure("mercator ND leaf 64, no FM, BFS leaves", reps,
+              [&] { return run_cholmod(p, CHOLMOD_GIVEN, 1, 64); });
+      g_nd = {};
+      if (g_numeric) {
+        const Problem q = row_scaled(p);
+        measure("UMFPACK auto (non-symmetric values)", reps,
+                [&] { return run_umfpack(q, UMFPACK_STRATEGY_AUTO, false); });
+        measure("UMFPACK symmetric, mercator ND given", reps,
+                [&] { return run_umfpack(q, UMFPACK_STRATEGY_SYMMETRIC, true); });
+      }
       std::printf("\n");
       continue;
     }

@@ -182,8 +182,10 @@ TEST(NestedDissection, EveryOptionGivesAPermutation) {
 
 TEST(NestedDissection, RefinedSeparatorsAndMinimumDegreeLeavesBeatPlainDissectionAndAmd) {
   // m x m triangulated grid: the defaults (FM-refined separators, CAMD leaves) against plain
-  // level-structure dissection (no refinement, BFS-ordered leaves) and against AMD.
-  const int m = std::getenv("MERCATOR_SANITIZED") ? 70 : 120;
+  // level-structure dissection (no refinement, BFS-ordered leaves) and against AMD. Dissection
+  // pays off with size (the default switches to it from 60k unknowns): at 90k unknowns it must
+  // beat AMD; on the small sanitized grid it may be 5% behind.
+  const int m = std::getenv("MERCATOR_SANITIZED") ? 70 : 300;
   const SparseMatrix A = triangulated_grid(m);
   mercator::NestedDissectionOptions plain;
   plain.refinement_passes = 0;
@@ -196,7 +198,7 @@ TEST(NestedDissection, RefinedSeparatorsAndMinimumDegreeLeavesBeatPlainDissectio
   RecordProperty("nnz_plain", std::to_string(base));
   RecordProperty("nnz_amd", std::to_string(amd));
   EXPECT_LT(best, base) << "default " << best << " plain " << base;
-  EXPECT_LT(best, (m >= 120 ? 1.0 : 1.05) * amd) << "default " << best << " amd " << amd;
+  EXPECT_LT(best, (m >= 300 ? 1.0 : 1.05) * amd) << "default " << best << " amd " << amd;
 }
 
 TEST(NestedDissection, Preconditions) {
