@@ -1,7 +1,15 @@
-// MIPS optimizers (local, hierarchical, global) vs CGAL 5.5 ARAP_parameterizer_3 on the same
-// meshes in one run: time to converge, time to reach 0.1% above the best energy found, final
-// E_M, flipped triangles. All start from / compare with the same mesh in memory (I/O excluded).
-// Usage: bench_mips [data-dir] [out-dir] [max-level] [local-max-seconds]
+// MIPS optimizers (local, hierarchical, hierarchical + Newton on the finest level, global) vs
+// CGAL 5.5 ARAP_parameterizer_3 on the same meshes in one run: time to converge, time to reach
+// 0.1% above the best energy found, final E_M, flipped triangles (CGAL's counted by our metrics).
+// Every run is a forked child (its own peak memory, a time cap that kills it); all start from
+// the same mesh in memory (I/O excluded) and the MIPS runs from the same shape-preserving map
+// with circle boundary.
+// Usage: bench_mips [data-dir] [out-dir] [max-level] [local-max-seconds] [arap-max-seconds]
+//   max-level 2 adds lion-head Loop-subdivided twice (133k vertices; written to out-dir once);
+//   flat local stops after local-max-seconds (default 120) and is skipped on that mesh (its
+//   Gauss-Seidel-like sweeps need far more than 30,000 sweeps there), where the thesis's
+//   hierarchical (local sweeps on every level) gets the same budget; CGAL ARAP is killed after
+//   arap-max-seconds (default 600).
 #include "bench_util.hpp"
 
 #include <mercator/io/mesh_io.hpp>
@@ -13,7 +21,13 @@
 #include <CGAL/Surface_mesh_parameterization/ARAP_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <limits>
 
@@ -23,64 +37,154 @@ using namespace mercator;
 
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 struct Run {
   std::string name;
-  double seconds = 0.0;
-  double energy = 0.0;
-  std::size_t flips = 0;
+  bool ok = false;            // the child reported back (not killed by its time cap)
+  bool stopped = false;       // the MIPS run hit its time budget before converging
+  double seconds = kNaN;      // wall, in-process
+  double cpu_seconds = kNaN;  // user + system of the child (all its threads)
+  double energy = kNaN;
+  double flips = kNaN;
+  double sweeps = kNaN;
+  double peak_mb = kNaN;
   std::vector<std::pair<double, double>> trace;  // (seconds since start, finest-level E_M)
 };
 
-Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
-             double max_seconds) {
-  MipsOptions options;
-  options.optimizer = o;
-  Run run{to_string(o)};
-  const auto start = std::chrono::steady_clock::now();
-  bool stop = false;
-  options.progress = [&](const MipsProgress& p) {
-    if (p.finest) run.trace.push_back({bench::seconds_since(start), p.energy});
-    if (bench::seconds_since(start) > max_seconds) stop = true;
-  };
-  MipsSolver solver(mesh, init, options);
-  while (!stop && solver.step()) {
+double cpu_seconds_self() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+//! Runs work() in a child killed after cap_seconds; work fills a Run, sent back through a pipe
+//! as doubles: ok, stopped, seconds, cpu, energy, flips, sweeps, then (t, E) pairs.
+Run in_child(const std::string& name, double cap_seconds, const std::function<void(Run&)>& work) {
+  Run run{name};
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    close(fds[0]);
+    alarm(static_cast<unsigned>(std::ceil(cap_seconds)));
+    std::vector<double> out;
+    try {
+      Run r{name};
+      const double cpu0 = cpu_seconds_self();
+      work(r);
+      r.cpu_seconds = cpu_seconds_self() - cpu0;
+      out = {1.0, r.stopped ? 1.0 : 0.0, r.seconds, r.cpu_seconds, r.energy, r.flips, r.sweeps};
+      for (const auto& [t, e] : r.trace) {
+        out.push_back(t);
+        out.push_back(e);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench child %s failed: %s\n", name.c_str(), e.what());
+    }
+    const char* p = reinterpret_cast<const char*>(out.data());
+    std::size_t left = out.size() * sizeof(double);
+    while (left > 0) {
+      const ssize_t n = write(fds[1], p, left);
+      if (n <= 0) _exit(2);
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    _exit(0);
   }
-  MipsResult r = solver.finish();
-  run.seconds = bench::seconds_since(start);
-  const DistortionMetrics m = measure_distortion(mesh, r.uv);
-  run.energy = m.mips_energy;
-  run.flips = m.flipped_triangles;
-  if (stop) run.name += " (stopped)";
+  close(fds[1]);
+  std::vector<double> in;
+  double buf[512];
+  for (;;) {
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n <= 0) break;
+    in.insert(in.end(), buf, buf + n / static_cast<ssize_t>(sizeof(double)));
+  }
+  close(fds[0]);
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  run.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  if (in.size() >= 7 && in[0] == 1.0) {
+    run.ok = true;
+    run.stopped = in[1] != 0.0;
+    run.seconds = in[2];
+    run.cpu_seconds = in[3];
+    run.energy = in[4];
+    run.flips = in[5];
+    run.sweeps = in[6];
+    for (std::size_t i = 7; i + 1 < in.size(); i += 2) run.trace.push_back({in[i], in[i + 1]});
+  } else {
+    run.name += WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM
+                    ? " (killed at " + std::to_string(int(cap_seconds)) + " s)"
+                    : " (failed)";
+  }
   return run;
 }
 
-Run run_arap(const SurfaceMesh& input) {
-  SurfaceMesh mesh = input;
-  auto uvmap = mesh.add_property_map<Vertex, Kernel::Point_2>("v:uv").first;
-  Halfedge border;
-  for (Halfedge h : mesh.halfedges())
-    if (mesh.is_border(h)) {
-      border = h;
-      break;
+Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
+             bool finest_newton, double max_seconds) {
+  const std::string name = to_string(o) + (finest_newton ? " + Newton" : "");
+  return in_child(name, max_seconds + 120.0, [&](Run& run) {
+    MipsOptions options;
+    options.optimizer = o;
+    options.finest_newton = finest_newton;
+    options.max_sweeps = 1000000;  // the time budget stops flat local, not a sweep count
+    const auto start = std::chrono::steady_clock::now();
+    bool stop = false;
+    options.progress = [&](const MipsProgress& p) {
+      if (p.finest) run.trace.push_back({bench::seconds_since(start), p.energy});
+      if (bench::seconds_since(start) > max_seconds) stop = true;
+    };
+    MipsSolver solver(mesh, init, options);
+    while (!stop && solver.step()) {
     }
-  const auto start = std::chrono::steady_clock::now();
-  const SMP::Error_code err =
-      SMP::parameterize(mesh, SMP::ARAP_parameterizer_3<SurfaceMesh>(), border, uvmap);
-  Run run{"CGAL ARAP"};
-  run.seconds = bench::seconds_since(start);
-  if (err != SMP::OK) run.name += " (error " + std::to_string(int(err)) + ")";
-  std::vector<Vec2> uv(mesh.number_of_vertices());
-  for (Vertex v : mesh.vertices()) uv[v.idx()] = {uvmap[v].x(), uvmap[v].y()};
-  const DistortionMetrics m = measure_distortion(mesh, uv);
-  run.energy = m.mips_energy;  // valid faces only; flipped ones are excluded from E_M
-  run.flips = m.flipped_triangles;
-  return run;
+    MipsResult r = solver.finish();
+    run.seconds = bench::seconds_since(start);
+    const DistortionMetrics m = measure_distortion(mesh, r.uv);
+    run.energy = m.mips_energy;
+    run.flips = static_cast<double>(m.flipped_triangles);
+    run.sweeps = r.sweeps;
+    run.stopped = stop && !r.converged;
+  });
+}
+
+Run run_arap(const SurfaceMesh& input, double cap_seconds) {
+  return in_child("CGAL ARAP", cap_seconds, [&](Run& run) {
+    SurfaceMesh mesh = input;
+    auto uvmap = mesh.add_property_map<Vertex, Kernel::Point_2>("v:uv").first;
+    Halfedge border;
+    for (Halfedge h : mesh.halfedges())
+      if (mesh.is_border(h)) {
+        border = h;
+        break;
+      }
+    const auto start = std::chrono::steady_clock::now();
+    const SMP::Error_code err =
+        SMP::parameterize(mesh, SMP::ARAP_parameterizer_3<SurfaceMesh>(), border, uvmap);
+    run.seconds = bench::seconds_since(start);
+    if (err != SMP::OK) std::fprintf(stderr, "CGAL ARAP: error %d\n", int(err));
+    std::vector<Vec2> uv(mesh.number_of_vertices());
+    for (Vertex v : mesh.vertices()) uv[v.idx()] = {uvmap[v].x(), uvmap[v].y()};
+    const DistortionMetrics m = measure_distortion(mesh, uv);
+    run.energy = m.mips_energy;  // valid faces only; flipped ones are excluded from E_M
+    run.flips = static_cast<double>(m.flipped_triangles);
+  });
 }
 
 double time_to_reach(const Run& r, double target) {
   for (const auto& [t, e] : r.trace)
     if (e <= target) return t;
-  return std::numeric_limits<double>::quiet_NaN();
+  return kNaN;
+}
+
+std::string number(double x, const char* format) {
+  if (std::isnan(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, format, x);
+  return b;
 }
 
 }  // namespace
@@ -90,6 +194,7 @@ int main(int argc, char** argv) {
   const fs::path out = argc > 2 ? fs::path(argv[2]) : fs::path("bench-out");
   const int max_level = argc > 3 ? std::atoi(argv[3]) : 2;
   const double local_budget = argc > 4 ? std::atof(argv[4]) : 120.0;
+  const double arap_cap = argc > 5 ? std::atof(argv[5]) : 600.0;
   std::vector<std::pair<std::string, SurfaceMesh>> cases;
   cases.push_back({"nefertiti", read_mesh(data / "nefertiti.off").mesh});
   cases.push_back({"lion-head", read_mesh(data / "lion-head.off").mesh});
@@ -104,25 +209,36 @@ int main(int argc, char** argv) {
     cases.push_back({"lion-head loop2", read_mesh(big).mesh});
   }
   std::printf(
-      "| mesh | faces | optimizer | seconds | s to 0.1%% of best | E_M | E_M / faces | flipped |\n"
-      "|---|---|---|---|---|---|---|---|\n");
+      "| mesh | faces | optimizer | seconds (CPU) | s to 0.1%% of best | sweeps / its | E_M | "
+      "E_M / best | flipped | peak MB |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, mesh] : cases) {
     const std::vector<Vec2> init = parameterize_linear(mesh).uv;  // shape-preserving, circle
+    const bool big = mesh.number_of_faces() > 100000;
     std::vector<Run> runs;
-    for (MipsOptimizer o :
-         {MipsOptimizer::hierarchical, MipsOptimizer::global, MipsOptimizer::local})
-      runs.push_back(run_mips(mesh, init, o, o == MipsOptimizer::local ? local_budget : 600.0));
+    runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, true, 600.0));
+    runs.push_back(run_mips(mesh, init, MipsOptimizer::global, false, 600.0));
+    runs.push_back(
+        run_mips(mesh, init, MipsOptimizer::hierarchical, false, big ? local_budget : 600.0));
+    if (!big) runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget));
     double best = std::numeric_limits<double>::infinity();
-    for (const Run& r : runs) best = std::min(best, r.energy);
-    runs.push_back(run_arap(mesh));
-    const double faces = double(mesh.number_of_faces());
     for (const Run& r : runs)
-      std::printf("| %s | %.0f | %s | %.3f | %.3f | %.2f | %.6f | %zu |\n", name.c_str(), faces,
-                  r.name.c_str(), r.seconds, time_to_reach(r, 1.001 * best), r.energy,
-                  r.energy / faces, r.flips);
+      if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);
+    runs.push_back(run_arap(mesh, arap_cap));
+    const double faces = double(mesh.number_of_faces());
+    for (const Run& r : runs) {
+      std::string label = r.name + (r.stopped ? " (stopped)" : "");
+      std::printf(
+          "| %s | %.0f | %s | %s (%s) | %s | %s | %s | %s | %s | %s |\n", name.c_str(), faces,
+          label.c_str(), number(r.seconds, "%.3f").c_str(), number(r.cpu_seconds, "%.2f").c_str(),
+          number(time_to_reach(r, 1.001 * best), "%.3f").c_str(), number(r.sweeps, "%.0f").c_str(),
+          number(r.energy, "%.2f").c_str(), number(r.energy / best, "%.5f").c_str(),
+          number(r.flips, "%.0f").c_str(), number(r.peak_mb, "%.0f").c_str());
+    }
+    if (big) std::printf("| %s | %.0f | local | skipped | | | | | | |\n", name.c_str(), faces);
     std::fflush(stdout);
   }
-  std::printf("\none run each (in-process, mesh in memory); %s\n",
+  std::printf("\none run each (in-process, mesh in memory, forked children); %s\n",
               bench::machine_description().c_str());
   return 0;
 }

@@ -34,6 +34,7 @@ struct ParamArgs {
   std::string init = "shape-preserving";
   std::string interior;
   int max_sweeps = 1000;
+  bool finest_newton = false;
   std::uint64_t seed = 1;
   std::string energy_trace;
   std::string convergence;
@@ -97,6 +98,8 @@ void check_outputs(const ParamArgs& a) {
     throw ExitError{kBadInput, "--interior: '" + a.interior +
                                    "' is unknown; the one choice is "
                                    "harmonic (thesis Fig. 1.32)"};
+  if (a.finest_newton && (a.method != "mips" || a.optimizer != "hierarchical"))
+    throw ExitError{kBadInput, "--finest-newton needs --method mips --optimizer hierarchical"};
   if (!a.interior.empty() && a.method != "mips")
     throw ExitError{kBadInput, "--interior needs --method mips"};
 }
@@ -107,6 +110,7 @@ MipsOptions mips_options(const ParamArgs& a) {
   if (a.tolerance) o.tolerance = *a.tolerance;
   o.max_sweeps = a.max_sweeps;
   o.seed = a.seed;
+  o.finest_newton = a.finest_newton;
   return o;
 }
 
@@ -137,6 +141,7 @@ std::vector<Vec2> run_mips(const ParamArgs& a, const SurfaceMesh& mesh,
   report["mips"] = {{"optimizer", a.optimizer},
                     {"init", a.init},
                     {"seed", a.seed},
+                    {"finest_newton", a.finest_newton},
                     {"initial_energy", r.initial_energy},
                     {"final_energy", r.final_energy},
                     {"sweeps", r.sweeps},
@@ -273,6 +278,9 @@ Command add_param_command(CLI::App& parent) {
       "mips: 'harmonic' keeps the MIPS boundary and re-solves the interior (Fig. 1.32)");
   app->add_option("--max-sweeps", a->max_sweeps, "mips: at most this many sweeps / iterations")
       ->capture_default_str();
+  app->add_flag("--finest-newton", a->finest_newton,
+                "mips hierarchical: Newton iterations (as --optimizer global) instead of local "
+                "sweeps on the input mesh; much faster on large meshes");
   app->add_option("--seed", a->seed, "mips: seed of the vertex order and collapses")
       ->capture_default_str();
   app->add_option("--energy-trace", a->energy_trace, "mips: E_M per sweep (CSV + PNG plot)");

@@ -44,6 +44,10 @@ namespace detail {
 using Clock = std::chrono::steady_clock;
 using namespace mips_detail;
 
+//! Default tolerances of the coarse levels (MipsOptions::coarse_tolerance < 0).
+constexpr double kCoarseTolerance = 1e-6;
+constexpr double kNewtonCoarseTolerance = 1e-3;
+
 class MipsState {
  public:
   MipsState(const SurfaceMesh& mesh, const std::vector<Vec2>& initial_uv,
@@ -51,10 +55,12 @@ class MipsState {
       : options_(options), rng_(options.seed) {
     const auto t0 = Clock::now();
     if (!(options.tolerance >= 0.0) || options.max_sweeps < 0 || options.newton_iterations < 1 ||
-        options.max_levels < 1 || !(options.coarse_tolerance >= 0.0))
+        options.max_levels < 1 || std::isnan(options.coarse_tolerance))
       throw InputError(
           "optimize_mips: invalid options (need tolerance >= 0, max_sweeps >= 0, "
-          "newton_iterations >= 1, max_levels >= 1, coarse_tolerance >= 0)");
+          "newton_iterations >= 1, max_levels >= 1, coarse_tolerance a number)");
+    if (options_.coarse_tolerance < 0.0)
+      options_.coarse_tolerance = options.finest_newton ? kNewtonCoarseTolerance : kCoarseTolerance;
     if (mesh.has_garbage())
       throw TopologyError("optimize_mips: the mesh has removed elements; call collect_garbage()");
     flat_ = flatten(mesh);
@@ -128,7 +134,7 @@ class MipsState {
       finish_level(false);
     } else {
       const double before = energy_;
-      if (options_.optimizer == MipsOptimizer::global) {
+      if (global_) {
         energy_ = global_->iterate(uv_);
       } else {
         order_ = level_.vertices;
@@ -209,7 +215,9 @@ class MipsState {
     level_ = make_level(flat_.num_vertices, level_tris_[index], flat_.positions, flat_.on_boundary,
                         options_.free_boundary);
     if (index > 0) result_.fallback_insertions += reinsert(level_, records_[index], uv_);
-    if (options_.optimizer == MipsOptimizer::global)
+    global_.reset();
+    if (options_.optimizer == MipsOptimizer::global ||
+        (options_.optimizer == MipsOptimizer::hierarchical && options_.finest_newton && finest()))
       global_ = std::make_unique<GlobalNewton>(level_, flat_.positions);
     sweep_ = 0;
     energy_ = level_energy(level_, uv_);

@@ -1,36 +1,37 @@
 // Global optimizer: projected Newton on E_M (eq. 1.23) over all movable vertices. Per-triangle
 // Hessians are taken in the space of the Jacobian J (E_2 = ||J||_F^2 / det J, Cor. 1.4), projected
-// to positive semi-definite there and pulled back; one sparse Cholesky factorization (CHOLMOD,
-// symbolic analysis once) per iteration; the line search starts at the largest step that flips
-// no triangle (Smith & Schaefer 2015) and backtracks until E_M decreases.
+// to positive semi-definite there and pulled back; one sparse Cholesky factorization per iteration
+// (CHOLMOD, called directly: the pattern never changes, so the fill-reducing ordering and the
+// symbolic analysis are done once, and the diagonal shift is CHOLMOD's beta, no matrix copy); the
+// line search starts at the largest step that flips no triangle (Smith & Schaefer 2015: signed
+// areas are quadratic in the step, so the bound is a root of a quadratic per triangle) and
+// backtracks until E_M decreases.
 #include "param/mips_detail.hpp"
+#include "param/parallel.hpp"
 
 #include <mercator/error.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
-#include <Eigen/CholmodSupport>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
+#include <cholmod.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace mercator::mips_detail {
 namespace {
 
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix4d = Eigen::Matrix4d;
 using Vector4d = Eigen::Vector4d;
-using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-constexpr int kSupernodalVariables = 100000;
+using param_detail::parallel_range;
+using param_detail::parallel_sum;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+//! Above this many movable vertices the Hessian is ordered by METIS, below by AMD.
+constexpr int kMetisVertices = 50000;
 
 // Smallest t > 0 with s0 + s1 t + s2 t^2 = 0 (infinity if none).
 double first_root(double s0, double s1, double s2) {
@@ -49,55 +50,71 @@ double first_root(double s0, double s1, double s2) {
   return best;
 }
 
+//! CHOLMOD's workspace and the factor of the Hessian, released on every path.
+struct CholmodFactor {
+  cholmod_common common{};
+  cholmod_factor* factor = nullptr;
+  CholmodFactor() {
+    cholmod_start(&common);
+    common.print = 0;  // the library never prints
+  }
+  ~CholmodFactor() {
+    if (factor) cholmod_free_factor(&factor, &common);
+    cholmod_finish(&common);
+  }
+  CholmodFactor(const CholmodFactor&) = delete;
+  CholmodFactor& operator=(const CholmodFactor&) = delete;
+};
+
 }  // namespace
 
 struct GlobalNewton::Impl {
   const LevelMesh& level;
   int nv = 0;
-  std::size_t nf = 0;
-  // Per face: the gradient operator G (3 x 2): J_rc = sum_k uv_k[r] G(k, c); weighted flag.
-  std::vector<Eigen::Matrix<double, 3, 2>> grad_op;
+  int nf = 0;
+  // Per face: the gradient operator G (3 x 2, row-major: G(k, c) at 6 f + 2 k + c) with
+  // J_rc = sum_k uv_k[r] G(k, c); whether the face carries energy.
+  std::vector<double> grad_op;
   std::vector<std::uint8_t> weighted;
   std::vector<int> var;  // per vertex: first of its two variables, or -1 if fixed
   int num_vars = 0;
-  SparseMatrix hessian;   // lower triangle
-  std::vector<int> slot;  // per face, 21 lower-triangle entries of the 6 x 6 block (or -1)
-  std::vector<Vector6d> face_grad;
-  std::vector<Matrix6d> face_hess;
-  // Small systems: Eigen's simplicial Cholesky (no BLAS threads to wake); large ones: CHOLMOD's
-  // supernodal factorization. The symbolic analysis is done once either way.
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> supernodal;
-  Eigen::SimplicialLLT<SparseMatrix, Eigen::Lower> simplicial;
-  bool use_supernodal = false;
-  bool analyzed = false;
+  // Lower triangle of the Hessian, compressed columns (rows sorted), as CHOLMOD reads it.
+  std::vector<int> col_start, row_index;
+  std::vector<double> values;
+  std::vector<int> diagonal;      // per variable: its diagonal entry in values
+  std::vector<int> slot;          // per face, 21 lower-triangle entries of the 6 x 6 block (or -1)
+  std::vector<double> face_grad;  // 6 per face
+  std::vector<double> face_hess;  // 21 per face (lower triangle, row by row)
+  std::vector<Vec2> trial, dir;
+  CholmodFactor chol;
   double shift = 1e-8;
 
   Impl(const LevelMesh& l, const std::vector<double>& positions) : level(l) {
     nv = l.num_vertices;
-    nf = l.num_faces();
-    grad_op.resize(nf);
+    nf = static_cast<int>(l.num_faces());
+    grad_op.assign(6 * static_cast<std::size_t>(nf), 0.0);
     weighted.assign(nf, 0);
-    for (std::size_t f = 0; f < nf; ++f) {
+    for (int f = 0; f < nf; ++f) {
       const int* t = &l.tris[3 * f];
       auto p = [&](int k) {
         return Vec3(positions[3 * t[k]], positions[3 * t[k] + 1], positions[3 * t[k] + 2]);
       };
+      const bool w = l.cot[3 * f] != 0.0 || l.cot[3 * f + 1] != 0.0 || l.cot[3 * f + 2] != 0.0;
+      weighted[f] = w ? 1 : 0;
+      if (!w) continue;
       const Vec3 e1 = p(1) - p(0), e2 = p(2) - p(0);
       const double l1 = e1.norm();
       const double area2 = e1.cross(e2).norm();
-      const bool w = l.cot[3 * f] != 0.0 || l.cot[3 * f + 1] != 0.0 || l.cot[3 * f + 2] != 0.0;
-      weighted[f] = w ? 1 : 0;
-      if (!w) {
-        grad_op[f].setZero();
-        continue;
-      }
       // 2D frame of the face: P0 = 0, P1 = (l1, 0), P2 = (x2, y2).
       Eigen::Matrix2d m;
       m << l1, e1.dot(e2) / l1, 0.0, area2 / l1;
       const Eigen::Matrix2d minv = m.inverse();
-      grad_op[f].row(1) = minv.row(0);
-      grad_op[f].row(2) = minv.row(1);
-      grad_op[f].row(0) = -minv.row(0) - minv.row(1);
+      double* g = &grad_op[6 * static_cast<std::size_t>(f)];
+      for (int c = 0; c < 2; ++c) {
+        g[2 + c] = minv(0, c);
+        g[4 + c] = minv(1, c);
+        g[c] = -minv(0, c) - minv(1, c);
+      }
     }
     var.assign(nv, -1);
     for (int v : l.vertices)
@@ -105,54 +122,77 @@ struct GlobalNewton::Impl {
         var[v] = num_vars;
         num_vars += 2;
       }
-    // Sparsity pattern: lower triangle of every face block among movable variables.
-    std::vector<Eigen::Triplet<double, int>> trip;
-    trip.reserve(nf * 21 + num_vars);
-    for (int i = 0; i < num_vars; ++i) trip.emplace_back(i, i, 0.0);
-    auto index = [&](std::size_t f, int a) {
-      const int v = var[l.tris[3 * f + a / 2]];
-      return v < 0 ? -1 : v + a % 2;
-    };
-    for (std::size_t f = 0; f < nf; ++f)
+    build_pattern();
+    face_grad.assign(6 * static_cast<std::size_t>(nf), 0.0);
+    face_hess.assign(21 * static_cast<std::size_t>(nf), 0.0);
+  }
+
+  [[nodiscard]] int index(int f, int a) const {
+    const int v = var[level.tris[3 * f + a / 2]];
+    return v < 0 ? -1 : v + a % 2;
+  }
+
+  // The pattern: per column the rows >= it that share a face; every diagonal entry present.
+  void build_pattern() {
+    std::vector<std::vector<int>> rows(num_vars);
+    for (int i = 0; i < num_vars; ++i) rows[i].push_back(i);
+    for (int f = 0; f < nf; ++f)
       for (int a = 0; a < 6; ++a)
         for (int b = 0; b <= a; ++b) {
           int r = index(f, a), c = index(f, b);
           if (r < 0 || c < 0) continue;
           if (r < c) std::swap(r, c);
-          trip.emplace_back(r, c, 0.0);
+          rows[c].push_back(r);
         }
-    hessian.resize(num_vars, num_vars);
-    hessian.setFromTriplets(trip.begin(), trip.end());
-    hessian.makeCompressed();
-    slot.assign(nf * 21, -1);
-    const int* outer = hessian.outerIndexPtr();
-    const int* inner = hessian.innerIndexPtr();
-    auto find = [&](int r, int c) {
-      const int* b = inner + outer[c];
-      const int* e = inner + outer[c + 1];
-      return static_cast<int>(std::lower_bound(b, e, r) - inner);
-    };
-    for (std::size_t f = 0; f < nf; ++f) {
+    col_start.assign(static_cast<std::size_t>(num_vars) + 1, 0);
+    row_index.clear();
+    diagonal.assign(num_vars, 0);
+    for (int c = 0; c < num_vars; ++c) {
+      std::vector<int>& r = rows[c];
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+      diagonal[c] = static_cast<int>(row_index.size());  // r[0] == c
+      row_index.insert(row_index.end(), r.begin(), r.end());
+      col_start[c + 1] = static_cast<int>(row_index.size());
+      std::vector<int>().swap(r);
+    }
+    values.assign(row_index.size(), 0.0);
+    slot.assign(21 * static_cast<std::size_t>(nf), -1);
+    for (int f = 0; f < nf; ++f) {
       int s = 0;
       for (int a = 0; a < 6; ++a)
         for (int b = 0; b <= a; ++b, ++s) {
           int r = index(f, a), c = index(f, b);
           if (r < 0 || c < 0) continue;
           if (r < c) std::swap(r, c);
-          slot[21 * f + s] = find(r, c);
+          const int* begin = row_index.data() + col_start[c];
+          const int* end = row_index.data() + col_start[c + 1];
+          slot[21 * static_cast<std::size_t>(f) + s] =
+              static_cast<int>(std::lower_bound(begin, end, r) - row_index.data());
         }
     }
-    face_grad.resize(nf);
-    face_hess.resize(nf);
   }
 
-  // E_2 of face f and, optionally, its gradient and projected Hessian in the 6 uv variables.
-  double face_terms(std::size_t f, const std::vector<Vec2>& uv, bool derivatives) {
+  // E_2 of face f and, optionally, its gradient and projected Hessian in the 6 uv variables
+  // (written to face_grad / face_hess). +inf (and no derivatives) for a flipped face.
+  double face_terms(int f, const std::vector<Vec2>& uv, bool derivatives) {
     const int* t = &level.tris[3 * f];
-    const Eigen::Matrix<double, 3, 2>& g = grad_op[f];
-    Eigen::Matrix2d jac = Eigen::Matrix2d::Zero();
-    for (int k = 0; k < 3; ++k) jac += uv[t[k]] * g.row(k);
-    const double a = jac(0, 0), b = jac(0, 1), c = jac(1, 0), d = jac(1, 1);
+    const double* g = &grad_op[6 * static_cast<std::size_t>(f)];
+    if (!weighted[f]) {
+      if (derivatives) {
+        std::fill_n(&face_grad[6 * static_cast<std::size_t>(f)], 6, 0.0);
+        std::fill_n(&face_hess[21 * static_cast<std::size_t>(f)], 21, 0.0);
+      }
+      return cross2(uv[t[1]] - uv[t[0]], uv[t[2]] - uv[t[0]]) > 0.0 ? 0.0 : kInf;
+    }
+    double a = 0, b = 0, c = 0, d = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2& p = uv[t[k]];
+      a += p.x() * g[2 * k];
+      b += p.x() * g[2 * k + 1];
+      c += p.y() * g[2 * k];
+      d += p.y() * g[2 * k + 1];
+    }
     const double det = a * d - b * c;
     if (!(det > 0.0)) return kInf;
     const double fro = a * a + b * b + c * c + d * d;
@@ -171,127 +211,183 @@ struct GlobalNewton::Impl {
     Vector4d lambda = eig.eigenvalues();
     for (int i = 0; i < 4; ++i) lambda[i] = std::max(lambda[i], 0.0);
     h = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-    // Pull back: d J_rc / d uv_k[r'] = delta_rr' G(k, c); variable index 2 k + r.
+    // Pull back: d J_rc / d uv_k[r] = G(k, c); J index 2 r + c, variable index 2 k + r.
+    double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
     Eigen::Matrix<double, 4, 6> bmat = Eigen::Matrix<double, 4, 6>::Zero();
     for (int k = 0; k < 3; ++k)
-      for (int r = 0; r < 2; ++r)
-        for (int cc = 0; cc < 2; ++cc) bmat(2 * r + cc, 2 * k + r) = g(k, cc);
-    face_grad[f] = bmat.transpose() * ge;
-    face_hess[f] = bmat.transpose() * h * bmat;
+      for (int r = 0; r < 2; ++r) {
+        bmat(2 * r, 2 * k + r) = g[2 * k];
+        bmat(2 * r + 1, 2 * k + r) = g[2 * k + 1];
+        fg[2 * k + r] = ge[2 * r] * g[2 * k] + ge[2 * r + 1] * g[2 * k + 1];
+      }
+    const Eigen::Matrix<double, 6, 6> fh = bmat.transpose() * h * bmat;
+    double* out = &face_hess[21 * static_cast<std::size_t>(f)];
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j <= i; ++j) *out++ = fh(i, j);
     return e;
   }
 
   double energy(const std::vector<Vec2>& uv) {
-    return tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, nf), 0.0,
-        [&](const tbb::blocked_range<std::size_t>& r, double acc) {
-          for (std::size_t f = r.begin(); f < r.end(); ++f) {
-            if (!weighted[f]) {
-              const int* t = &level.tris[3 * f];
-              if (!(cross2(uv[t[1]] - uv[t[0]], uv[t[2]] - uv[t[0]]) > 0.0)) return kInf;
-              continue;
-            }
-            acc += face_terms(f, uv, false);
-          }
-          return acc;
-        },
-        [](double x, double y) { return x + y; });
+    return parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
+      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, false);
+      return acc;
+    });
+  }
+
+  // Fill-reducing ordering of the vertex graph (the 2 x 2 blocks of a vertex stay together, and
+  // the graph is a quarter of the variable graph's size), expanded to the variables; then
+  // CHOLMOD's symbolic analysis with that ordering, once for all iterations.
+  void analyze(cholmod_sparse& a) {
+    const int nb = num_vars / 2;
+    std::vector<int> vstart(static_cast<std::size_t>(nb) + 1, 0), vrows;
+    vrows.reserve(row_index.size() / 4 + nb);
+    for (int m = 0; m < nb; ++m) {
+      for (int k = col_start[2 * m]; k < col_start[2 * m + 1]; ++k)
+        if (row_index[k] % 2 == 0) vrows.push_back(row_index[k] / 2);
+      vstart[m + 1] = static_cast<int>(vrows.size());
+    }
+    cholmod_sparse g{};
+    g.nrow = g.ncol = static_cast<std::size_t>(nb);
+    g.nzmax = vrows.size();
+    g.p = vstart.data();
+    g.i = vrows.data();
+    g.stype = -1;
+    g.itype = CHOLMOD_INT;
+    g.xtype = CHOLMOD_PATTERN;
+    g.dtype = CHOLMOD_DOUBLE;
+    g.sorted = 1;
+    g.packed = 1;
+    std::vector<int> vperm(nb);
+    // Large Hessians: METIS's nested dissection (on lion-head-loop2's 133k-vertex graph 0.7x
+    // AMD's fill and 0.4x its flops); small ones: AMD, cheaper to compute.
+    const int ok = nb > kMetisVertices
+                       ? cholmod_metis(&g, nullptr, 0, 1, vperm.data(), &chol.common)
+                       : cholmod_amd(&g, nullptr, 0, vperm.data(), &chol.common);
+    std::vector<int> perm(num_vars);
+    if (ok) {
+      for (int m = 0; m < nb; ++m) {
+        perm[2 * m] = 2 * vperm[m];
+        perm[2 * m + 1] = 2 * vperm[m] + 1;
+      }
+      chol.common.nmethods = 1;
+      chol.common.method[0].ordering = CHOLMOD_GIVEN;
+      chol.common.postorder = 1;
+      chol.factor = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &chol.common);
+    } else {
+      chol.factor = cholmod_analyze(&a, &chol.common);
+    }
+    if (!chol.factor)
+      throw SolverError("global MIPS: CHOLMOD could not analyze the " + std::to_string(num_vars) +
+                        "-variable Hessian (status " + std::to_string(chol.common.status) +
+                        ", out of memory?)");
+  }
+
+  // Factors H + shift * mean(diag H) * I, raising the shift until CHOLMOD accepts it.
+  void factorize(double mean_diag) {
+    cholmod_sparse a{};
+    a.nrow = a.ncol = static_cast<std::size_t>(num_vars);
+    a.nzmax = values.size();
+    a.p = col_start.data();
+    a.i = row_index.data();
+    a.x = values.data();
+    a.stype = -1;  // lower triangle
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_REAL;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    if (!chol.factor) analyze(a);
+    for (int attempt = 0; attempt < 12; ++attempt) {
+      double beta[2] = {shift * mean_diag, 0.0};
+      const int ok = cholmod_factorize_p(&a, beta, nullptr, 0, chol.factor, &chol.common);
+      if (ok && chol.common.status == CHOLMOD_OK && chol.factor->minor == chol.factor->n) return;
+      if (chol.common.status < CHOLMOD_OK)
+        throw SolverError("global MIPS: CHOLMOD factorization failed (status " +
+                          std::to_string(chol.common.status) + ", out of memory?)");
+      shift *= 10.0;
+    }
+    throw SolverError(
+        "global MIPS: the Cholesky factorization of the projected Hessian failed even with a "
+        "diagonal shift; use the hierarchical optimizer");
   }
 
   double iterate(std::vector<Vec2>& uv) {
     if (num_vars == 0) return energy(uv);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t f = r.begin(); f < r.end(); ++f) {
-                          if (weighted[f]) {
-                            face_terms(f, uv, true);
-                          } else {
-                            face_grad[f].setZero();
-                            face_hess[f].setZero();
-                          }
-                        }
-                      });
-    Eigen::VectorXd grad = Eigen::VectorXd::Zero(num_vars);
-    double* values = hessian.valuePtr();
-    std::fill(values, values + hessian.nonZeros(), 0.0);
-    double e0 = 0.0;
-    for (std::size_t f = 0; f < nf; ++f) {
+    // Energy, gradients and projected Hessians of all faces in one pass.
+    const double e0 = parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
+      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, true);
+      return acc;
+    });
+    if (!std::isfinite(e0))
+      throw SolverError("global MIPS: the current map flips a triangle (internal error)");
+    std::vector<double> grad(num_vars, 0.0);
+    std::fill(values.begin(), values.end(), 0.0);
+    for (int f = 0; f < nf; ++f) {
       const int* t = &level.tris[3 * f];
+      const double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
       for (int a = 0; a < 6; ++a) {
         const int v = var[t[a / 2]];
-        if (v >= 0) grad[v + a % 2] += face_grad[f][a];
+        if (v >= 0) grad[v + a % 2] += fg[a];
       }
-      int s = 0;
-      for (int a = 0; a < 6; ++a)
-        for (int b = 0; b <= a; ++b, ++s)
-          if (slot[21 * f + s] >= 0) values[slot[21 * f + s]] += face_hess[f](a, b);
+      const int* s = &slot[21 * static_cast<std::size_t>(f)];
+      const double* fh = &face_hess[21 * static_cast<std::size_t>(f)];
+      for (int k = 0; k < 21; ++k)
+        if (s[k] >= 0) values[s[k]] += fh[k];
     }
-    e0 = energy(uv);
     // E_M is invariant under similarities, so H is singular: shift the diagonal a little.
     double mean_diag = 0.0;
-    for (int i = 0; i < num_vars; ++i) mean_diag += hessian.coeff(i, i);
+    for (int i = 0; i < num_vars; ++i) mean_diag += values[diagonal[i]];
     mean_diag = std::max(mean_diag / num_vars, 1e-300);
-    Eigen::VectorXd dir;
-    for (int attempt = 0; attempt < 12; ++attempt) {
-      SparseMatrix shifted = hessian;
-      for (int i = 0; i < num_vars; ++i) shifted.coeffRef(i, i) += shift * mean_diag;
-      if (!analyzed) {
-        use_supernodal = num_vars > kSupernodalVariables;
-        if (use_supernodal) {
-          supernodal.analyzePattern(shifted);
-        } else {
-          simplicial.analyzePattern(shifted);
-        }
-        analyzed = true;
-      }
-      bool ok = false;
-      if (use_supernodal) {
-        supernodal.factorize(shifted);
-        ok = supernodal.info() == Eigen::Success;
-        if (ok) dir = -supernodal.solve(grad);
-      } else {
-        simplicial.factorize(shifted);
-        ok = simplicial.info() == Eigen::Success;
-        if (ok) dir = -simplicial.solve(grad);
-      }
-      if (ok && dir.allFinite()) break;
-      dir.resize(0);
-      shift *= 10.0;
-    }
-    if (dir.size() == 0)
-      throw SolverError(
-          "global MIPS: the Cholesky factorization of the projected Hessian failed "
-          "even with a diagonal shift; use the hierarchical optimizer");
-    const double slope = grad.dot(dir);
-    if (!(slope < 0.0)) return e0;
-    // Largest step that flips no triangle (Smith & Schaefer 2015): signed areas are quadratic
-    // along the line.
-    std::vector<Vec2> d(nv, Vec2::Zero());
+    factorize(mean_diag);
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(num_vars);
+    b.ncol = 1;
+    b.nzmax = b.d = b.nrow;
+    b.x = grad.data();
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* solution = cholmod_solve(CHOLMOD_A, chol.factor, &b, &chol.common);
+    if (!solution)
+      throw SolverError("global MIPS: CHOLMOD solve failed (status " +
+                        std::to_string(chol.common.status) + ")");
+    const double* sol = static_cast<const double*>(solution->x);
+    dir.assign(nv, Vec2::Zero());
+    double slope = 0.0;
+    bool finite = true;
     for (int v = 0; v < nv; ++v)
-      if (var[v] >= 0) d[v] = Vec2(dir[var[v]], dir[var[v] + 1]);
-    const double t_max = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, nf), kInf,
-        [&](const tbb::blocked_range<std::size_t>& r, double acc) {
-          for (std::size_t f = r.begin(); f < r.end(); ++f) {
-            const int* t = &level.tris[3 * f];
-            const Vec2 p1 = uv[t[1]] - uv[t[0]], p2 = uv[t[2]] - uv[t[0]];
-            const Vec2 q1 = d[t[1]] - d[t[0]], q2 = d[t[2]] - d[t[0]];
-            const double s0 = cross2(p1, p2);
-            const double s1 = cross2(p1, q2) + cross2(q1, p2);
-            const double s2 = cross2(q1, q2);
-            acc = std::min(acc, first_root(s0, s1, s2));
-          }
-          return acc;
-        },
-        [](double x, double y) { return std::min(x, y); });
+      if (var[v] >= 0) {
+        dir[v] = -Vec2(sol[var[v]], sol[var[v] + 1]);
+        slope += grad[var[v]] * dir[v].x() + grad[var[v] + 1] * dir[v].y();
+        finite = finite && dir[v].allFinite();
+      }
+    cholmod_free_dense(&solution, &chol.common);
+    if (!finite || !(slope < 0.0)) return e0;
+    shift = std::max(1e-8, shift * 0.1);
+    // Largest step that flips no triangle: the signed area of each face is quadratic along d.
+    auto bound = [&](const tbb::blocked_range<int>& r, double m) {
+      for (int f = r.begin(); f < r.end(); ++f) {
+        const int* t = &level.tris[3 * f];
+        const Vec2 p1 = uv[t[1]] - uv[t[0]], p2 = uv[t[2]] - uv[t[0]];
+        const Vec2 q1 = dir[t[1]] - dir[t[0]], q2 = dir[t[2]] - dir[t[0]];
+        m = std::min(m,
+                     first_root(cross2(p1, p2), cross2(p1, q2) + cross2(q1, p2), cross2(q1, q2)));
+      }
+      return m;
+    };
+    const double t_max =
+        nf < param_detail::kParallelMin
+            ? bound(tbb::blocked_range<int>(0, nf), kInf)
+            : tbb::parallel_reduce(tbb::blocked_range<int>(0, nf), kInf, bound,
+                                   [](double x, double y) { return std::min(x, y); });
     double step = std::min(1.0, 0.9 * t_max);
-    std::vector<Vec2> trial(uv);
+    trial.resize(nv);
     for (int halvings = 0; halvings < 50; ++halvings, step *= 0.5) {
-      for (int v = 0; v < nv; ++v) trial[v] = uv[v] + step * d[v];
+      parallel_range(nv, [&](const tbb::blocked_range<int>& r) {
+        for (int v = r.begin(); v < r.end(); ++v) trial[v] = uv[v] + step * dir[v];
+      });
       const double e = energy(trial);
       if (e <= e0 + 1e-4 * step * slope && e < e0) {
         uv.swap(trial);
-        shift = std::max(1e-8, shift * 0.1);
         return e;
       }
     }

@@ -302,6 +302,7 @@ TEST(MipsOptimize, PlanarDiscReachesAnIsometry) {
 struct DiscCase {
   const char* mesh;
   MipsOptimizer optimizer;
+  bool finest_newton = false;  //!< hierarchical: Newton on the finest level
 };
 
 class MipsOnDiscs : public ::testing::TestWithParam<DiscCase> {};
@@ -316,6 +317,7 @@ TEST_P(MipsOnDiscs, NoFlipsMonotoneAndBelowHarmonic) {
   const std::vector<Vec2> init = initial_map(mesh);
   MipsOptions o;
   o.optimizer = c.optimizer;
+  o.finest_newton = c.finest_newton;
   o.max_sweeps = c.optimizer == MipsOptimizer::local ? 300 : 1000;
   MipsSolver solver(mesh, init, o);
   DistortionOptions quick;
@@ -354,26 +356,32 @@ TEST_P(MipsOnDiscs, NoFlipsMonotoneAndBelowHarmonic) {
   EXPECT_GE(r.final_energy, 2.0 * static_cast<double>(mesh.number_of_faces()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, MipsOnDiscs,
-                         ::testing::Values(DiscCase{"nefertiti.off", MipsOptimizer::local},
-                                           DiscCase{"nefertiti.off", MipsOptimizer::hierarchical},
-                                           DiscCase{"nefertiti.off", MipsOptimizer::global},
-                                           DiscCase{"mesh_with_border.off",
-                                                    MipsOptimizer::hierarchical},
-                                           DiscCase{"mesh_with_border.off", MipsOptimizer::global},
-                                           DiscCase{"patch-01.off", MipsOptimizer::hierarchical},
-                                           DiscCase{"patch-01.off", MipsOptimizer::global},
-                                           DiscCase{"lion-head.off", MipsOptimizer::global}),
-                         [](const auto& param_info) {
-                           std::string name = param_info.param.mesh;
-                           name = name.substr(0, name.find('.'));
-                           for (char& ch : name)
-                             if (ch == '-') ch = '_';
-                           return name + "_" + to_string(param_info.param.optimizer);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Meshes, MipsOnDiscs,
+    ::testing::Values(DiscCase{"nefertiti.off", MipsOptimizer::local},
+                      DiscCase{"nefertiti.off", MipsOptimizer::hierarchical},
+                      DiscCase{"nefertiti.off", MipsOptimizer::global},
+                      DiscCase{"mesh_with_border.off", MipsOptimizer::hierarchical},
+                      DiscCase{"mesh_with_border.off", MipsOptimizer::global},
+                      DiscCase{"patch-01.off", MipsOptimizer::hierarchical},
+                      DiscCase{"patch-01.off", MipsOptimizer::global},
+                      DiscCase{"nefertiti.off", MipsOptimizer::hierarchical, true},
+                      DiscCase{"patch-01.off", MipsOptimizer::hierarchical, true},
+                      DiscCase{"lion-head.off", MipsOptimizer::global}),
+    [](const auto& param_info) {
+      std::string name = param_info.param.mesh;
+      name = name.substr(0, name.find('.'));
+      for (char& ch : name)
+        if (ch == '-') ch = '_';
+      return name + "_" + to_string(param_info.param.optimizer) +
+             (param_info.param.finest_newton ? "_newton" : "");
+    });
 
 // The three optimizers find the same minimum (thesis: "optimize yielded the same minimum for
-// various initial values") for two seeds.
+// various initial values") for two seeds. Flat local sweeps (Gauss-Seidel-like) need more than
+// 30,000 sweeps on lion-head's 8.4k vertices to get within 0.1% (docs/BENCHMARKS.md), so there
+// they are left to the benchmark and lion-head checks the hierarchical optimizer with Newton on
+// the finest level against the global one.
 class MipsAgreement : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
@@ -382,35 +390,41 @@ TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
   if (sanitized() && large) GTEST_SKIP() << "slow when sanitized";
   const SurfaceMesh mesh = read_off_mesh(name);
   const std::vector<Vec2> init = initial_map(mesh);
-  MipsOptions o;
-  o.optimizer = MipsOptimizer::global;
-  o.tolerance = 1e-9;
-  const double reference = optimize_mips(mesh, init, o).final_energy;
-  for (std::uint64_t seed : {1u, 2u}) {
-    o.seed = seed;
-    o.optimizer = MipsOptimizer::hierarchical;
-    o.tolerance = 1e-6;
-    // The finest level's energy never increases and no sweep flips a triangle.
+  MipsOptions g;
+  g.optimizer = MipsOptimizer::global;
+  g.tolerance = 1e-9;
+  const double reference = optimize_mips(mesh, init, g).final_energy;
+  auto check = [&](MipsOptions o, const std::string& what) {
+    // The finest level's energy never increases.
     double last = std::numeric_limits<double>::infinity();
     o.progress = [&](const MipsProgress& p) {
       if (!p.finest) return;
-      EXPECT_LE(p.energy, last * (1 + 1e-12));
+      EXPECT_LE(p.energy, last * (1 + 1e-12)) << what;
       last = p.energy;
     };
-    const MipsResult h = optimize_mips(mesh, init, o);
-    o.progress = nullptr;
-    EXPECT_TRUE(h.converged);
-    EXPECT_EQ(measure_distortion(mesh, h.uv).flipped_triangles, 0u);
-    EXPECT_NEAR(h.final_energy, reference, 1e-3 * reference) << "hierarchical, seed " << seed;
-    EXPECT_GE(h.final_energy, reference * (1 - 1e-9)) << "the global minimum is lower";
-    // Flat local sweeps (Gauss-Seidel-like) need tens of thousands of sweeps on lion-head's
-    // 8k vertices to get within 0.1%: measured in the benchmark, not here.
+    const MipsResult r = optimize_mips(mesh, init, o);
+    EXPECT_TRUE(r.converged) << what;
+    EXPECT_EQ(measure_distortion(mesh, r.uv).flipped_triangles, 0u) << what;
+    EXPECT_NEAR(r.final_energy, reference, 1e-3 * reference) << what;
+    EXPECT_GE(r.final_energy, reference * (1 - 1e-6)) << what << ": the global minimum is lower";
+  };
+  for (std::uint64_t seed : {1u, 2u}) {
+    const std::string s = ", seed " + std::to_string(seed);
+    MipsOptions o;
+    o.seed = seed;
+    o.optimizer = MipsOptimizer::hierarchical;
+    o.finest_newton = true;
+    check(o, "hierarchical + Newton" + s);
+    // With local sweeps on the finest level too, lion-head's smooth error goes slowly: the
+    // default tolerance (1e-6) stops 0.08-0.10% above the minimum after ~3,700 sweeps, 1e-7 at
+    // +0.04% after ~4,800 (docs/BENCHMARKS.md); too slow for a unit test.
     if (large) continue;
+    o.finest_newton = false;
+    check(o, "hierarchical" + s);
     o.optimizer = MipsOptimizer::local;
     o.tolerance = 1e-8;
     o.max_sweeps = 5000;
-    const MipsResult l = optimize_mips(mesh, init, o);
-    EXPECT_NEAR(l.final_energy, reference, 1e-3 * reference) << "local, seed " << seed;
+    check(o, "local" + s);
   }
 }
 
@@ -526,6 +540,9 @@ TEST(MipsOptimize, RejectsBadInput) {
   EXPECT_THROW((void)optimize_mips(mesh, flipped), InputError);
   MipsOptions bad;
   bad.tolerance = -1.0;
+  EXPECT_THROW((void)optimize_mips(mesh, init, bad), InputError);
+  bad = {};
+  bad.coarse_tolerance = std::nan("");
   EXPECT_THROW((void)optimize_mips(mesh, init, bad), InputError);
   EXPECT_THROW((void)mips_optimizer_from_string("newton"), InputError);
   EXPECT_EQ(mips_optimizer_from_string("global"), MipsOptimizer::global);

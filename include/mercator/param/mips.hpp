@@ -71,9 +71,16 @@ struct MipsOptions {
   std::size_t coarsest_faces = 64;
   //! hierarchical: at most this many levels (including the input mesh).
   int max_levels = 64;
-  //! hierarchical: tolerance on the levels coarser than the input. Converging them well is cheap
-  //! and removes the smooth error that sweeps on the fine level are slow to remove.
-  double coarse_tolerance = 1e-6;
+  //! hierarchical: on the input mesh (the finest level), run the global optimizer's Newton
+  //! iterations instead of local sweeps (beyond the thesis). The coarse levels give Newton a start
+  //! close to the minimum: on lion-head-loop2 (267k faces) about 7 iterations instead of 18.
+  bool finest_newton = false;
+  //! hierarchical: tolerance on the levels coarser than the input; negative (the default) picks
+  //! 1e-6, or 1e-3 with finest_newton. Local sweeps on the finest level remove smooth error very
+  //! slowly, so the coarse levels must be well converged for them (lion-head with 1e-3: 1000
+  //! finest sweeps end 0.35% above the minimum, with 1e-6: 155 sweeps, 0.08%); Newton removes
+  //! smooth error at once, so rough coarse levels suffice there.
+  double coarse_tolerance = -1.0;
   //! Optional, called after every sweep (iteration) of every level.
   std::function<void(const MipsProgress&)> progress;
 };
