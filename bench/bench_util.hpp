@@ -23,35 +23,60 @@ struct Sample {
   double value = 0.0;        //!< a result to compare (energy, face count ...)
 };
 
-//! Runs work() in a child process; work returns {seconds, value}.
-inline Sample run_in_child(const std::function<std::pair<double, double>()>& work) {
+//! What a child measured: its values (work's own) and its peak resident memory.
+struct ChildResult {
+  std::vector<double> values;
+  double peak_rss_mb = 0.0;
+};
+
+//! Runs work() in a child process; work returns `count` numbers (seconds, energies ...).
+//! \throw std::runtime_error if the child fails or dies.
+inline ChildResult run_values_in_child(std::size_t count,
+                                       const std::function<std::vector<double>()>& work) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
+  const auto bytes = static_cast<ssize_t>((count + 1) * sizeof(double));
   if (pid == 0) {
     close(fds[0]);
-    double out[2] = {-1.0, 0.0};
+    std::vector<double> out(count + 1, 0.0);  // out[0] = 1 on success
     try {
-      const auto [s, v] = work();
-      out[0] = s;
-      out[1] = v;
+      const std::vector<double> v = work();
+      std::copy_n(v.begin(), std::min(count, v.size()), out.begin() + 1);
+      out[0] = v.size() == count ? 1.0 : 0.0;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench child failed: %s\n", e.what());
     }
-    if (write(fds[1], out, sizeof out) != static_cast<ssize_t>(sizeof out)) _exit(2);
+    if (write(fds[1], out.data(), static_cast<std::size_t>(bytes)) != bytes) _exit(2);
     _exit(0);
   }
   close(fds[1]);
-  double in[2] = {-1.0, 0.0};
-  const ssize_t got = read(fds[0], in, sizeof in);
+  std::vector<double> in(count + 1, 0.0);
+  ssize_t got = 0;
+  while (got < bytes) {
+    const ssize_t n = read(fds[0], reinterpret_cast<char*>(in.data()) + got,
+                           static_cast<std::size_t>(bytes - got));
+    if (n <= 0) break;
+    got += n;
+  }
   close(fds[0]);
   int status = 0;
   rusage usage{};
   wait4(pid, &status, 0, &usage);
-  if (got != static_cast<ssize_t>(sizeof in) || in[0] < 0.0)
-    throw std::runtime_error("benchmark child failed");
-  return {in[0], static_cast<double>(usage.ru_maxrss) / 1024.0, in[1]};
+  if (got != bytes || in[0] != 1.0) throw std::runtime_error("benchmark child failed");
+  return {std::vector<double>(in.begin() + 1, in.end()),
+          static_cast<double>(usage.ru_maxrss) / 1024.0};
+}
+
+//! Runs work() in a child process; work returns {seconds, value}.
+inline Sample run_in_child(const std::function<std::pair<double, double>()>& work) {
+  const ChildResult r = run_values_in_child(2, [&] {
+    const auto [s, v] = work();
+    if (s < 0.0) throw std::runtime_error("negative time");
+    return std::vector<double>{s, v};
+  });
+  return {r.values[0], r.peak_rss_mb, r.values[1]};
 }
 
 inline double median(std::vector<double> v) {

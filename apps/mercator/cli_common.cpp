@@ -11,9 +11,11 @@
 
 namespace mercator::cli {
 
-ReadMeshResult load_mesh(const std::filesystem::path& path) {
+ReadMeshResult load_mesh(const std::filesystem::path& path,
+                         const std::function<void(const ReadMeshResult&)>& check) {
   try {
     ReadMeshResult result = read_mesh(path);
+    if (check) check(result);
     for (const std::string& w : result.warnings) warn(w);
     return result;
   } catch (const Error& e) {

@@ -32,8 +32,10 @@ struct Command {
 };
 
 //! Reads a mesh; any failure becomes ExitError{kBadInput} (a missing or bad input file is bad
-//! input, not an I/O failure of ours). Repair warnings are printed to stderr.
-ReadMeshResult load_mesh(const std::filesystem::path& path);
+//! input, not an I/O failure of ours). Repair warnings are printed to stderr, after `check`
+//! (if given) accepted the mesh, so that a rejected input gets its one error line only.
+ReadMeshResult load_mesh(const std::filesystem::path& path,
+                         const std::function<void(const ReadMeshResult&)>& check = {});
 
 //! Checks that an output path can be written by extension before any work is done.
 void check_output_extension(const std::filesystem::path& path,

@@ -9,5 +9,6 @@ Command add_info_command(CLI::App& parent);
 Command add_param_command(CLI::App& parent);
 Command add_metrics_command(CLI::App& parent);
 Command add_subdivide_command(CLI::App& parent);
+Command add_atlas_command(CLI::App& parent);
 
 }  // namespace mercator::cli

@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
       "0 success, 1 the algorithm failed, 2 bad usage or input, 3 I/O error.");
 
   std::vector<Command> commands = {add_info_command(app), add_param_command(app),
-                                   add_metrics_command(app), add_subdivide_command(app)};
+                                   add_metrics_command(app), add_subdivide_command(app),
+                                   add_atlas_command(app)};
 
   std::string help_topic;
   CLI::App* help = app.add_subcommand("help", "Show the help of a subcommand");

@@ -154,6 +154,8 @@ struct PatchResult {
   int flipped = 0;
   double mips = 0.0;
   std::vector<double> face_mips;  //!< per face of the patch (order of the patch's face list)
+  int degenerate_faces = 0;       //!< zero area or a zero-length edge (compute_weights)
+  int fallback_vertices = 0;      //!< interior vertices whose weights fell back to uniform
   std::vector<std::string> warnings;
 };
 
@@ -278,7 +280,8 @@ PatchResult map_patch(int patch, const BaseMesh& base, const FlatMesh& flat, con
     fixed_uv[j] = uv[fixed[j]] = to_plane(r.bary[fixed[j]]);
   if (fixed.size() < static_cast<std::size_t>(n)) {
     const WeightRows weights = compute_weights(pflat, Weights::shape_preserving);
-    for (const std::string& w : weights.warnings) r.warnings.push_back(name + ": " + w);
+    r.degenerate_faces = static_cast<int>(weights.degenerate_faces.size());
+    r.fallback_vertices = static_cast<int>(weights.fallback_vertices.size());
     Parameterization map = solve_linear_map(pflat, weights, fixed, fixed_uv);
     if (!map.stats.converged)
       throw SolverError(name + ": the linear solve did not converge (residual " +
@@ -616,6 +619,23 @@ Atlas build_atlas_from_paths(BaseMesh base, SurfacePaths paths, const AtlasOptio
     c.mips_energy = r.mips;
     atlas.flipped_triangles += r.flipped;
     for (const std::string& w : r.warnings) atlas.warnings.push_back(w);
+  }
+  // Degenerate faces of T' (slivers of the path embedding), summed over the patches.
+  {
+    int faces = 0, vertices = 0, patches = 0;
+    std::string first;
+    for (int i = 0; i < np; ++i) {
+      if (results[i].degenerate_faces == 0 && results[i].fallback_vertices == 0) continue;
+      faces += results[i].degenerate_faces;
+      vertices += results[i].fallback_vertices;
+      if (++patches <= 5) first += (first.empty() ? "" : ", ") + std::to_string(i);
+    }
+    if (patches > 0)
+      atlas.warnings.push_back(
+          std::to_string(faces) + " degenerate faces (zero area or a zero-length edge) in " +
+          std::to_string(patches) + " patches (" + first + (patches > 5 ? ", ..." : "") + "); " +
+          std::to_string(vertices) +
+          " interior vertices with a degenerate one-ring use uniform weights there");
   }
   for (int v = 0; v < nv; ++v)
     if (atlas.vertex_base_face[v] < 0)

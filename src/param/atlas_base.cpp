@@ -13,6 +13,7 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -41,10 +42,10 @@ constexpr double kQualityScale = 2.0 * std::numbers::sqrt3;  // times |cross| = 
 constexpr double kMinQuality = 0.05;
 //! New triangles of quality below this make the collapse more expensive (eq. in shape_factor).
 constexpr double kGoodQuality = 0.6;
-constexpr double kShapeWeight = 1.0;
+constexpr double kShapeWeight = 3.0;
 //! Weight of the quadric error (mean squared distance to the planes of the faces a vertex
 //! stands for) against the squared edge length.
-constexpr double kQuadricWeight = 4.0;
+constexpr double kQuadricWeight = 1.0;
 //! Boundary edges add a plane through the edge perpendicular to their face, weighted by this
 //! times the squared edge length, so that the boundary's corners are kept.
 constexpr double kBoundaryPlaneWeight = 1.0;
@@ -88,6 +89,12 @@ struct Quadric {
 double shape_factor(double q) {
   return q >= kGoodQuality ? 1.0 : 1.0 + kShapeWeight * (kGoodQuality / q - 1.0);
 }
+
+//! Why a candidate collapse was refused (counted for the warning when the target is missed).
+enum class Rule { link, boundary, valence, degenerate, fold, turned, count };
+constexpr const char* kRuleNames[] = {"link condition", "boundary rules",
+                                      "valence",        "degenerate face",
+                                      "folded face",    "face turned from the input"};
 
 struct Candidate {
   double cost;
@@ -140,6 +147,7 @@ class BaseSimplifier {
       if (heap_.empty()) {
         // A refusal can depend on the two-ring (the link condition of a neighbour's edge), which
         // is not re-evaluated after every collapse: look at every vertex once more.
+        refusals_.fill(0);
         for (int v = 0; v < n_; ++v)
           if (alive_[v]) push_best(v);
         if (heap_.empty()) break;
@@ -148,7 +156,7 @@ class BaseSimplifier {
       heap_.pop();
       if (!alive_[c.v] || c.stamp != stamp_[c.v]) continue;
       gather(c.v);
-      if (!(local_cost(c.v, c.w) == c.cost) || !link_condition(c.v, c.w)) {
+      if (!(cost(c.v, c.w) == c.cost) || !link_condition(c.v, c.w)) {
         push_best(c.v);  // something around it changed since it was queued
         continue;
       }
@@ -159,6 +167,16 @@ class BaseSimplifier {
   [[nodiscard]] int live_faces() const { return live_faces_; }
   [[nodiscard]] int collapses() const { return collapses_; }
   [[nodiscard]] int rejected() const { return rejected_; }
+  //! Refusals per rule in the last look at every vertex (all of them when the target was missed).
+  [[nodiscard]] std::string refusal_summary() const {
+    std::string out;
+    for (int r = 0; r < static_cast<int>(Rule::count); ++r) {
+      if (refusals_[r] == 0) continue;
+      if (!out.empty()) out += ", ";
+      out += std::string(kRuleNames[r]) + " " + std::to_string(refusals_[r]);
+    }
+    return out;
+  }
   [[nodiscard]] bool alive(int v) const { return alive_[v] != 0; }
   [[nodiscard]] bool face_alive(int f) const { return face_alive_[f] != 0; }
   [[nodiscard]] const std::vector<int>& triangles() const { return tris_; }
@@ -181,6 +199,11 @@ class BaseSimplifier {
   };
 
   [[nodiscard]] Vec3 pos(int v) const { return {pos_[3 * v], pos_[3 * v + 1], pos_[3 * v + 2]}; }
+
+  double refuse(Rule rule) {
+    last_refusal_ = rule;
+    return std::numeric_limits<double>::infinity();
+  }
 
   void init_quadrics(const FlatMesh& flat) {
     const int nf = flat.num_faces;
@@ -277,27 +300,35 @@ class BaseSimplifier {
     return true;
   }
 
-  //! Cost of collapsing v into its neighbour w (gather(v) done), +inf if a boundary, valence
-  //! or geometry rule refuses it; the link condition is checked separately.
-  double local_cost(int v, int w) {
-    constexpr double refused = std::numeric_limits<double>::infinity();
+  //! The part of the cost of collapsing v into its neighbour w that needs no new triangle
+  //! (gather(v) done): quadric error plus squared edge length, a lower bound of cost();
+  //! +inf if a boundary or valence rule refuses the collapse.
+  double base_cost(int v, int w) {
     int opp[2];
     const int shared = edge_opposites(w, opp);
-    if (shared == 0 || shared > 2) return refused;
+    if (shared == 0 || shared > 2) return refuse(Rule::boundary);
     const bool boundary_edge = shared == 1;
     // Boundary rules: a boundary vertex moves only along its boundary edge into its boundary
     // neighbour, and its loop keeps at least three vertices; an interior edge between two
     // boundary vertices would pinch the surface.
     if (boundary_[v]) {
-      if (!boundary_edge || !boundary_[w] || loop_size_[loop_of_[v]] <= 3) return refused;
+      if (!boundary_edge || !boundary_[w] || loop_size_[loop_of_[v]] <= 3)
+        return refuse(Rule::boundary);
     } else if (boundary_edge) {
-      return refused;
+      return refuse(Rule::boundary);
     }
     // Valence: the vertices opposite the edge lose one neighbour each.
     for (int i = 0; i < shared; ++i)
-      if (valence_[opp[i]] <= 3) return refused;
-    // Geometry of the faces (v, a, b) that become (w, a, b); squared comparisons, no roots.
-    const Vec3 pv = pos(v), pw = pos(w);
+      if (valence_[opp[i]] <= 3) return refuse(Rule::valence);
+    const Vec3 pw = pos(w);
+    const double geometric = quadric_[v](pw) / std::max(area_[v], 1e-300);
+    return kQuadricWeight * geometric + (pw - pos(v)).squaredNorm();
+  }
+
+  //! base times the shape factor of the worst new triangle (w, a, b) replacing a face (v, a, b);
+  //! +inf if one of them is degenerate or turns too far. Squared comparisons, no roots.
+  double shaped_cost(int w, double base) {
+    const Vec3 pw = pos(w);
     double worst_q2 = 1.0;  // squared quality
     for (std::size_t i = 0; i < fan_.size(); ++i) {
       const FanEntry& e = fan_[i];
@@ -307,17 +338,22 @@ class BaseSimplifier {
       const double len2_new = n_new.squaredNorm();
       const double l2 = da.squaredNorm() + db.squaredNorm() + (db - da).squaredNorm();
       const double q2 = kQualityScale * kQualityScale * len2_new / (l2 * l2);
-      if (!(q2 >= kMinQuality * kMinQuality)) return refused;
+      if (!(q2 >= kMinQuality * kMinQuality)) return refuse(Rule::degenerate);
       const Vec3& n_old = fan_normal_[i];
       const double dot = n_new.dot(n_old);
       if (!(dot > 0.0 && dot * dot > kCos2MaxTurnStep * len2_new * n_old.squaredNorm()))
-        return refused;
-      if (!(n_new.dot(input_normal_[e.f]) > 0.0)) return refused;  // turned by 90 degrees
+        return refuse(Rule::fold);
+      if (!(n_new.dot(input_normal_[e.f]) > 0.0)) return refuse(Rule::turned);  // 90 degrees
       worst_q2 = std::min(worst_q2, q2);
     }
-    const double geometric = quadric_[v](pw) / std::max(area_[v], 1e-300);
-    return (kQuadricWeight * geometric + (pw - pv).squaredNorm()) *
-           shape_factor(std::sqrt(worst_q2));
+    return base * shape_factor(std::sqrt(worst_q2));
+  }
+
+  //! Full cost of collapsing v into w (gather(v) done), +inf if a rule other than the link
+  //! condition refuses it.
+  double cost(int v, int w) {
+    const double base = base_cost(v, w);
+    return std::isfinite(base) ? shaped_cost(w, base) : base;
   }
 
   [[nodiscard]] std::uint64_t tie_key(int v, int w) const {
@@ -333,26 +369,46 @@ class BaseSimplifier {
     gather(v);
     options_.clear();
     for (int w : nbrs_) {
-      const double cost = local_cost(v, w);
-      if (std::isfinite(cost)) {
-        options_.push_back({cost, tie_key(v, w), v, w, stamp_[v]});
+      const double base = base_cost(v, w);
+      if (std::isfinite(base)) {
+        options_.push_back({base, tie_key(v, w), v, w, stamp_[v]});
       } else {
-        ++rejected_;
+        count_refusal(last_refusal_);
       }
     }
-    // Cheapest first; the link condition (the most expensive test) only until one passes.
+    // In the order of the lower bound; the shape and the link condition are checked only while
+    // a candidate can still beat the best one found.
     std::sort(options_.begin(), options_.end(),
               [](const Candidate& a, const Candidate& b) { return LaterFirst{}(b, a); });
+    Candidate best{};
+    bool found = false;
     for (const Candidate& c : options_) {
-      if (link_condition(v, c.w)) {
-        heap_.push(c);
-        return;
+      if (found && c.cost > best.cost) break;
+      Candidate full = c;
+      full.cost = shaped_cost(c.w, c.cost);
+      if (!std::isfinite(full.cost)) {
+        count_refusal(last_refusal_);
+        continue;
       }
-      ++rejected_;
+      if (found && !LaterFirst{}(best, full)) continue;
+      if (!link_condition(v, c.w)) {
+        count_refusal(Rule::link);
+        continue;
+      }
+      best = full;
+      found = true;
     }
+    if (found) heap_.push(best);
   }
 
+  void count_refusal(Rule rule) {
+    ++rejected_;
+    ++refusals_[static_cast<int>(rule)];
+  }
+
+  //! Collapses v into w; gather(v) done (nbrs_ are v's neighbours).
   void collapse(int v, int w) {
+    ring_ = nbrs_;
     for (int f : vertex_faces_[v]) {
       int* t = &tris_[3 * f];
       if (t[0] == w || t[1] == w || t[2] == w) {
@@ -380,11 +436,12 @@ class BaseSimplifier {
     quadric_[w] += quadric_[v];
     area_[w] += area_[v];
     ++collapses_;
-    // Everything whose fan, valence or quadric changed: w and its new neighbours.
-    gather(w);
-    const std::vector<int> ring = nbrs_;
+    // Whose fan, valence or quadric changed: w and v's old neighbours. The other neighbours of
+    // w keep their fans and costs; their best collapse can only have become invalid (w has more
+    // neighbours now, so the link condition is harder), which the check at the pop finds.
     push_best(w);
-    for (int x : ring) push_best(x);
+    for (int x : ring_)
+      if (x != w) push_best(x);
   }
 
   int n_;
@@ -405,7 +462,10 @@ class BaseSimplifier {
   std::vector<Vec3> fan_normal_;  //!< cross product of each fan face, |.| = 2 area
   std::vector<int> nbrs_;
   std::vector<Candidate> options_;
+  std::vector<int> ring_;
   std::priority_queue<Candidate, std::vector<Candidate>, LaterFirst> heap_;
+  Rule last_refusal_ = Rule::link;
+  std::array<int, static_cast<int>(Rule::count)> refusals_{};
   int live_faces_ = 0;
   int collapses_ = 0;
   int rejected_ = 0;
@@ -500,7 +560,8 @@ BaseMesh simplify_to_base_mesh(const SurfaceMesh& mesh, const BaseMeshOptions& o
     base.warnings.push_back("the base mesh has " + std::to_string(simplifier.live_faces()) +
                             " faces, more than the target " + std::to_string(options.target_faces) +
                             ": every further collapse would change the topology or fold or "
-                            "degenerate a face");
+                            "degenerate a face (refused by " +
+                            simplifier.refusal_summary() + "); ask for more faces");
   base.seconds = seconds_since(t0);
   return base;
 }

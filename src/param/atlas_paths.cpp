@@ -164,6 +164,10 @@ class Tracer {
     out_he_.assign(g_.nv, {});
     for (int v = 0; v < g_.nv; ++v) out_he_[v].assign(g_.ring[v].size(), Halfedge());
     corridor_mark_.assign(g_.nv, 0);
+    double total = 0.0;
+    for (const Edge e : m_.edges())
+      total += (pos(m_.source(m_.halfedge(e))) - pos(m_.target(m_.halfedge(e)))).norm();
+    min_piece_ = kMinPieceFraction * total / std::max<double>(1.0, double(m_.num_edges()));
   }
 
   int edge_splits = 0, face_splits = 0, widenings = 0;
@@ -339,6 +343,16 @@ class Tracer {
   const BaseMesh& base_;
   const BaseGraph& g_;
   bool straighten_;
+  //! Straightening never splits a spoke into a piece shorter than this (a fraction of the mean
+  //! input edge length): repeated straightening at one place would otherwise shrink the new
+  //! edges geometrically, down to lengths (1e-11 on knot1) whose patch-map triangles are
+  //! numerically degenerate.
+  double min_piece_ = 0.0;
+  static constexpr double kMinPieceFraction = 1e-3;
+  //! A crossing closer than this (fraction of the spoke) to the vertex being removed is refused;
+  //! one beyond kThroughEnd goes through the spoke's far end instead of splitting it.
+  static constexpr double kMinSplit = 0.02;
+  static constexpr double kThroughEnd = 0.98;
   int n_input_ = 0;
   std::vector<int> vbase_, vpath_, vregion_, epath_;
   std::vector<std::vector<int>> paths_;
@@ -621,7 +635,11 @@ class Tracer {
     if (straight > (lo + li) * (1.0 - 1e-9)) return false;
     const Vec2 dseg = p1 - p0;
     auto cross = [](const Vec2& x, const Vec2& y) { return x.x() * y.y() - x.y() * y.x(); };
+    // Where the segment crosses each spoke: a split at t, or (t >= kThroughEnd, or the piece
+    // beyond the crossing would be shorter than min_piece_) through the spoke's far end.
     std::vector<double> tpar;
+    double piece_length = 0.0;
+    Vec2 last = p0;
     for (std::size_t j = 0; j < theta.size(); ++j) {
       const Vec2 d(std::cos(theta[j]), std::sin(theta[j]));
       const double den = cross(d, dseg);
@@ -629,15 +647,25 @@ class Tracer {
       const double r = cross(p0, dseg) / den;
       const Halfedge h = best->spokes[j];
       const double len = (pos(m_.target(h)) - pu).norm();
-      const double t = r / len;
-      if (!(t > 0.02 && t < 0.98)) return false;
+      double t = r / len;
+      if (!(t > kMinSplit) || !(t * len >= min_piece_)) return false;
+      if (t >= kThroughEnd || !((1.0 - t) * len >= min_piece_)) t = 1.0;
       tpar.push_back(t);
+      const Vec2 at = t * len * d;
+      piece_length += (at - last).norm();
+      last = at;
     }
+    piece_length += (p1 - last).norm();
+    if (!(piece_length < (lo + li) * (1.0 - 1e-9))) return false;
     // Apply: split the spokes (by vertex pairs, halfedges change with the splits).
     std::vector<int> spoke_end;
     for (Halfedge h : best->spokes) spoke_end.push_back(static_cast<int>(m_.target(h).idx()));
     std::vector<int> mids;
     for (std::size_t j = 0; j < spoke_end.size(); ++j) {
+      if (tpar[j] == 1.0) {
+        mids.push_back(spoke_end[j]);
+        continue;
+      }
       const Halfedge h = find_halfedge(u, spoke_end[j]);
       mids.push_back(static_cast<int>(split_edge(h, tpar[j]).idx()));
     }

@@ -10,6 +10,8 @@
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/param/atlas.hpp>
 
+#include <Eigen/Geometry>
+
 #include <gtest/gtest.h>
 #include <test_data.hpp>
 
@@ -107,11 +109,34 @@ std::vector<PatchMap> patch_maps(const Atlas& atlas) {
   return maps;
 }
 
+//! The point of a base edge at b (one zero coordinate) on a boundary edge of the patch map: the
+//! patch face with two corners on that base edge whose segment contains b, interpolated along it
+//! (exact; general point location loses accuracy in slivers next to the paths).
+std::optional<Vec3> lift_on_edge(const Atlas& atlas, const PatchMap& m, const Vec3& b, int zero) {
+  const int along = (zero + 1) % 3;  // the coordinate that moves along the edge
+  for (std::size_t i = 0; i < m.faces.size(); ++i) {
+    const auto c = corners(atlas.paths.refined, m.faces[i]);
+    const auto& fb = atlas.corner_barycentric[static_cast<std::size_t>(m.faces[i])];
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 &p = fb[k], &q = fb[(k + 1) % 3];
+      if (p[zero] != 0.0 || q[zero] != 0.0) continue;
+      const double lo = std::min(p[along], q[along]), hi = std::max(p[along], q[along]);
+      if (b[along] < lo || b[along] > hi || hi == lo) continue;
+      const double s = (b[along] - p[along]) / (q[along] - p[along]);
+      return (1 - s) * position(atlas.paths.refined, c[k]) +
+             s * position(atlas.paths.refined, c[(k + 1) % 3]);
+    }
+  }
+  return std::nullopt;
+}
+
 //! The surface point of barycentric coordinates b in base face `patch`: the face of the patch
 //! map containing b (with a tolerance), its corners' 3D positions interpolated.
 std::optional<Vec3> lift(const Atlas& atlas, const std::vector<PatchMap>& maps, int patch,
                          const Vec3& b) {
   const PatchMap& m = maps[patch];
+  for (int zero = 0; zero < 3; ++zero)
+    if (b[zero] == 0.0) return lift_on_edge(atlas, m, b, zero);
   int best = -1;
   double best_min = -std::numeric_limits<double>::infinity();
   Vec3 best_lambda;
@@ -131,7 +156,8 @@ std::optional<Vec3> lift(const Atlas& atlas, const std::vector<PatchMap>& maps, 
 }
 
 //! Everything the atlas promises (thesis 1.4), checked from its fields alone.
-void expect_valid_atlas(const Atlas& atlas, double padding, unsigned seed = 7) {
+//! \param stride lift every stride-th vertex only (point location is brute force per patch)
+void expect_valid_atlas(const Atlas& atlas, double padding, int stride = 1, unsigned seed = 7) {
   const SurfaceMesh& mesh = atlas.paths.refined;
   const int nv = static_cast<int>(mesh.number_of_vertices());
   const int nf = static_cast<int>(mesh.number_of_faces());
@@ -258,7 +284,7 @@ void expect_valid_atlas(const Atlas& atlas, double padding, unsigned seed = 7) {
   // Lifting: the barycentric coordinates of every vertex, located in its patch map and
   // interpolated, give back the vertex (1e-9).
   double worst_lift = 0.0;
-  for (int v = 0; v < nv; ++v) {
+  for (int v = 0; v < nv; v += stride) {
     const auto p = lift(atlas, maps, atlas.vertex_base_face[v], atlas.vertex_barycentric[v]);
     ASSERT_TRUE(p.has_value()) << v;
     worst_lift = std::max(worst_lift, (*p - position(mesh, v)).norm());
@@ -310,8 +336,14 @@ void expect_valid_atlas(const Atlas& atlas, double padding, unsigned seed = 7) {
                       (position(mesh, atlas.base.vertices[face[(k + 1) % 3]]) -
                        position(mesh, atlas.base.vertices[face[k]]))
                           .norm();
-    EXPECT_NEAR(edge_ratio[1] / edge_ratio[0], 1.0, 1e-9);
-    EXPECT_NEAR(edge_ratio[2] / edge_ratio[0], 1.0, 1e-9);
+    const Vec3 a = position(mesh, atlas.base.vertices[face[0]]);
+    const Vec3 b = position(mesh, atlas.base.vertices[face[1]]);
+    const Vec3 d = position(mesh, atlas.base.vertices[face[2]]);
+    const double longest = std::max({(b - a).norm(), (d - b).norm(), (a - d).norm()});
+    if ((b - a).cross(d - a).norm() > 1e-12 * longest * longest) {  // else: equilateral stand-in
+      EXPECT_NEAR(edge_ratio[1] / edge_ratio[0], 1.0, 1e-9);
+      EXPECT_NEAR(edge_ratio[2] / edge_ratio[0], 1.0, 1e-9);
+    }
   }
   EXPECT_NEAR(ratio_max / ratio_min, 1.0, 1e-9);
   double closest = std::numeric_limits<double>::infinity();
@@ -333,12 +365,18 @@ void expect_valid_atlas(const Atlas& atlas, double padding, unsigned seed = 7) {
     }
   }
   EXPECT_LT(worst_uv, 1e-12);
-  double mips = 0.0;
-  for (const AtlasChart& c : atlas.charts) {
-    EXPECT_GE(c.mips_energy, 2.0 * c.faces * (1 - 1e-12));  // E_2 >= 2 per face
-    mips += c.mips_energy;
+  // E_M per patch = the sum of its faces' E_2 >= 2 (degenerate faces, NaN, left out).
+  std::vector<double> mips(np, 0.0);
+  int below_two = 0;
+  for (int f = 0; f < nf; ++f) {
+    const double e = atlas.face_mips[f];
+    if (std::isnan(e)) continue;
+    below_two += !(e >= 2.0 * (1 - 1e-12));
+    mips[atlas.paths.face_patch[f]] += e;
   }
-  EXPECT_TRUE(std::isfinite(mips));
+  EXPECT_EQ(below_two, 0);
+  for (int i = 0; i < np; ++i)
+    EXPECT_NEAR(atlas.charts[i].mips_energy, mips[i], 1e-9 * mips[i]) << "patch " << i;
 }
 
 // ---------------------------------------------------------------- hand-made paths
@@ -452,6 +490,104 @@ TEST(AtlasPatchMaps, InconsistentPathsAreRejected) {
     options.chart_padding = 0.5;
     EXPECT_THROW((void)build_atlas_from_paths(in.base, in.paths, options), InputError);
   }
+}
+
+// ---------------------------------------------------------------- end to end, shared meshes
+
+//! The base mesh as a mesh of its own (vertices at their mesh positions).
+SurfaceMesh base_surface(const Atlas& atlas, bool& manifold) {
+  SurfaceMesh base;
+  for (int v : atlas.base.vertices) base.add_vertex(atlas.paths.refined.point(Vertex(v)));
+  manifold = true;
+  for (const auto& f : atlas.base.faces)
+    manifold &= base.add_face(Vertex(f[0]), Vertex(f[1]), Vertex(f[2])) != base.null_face();
+  return base;
+}
+
+struct SharedCase {
+  const char* name;
+  int base_faces;
+  bool repeat;  //!< build twice and compare (same seed, same atlas)
+};
+
+class AtlasEndToEnd : public ::testing::TestWithParam<SharedCase> {};
+
+TEST_P(AtlasEndToEnd, BaseTopologyBijectiveContinuousLiftsAndPacks) {
+  const SharedCase c = GetParam();
+  const ReadMeshResult in = read_mesh(testing::mesh_path(c.name));
+  AtlasOptions options;
+  options.base.target_faces = c.base_faces;
+  const Atlas atlas = build_atlas(in.mesh, options);
+
+  // The base mesh: manifold, the input's topology; its vertices are input vertices, and T'
+  // starts with the input's vertices, unmoved.
+  bool manifold = false;
+  const SurfaceMesh base = base_surface(atlas, manifold);
+  EXPECT_TRUE(manifold);
+  EXPECT_EQ(genus(base), genus(in.mesh));
+  EXPECT_EQ(boundary_loops(base).size(), boundary_loops(in.mesh).size());
+  EXPECT_EQ(connected_components(base), 1);
+  EXPECT_EQ(atlas.base.genus, genus(in.mesh));
+  EXPECT_LE(int(atlas.base.faces.size()), c.base_faces);
+  ASSERT_GE(atlas.paths.refined.number_of_vertices(), in.mesh.number_of_vertices());
+  for (const Vertex v : in.mesh.vertices())
+    ASSERT_EQ(atlas.paths.refined.point(v), in.mesh.point(v));
+  EXPECT_EQ(genus(atlas.paths.refined), genus(in.mesh));
+  EXPECT_GT(atlas.seconds_total, 0.0);
+  // The refinement keeps edges of a sane length (knot1 once got 1e-11 edges from repeated
+  // straightening, and degenerate patch triangles with them).
+  auto edge_lengths = [](const SurfaceMesh& m) {
+    double shortest = std::numeric_limits<double>::infinity(), sum = 0.0;
+    for (const Edge e : m.edges()) {
+      const double l = std::sqrt(CGAL::squared_distance(m.point(m.source(m.halfedge(e))),
+                                                        m.point(m.target(m.halfedge(e)))));
+      shortest = std::min(shortest, l);
+      sum += l;
+    }
+    return std::pair{shortest, sum / static_cast<double>(m.number_of_edges())};
+  };
+  const double mean_input = edge_lengths(in.mesh).second;
+  EXPECT_GT(edge_lengths(atlas.paths.refined).first, 1e-4 * mean_input);
+
+  expect_valid_atlas(atlas, options.chart_padding, 5);
+
+  // The same seed gives the same atlas.
+  if (!c.repeat) return;
+  const Atlas again = build_atlas(in.mesh, options);
+  ASSERT_EQ(again.corner_uv.size(), atlas.corner_uv.size());
+  EXPECT_EQ(again.base.faces, atlas.base.faces);
+  EXPECT_EQ(again.paths.paths, atlas.paths.paths);
+  bool same = true;
+  for (std::size_t f = 0; f < atlas.corner_uv.size(); ++f)
+    for (int k = 0; k < 3; ++k) same &= again.corner_uv[f][k] == atlas.corner_uv[f][k];
+  EXPECT_TRUE(same);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Atlas, AtlasEndToEnd,
+    ::testing::Values(SharedCase{"fandisk.off", 114, false},  // the thesis's base (Fig. 1.40)
+                      SharedCase{"elk.off", 100, false}, SharedCase{"knot1.off", 100, false},
+                      SharedCase{"eight.off", 60, true}, SharedCase{"elephant.off", 100, false},
+                      SharedCase{"holes.off", 100, true}),
+    [](const ::testing::TestParamInfo<SharedCase>& param_info) {
+      std::string name = param_info.param.name;
+      name = name.substr(0, name.find('.'));
+      return name;
+    });
+
+TEST(AtlasEndToEnd, GivenBaseMeshIsUsedAsItIs) {
+  const ReadMeshResult in = read_mesh(testing::mesh_path("eight.off"));
+  AtlasOptions options;
+  options.base.target_faces = 60;
+  const Atlas first = build_atlas(in.mesh, options);
+  bool manifold = false;
+  const SurfaceMesh base_mesh = base_surface(first, manifold);
+  const BaseMesh base = base_mesh_from_mesh(in.mesh, base_mesh);
+  const Atlas atlas = build_atlas(in.mesh, base, options);
+  EXPECT_EQ(atlas.base.faces.size(), first.base.faces.size());
+  for (std::size_t i = 0; i < base.vertices.size(); ++i)
+    EXPECT_EQ(in.mesh.point(Vertex(base.vertices[i])), base_mesh.point(Vertex(int(i))));
+  expect_valid_atlas(atlas, options.chart_padding);
 }
 
 }  // namespace
