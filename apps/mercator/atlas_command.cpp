@@ -35,22 +35,6 @@ struct AtlasArgs {
   double padding = AtlasOptions{}.chart_padding;
 };
 
-std::string lower_extension(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-//! Runs a write; library I/O errors become exit code 3.
-template <class F>
-void writing(F&& write) {
-  try {
-    write();
-  } catch (const IOError& e) {
-    throw ExitError{kIOFailure, e.what()};
-  }
-}
-
 void check_outputs(const AtlasArgs& a) {
   check_output_extension(a.output, {".obj"}, "atlas mesh (per-corner texture coordinates)");
   if (!a.base_out.empty())

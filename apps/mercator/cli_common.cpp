@@ -23,10 +23,15 @@ ReadMeshResult load_mesh(const std::filesystem::path& path,
   }
 }
 
+std::string lower_extension(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
 void check_output_extension(const std::filesystem::path& path,
                             const std::vector<std::string>& allowed, const std::string& what) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lower_extension(path);
   for (const std::string& a : allowed)
     if (ext == a) return;
   std::string list;

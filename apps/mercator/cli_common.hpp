@@ -4,6 +4,7 @@
 
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/topology.hpp>
+#include <mercator/error.hpp>
 #include <mercator/io/mesh_io.hpp>
 
 #include <CLI/CLI.hpp>
@@ -36,6 +37,20 @@ struct Command {
 //! (if given) accepted the mesh, so that a rejected input gets its one error line only.
 ReadMeshResult load_mesh(const std::filesystem::path& path,
                          const std::function<void(const ReadMeshResult&)>& check = {});
+
+//! The extension of p in lower case (".obj").
+std::string lower_extension(const std::filesystem::path& p);
+
+//! Runs a write; the library's I/O errors become ExitError{kIOFailure} (our output could not be
+//! written).
+template <class F>
+void writing(F&& write) {
+  try {
+    write();
+  } catch (const IOError& e) {
+    throw ExitError{kIOFailure, e.what()};
+  }
+}
 
 //! Checks that an output path can be written by extension before any work is done.
 void check_output_extension(const std::filesystem::path& path,

@@ -14,16 +14,6 @@
 namespace mercator::cli {
 namespace {
 
-//! Runs a write; library errors become exit code 3 (our output could not be written).
-template <class F>
-void writing(F&& write) {
-  try {
-    write();
-  } catch (const IOError& e) {
-    throw ExitError{kIOFailure, e.what()};
-  }
-}
-
 double finite_or_null(double x) {
   return std::isfinite(x) ? x : -1.0;
 }
@@ -59,8 +49,7 @@ void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
                    const std::vector<Vec2>& uv, bool texture) {
   WriteMeshOptions options;
   options.uv = &uv;
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lower_extension(path);
   writing([&] {
     if (texture && ext == ".obj") {
       const std::filesystem::path image =
