@@ -7,6 +7,7 @@
 
 #include <SuiteSparse_config.h>
 #include <cholmod.h>
+#include <dlfcn.h>
 #include <sys/mman.h>
 #include <umfpack.h>
 
@@ -59,13 +60,19 @@ void* huge_page_calloc(size_t count, size_t size) {
   return p;
 }
 
-//! Installs the allocators above in SuiteSparse (process-wide, once, before our first factor).
-void use_huge_pages_in_suitesparse() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    SuiteSparse_config.malloc_func = huge_page_malloc;
-    SuiteSparse_config.calloc_func = huge_page_calloc;
-  });
+//! Turns off the OpenMP loops inside CHOLMOD's supernodal factorization for the calling thread.
+//! They fork CHOLMOD_OMP_NUM_THREADS (4) threads per supernode for copies and scatters; on two
+//! cores those threads spin and wait on futexes more than they work: the numeric factorization of
+//! the 534k-unknown lion-head Laplacian took 3.0-3.4 s with them and 1.95-2.2 s without
+//! (nested-dissection ordering; AMD: 4.0 s and 2.4-2.6 s). Looked up at run time: a CHOLMOD
+//! built without OpenMP has no libgomp, and then there is nothing to turn off. The setting is
+//! per thread in libgomp (a thread without an OpenMP task writes its own copy), so every thread
+//! that factorizes calls this.
+void serial_cholmod_loops_in_this_thread() {
+  using SetLevels = void (*)(int);
+  static const auto set_max_active_levels =
+      reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  if (set_max_active_levels) set_max_active_levels(0);  // 0 active levels: every region serial
 }
 
 //! Systems from this many unknowns on are ordered by our nested dissection, smaller ones by
@@ -287,7 +294,7 @@ void solve_sparselu(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolve
 
 LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                const SolverOptions& options) {
-  use_huge_pages_in_suitesparse();
+  prepare_sparse_direct_runtime();
   LinearSolveResult result;
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {
@@ -311,3 +318,16 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
 }
 
 }  // namespace mercator::numerics_detail
+
+namespace mercator {
+
+void prepare_sparse_direct_runtime() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    SuiteSparse_config.malloc_func = numerics_detail::huge_page_malloc;
+    SuiteSparse_config.calloc_func = numerics_detail::huge_page_calloc;
+  });
+  numerics_detail::serial_cholmod_loops_in_this_thread();
+}
+
+}  // namespace mercator

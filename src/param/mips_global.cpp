@@ -10,6 +10,7 @@
 #include "param/parallel.hpp"
 
 #include <mercator/error.hpp>
+#include <mercator/numerics/linear_solver.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -296,6 +297,7 @@ struct GlobalNewton::Impl {
     a.dtype = CHOLMOD_DOUBLE;
     a.sorted = 1;
     a.packed = 1;
+    prepare_sparse_direct_runtime();
     if (!chol.factor) analyze(a);
     for (int attempt = 0; attempt < 12; ++attempt) {
       double beta[2] = {shift * mean_diag, 0.0};

@@ -10,8 +10,11 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <numbers>
+#include <thread>
 #include <vector>
 
 namespace mercator {
@@ -277,6 +280,39 @@ SparseMatrix neumann_laplacian(int m) {
   for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) = -(A.row(i).sum() - A.coeff(i, i));
   A.makeCompressed();
   return A;
+}
+
+// CHOLMOD's OpenMP loops fork threads per supernode; the runtime set-up makes them serial in
+// every thread that factorizes (libgomp keeps the setting per thread), here the main thread and
+// a second one. Skipped where CHOLMOD is built without OpenMP (no libgomp in the process).
+TEST(Direct, RuntimeSetupMakesCholmodOpenMpLoopsSerialPerThread) {
+  using GetLevels = int (*)();
+  const auto get_levels =
+      reinterpret_cast<GetLevels>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels"));
+  if (!get_levels) GTEST_SKIP() << "no OpenMP runtime in this process";
+  int before_in_thread = -1, after_in_thread = -1;
+  std::thread other([&] {
+    before_in_thread = get_levels();
+    mercator::prepare_sparse_direct_runtime();
+    after_in_thread = get_levels();
+  });
+  other.join();
+  EXPECT_GT(before_in_thread, 0);
+  EXPECT_EQ(after_in_thread, 0);
+  mercator::prepare_sparse_direct_runtime();
+  EXPECT_EQ(get_levels(), 0);
+  // A factorization still gives the exact answer of a 2 x 2 system afterwards.
+  SparseMatrix A(2, 2);
+  A.insert(0, 0) = 4.0;
+  A.insert(0, 1) = 1.0;
+  A.insert(1, 0) = 1.0;
+  A.insert(1, 1) = 3.0;
+  A.makeCompressed();
+  Eigen::MatrixXd B(2, 1);
+  B << 1.0, 2.0;
+  const auto r = mercator::solve_linear(A, B);
+  EXPECT_NEAR(r.x(0, 0), 1.0 / 11.0, 1e-15);
+  EXPECT_NEAR(r.x(1, 0), 7.0 / 11.0, 1e-15);
 }
 
 TEST(Direct, SingularMatrixThrowsSolverError) {

@@ -86,4 +86,10 @@ struct LinearSolveResult {
                                              const SolverOptions& options = {},
                                              const Eigen::MatrixXd* x0 = nullptr);
 
+//! Sets up SuiteSparse for fast factorizations in the calling thread: its large blocks (the
+//! factor L, UMFPACK's fronts) on transparent huge pages (process-wide, once), and CHOLMOD's
+//! internal OpenMP loops serial (per thread; BLAS keeps its threads). solve_linear calls it; code
+//! that calls CHOLMOD directly calls it before each factorization. Cheap after the first call.
+void prepare_sparse_direct_runtime();
+
 }  // namespace mercator
