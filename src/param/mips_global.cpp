@@ -1,6 +1,7 @@
 // Global optimizer: projected Newton on E_M (eq. 1.23) over all movable vertices. Per-triangle
 // Hessians are taken in the space of the Jacobian J (E_2 = ||J||_F^2 / det J, Cor. 1.4), projected
-// to positive semi-definite there and pulled back; one sparse Cholesky factorization per iteration
+// to positive semi-definite there and pulled back; one sparse Cholesky factorization per iteration,
+// except near convergence, where a step with the previous factor is kept when it gains enough
 // (CHOLMOD, called directly: the pattern never changes, so the fill-reducing ordering and the
 // symbolic analysis are done once, and the diagonal shift is CHOLMOD's beta, no matrix copy); the
 // line search starts at the largest step that flips no triangle (Smith & Schaefer 2015: signed
@@ -33,6 +34,13 @@ using param_detail::parallel_sum;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 //! Above this many movable vertices the Hessian is ordered by METIS, below by AMD.
 constexpr int kMetisVertices = 50000;
+//! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
+//! of the last fresh Newton step's decrease (it costs about a fifth of a fresh step).
+constexpr double kReuseShare = 0.25;
+
+constexpr double kReuseBelow = 1e-5;
+
+enum class Derivatives { none, gradient, hessian };
 
 // Smallest t > 0 with s0 + s1 t + s2 t^2 = 0 (infinity if none).
 double first_root(double s0, double s1, double s2) {
@@ -86,9 +94,12 @@ struct GlobalNewton::Impl {
   std::vector<int> slot;          // per face, 21 lower-triangle entries of the 6 x 6 block (or -1)
   std::vector<double> face_grad;  // 6 per face
   std::vector<double> face_hess;  // 21 per face (lower triangle, row by row)
+  std::vector<double> grad;       // per variable
   std::vector<Vec2> trial, dir;
   CholmodFactor chol;
   double shift = 1e-8;
+  bool reusable = false;        // chol holds the factor of a Hessian that gave a decrease
+  double fresh_decrease = 0.0;  // E_M decrease of the last step with a fresh factor
 
   Impl(const LevelMesh& l, const std::vector<double>& positions) : level(l) {
     nv = l.num_vertices;
@@ -174,16 +185,16 @@ struct GlobalNewton::Impl {
     }
   }
 
-  // E_2 of face f and, optionally, its gradient and projected Hessian in the 6 uv variables
+  // E_2 of face f and, as asked, its gradient and projected Hessian in the 6 uv variables
   // (written to face_grad / face_hess). +inf (and no derivatives) for a flipped face.
-  double face_terms(int f, const std::vector<Vec2>& uv, bool derivatives) {
+  double face_terms(int f, const std::vector<Vec2>& uv, Derivatives wanted) {
+    const bool derivatives = wanted != Derivatives::none;
     const int* t = &level.tris[3 * f];
     const double* g = &grad_op[6 * static_cast<std::size_t>(f)];
     if (!weighted[f]) {
-      if (derivatives) {
-        std::fill_n(&face_grad[6 * static_cast<std::size_t>(f)], 6, 0.0);
+      if (derivatives) std::fill_n(&face_grad[6 * static_cast<std::size_t>(f)], 6, 0.0);
+      if (wanted == Derivatives::hessian)
         std::fill_n(&face_hess[21 * static_cast<std::size_t>(f)], 21, 0.0);
-      }
       return cross2(uv[t[1]] - uv[t[0]], uv[t[2]] - uv[t[0]]) > 0.0 ? 0.0 : kInf;
     }
     double a = 0, b = 0, c = 0, d = 0;
@@ -203,6 +214,12 @@ struct GlobalNewton::Impl {
     const Vector4d x(a, b, c, d);
     const Vector4d dd(d, -c, -b, a);
     const Vector4d ge = (2.0 * x - e * dd) / det;
+    // Pull back: d J_rc / d uv_k[r] = G(k, c); J index 2 r + c, variable index 2 k + r.
+    double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
+    for (int k = 0; k < 3; ++k)
+      for (int r = 0; r < 2; ++r)
+        fg[2 * k + r] = ge[2 * r] * g[2 * k] + ge[2 * r + 1] * g[2 * k + 1];
+    if (wanted != Derivatives::hessian) return e;
     Matrix4d hd = Matrix4d::Zero();
     hd(0, 3) = hd(3, 0) = 1.0;
     hd(1, 2) = hd(2, 1) = -1.0;
@@ -212,14 +229,11 @@ struct GlobalNewton::Impl {
     Vector4d lambda = eig.eigenvalues();
     for (int i = 0; i < 4; ++i) lambda[i] = std::max(lambda[i], 0.0);
     h = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-    // Pull back: d J_rc / d uv_k[r] = G(k, c); J index 2 r + c, variable index 2 k + r.
-    double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
     Eigen::Matrix<double, 4, 6> bmat = Eigen::Matrix<double, 4, 6>::Zero();
     for (int k = 0; k < 3; ++k)
       for (int r = 0; r < 2; ++r) {
         bmat(2 * r, 2 * k + r) = g[2 * k];
         bmat(2 * r + 1, 2 * k + r) = g[2 * k + 1];
-        fg[2 * k + r] = ge[2 * r] * g[2 * k] + ge[2 * r + 1] * g[2 * k + 1];
       }
     const Eigen::Matrix<double, 6, 6> fh = bmat.transpose() * h * bmat;
     double* out = &face_hess[21 * static_cast<std::size_t>(f)];
@@ -230,7 +244,7 @@ struct GlobalNewton::Impl {
 
   double energy(const std::vector<Vec2>& uv) {
     return parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
-      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, false);
+      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, Derivatives::none);
       return acc;
     });
   }
@@ -313,17 +327,18 @@ struct GlobalNewton::Impl {
         "diagonal shift; use the hierarchical optimizer");
   }
 
-  double iterate(std::vector<Vec2>& uv) {
-    if (num_vars == 0) return energy(uv);
-    // Energy, gradients and projected Hessians of all faces in one pass.
+  // E_M at uv with the gradient (into grad) and, when `hessian`, the projected Hessian (into
+  // values, the matrix CHOLMOD factors) summed over the faces.
+  double evaluate(const std::vector<Vec2>& uv, bool hessian) {
+    const Derivatives wanted = hessian ? Derivatives::hessian : Derivatives::gradient;
     const double e0 = parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
-      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, true);
+      for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, wanted);
       return acc;
     });
     if (!std::isfinite(e0))
       throw SolverError("global MIPS: the current map flips a triangle (internal error)");
-    std::vector<double> grad(num_vars, 0.0);
-    std::fill(values.begin(), values.end(), 0.0);
+    grad.assign(num_vars, 0.0);
+    if (hessian) std::fill(values.begin(), values.end(), 0.0);
     for (int f = 0; f < nf; ++f) {
       const int* t = &level.tris[3 * f];
       const double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
@@ -331,16 +346,27 @@ struct GlobalNewton::Impl {
         const int v = var[t[a / 2]];
         if (v >= 0) grad[v + a % 2] += fg[a];
       }
+      if (!hessian) continue;
       const int* s = &slot[21 * static_cast<std::size_t>(f)];
       const double* fh = &face_hess[21 * static_cast<std::size_t>(f)];
       for (int k = 0; k < 21; ++k)
         if (s[k] >= 0) values[s[k]] += fh[k];
     }
-    // E_M is invariant under similarities, so H is singular: shift the diagonal a little.
+    return e0;
+  }
+
+  // Factors the Hessian in values. E_M is invariant under similarities, so H is singular:
+  // the diagonal is shifted a little.
+  void factorize_hessian() {
     double mean_diag = 0.0;
     for (int i = 0; i < num_vars; ++i) mean_diag += values[diagonal[i]];
-    mean_diag = std::max(mean_diag / num_vars, 1e-300);
-    factorize(mean_diag);
+    factorize(std::max(mean_diag / num_vars, 1e-300));
+  }
+
+  // One step from uv (energy e0, gradient grad) along -H^-1 grad with the current factor of H:
+  // capped at the largest step that flips no triangle, backtracked until E_M decreases (Armijo).
+  // Returns the new energy (e0 and uv unchanged when no step decreases E_M).
+  double line_step(std::vector<Vec2>& uv, double e0) {
     cholmod_dense b{};
     b.nrow = static_cast<std::size_t>(num_vars);
     b.ncol = 1;
@@ -364,7 +390,6 @@ struct GlobalNewton::Impl {
       }
     cholmod_free_dense(&solution, &chol.common);
     if (!finite || !(slope < 0.0)) return e0;
-    shift = std::max(1e-8, shift * 0.1);
     // Largest step that flips no triangle: the signed area of each face is quadratic along d.
     auto bound = [&](const tbb::blocked_range<int>& r, double m) {
       for (int f = r.begin(); f < r.end(); ++f) {
@@ -394,6 +419,30 @@ struct GlobalNewton::Impl {
       }
     }
     return e0;
+  }
+
+  // One iteration. Near convergence (kReuseBelow) it first tries the factor of the last Hessian
+  // (a gradient pass and two triangular solves, about a fifth of a fresh iteration's cost on
+  // lion-head-loop2: the numeric factorization dominates) and keeps that step while it gains at
+  // least kReuseShare of the last fresh step's decrease; otherwise it factors the Hessian at the
+  // current point and steps with it. The caller's stopping rule (relative
+  // decrease per iteration) therefore never stops on a step with a stale factor that gained
+  // less than the fresh one would have.
+  double iterate(std::vector<Vec2>& uv) {
+    if (num_vars == 0) return energy(uv);
+    double e = 0.0;
+    if (reusable) {
+      const double e0 = evaluate(uv, false);
+      e = line_step(uv, e0);
+      if (e0 - e >= kReuseShare * fresh_decrease) return e;
+    }
+    const double e0 = evaluate(uv, true);
+    factorize_hessian();
+    e = line_step(uv, e0);
+    fresh_decrease = e0 - e;
+    reusable = fresh_decrease > 0.0 && fresh_decrease < kReuseBelow * e;
+    if (reusable) shift = std::max(1e-8, shift * 0.1);
+    return e;
   }
 };
 
