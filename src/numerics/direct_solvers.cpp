@@ -81,15 +81,35 @@ void serial_cholmod_loops_in_this_thread() {
 //! 133k ND 5.6e6 / 1.07e9 vs AMD 6.7e6 / 1.58e9; 533k ND 2.7e7 / 8.8e9 vs AMD 3.4e7 / 1.56e10.
 constexpr Eigen::Index kNestedDissectionMin = 60000;
 
-//! Our ordering for A, or empty for the solver's default (AMD). MERCATOR_ORDERING=nd / amd
-//! forces one (benchmarks and tests); otherwise nested dissection from kNestedDissectionMin
-//! unknowns on.
-std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
+//! Whether A is ordered by our nested dissection: MERCATOR_ORDERING=nd / amd forces it either
+//! way (benchmarks and tests); otherwise from kNestedDissectionMin unknowns on.
+bool wants_nested_dissection(const SparseMatrix& A) {
   const char* env = std::getenv("MERCATOR_ORDERING");
   const std::string choice = env ? env : "";
-  const bool nd = choice == "nd" || (choice != "amd" && A.rows() >= kNestedDissectionMin);
-  if (!nd) return {};
+  return choice == "nd" || (choice != "amd" && A.rows() >= kNestedDissectionMin);
+}
+
+//! Our ordering for A, or empty for the solver's default (AMD).
+std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
+  if (!wants_nested_dissection(A)) return {};
   return nested_dissection_ordering(A);
+}
+
+//! Symmetric systems from this many unknowns on (when nested dissection orders them) are solved
+//! by the two-way split of split_cholesky.cpp. `mercator param --method harmonic` (ordering,
+//! analysis and numeric factorization): lion-head-loop2 (133k) 0.84 s against 1.17-1.27 s whole,
+//! -loop3 (534k) 3.3-3.6 s against 4.5-5.4 s. MERCATOR_SPLIT=1 forces it from any size,
+//! MERCATOR_SPLIT=0 turns it off.
+constexpr Eigen::Index kSplitMin = 100000;
+
+//! The split's smaller side has at least this share (the dissection's first split otherwise
+//! follows the cheapest separator: on lion-head-loop3 409k against 123k unknowns).
+constexpr double kSplitMinShare = 0.4;
+
+bool wants_split(const SparseMatrix& A) {
+  const char* env = std::getenv("MERCATOR_SPLIT");
+  const std::string choice = env ? env : "";
+  return choice == "1" || (choice != "0" && A.rows() >= kSplitMin);
 }
 
 //! CHOLMOD workspace and factor, released on every path (exceptions included).
@@ -158,7 +178,21 @@ LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B,
   cholmod_sparse a = view_symmetric(A);
 
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> order = fill_reducing_ordering(A);
+  std::vector<int> order;
+  if (wants_nested_dissection(A)) {
+    const bool use_split = wants_split(A);
+    NestedDissectionOptions options;
+    if (use_split) options.first_split_min_share = kSplitMinShare;
+    NestedDissection nd = nested_dissection(A, options);
+    if (use_split) {
+      const double ordering_seconds = seconds_since(t0);
+      if (auto split = solve_cholmod_split(A, B, nd)) {
+        split->stats.seconds_factorize += ordering_seconds;
+        return std::move(*split);
+      }
+    }
+    order = std::move(nd.perm);
+  }
   if (!order.empty()) {
     cm.common_.nmethods = 1;
     cm.common_.method[0].ordering = CHOLMOD_GIVEN;

@@ -64,15 +64,21 @@ Graph symmetric_graph(const SparseMatrix& A) {
   return g;
 }
 
+//! Each side of a split has at least this share of the part's vertices (a mild balance rule:
+//! see best_threshold), except the first split's (NestedDissectionOptions).
+constexpr double kMinShare = 0.1;
+
 enum Side : signed char { kPartA = 0, kPartB = 1, kSeparator = 2 };
 
 //! Vertex bisection of one connected graph (local ids): sides A, B and a separator S with no
 //! edge between A and B.
 class Bisector {
  public:
-  Bisector(const Graph& g, const NestedDissectionOptions& options)
+  //! min_share: the smaller side's least share of the two sides' vertices.
+  Bisector(const Graph& g, const NestedDissectionOptions& options, double min_share)
       : g_(g),
         opt_(options),
+        min_share_(min_share),
         queue_(size()),
         dist_r_(size(), 0),
         dist_s_(size(), 0),
@@ -220,7 +226,8 @@ class Bisector {
       sep += sep_diff_[t];
       const long a = below, b = count - below - sep;
       if (2 * below < count) median_t = kmin + static_cast<int>(t) + 1;
-      if (a > 0 && b > 0 && 10 * std::min(a, b) >= a + b) {
+      if (a > 0 && b > 0 &&
+          static_cast<double>(std::min(a, b)) >= min_share_ * static_cast<double>(a + b)) {
         const double cost = static_cast<double>(sep) * static_cast<double>(a + b) /
                             (2.0 * std::sqrt(static_cast<double>(a) * static_cast<double>(b)));
         if (best_cost < 0.0 || cost < best_cost)
@@ -367,6 +374,7 @@ class Bisector {
 
   const Graph& g_;
   const NestedDissectionOptions& opt_;
+  double min_share_;
   std::vector<Side>* side_ = nullptr;
   std::vector<int> queue_, dist_r_, dist_s_, key_, low_, low_other_, stamp_of_, locked_;
   std::vector<int> count_a_, count_b_, hist_, sep_diff_, pulled_;
@@ -406,12 +414,12 @@ class Dissector {
       : g_(g), opt_(options), perm_(static_cast<size_t>(g.n)) {}
 
   //! The ND post-order: each part's leaves, then its separator.
-  std::vector<int> run() {
+  NestedDissection run() {
     if (g_.n == 0) return {};
     Task all{g_, std::vector<int>(static_cast<size_t>(g_.n)), 0};
     for (int v = 0; v < g_.n; ++v) all.ids[static_cast<size_t>(v)] = v;
     dissect(std::move(all));
-    return std::move(perm_);
+    return NestedDissection{std::move(perm_), top_a_, top_b_};
   }
 
  private:
@@ -432,7 +440,8 @@ class Dissector {
         return;
       }
       std::vector<Side> side;
-      if (Bisector(g, opt_).bisect(side) == Bisector::Outcome::no_separator) {
+      const double min_share = top_a_ == 0 ? opt_.first_split_min_share : kMinShare;
+      if (Bisector(g, opt_, min_share).bisect(side) == Bisector::Outcome::no_separator) {
         order_leaf(task.ids, task.lo);
         return;
       }
@@ -450,6 +459,10 @@ class Dissector {
       if (a.graph.n == 0 || b.graph.n == 0) {
         task = std::move(a.graph.n == 0 ? b : a);
         continue;
+      }
+      if (top_a_ == 0) {  // the first two-sided split; every split before it had an empty side
+        top_a_ = a.graph.n;
+        top_b_ = b.graph.n;
       }
       if (std::min(a.graph.n, b.graph.n) >= kParallelPart) {
         tbb::task_group group;
@@ -520,13 +533,13 @@ class Dissector {
   const Graph& g_;
   const NestedDissectionOptions& opt_;
   std::vector<int> perm_;
+  int top_a_ = 0, top_b_ = 0;  //!< sizes of the two sides of the first split (root task only)
   tbb::enumerable_thread_specific<LeafScratch> scratch_;
 };
 
 }  // namespace
 
-std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
-                                            const NestedDissectionOptions& options) {
+NestedDissection nested_dissection(const SparseMatrix& A, const NestedDissectionOptions& options) {
   if (A.rows() != A.cols())
     throw InputError("nested_dissection_ordering needs a square matrix, got " +
                      std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
@@ -536,6 +549,9 @@ std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
   if (options.refinement_passes < 0)
     throw InputError("nested_dissection_ordering: refinement_passes must be >= 0, got " +
                      std::to_string(options.refinement_passes));
+  if (!(options.first_split_min_share > 0.0 && options.first_split_min_share <= 0.5))
+    throw InputError("nested_dissection_ordering: first_split_min_share must be in (0, 0.5], got " +
+                     std::to_string(options.first_split_min_share));
   const Graph g = symmetric_graph(A);
   // Renumber by breadth-first search (each component from its first vertex): the dissection's
   // many passes then touch nearby memory.
@@ -569,9 +585,14 @@ std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
     std::sort(h.adj.begin() + first, h.adj.begin() + at);
     h.ptr[static_cast<size_t>(i) + 1] = at;
   }
-  std::vector<int> perm = Dissector(h, options).run();
-  for (int& p : perm) p = old_of[static_cast<size_t>(p)];
-  return perm;
+  NestedDissection nd = Dissector(h, options).run();
+  for (int& p : nd.perm) p = old_of[static_cast<size_t>(p)];
+  return nd;
+}
+
+std::vector<int> nested_dissection_ordering(const SparseMatrix& A,
+                                            const NestedDissectionOptions& options) {
+  return nested_dissection(A, options).perm;
 }
 
 std::vector<int> nested_dissection_ordering(const SparseMatrix& A, int leaf_size) {

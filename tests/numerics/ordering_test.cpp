@@ -165,6 +165,83 @@ TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
   }
 }
 
+struct SplitEnv {
+  explicit SplitEnv(const char* value) { setenv("MERCATOR_SPLIT", value, 1); }
+  ~SplitEnv() { unsetenv("MERCATOR_SPLIT"); }
+  SplitEnv(const SplitEnv&) = delete;
+  SplitEnv& operator=(const SplitEnv&) = delete;
+};
+
+// The first split: perm = side A, side B, separators; no entry of A joins the two sides, and
+// each side has at least 10% of the vertices (the dissection's balance rule).
+TEST(NestedDissection, FirstSplitSeparatesTheTwoSides) {
+  const int m = 60;
+  const SparseMatrix A = triangulated_grid(m);
+  const mercator::NestedDissection nd = mercator::nested_dissection(A);
+  ASSERT_TRUE(is_permutation_of_n(nd.perm, m * m));
+  EXPECT_EQ(nd.perm, mercator::nested_dissection_ordering(A));
+  const int n = m * m, na = nd.part_a, nb = nd.part_b;
+  EXPECT_GE(na, n / 10);
+  EXPECT_GE(nb, n / 10);
+  EXPECT_GT(n - na - nb, 0);
+  EXPECT_LT(n - na - nb, 3 * m);  // a separator across the grid, not around a part
+  std::vector<int> side(static_cast<size_t>(n), 2);
+  for (int k = 0; k < na + nb; ++k)
+    side[static_cast<size_t>(nd.perm[static_cast<size_t>(k)])] = k < na ? 0 : 1;
+  int joins = 0;
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(A, k); it; ++it)
+      joins += side[static_cast<size_t>(k)] + side[static_cast<size_t>(it.row())] == 1;
+  EXPECT_EQ(joins, 0);
+  const mercator::NestedDissection leaf = mercator::nested_dissection(triangulated_grid(5));
+  EXPECT_EQ(leaf.part_a + leaf.part_b, 0);  // 25 vertices: one leaf, no split
+  // A balanced first split on request (the split solver's 0.4; refinement may move the sides
+  // up to 60% / 40% of all vertices; by default this grid is cut near a corner, 378 against
+  // 3194 vertices), and an invalid share is refused.
+  mercator::NestedDissectionOptions balanced;
+  balanced.first_split_min_share = 0.4;
+  const mercator::NestedDissection even = mercator::nested_dissection(A, balanced);
+  ASSERT_TRUE(is_permutation_of_n(even.perm, n));
+  EXPECT_GE(std::min(even.part_a, even.part_b), 0.35 * (even.part_a + even.part_b));
+  balanced.first_split_min_share = 0.6;
+  EXPECT_THROW((void)mercator::nested_dissection(A, balanced), mercator::InputError);
+}
+
+// The two-way split solve (both sides bordered by the separator on two threads, dense Schur
+// complement) gives the solution of the whole factorization to roundoff; a singular matrix
+// still gets the SolverError of the whole factorization.
+TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
+  const SparseMatrix A = triangulated_grid(std::getenv("MERCATOR_SANITIZED") ? 40 : 150);
+  const auto n = A.rows();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Eigen::MatrixXd B(n, 3);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
+  mercator::SolverOptions o;
+  o.symmetric = true;
+  const OrderingEnv nd("nd");
+  mercator::LinearSolveResult whole, split;
+  {
+    const SplitEnv env("0");
+    whole = mercator::solve_linear(A, B, o);
+  }
+  {
+    const SplitEnv env("1");
+    split = mercator::solve_linear(A, B, o);
+  }
+  EXPECT_EQ(whole.stats.method, "cholmod-supernodal");
+  EXPECT_EQ(split.stats.method, "cholmod-supernodal-split");
+  EXPECT_LT((B - A * split.x).norm(), 1e-12 * B.norm());
+  EXPECT_LT((split.x - whole.x).norm(), 1e-11 * whole.x.norm());
+  // The grid Laplacian without the identity shift: singular (constants in its kernel).
+  SparseMatrix L = A;
+  for (int k = 0; k < L.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(L, k); it; ++it)
+      if (it.row() == k) it.valueRef() -= 1.0;
+  const SplitEnv env("1");
+  EXPECT_THROW((void)mercator::solve_linear(L, B, o), mercator::SolverError);
+}
+
 TEST(NestedDissection, EveryOptionGivesAPermutation) {
   const SparseMatrix A = triangulated_grid(45);
   for (const int passes : {0, 1, 4})

@@ -56,9 +56,9 @@ struct SolverOptions {
 };
 
 struct SolveStats {
-  std::string
-      method;  //!< "cholmod-supernodal", "umfpack", "sparselu" (fallback), or to_string(kind)
-  int iterations = 0;     //!< 1 for a direct solve; iterative: until the last column converged
+  std::string method;  //!< "cholmod-supernodal" (-split: two-way split), "umfpack", "sparselu", or
+                       //!< to_string(kind)
+  int iterations = 0;  //!< 1 for a direct solve; iterative: until the last column converged
   double residual = 0.0;  //!< true ||B - A X||_F / ||B||_F of the returned X
   bool converged = false;
   double seconds_factorize = 0.0;  //!< symbolic + numeric factorization (direct)

@@ -17,6 +17,10 @@ struct NestedDissectionOptions {
   //! degree (SuiteSparse CAMD with the dissection tree as constraint sets); false: leaves in
   //! BFS order, separators in the order found.
   bool minimum_degree_leaves = true;
+  //! The smaller side of the first split has at least this share of the two sides' vertices
+  //! (in (0, 0.5]); every later split at least 0.1. The two-way split solver asks for 0.4, so
+  //! that its two threads get about the same work.
+  double first_split_min_share = 0.1;
 };
 
 //! Nested-dissection ordering of the graph of a structurally symmetric matrix (the pattern of
@@ -28,11 +32,26 @@ struct NestedDissectionOptions {
 //! part: O(n log n). On 2D-manifold meshes the flops of the Cholesky factorization grow like
 //! n^1.5, below AMD's.
 //! \return perm with perm[k] = the row/column eliminated k-th (the CHOLMOD / UMFPACK convention).
-//! \throw InputError if A is not square, leaf_size < 1 or refinement_passes < 0.
+//! \throw InputError if A is not square, leaf_size < 1, refinement_passes < 0 or
+//!        first_split_min_share outside (0, 0.5].
 [[nodiscard]] std::vector<int> nested_dissection_ordering(
     const SparseMatrix& A, const NestedDissectionOptions& options = {});
 
-//! The same with only the leaf size given.
+//! The ordering of nested_dissection_ordering with its first split: perm lists the part_a
+//! vertices of one side, then the part_b vertices of the other, then the separators above them;
+//! no entry of A joins the two sides. part_a = part_b = 0 when the graph was not split (a leaf,
+//! or nearly a clique). A graph of several components may be split with an empty separator.
+struct NestedDissection {
+  std::vector<int> perm;
+  int part_a = 0;
+  int part_b = 0;
+};
+
+//! nested_dissection_ordering, with the first split (see NestedDissection).
+[[nodiscard]] NestedDissection nested_dissection(const SparseMatrix& A,
+                                                 const NestedDissectionOptions& options = {});
+
+//! nested_dissection_ordering with only the leaf size given.
 [[nodiscard]] std::vector<int> nested_dissection_ordering(const SparseMatrix& A, int leaf_size);
 
 }  // namespace mercator
