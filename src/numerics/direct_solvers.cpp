@@ -3,6 +3,7 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
 
+#include "numerics/cholmod_view.hpp"
 #include "numerics/solver_detail.hpp"
 
 #include <SuiteSparse_config.h>
@@ -140,22 +141,7 @@ class Cholmod {
 
 //! CHOLMOD view (no copy) of the upper triangle of a symmetric compressed sorted matrix.
 cholmod_sparse view_symmetric(const SparseMatrix& A) {
-  cholmod_sparse s{};
-  s.nrow = static_cast<size_t>(A.rows());
-  s.ncol = static_cast<size_t>(A.cols());
-  s.nzmax = static_cast<size_t>(A.nonZeros());
-  s.p = const_cast<int*>(A.outerIndexPtr());
-  s.i = const_cast<int*>(A.innerIndexPtr());
-  s.nz = nullptr;
-  s.x = const_cast<double*>(A.valuePtr());
-  s.z = nullptr;
-  s.stype = 1;  // use the upper triangle (row <= column); the lower one mirrors it
-  s.itype = CHOLMOD_INT;
-  s.xtype = CHOLMOD_REAL;
-  s.dtype = CHOLMOD_DOUBLE;
-  s.sorted = 1;
-  s.packed = 1;
-  return s;
+  return view_upper(static_cast<int>(A.rows()), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr());
 }
 
 cholmod_dense view_dense(const Eigen::MatrixXd& B) {

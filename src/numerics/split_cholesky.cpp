@@ -11,6 +11,7 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
 
+#include "numerics/cholmod_view.hpp"
 #include "numerics/solver_detail.hpp"
 
 #include <cholmod.h>
@@ -101,7 +102,7 @@ class BorderedSide {
     common_.nmethods = 1;
     common_.method[0].ordering = CHOLMOD_NATURAL;  // the dissection's order, as given
     common_.postorder = 0;                         // keeps the separator last
-    cholmod_sparse a = view();
+    cholmod_sparse a = view_upper(m_, ptr_.data(), idx_.data(), val_.data());
     factor_ = cholmod_analyze(&a, &common_);
     if (!factor_ || common_.status < CHOLMOD_OK) return false;
     if (!cholmod_factorize(&a, factor_, &common_) || common_.status != CHOLMOD_OK) return false;
@@ -200,22 +201,6 @@ class BorderedSide {
         Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), rhs.rows(), rhs.cols());
     cholmod_free_dense(&x, common);
     return out;
-  }
-
-  cholmod_sparse view() {
-    cholmod_sparse s{};
-    s.nrow = s.ncol = static_cast<size_t>(m_);
-    s.nzmax = idx_.size();
-    s.p = ptr_.data();
-    s.i = idx_.data();
-    s.x = val_.data();
-    s.stype = 1;
-    s.itype = CHOLMOD_INT;
-    s.xtype = CHOLMOD_REAL;
-    s.dtype = CHOLMOD_DOUBLE;
-    s.sorted = 1;
-    s.packed = 1;
-    return s;
   }
 
   cholmod_common common_{};

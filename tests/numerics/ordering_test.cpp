@@ -44,6 +44,15 @@ SparseMatrix triangulated_grid(int m) {
   return A;
 }
 
+//! rows x cols entries uniform in [-1, 1] (seeded).
+Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Eigen::MatrixXd B(rows, cols);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
+  return B;
+}
+
 bool is_permutation_of_n(const std::vector<int>& perm, int n) {
   if (static_cast<int>(perm.size()) != n) return false;
   std::vector<char> seen(static_cast<size_t>(n), 0);
@@ -73,11 +82,17 @@ double amd_factor_nonzeros(const SparseMatrix& A) {
 }
 
 //! Sets MERCATOR_ORDERING for one scope.
-struct OrderingEnv {
-  explicit OrderingEnv(const char* value) { setenv("MERCATOR_ORDERING", value, 1); }
-  ~OrderingEnv() { unsetenv("MERCATOR_ORDERING"); }
-  OrderingEnv(const OrderingEnv&) = delete;
-  OrderingEnv& operator=(const OrderingEnv&) = delete;
+//! Sets an environment variable of the direct solver for its scope (MERCATOR_ORDERING = nd /
+//! amd, MERCATOR_SPLIT = 1 / 0).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+  ~ScopedEnv() { unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
 };
 
 TEST(NestedDissection, IsAPermutationOnGridsOfEverySize) {
@@ -133,11 +148,7 @@ TEST(NestedDissection, FillBelowAmdOnLargeGridAndNaturalFarWorse) {
 
 TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
   const SparseMatrix A = triangulated_grid(std::getenv("MERCATOR_SANITIZED") ? 40 : 120);
-  const auto n = A.rows();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  Eigen::MatrixXd B(n, 2);
-  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
+  const Eigen::MatrixXd B = random_matrix(A.rows(), 2, 7);
   // A non-symmetric matrix with the same (symmetric) pattern: scale the rows.
   SparseMatrix N = A;
   for (int k = 0; k < N.outerSize(); ++k)
@@ -150,11 +161,11 @@ TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
     o.symmetric = symmetric;
     mercator::LinearSolveResult amd, nd;
     {
-      const OrderingEnv env("amd");
+      const ScopedEnv env("MERCATOR_ORDERING", "amd");
       amd = mercator::solve_linear(M, B, o);
     }
     {
-      const OrderingEnv env("nd");
+      const ScopedEnv env("MERCATOR_ORDERING", "nd");
       nd = mercator::solve_linear(M, B, o);
     }
     EXPECT_LT(nd.stats.residual, 1e-12);
@@ -164,13 +175,6 @@ TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
     EXPECT_LT((B - M * nd.x).norm(), 1e-12 * B.norm());
   }
 }
-
-struct SplitEnv {
-  explicit SplitEnv(const char* value) { setenv("MERCATOR_SPLIT", value, 1); }
-  ~SplitEnv() { unsetenv("MERCATOR_SPLIT"); }
-  SplitEnv(const SplitEnv&) = delete;
-  SplitEnv& operator=(const SplitEnv&) = delete;
-};
 
 // The first split: perm = side A, side B, separators; no entry of A joins the two sides, and
 // each side has at least 10% of the vertices (the dissection's balance rule).
@@ -212,21 +216,17 @@ TEST(NestedDissection, FirstSplitSeparatesTheTwoSides) {
 // still gets the SolverError of the whole factorization.
 TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
   const SparseMatrix A = triangulated_grid(std::getenv("MERCATOR_SANITIZED") ? 40 : 150);
-  const auto n = A.rows();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  Eigen::MatrixXd B(n, 3);
-  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
+  const Eigen::MatrixXd B = random_matrix(A.rows(), 3, 11);
   mercator::SolverOptions o;
   o.symmetric = true;
-  const OrderingEnv nd("nd");
+  const ScopedEnv nd("MERCATOR_ORDERING", "nd");
   mercator::LinearSolveResult whole, split;
   {
-    const SplitEnv env("0");
+    const ScopedEnv env("MERCATOR_SPLIT", "0");
     whole = mercator::solve_linear(A, B, o);
   }
   {
-    const SplitEnv env("1");
+    const ScopedEnv env("MERCATOR_SPLIT", "1");
     split = mercator::solve_linear(A, B, o);
   }
   EXPECT_EQ(whole.stats.method, "cholmod-supernodal");
@@ -238,7 +238,7 @@ TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
   for (int k = 0; k < L.outerSize(); ++k)
     for (SparseMatrix::InnerIterator it(L, k); it; ++it)
       if (it.row() == k) it.valueRef() -= 1.0;
-  const SplitEnv env("1");
+  const ScopedEnv env("MERCATOR_SPLIT", "1");
   EXPECT_THROW((void)mercator::solve_linear(L, B, o), mercator::SolverError);
 }
 
