@@ -98,8 +98,8 @@ std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
 
 //! Symmetric systems from this many unknowns on (when nested dissection orders them) are solved
 //! by the two-way split of split_cholesky.cpp. `mercator param --method harmonic` (ordering,
-//! analysis and numeric factorization): lion-head-loop2 (133k) 0.84 s against 1.17-1.27 s whole,
-//! -loop3 (534k) 3.3-3.6 s against 4.5-5.4 s. MERCATOR_SPLIT=1 forces it from any size,
+//! analysis and numeric factorization): lion-head-loop2 (133k) 0.76-0.81 s against 1.08-1.25 s
+//! whole, -loop3 (534k) 3.3-3.8 s against 4.3-4.7 s. MERCATOR_SPLIT=1 forces it from any size,
 //! MERCATOR_SPLIT=0 turns it off.
 constexpr Eigen::Index kSplitMin = 100000;
 

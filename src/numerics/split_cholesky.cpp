@@ -6,8 +6,9 @@
 // M_k = [Akk Ak3; A3k A33] = L_k L_k^T, whose last block gives L_k33 L_k33^T = A33 - A3k Akk^-1 Ak3
 // (positive definite: it exceeds the full Schur complement). The separator's Schur complement is
 // then S = L_133 L_133^T + L_233 L_233^T - A33, dense (a separator of a 2D mesh has O(sqrt n)
-// vertices), factored by LAPACK. CHOLMOD's supernodal factorization keeps the second core idle
-// (its BLAS calls are too small to share), so the two sides in parallel halve its time.
+// vertices), factored by LAPACK. CHOLMOD's supernodal factorization leaves the second core idle
+// (its BLAS calls are too small to share); with the two sides on both cores the ordering and
+// factorization of lion-head-loop3 (534k unknowns) take 3.3-3.8 s instead of 4.3-4.7 s.
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
 
