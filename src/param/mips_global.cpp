@@ -37,7 +37,9 @@ constexpr int kMetisVertices = 50000;
 //! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
 //! of the last fresh Newton step's decrease (it costs about a fifth of a fresh step).
 constexpr double kReuseShare = 0.25;
-
+//! Steps with the previous factor are tried only once the last fresh step decreased E_M by less
+//! than this relative amount: before that the Hessian changes too much between steps (on
+//! lion-head-loop2 a stale factor gained 2-12% of the fresh step's decrease there, 19-200% after).
 constexpr double kReuseBelow = 1e-5;
 
 enum class Derivatives { none, gradient, hessian };
@@ -425,9 +427,8 @@ struct GlobalNewton::Impl {
   // (a gradient pass and two triangular solves, about a fifth of a fresh iteration's cost on
   // lion-head-loop2: the numeric factorization dominates) and keeps that step while it gains at
   // least kReuseShare of the last fresh step's decrease; otherwise it factors the Hessian at the
-  // current point and steps with it. The caller's stopping rule (relative
-  // decrease per iteration) therefore never stops on a step with a stale factor that gained
-  // less than the fresh one would have.
+  // current point and steps with it, so an iteration that ends on a stale-factor step gained at
+  // least a quarter of a fresh step's decrease before the caller's stopping rule judges it.
   double iterate(std::vector<Vec2>& uv) {
     if (num_vars == 0) return energy(uv);
     double e = 0.0;
