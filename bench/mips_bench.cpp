@@ -1,4 +1,5 @@
-// MIPS optimizers (local, hierarchical, hierarchical + Newton on the finest level, global) vs
+// MIPS optimizers (local, hierarchical, each with and without Anderson acceleration; hierarchical
+// + Newton on the finest level; global) vs
 // CGAL 5.5 ARAP_parameterizer_3 on the same meshes in one run: time to converge, time to reach
 // 0.1% above the best energy found, final E_M, flipped triangles (CGAL's counted by our metrics).
 // Every run is a forked child (its own peak memory, a time cap that kills it); all start from
@@ -124,13 +125,16 @@ Run in_child(const std::string& name, double cap_seconds, const std::function<vo
   return run;
 }
 
+// anderson_depth 0: the thesis's plain sweeps ("plain" in the table).
 Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
-             bool finest_newton, double max_seconds) {
-  const std::string name = to_string(o) + (finest_newton ? " + Newton" : "");
+             bool finest_newton, double max_seconds, int anderson_depth = 10) {
+  const std::string name = to_string(o) + (finest_newton ? " + Newton" : "") +
+                           (o != MipsOptimizer::global && anderson_depth == 0 ? " plain" : "");
   return in_child(name, max_seconds + 120.0, [&](Run& run) {
     MipsOptions options;
     options.optimizer = o;
     options.finest_newton = finest_newton;
+    options.anderson_depth = anderson_depth;
     options.max_sweeps = 1000000;  // the time budget stops flat local, not a sweep count
     const auto start = std::chrono::steady_clock::now();
     bool stop = false;
@@ -218,9 +222,12 @@ int main(int argc, char** argv) {
     std::vector<Run> runs;
     runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, true, 600.0));
     runs.push_back(run_mips(mesh, init, MipsOptimizer::global, false, 600.0));
-    runs.push_back(
-        run_mips(mesh, init, MipsOptimizer::hierarchical, false, big ? local_budget : 600.0));
-    if (!big) runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget));
+    for (int depth : {10, 0})
+      runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, false,
+                              big ? local_budget : 600.0, depth));
+    if (!big)
+      for (int depth : {10, 0})
+        runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget, depth));
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs)
       if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);

@@ -35,6 +35,7 @@ struct ParamArgs {
   std::string interior;
   int max_sweeps = 1000;
   bool finest_newton = false;
+  int anderson = MipsOptions{}.anderson_depth;
   std::uint64_t seed = 1;
   std::string energy_trace;
   std::string convergence;
@@ -102,6 +103,10 @@ void check_outputs(const ParamArgs& a) {
     throw ExitError{kBadInput, "--finest-newton needs --method mips --optimizer hierarchical"};
   if (!a.interior.empty() && a.method != "mips")
     throw ExitError{kBadInput, "--interior needs --method mips"};
+  if (a.anderson < 0)
+    throw ExitError{kBadInput, "--anderson: " + std::to_string(a.anderson) +
+                                   " is negative; give the number of sweeps to mix (0 turns the "
+                                   "acceleration off)"};
 }
 
 MipsOptions mips_options(const ParamArgs& a) {
@@ -111,6 +116,7 @@ MipsOptions mips_options(const ParamArgs& a) {
   o.max_sweeps = a.max_sweeps;
   o.seed = a.seed;
   o.finest_newton = a.finest_newton;
+  o.anderson_depth = a.anderson;
   return o;
 }
 
@@ -142,6 +148,8 @@ std::vector<Vec2> run_mips(const ParamArgs& a, const SurfaceMesh& mesh,
                     {"init", a.init},
                     {"seed", a.seed},
                     {"finest_newton", a.finest_newton},
+                    {"anderson", a.anderson},
+                    {"accelerated_sweeps", r.accelerated_sweeps},
                     {"initial_energy", r.initial_energy},
                     {"final_energy", r.final_energy},
                     {"sweeps", r.sweeps},
@@ -281,6 +289,10 @@ Command add_param_command(CLI::App& parent) {
   app->add_flag("--finest-newton", a->finest_newton,
                 "mips hierarchical: Newton iterations (as --optimizer global) instead of local "
                 "sweeps on the input mesh; much faster on large meshes");
+  app->add_option("--anderson", a->anderson,
+                  "mips local / hierarchical: Anderson acceleration over this many sweeps; 0 "
+                  "gives the thesis's plain sweeps")
+      ->capture_default_str();
   app->add_option("--seed", a->seed, "mips: seed of the vertex order and collapses")
       ->capture_default_str();
   app->add_option("--energy-trace", a->energy_trace, "mips: E_M per sweep (CSV + PNG plot)");

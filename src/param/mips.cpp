@@ -55,10 +55,12 @@ class MipsState {
       : options_(options), rng_(options.seed) {
     const auto t0 = Clock::now();
     if (!(options.tolerance >= 0.0) || options.max_sweeps < 0 || options.newton_iterations < 1 ||
-        options.max_levels < 1 || std::isnan(options.coarse_tolerance))
+        options.anderson_depth < 0 || options.max_levels < 1 ||
+        std::isnan(options.coarse_tolerance))
       throw InputError(
           "optimize_mips: invalid options (need tolerance >= 0, max_sweeps >= 0, "
-          "newton_iterations >= 1, max_levels >= 1, coarse_tolerance a number)");
+          "newton_iterations >= 1, anderson_depth >= 0, max_levels >= 1, coarse_tolerance a "
+          "number)");
     if (options_.coarse_tolerance < 0.0)
       options_.coarse_tolerance = options.finest_newton ? kNewtonCoarseTolerance : kCoarseTolerance;
     if (mesh.has_garbage())
@@ -137,10 +139,16 @@ class MipsState {
       if (global_) {
         energy_ = global_->iterate(uv_);
       } else {
-        order_ = level_.vertices;
-        rng_.shuffle(order_);
+        // Plain sweeps draw a new order each time (thesis 1.3.2); accelerated ones keep the
+        // order drawn on entering the level, so that the sweep is one fixed-point map.
+        if (!anderson_ || sweep_ == 0) {
+          order_ = level_.vertices;
+          rng_.shuffle(order_);
+        }
+        if (anderson_) start_ = uv_;
         local_sweep(level_, order_, uv_, options_.newton_iterations);
         energy_ = level_energy(level_, uv_);
+        if (anderson_) energy_ = anderson_->accelerate(start_, uv_, energy_);
       }
       ++sweep_;
       ++result_.sweeps;
@@ -219,6 +227,10 @@ class MipsState {
     if (options_.optimizer == MipsOptimizer::global ||
         (options_.optimizer == MipsOptimizer::hierarchical && options_.finest_newton && finest()))
       global_ = std::make_unique<GlobalNewton>(level_, flat_.positions);
+    if (anderson_) result_.accelerated_sweeps += anderson_->accepted();
+    anderson_.reset();
+    if (!global_ && options_.anderson_depth > 0)
+      anderson_ = std::make_unique<AndersonAcceleration>(level_, options_.anderson_depth);
     sweep_ = 0;
     energy_ = level_energy(level_, uv_);
     MipsLevelStats& s = result_.level_stats[index];
@@ -234,6 +246,7 @@ class MipsState {
     s.final_energy = energy_;
     s.seconds = result_.seconds_per_level[level_index_];
     if (finest()) {
+      if (anderson_) result_.accelerated_sweeps += anderson_->accepted();
       result_.converged = converged;
       finished_ = true;
       return;
@@ -250,6 +263,8 @@ class MipsState {
   std::vector<std::vector<CollapseRecord>> records_;
   LevelMesh level_;
   std::unique_ptr<GlobalNewton> global_;
+  std::unique_ptr<AndersonAcceleration> anderson_;
+  std::vector<Vec2> start_;  // the map before an accelerated sweep
   std::vector<int> order_;
   int level_index_ = 0;
   int sweep_ = 0;

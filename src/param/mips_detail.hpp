@@ -5,6 +5,8 @@
 
 #include <mercator/param/mips.hpp>
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -64,6 +66,34 @@ struct LevelMesh {
 //! One sweep of *optimize*: every movable vertex of the level once, in the order given.
 void local_sweep(const LevelMesh& level, const std::vector<int>& order, std::vector<Vec2>& uv,
                  int newton_iterations);
+
+//! Anderson acceleration (Walker & Ni 2011; for geometry optimization Peng et al. 2018) of the
+//! local sweeps on one level, beyond the thesis. A sweep in a fixed vertex order is a fixed-point
+//! map G; from the last `depth` differences of G(x) and of the residual f = G(x) - x it mixes
+//! x' = G(x_k) - sum_i gamma_i dG_i, with gamma minimizing |f_k - sum_i gamma_i dF_i| (GMRES on
+//! the linearized sweep). Smooth error, which plain sweeps remove very slowly (Gauss-Seidel),
+//! goes in tens of sweeps instead of thousands.
+class AndersonAcceleration {
+ public:
+  AndersonAcceleration(const LevelMesh& level, int depth);
+  //! `start`: the map before the sweep; `uv`: after it, of energy `swept_energy`. Replaces uv by
+  //! the mix (damped toward uv by halves) when that flips no triangle and has lower E_M; returns
+  //! E_M of uv.
+  double accelerate(const std::vector<Vec2>& start, std::vector<Vec2>& uv, double swept_energy);
+  //! How many sweeps the mix replaced.
+  [[nodiscard]] int accepted() const { return accepted_; }
+
+ private:
+  static constexpr double kRegularization = 1e-9;
+  static constexpr double kSmallestDamping = 0.125;
+  const LevelMesh* level_;
+  int depth_;
+  std::vector<int> movable_;
+  std::vector<Eigen::VectorXd> df_, dg_;  // oldest first
+  Eigen::VectorXd last_f_, last_g_;
+  std::vector<Vec2> trial_;
+  int accepted_ = 0;
+};
 
 //! A removed vertex and where to put it back (Fig. 1.34, 1.35): psi(v) = sum tau_k psi(corner_k)
 //! with corners[0] the vertex v was collapsed into.

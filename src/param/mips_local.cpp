@@ -211,6 +211,64 @@ void local_sweep(const LevelMesh& level, const std::vector<int>& order, std::vec
   }
 }
 
+AndersonAcceleration::AndersonAcceleration(const LevelMesh& level, int depth)
+    : level_(&level), depth_(depth) {
+  for (int v : level.vertices)
+    if (level.movable[v]) movable_.push_back(v);
+}
+
+double AndersonAcceleration::accelerate(const std::vector<Vec2>& start, std::vector<Vec2>& uv,
+                                        double swept_energy) {
+  const std::size_t n = 2 * movable_.size();
+  Eigen::VectorXd g(n), f(n);
+  for (std::size_t i = 0; i < movable_.size(); ++i) {
+    const int v = movable_[i];
+    g.segment<2>(2 * i) = uv[v];
+    f.segment<2>(2 * i) = uv[v] - start[v];
+  }
+  if (last_g_.size() == g.size()) {
+    if (static_cast<int>(df_.size()) == depth_) {
+      df_.erase(df_.begin());
+      dg_.erase(dg_.begin());
+    }
+    df_.push_back(f - last_f_);
+    dg_.push_back(g - last_g_);
+  }
+  last_f_ = f;
+  last_g_ = g;
+  const int m = static_cast<int>(df_.size());
+  if (m == 0) return swept_energy;
+  // gamma = argmin |f - dF gamma| from the normal equations, regularized a little (the columns
+  // become nearly dependent near convergence).
+  Eigen::MatrixXd normal(m, m);
+  Eigen::VectorXd rhs(m);
+  for (int i = 0; i < m; ++i) {
+    rhs[i] = df_[i].dot(f);
+    for (int j = 0; j <= i; ++j) normal(i, j) = normal(j, i) = df_[i].dot(df_[j]);
+  }
+  normal.diagonal().array() += kRegularization * normal.diagonal().maxCoeff() + 1e-300;
+  const Eigen::VectorXd gamma = normal.ldlt().solve(rhs);
+  if (!gamma.allFinite()) return swept_energy;
+  Eigen::VectorXd mixed = g;
+  for (int i = 0; i < m; ++i) mixed -= gamma[i] * dg_[i];
+  // The mix, damped toward the sweep's result by halves, replaces it only when it is flip-free
+  // and lower in E_M: E_M still never increases.
+  trial_ = uv;
+  for (double beta = 1.0; beta >= kSmallestDamping; beta *= 0.5) {
+    for (std::size_t i = 0; i < movable_.size(); ++i) {
+      const int v = movable_[i];
+      trial_[v] = uv[v] + beta * (Vec2(mixed.segment<2>(2 * i)) - uv[v]);
+    }
+    const double e = level_energy(*level_, trial_);
+    if (e < swept_energy && level_flips(*level_, trial_) == 0) {
+      ++accepted_;
+      uv.swap(trial_);
+      return e;
+    }
+  }
+  return swept_energy;
+}
+
 }  // namespace mips_detail
 
 // Prop. 1.6, with m = w_x v_y - w_y v_x, d = v - w, m_{a,b,c} = cot / |m|, m_{x,y} = d_{x,y} / m.

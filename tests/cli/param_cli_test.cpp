@@ -191,6 +191,8 @@ TEST(CliParamMips, LowersTheEnergyWithoutFlipsAndTracesIt) {
   // The MIPS minimum lies below the harmonic interior on the same boundary (thesis Fig. 1.32).
   EXPECT_LE(m["final_energy"].get<double>(), m["harmonic_interior_energy"].get<double>());
   EXPECT_GT(m["levels"].get<int>(), 1);  // hierarchical by default
+  EXPECT_EQ(m["anderson"].get<int>(), 10);
+  EXPECT_GT(m["accelerated_sweeps"].get<int>(), 0);
   std::ifstream in(trace);
   std::string line;
   std::getline(in, line);
@@ -213,7 +215,8 @@ TEST(CliParamMips, MipsOnlyOptionsNeedMips) {
   for (const auto& args : std::vector<std::vector<std::string>>{
            {"param", mesh, "-o", out, "--energy-trace", (dir / "e.csv").string()},
            {"param", mesh, "-o", out, "--method", "mips", "--interior", "chord"},
-           {"param", mesh, "-o", out, "--method", "mips", "--optimizer", "annealing"}}) {
+           {"param", mesh, "-o", out, "--method", "mips", "--optimizer", "annealing"},
+           {"param", mesh, "-o", out, "--method", "mips", "--anderson", "-1"}}) {
     const CliRun r = run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
     EXPECT_TRUE(std::filesystem::is_empty(dir)) << args.back();

@@ -378,10 +378,10 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // The three optimizers find the same minimum (thesis: "optimize yielded the same minimum for
-// various initial values") for two seeds. Flat local sweeps (Gauss-Seidel-like) need more than
-// 30,000 sweeps on lion-head's 8.4k vertices to get within 0.1% (docs/BENCHMARKS.md), so there
-// they are left to the benchmark and lion-head checks the hierarchical optimizer with Newton on
-// the finest level against the global one.
+// various initial values") for two seeds. On lion-head (8.4k vertices) flat local sweeps, even
+// accelerated, stall 0.15-0.6% above the minimum (docs/BENCHMARKS.md), so there lion-head checks
+// the hierarchical optimizer, with local sweeps and with Newton on the finest level, against
+// the global one.
 class MipsAgreement : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
@@ -415,12 +415,11 @@ TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
     o.optimizer = MipsOptimizer::hierarchical;
     o.finest_newton = true;
     check(o, "hierarchical + Newton" + s);
-    // With local sweeps on the finest level too, lion-head's smooth error goes slowly: the
-    // default tolerance (1e-6) stops 0.08-0.10% above the minimum after ~3,700 sweeps, 1e-7 at
-    // +0.04% after ~4,800 (docs/BENCHMARKS.md); too slow for a unit test.
-    if (large) continue;
+    // Local sweeps on every level (the thesis's hierarchical optimize), Anderson-accelerated:
+    // lion-head ends 0.02% above the minimum in about 800 sweeps (without: 0.08-0.10%, 3,700).
     o.finest_newton = false;
     check(o, "hierarchical" + s);
+    if (large) continue;
     o.optimizer = MipsOptimizer::local;
     o.tolerance = 1e-8;
     o.max_sweeps = 5000;
@@ -436,6 +435,40 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MipsAgreement, ::testing::Values("nefertiti.off
                              if (ch == '-') ch = '_';
                            return n;
                          });
+
+// Anderson acceleration (MipsOptions::anderson_depth) removes the smooth error that plain
+// sweeps leave: after the same number of flat local sweeps the gap to the minimum is far smaller,
+// while E_M still never increases and no triangle flips.
+TEST(MipsOptimize, AndersonAccelerationClosesTheGapFaster) {
+  const SurfaceMesh mesh = read_off_mesh("nefertiti.off");
+  const std::vector<Vec2> init = initial_map(mesh);
+  MipsOptions g;
+  g.optimizer = MipsOptimizer::global;
+  g.tolerance = 1e-9;
+  const double minimum = optimize_mips(mesh, init, g).final_energy;
+  auto gap_after_sweeps = [&](int depth, int& accelerated) {
+    MipsOptions o;
+    o.optimizer = MipsOptimizer::local;
+    o.tolerance = 0.0;
+    o.max_sweeps = 60;
+    o.anderson_depth = depth;
+    double last = std::numeric_limits<double>::infinity();
+    o.progress = [&](const MipsProgress& p) {
+      EXPECT_LE(p.energy, last) << "depth " << depth << ", sweep " << p.sweep;
+      last = p.energy;
+    };
+    const MipsResult r = optimize_mips(mesh, init, o);
+    EXPECT_EQ(measure_distortion(mesh, r.uv).flipped_triangles, 0u) << "depth " << depth;
+    accelerated = r.accelerated_sweeps;
+    return (r.final_energy - minimum) / minimum;
+  };
+  int plain_accelerated = -1, accelerated = -1;
+  const double plain = gap_after_sweeps(0, plain_accelerated);
+  const double fast = gap_after_sweeps(10, accelerated);
+  EXPECT_EQ(plain_accelerated, 0);
+  EXPECT_GT(accelerated, 0);
+  EXPECT_LT(fast, 0.25 * plain) << "plain gap " << plain << ", accelerated gap " << fast;
+}
 
 TEST(MipsOptimize, SameSeedSameResult) {
   const SurfaceMesh mesh = read_off_mesh("patch-01.off");
@@ -543,6 +576,9 @@ TEST(MipsOptimize, RejectsBadInput) {
   EXPECT_THROW((void)optimize_mips(mesh, init, bad), InputError);
   bad = {};
   bad.coarse_tolerance = std::nan("");
+  EXPECT_THROW((void)optimize_mips(mesh, init, bad), InputError);
+  bad = {};
+  bad.anderson_depth = -1;
   EXPECT_THROW((void)optimize_mips(mesh, init, bad), InputError);
   EXPECT_THROW((void)mips_optimizer_from_string("newton"), InputError);
   EXPECT_EQ(mips_optimizer_from_string("global"), MipsOptimizer::global);

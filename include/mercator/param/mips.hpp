@@ -67,6 +67,12 @@ struct MipsOptions {
   bool free_boundary = true;
   //! local / hierarchical: Newton iterations per vertex visit (thesis: about 5 suffice).
   int newton_iterations = 8;
+  //! local / hierarchical: Anderson acceleration of the local sweeps over the last this many
+  //! sweeps (beyond the thesis; Walker & Ni 2011, Peng et al. 2018), each level in one seeded
+  //! random vertex order; 0 gives the thesis's plain sweeps, each in a new random order. E_M never
+  //! increases and no triangle flips either way. Lion-head, hierarchical: 3.2-3.3 s to 0.02%
+  //! above the minimum with 10, 6.7-7.9 s to 0.08-0.10% with 0 (docs/ALGORITHMS.md).
+  int anderson_depth = 10;
   //! hierarchical: stop coarsening below this many triangles (the thesis's level 0 has 32).
   std::size_t coarsest_faces = 64;
   //! hierarchical: at most this many levels (including the input mesh).
@@ -107,7 +113,8 @@ struct MipsResult {
   std::vector<MipsLevelStats> level_stats;  //!< coarsest first
   std::size_t rejected_collapses = 0;   //!< collapse candidates refused (topology, geometry, uv)
   std::size_t fallback_insertions = 0;  //!< reinsertions moved off their parametric coordinates
-  bool converged = false;               //!< finest level stopped by the tolerance
+  int accelerated_sweeps = 0;  //!< sweeps whose result the Anderson mix replaced (all levels)
+  bool converged = false;      //!< finest level stopped by the tolerance
   std::vector<std::string> warnings;
   double seconds_hierarchy = 0.0;  //!< building the collapse hierarchy
   double seconds_total = 0.0;
