@@ -379,7 +379,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The three optimizers find the same minimum (thesis: "optimize yielded the same minimum for
 // various initial values") for two seeds. On lion-head (8.4k vertices) flat local sweeps, even
-// accelerated, stall 0.15-0.6% above the minimum (docs/BENCHMARKS.md), so there lion-head checks
+// accelerated, stall 0.2-0.6% above the minimum (docs/BENCHMARKS.md), so there lion-head checks
 // the hierarchical optimizer, with local sweeps and with Newton on the finest level, against
 // the global one.
 class MipsAgreement : public ::testing::TestWithParam<const char*> {};
