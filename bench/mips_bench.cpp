@@ -10,7 +10,8 @@
 //   flat local stops after local-max-seconds (default 120) and is skipped on that mesh (its
 //   Gauss-Seidel-like sweeps need far more than 30,000 sweeps there), where the thesis's
 //   hierarchical (local sweeps on every level) gets the same budget; CGAL ARAP is killed after
-//   arap-max-seconds (default 600).
+//   arap-max-seconds (default 600). Writes out-dir/mips-convergence-<mesh>.png: E_M / best - 1
+//   against seconds for each run of ours.
 #include "bench_util.hpp"
 
 #include <mercator/io/mesh_io.hpp>
@@ -18,6 +19,7 @@
 #include <mercator/param/linear.hpp>
 #include <mercator/param/mips.hpp>
 #include <mercator/remesh/subdivision.hpp>
+#include <mercator/render/plot.hpp>
 
 #include <CGAL/Surface_mesh_parameterization/ARAP_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
@@ -138,20 +140,25 @@ Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimiz
     options.max_sweeps = 1000000;  // the time budget stops flat local, not a sweep count
     const auto start = std::chrono::steady_clock::now();
     bool stop = false;
+    int sweeps = 0;
     options.progress = [&](const MipsProgress& p) {
       if (p.finest) run.trace.push_back({bench::seconds_since(start), p.energy});
+      sweeps = p.total_sweeps;
       if (bench::seconds_since(start) > max_seconds) stop = true;
     };
     MipsSolver solver(mesh, init, options);
     while (!stop && solver.step()) {
     }
-    MipsResult r = solver.finish();
     run.seconds = bench::seconds_since(start);
-    const DistortionMetrics m = measure_distortion(mesh, r.uv);
+    run.sweeps = sweeps;
+    run.stopped = !solver.finished();
+    // Stopped by the budget: the map as it is (finish() would run on to the end); on a coarse
+    // level of the hierarchy there is no map of the whole mesh yet.
+    if (run.stopped && solver.level() + 1 < solver.levels()) return;
+    const std::vector<Vec2> uv = run.stopped ? solver.uv() : solver.finish().uv;
+    const DistortionMetrics m = measure_distortion(mesh, uv);
     run.energy = m.mips_energy;
     run.flips = static_cast<double>(m.flipped_triangles);
-    run.sweeps = r.sweeps;
-    run.stopped = stop && !r.converged;
   });
 }
 
@@ -189,6 +196,33 @@ std::string number(double x, const char* format) {
   char b[64];
   std::snprintf(b, sizeof b, format, x);
   return b;
+}
+
+//! out/mips-convergence-<mesh>.png: E_M / best - 1 of the finest level against seconds, one line
+//! per run of ours (log-log).
+void plot_convergence(const fs::path& out, const std::string& mesh, const std::vector<Run>& runs,
+                      double best) {
+  PlotOptions plot;
+  std::string file = mesh;
+  for (char& c : file)
+    if (c == ' ') c = '-';
+  plot.path = out / ("mips-convergence-" + file + ".png");
+  plot.title = "MIPS on " + mesh + ": distance to the lowest energy found";
+  plot.x_label = "seconds";
+  plot.y_label = "E_M / best - 1";
+  plot.log_x = plot.log_y = true;
+  for (const Run& r : runs) {
+    if (r.trace.empty()) continue;
+    PlotSeries line;
+    line.name = r.name;
+    for (const auto& [t, e] : r.trace) {
+      line.xs.push_back(t);
+      line.ys.push_back(e / best - 1.0);
+    }
+    plot.series.push_back(std::move(line));
+  }
+  const PlotResult drawn = plot_lines(plot);
+  for (const std::string& w : drawn.warnings) std::fprintf(stderr, "plot: %s\n", w.c_str());
 }
 
 }  // namespace
@@ -231,6 +265,7 @@ int main(int argc, char** argv) {
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs)
       if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);
+    plot_convergence(out, name, runs, best);
     runs.push_back(run_arap(mesh, arap_cap));
     const double faces = double(mesh.number_of_faces());
     for (const Run& r : runs) {
