@@ -2,8 +2,8 @@
 // an Eigen::SparseLU fallback (general). One factorization serves all right-hand-side columns.
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
+#include <mercator/numerics/sparse_cholesky.hpp>
 
-#include "numerics/cholmod_view.hpp"
 #include "numerics/solver_detail.hpp"
 
 #include <SuiteSparse_config.h>
@@ -13,6 +13,7 @@
 #include <umfpack.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -97,7 +98,7 @@ std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
 }
 
 //! Symmetric systems from this many unknowns on (when nested dissection orders them) are solved
-//! by the two-way split of split_cholesky.cpp. `mercator param --method harmonic` (ordering,
+//! by the two-way split of SparseCholesky. `mercator param --method harmonic` (ordering,
 //! analysis and numeric factorization): lion-head-loop2 (133k) 0.76-0.81 s against 1.08-1.25 s
 //! whole, -loop3 (534k) 3.3-3.8 s against 4.3-4.7 s. MERCATOR_SPLIT=1 forces it from any size,
 //! MERCATOR_SPLIT=0 turns it off.
@@ -113,109 +114,31 @@ bool wants_split(const SparseMatrix& A) {
   return choice == "1" || (choice != "0" && A.rows() >= kSplitMin);
 }
 
-//! CHOLMOD workspace and factor, released on every path (exceptions included).
-class Cholmod {
- public:
-  Cholmod() {
-    cholmod_start(&common_);
-    common_.print = 0;  // the library never prints
-    common_.supernodal = CHOLMOD_SUPERNODAL;
-    // Ordering when none is given (small systems, see fill_reducing_ordering): AMD alone
-    // (nmethods = 1; CHOLMOD's default would also try METIS when AMD's fill is poor, whose
-    // ordering costs more than it saves here: bench/solver_bench.cpp). Supernode relaxation
-    // other than the default gains nothing on these matrices.
-    common_.nmethods = 1;
-    common_.method[0].ordering = CHOLMOD_AMD;
-    common_.postorder = 1;
-  }
-  ~Cholmod() {
-    if (factor_) cholmod_free_factor(&factor_, &common_);
-    cholmod_finish(&common_);
-  }
-  Cholmod(const Cholmod&) = delete;
-  Cholmod& operator=(const Cholmod&) = delete;
-
-  cholmod_common common_{};
-  cholmod_factor* factor_ = nullptr;
-};
-
-//! CHOLMOD view (no copy) of the upper triangle of a symmetric compressed sorted matrix.
-cholmod_sparse view_symmetric(const SparseMatrix& A) {
-  return view_upper(static_cast<int>(A.rows()), A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr());
-}
-
-cholmod_dense view_dense(const Eigen::MatrixXd& B) {
-  cholmod_dense d{};
-  d.nrow = static_cast<size_t>(B.rows());
-  d.ncol = static_cast<size_t>(B.cols());
-  d.nzmax = d.nrow * d.ncol;
-  d.d = d.nrow;
-  d.x = const_cast<double*>(B.data());
-  d.z = nullptr;
-  d.xtype = CHOLMOD_REAL;
-  d.dtype = CHOLMOD_DOUBLE;
-  return d;
-}
-
-LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B, double& rcond) {
-  LinearSolveResult result;
-  result.stats.method = "cholmod-supernodal";
-  Cholmod cm;
-  cholmod_sparse a = view_symmetric(A);
-
-  auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> order;
+LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B) {
+  const auto t0 = std::chrono::steady_clock::now();
+  NestedDissection order;  // empty: AMD
   if (wants_nested_dissection(A)) {
     const bool use_split = wants_split(A);
     NestedDissectionOptions options;
     if (use_split) options.first_split_min_share = kSplitMinShare;
-    NestedDissection nd = nested_dissection(A, options);
-    if (use_split) {
-      const double ordering_seconds = seconds_since(t0);
-      if (auto split = solve_cholmod_split(A, B, nd)) {
-        split->stats.seconds_factorize += ordering_seconds;
-        return std::move(*split);
-      }
-    }
-    order = std::move(nd.perm);
+    order = nested_dissection(A, options);
+    if (!use_split) order.part_a = order.part_b = 0;
   }
-  if (!order.empty()) {
-    cm.common_.nmethods = 1;
-    cm.common_.method[0].ordering = CHOLMOD_GIVEN;
-    cm.factor_ = cholmod_analyze_p(&a, order.data(), nullptr, 0, &cm.common_);
-  } else {
-    cm.factor_ = cholmod_analyze(&a, &cm.common_);
-  }
-  if (!cm.factor_ || cm.common_.status < CHOLMOD_OK)
-    throw SolverError("CHOLMOD could not analyze the " + std::to_string(A.rows()) +
-                      "-row matrix (status " + std::to_string(cm.common_.status) +
-                      ", out of memory?)");
-  const int ok = cholmod_factorize(&a, cm.factor_, &cm.common_);
-  if (!ok || cm.common_.status < CHOLMOD_OK)
-    throw SolverError("CHOLMOD factorization failed (status " + std::to_string(cm.common_.status) +
-                      ", out of memory?)");
-  const cholmod_factor* L = cm.factor_;
-  if (cm.common_.status == CHOLMOD_NOT_POSDEF || L->minor < L->n) {
-    const auto* perm = static_cast<const int*>(L->Perm);
-    const size_t col = perm && L->minor < L->n ? static_cast<size_t>(perm[L->minor]) : L->minor;
+  std::vector<double> values;
+  SparseCholesky cholesky(lower_pattern(A, &values), order);
+  if (!cholesky.factorize(values.data())) {
     std::ostringstream msg;
     msg << "the symmetric matrix is singular or not positive definite (Cholesky pivot of row "
-        << col << " is not positive); fix every boundary vertex or a row with a positive "
-        << "diagonal, or pass symmetric = false to use LU";
+        << cholesky.failed_unknown() << " is not positive); fix every boundary vertex or a row "
+        << "with a positive diagonal, or pass symmetric = false to use LU";
     throw SolverError(msg.str());
   }
-  rcond = cholmod_rcond(cm.factor_, &cm.common_);
+  LinearSolveResult result;
+  result.stats.method = cholesky.is_split() ? "cholmod-supernodal-split" : "cholmod-supernodal";
   result.stats.seconds_factorize = seconds_since(t0);
-
-  t0 = std::chrono::steady_clock::now();
-  cholmod_dense b = view_dense(B);
-  cholmod_dense* x = cholmod_solve(CHOLMOD_A, cm.factor_, &b, &cm.common_);
-  if (!x)
-    throw SolverError("CHOLMOD solve failed (status " + std::to_string(cm.common_.status) + ")");
-  result.x.resize(B.rows(), B.cols());
-  std::copy_n(static_cast<const double*>(x->x), B.size(), result.x.data());
-  cholmod_free_dense(&x, &cm.common_);
-  result.stats.seconds_solve = seconds_since(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  result.x = cholesky.solve(B);
+  result.stats.seconds_solve = seconds_since(t1);
   return result;
 }
 
@@ -318,7 +241,7 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   LinearSolveResult result;
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {
-    result = solve_cholmod(A, B, rcond);
+    result = solve_cholmod(A, B);
   } else if (!solve_umfpack(A, B, result, rcond)) {
     solve_sparselu(A, B, result);
   }
@@ -327,9 +250,9 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   if (!(result.stats.residual <= kSingularResidual)) {
     std::ostringstream msg;
     msg << "the " << A.rows() << "x" << A.cols() << " matrix is singular to working precision ("
-        << result.stats.method << " solution has relative residual " << result.stats.residual
-        << ", reciprocal condition estimate " << rcond
-        << "); the system has no unique solution: fix at least one vertex (a boundary condition) "
+        << result.stats.method << " solution has relative residual " << result.stats.residual;
+    if (!std::isnan(rcond)) msg << ", reciprocal condition estimate " << rcond;
+    msg << "); the system has no unique solution: fix at least one vertex (a boundary condition) "
            "in every connected component";
     throw SolverError(msg.str());
   }

@@ -6,7 +6,6 @@
 #include <mercator/numerics/ordering.hpp>
 
 #include <chrono>
-#include <optional>
 
 namespace mercator::numerics_detail {
 
@@ -37,15 +36,6 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
 //! \throw SolverError when A is singular (or, when symmetric, not positive definite).
 [[nodiscard]] LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                              const SolverOptions& options);
-
-//! Direct solve of a symmetric positive definite A by the first split of its nested dissection
-//! `nd` (split_cholesky.cpp): both sides on their own threads, the separator's Schur complement
-//! dense. A is compressed with sorted columns, both triangles stored. Empty when the split is too
-//! unbalanced, the separator too large, or a factorization fails (the caller then factors A
-//! whole, which reports the failure); residual and iteration count are the caller's to fill.
-[[nodiscard]] std::optional<LinearSolveResult> solve_cholmod_split(const SparseMatrix& A,
-                                                                   const Eigen::MatrixXd& B,
-                                                                   const NestedDissection& nd);
 
 //! Iterative solve of thesis 1.2.6. A is compressed with sorted columns; `rows` is the same
 //! matrix stored by rows; options are validated.

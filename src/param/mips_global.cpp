@@ -2,8 +2,9 @@
 // Hessians are taken in the space of the Jacobian J (E_2 = ||J||_F^2 / det J, Cor. 1.4), projected
 // to positive semi-definite there and pulled back; one sparse Cholesky factorization per iteration,
 // except near convergence, where a step with the previous factor is kept when it gains enough
-// (CHOLMOD, called directly: the pattern never changes, so the fill-reducing ordering and the
-// symbolic analysis are done once, and the diagonal shift is CHOLMOD's beta, no matrix copy); the
+// (SparseCholesky: the pattern never changes, so the nested-dissection ordering of the vertex
+// graph and the symbolic analysis are done once; large levels are factored in two halves on two
+// threads); the
 // line search starts at the largest step that flips no triangle (Smith & Schaefer 2015: signed
 // areas are quadratic in the step, so the bound is a root of a quadratic per triangle) and
 // backtracks until E_M decreases.
@@ -11,17 +12,18 @@
 #include "param/parallel.hpp"
 
 #include <mercator/error.hpp>
-#include <mercator/numerics/linear_solver.hpp>
+#include <mercator/numerics/ordering.hpp>
+#include <mercator/numerics/sparse_cholesky.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
-
-#include <cholmod.h>
+#include <Eigen/SparseCore>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 namespace mercator::mips_detail {
@@ -32,8 +34,9 @@ using Vector4d = Eigen::Vector4d;
 using param_detail::parallel_range;
 using param_detail::parallel_sum;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-//! Above this many movable vertices the Hessian is ordered by METIS, below by AMD.
-constexpr int kMetisVertices = 50000;
+//! From this many movable vertices on, the Hessian is factored in two halves on two threads
+//! (SparseCholesky's split).
+constexpr int kSplitVertices = 20000;
 //! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
 //! of the last fresh Newton step's decrease (it costs about a fifth of a fresh step).
 constexpr double kReuseShare = 0.25;
@@ -61,22 +64,6 @@ double first_root(double s0, double s1, double s2) {
   return best;
 }
 
-//! CHOLMOD's workspace and the factor of the Hessian, released on every path.
-struct CholmodFactor {
-  cholmod_common common{};
-  cholmod_factor* factor = nullptr;
-  CholmodFactor() {
-    cholmod_start(&common);
-    common.print = 0;  // the library never prints
-  }
-  ~CholmodFactor() {
-    if (factor) cholmod_free_factor(&factor, &common);
-    cholmod_finish(&common);
-  }
-  CholmodFactor(const CholmodFactor&) = delete;
-  CholmodFactor& operator=(const CholmodFactor&) = delete;
-};
-
 }  // namespace
 
 struct GlobalNewton::Impl {
@@ -98,7 +85,7 @@ struct GlobalNewton::Impl {
   std::vector<double> face_hess;  // 21 per face (lower triangle, row by row)
   std::vector<double> grad;       // per variable
   std::vector<Vec2> trial, dir;
-  CholmodFactor chol;
+  std::unique_ptr<SparseCholesky> cholesky;  // analyzed on the first factorization
   double shift = 1e-8;
   bool reusable = false;        // chol holds the factor of a Hessian that gave a decrease
   double fresh_decrease = 0.0;  // E_M decrease of the last step with a fresh factor
@@ -251,77 +238,41 @@ struct GlobalNewton::Impl {
     });
   }
 
-  // Fill-reducing ordering of the vertex graph (the 2 x 2 blocks of a vertex stay together, and
-  // the graph is a quarter of the variable graph's size), expanded to the variables; then
-  // CHOLMOD's symbolic analysis with that ordering, once for all iterations.
-  void analyze(cholmod_sparse& a) {
+  // Nested-dissection ordering of the vertex graph (the 2 x 2 blocks of a vertex stay together,
+  // and the graph is a quarter of the variable graph's size), expanded to the variables, with a
+  // balanced first split on large levels; then the symbolic analysis, once for all iterations.
+  void analyze() {
     const int nb = num_vars / 2;
-    std::vector<int> vstart(static_cast<std::size_t>(nb) + 1, 0), vrows;
-    vrows.reserve(row_index.size() / 4 + nb);
-    for (int m = 0; m < nb; ++m) {
+    std::vector<Eigen::Triplet<double, int>> edges;
+    edges.reserve(row_index.size() / 4);
+    for (int m = 0; m < nb; ++m)
       for (int k = col_start[2 * m]; k < col_start[2 * m + 1]; ++k)
-        if (row_index[k] % 2 == 0) vrows.push_back(row_index[k] / 2);
-      vstart[m + 1] = static_cast<int>(vrows.size());
+        if (row_index[k] % 2 == 0) edges.emplace_back(row_index[k] / 2, m, 1.0);
+    SparseMatrix graph(nb, nb);
+    graph.setFromTriplets(edges.begin(), edges.end());
+    NestedDissectionOptions options;
+    const bool split = nb >= kSplitVertices;
+    if (split) options.first_split_min_share = 0.4;
+    const NestedDissection vertices = nested_dissection(graph, options);
+    NestedDissection order;
+    order.perm.resize(num_vars);
+    for (int m = 0; m < nb; ++m) {
+      order.perm[2 * m] = 2 * vertices.perm[m];
+      order.perm[2 * m + 1] = 2 * vertices.perm[m] + 1;
     }
-    cholmod_sparse g{};
-    g.nrow = g.ncol = static_cast<std::size_t>(nb);
-    g.nzmax = vrows.size();
-    g.p = vstart.data();
-    g.i = vrows.data();
-    g.stype = -1;
-    g.itype = CHOLMOD_INT;
-    g.xtype = CHOLMOD_PATTERN;
-    g.dtype = CHOLMOD_DOUBLE;
-    g.sorted = 1;
-    g.packed = 1;
-    std::vector<int> vperm(nb);
-    // Large Hessians: METIS's nested dissection (on lion-head-loop2's 133k-vertex graph 0.7x
-    // AMD's fill and 0.4x its flops); small ones: AMD, cheaper to compute.
-    const int ok = nb > kMetisVertices
-                       ? cholmod_metis(&g, nullptr, 0, 1, vperm.data(), &chol.common)
-                       : cholmod_amd(&g, nullptr, 0, vperm.data(), &chol.common);
-    std::vector<int> perm(num_vars);
-    if (ok) {
-      for (int m = 0; m < nb; ++m) {
-        perm[2 * m] = 2 * vperm[m];
-        perm[2 * m + 1] = 2 * vperm[m] + 1;
-      }
-      chol.common.nmethods = 1;
-      chol.common.method[0].ordering = CHOLMOD_GIVEN;
-      chol.common.postorder = 1;
-      chol.factor = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &chol.common);
-    } else {
-      chol.factor = cholmod_analyze(&a, &chol.common);
+    if (split) {
+      order.part_a = 2 * vertices.part_a;
+      order.part_b = 2 * vertices.part_b;
     }
-    if (!chol.factor)
-      throw SolverError("global MIPS: CHOLMOD could not analyze the " + std::to_string(num_vars) +
-                        "-variable Hessian (status " + std::to_string(chol.common.status) +
-                        ", out of memory?)");
+    cholesky =
+        std::make_unique<SparseCholesky>(LowerPattern{num_vars, col_start, row_index}, order);
   }
 
-  // Factors H + shift * mean(diag H) * I, raising the shift until CHOLMOD accepts it.
+  // Factors H + shift * mean(diag H) * I, raising the shift until it is positive definite.
   void factorize(double mean_diag) {
-    cholmod_sparse a{};
-    a.nrow = a.ncol = static_cast<std::size_t>(num_vars);
-    a.nzmax = values.size();
-    a.p = col_start.data();
-    a.i = row_index.data();
-    a.x = values.data();
-    a.stype = -1;  // lower triangle
-    a.itype = CHOLMOD_INT;
-    a.xtype = CHOLMOD_REAL;
-    a.dtype = CHOLMOD_DOUBLE;
-    a.sorted = 1;
-    a.packed = 1;
-    prepare_sparse_direct_runtime();
-    if (!chol.factor) analyze(a);
+    if (!cholesky) analyze();
     for (int attempt = 0; attempt < 12; ++attempt) {
-      double beta[2] = {shift * mean_diag, 0.0};
-      const int ok = cholmod_factorize_p(&a, beta, nullptr, 0, chol.factor, &chol.common);
-      if (ok && chol.common.status == CHOLMOD_OK && chol.factor->minor == chol.factor->n) return;
-      if (chol.common.status < CHOLMOD_OK)
-        throw SolverError("global MIPS: CHOLMOD factorization failed (status " +
-                          std::to_string(chol.common.status) + ", out of memory?)");
+      if (cholesky->factorize(values.data(), shift * mean_diag)) return;
       shift *= 10.0;
     }
     throw SolverError(
@@ -369,18 +320,8 @@ struct GlobalNewton::Impl {
   // capped at the largest step that flips no triangle, backtracked until E_M decreases (Armijo).
   // Returns the new energy (e0 and uv unchanged when no step decreases E_M).
   double line_step(std::vector<Vec2>& uv, double e0) {
-    cholmod_dense b{};
-    b.nrow = static_cast<std::size_t>(num_vars);
-    b.ncol = 1;
-    b.nzmax = b.d = b.nrow;
-    b.x = grad.data();
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* solution = cholmod_solve(CHOLMOD_A, chol.factor, &b, &chol.common);
-    if (!solution)
-      throw SolverError("global MIPS: CHOLMOD solve failed (status " +
-                        std::to_string(chol.common.status) + ")");
-    const double* sol = static_cast<const double*>(solution->x);
+    const Eigen::VectorXd sol =
+        cholesky->solve(Eigen::Map<const Eigen::VectorXd>(grad.data(), num_vars));
     dir.assign(nv, Vec2::Zero());
     double slope = 0.0;
     bool finite = true;
@@ -390,7 +331,6 @@ struct GlobalNewton::Impl {
         slope += grad[var[v]] * dir[v].x() + grad[var[v] + 1] * dir[v].y();
         finite = finite && dir[v].allFinite();
       }
-    cholmod_free_dense(&solution, &chol.common);
     if (!finite || !(slope < 0.0)) return e0;
     // Largest step that flips no triangle: the signed area of each face is quadratic along d.
     auto bound = [&](const tbb::blocked_range<int>& r, double m) {
