@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <string>
 
@@ -123,6 +124,9 @@ class MipsState {
     result_.level_stats.resize(level_tris_.size());
     result_.seconds_per_level.assign(level_tris_.size(), 0.0);
     enter_level(0);
+    if (options.optimizer == MipsOptimizer::hierarchical && options.finest_newton &&
+        result_.levels > 1)
+      prepare_finest_newton();
     result_.energy_trace.clear();
     if (finest()) result_.energy_trace.push_back(energy_);
     seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -224,9 +228,13 @@ class MipsState {
                         options_.free_boundary);
     if (index > 0) result_.fallback_insertions += reinsert(level_, records_[index], uv_);
     global_.reset();
-    if (options_.optimizer == MipsOptimizer::global ||
-        (options_.optimizer == MipsOptimizer::hierarchical && options_.finest_newton && finest()))
+    if (pending_newton_.valid() && finest()) {
+      global_ = pending_newton_.get();
+    } else if (options_.optimizer == MipsOptimizer::global ||
+               (options_.optimizer == MipsOptimizer::hierarchical && options_.finest_newton &&
+                finest())) {
       global_ = std::make_unique<GlobalNewton>(level_, flat_.positions);
+    }
     if (anderson_) result_.accelerated_sweeps += anderson_->accepted();
     anderson_.reset();
     if (!global_ && options_.anderson_depth > 0)
@@ -238,6 +246,20 @@ class MipsState {
     s.faces = level_.num_faces();
     s.initial_energy = energy_;
     result_.seconds_per_level[index] += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+  // The finest level's Newton optimizer (its Hessian pattern, ordering and symbolic analysis:
+  // about 0.6 s on lion-head-loop2) built on another thread while the coarse levels run: their
+  // Gauss-Seidel sweeps keep one core busy and leave the other idle.
+  void prepare_finest_newton() {
+    pending_newton_ = std::async(std::launch::async, [this] {
+      newton_level_ = std::make_unique<LevelMesh>(make_level(flat_.num_vertices, level_tris_.back(),
+                                                             flat_.positions, flat_.on_boundary,
+                                                             options_.free_boundary));
+      auto newton = std::make_unique<GlobalNewton>(*newton_level_, flat_.positions);
+      newton->analyze();
+      return newton;
+    });
   }
 
   void finish_level(bool converged) {
@@ -273,6 +295,10 @@ class MipsState {
   double seconds_ = 0.0;
   std::vector<std::string> warnings_;
   MipsResult result_;
+  // Last: the task building the finest level's optimizer reads the members above, and the
+  // future's destructor waits for it.
+  std::unique_ptr<LevelMesh> newton_level_;  // the finest level that task's optimizer reads
+  std::future<std::unique_ptr<GlobalNewton>> pending_newton_;
 };
 
 }  // namespace detail

@@ -129,8 +129,13 @@ std::size_t reinsert(const LevelMesh& fine, const std::vector<CollapseRecord>& r
 //! Projected Newton on E_M over all movable vertices (global optimizer).
 class GlobalNewton {
  public:
+  //! \pre `level` and `positions` outlive the optimizer.
   GlobalNewton(const LevelMesh& level, const std::vector<double>& positions);
   ~GlobalNewton();
+  //! Orders and analyzes the Hessian's pattern now (the first iteration does it otherwise):
+  //! the hierarchical optimizer prepares the finest level's Newton on the core that its coarse
+  //! levels' sweeps leave idle.
+  void analyze();
   //! One iteration; returns the new energy (never above the old one).
   double iterate(std::vector<Vec2>& uv);
 

@@ -390,6 +390,9 @@ struct GlobalNewton::Impl {
 GlobalNewton::GlobalNewton(const LevelMesh& level, const std::vector<double>& positions)
     : impl_(std::make_unique<Impl>(level, positions)) {}
 GlobalNewton::~GlobalNewton() = default;
+void GlobalNewton::analyze() {
+  if (!impl_->cholesky && impl_->num_vars > 0) impl_->analyze();
+}
 double GlobalNewton::iterate(std::vector<Vec2>& uv) {
   return impl_->iterate(uv);
 }
