@@ -48,6 +48,8 @@ using namespace mips_detail;
 //! Default tolerances of the coarse levels (MipsOptions::coarse_tolerance < 0).
 constexpr double kCoarseTolerance = 1e-6;
 constexpr double kNewtonCoarseTolerance = 1e-3;
+//! Levels with at least this many vertices are swept in parallel, colour by colour.
+constexpr std::size_t kColoredSweepVertices = 20000;
 
 class MipsState {
  public:
@@ -145,12 +147,19 @@ class MipsState {
       } else {
         // Plain sweeps draw a new order each time (thesis 1.3.2); accelerated ones keep the
         // order drawn on entering the level, so that the sweep is one fixed-point map.
+        // Large levels sweep colour by colour, each colour on all cores (the same sweep as a
+        // serial one in the coloured order).
+        const bool colored = level_.vertices.size() >= kColoredSweepVertices;
         if (!anderson_ || sweep_ == 0) {
           order_ = level_.vertices;
           rng_.shuffle(order_);
+          if (colored) colored_order_ = color_order(level_, order_);
         }
         if (anderson_) start_ = uv_;
-        local_sweep(level_, order_, uv_, options_.newton_iterations);
+        if (colored)
+          colored_sweep(level_, colored_order_, uv_, options_.newton_iterations);
+        else
+          local_sweep(level_, order_, uv_, options_.newton_iterations);
         energy_ = level_energy(level_, uv_);
         if (anderson_) energy_ = anderson_->accelerate(start_, uv_, energy_);
       }
@@ -288,6 +297,7 @@ class MipsState {
   std::unique_ptr<AndersonAcceleration> anderson_;
   std::vector<Vec2> start_;  // the map before an accelerated sweep
   std::vector<int> order_;
+  ColoredOrder colored_order_;  // order_ by colour, on levels swept in parallel
   int level_index_ = 0;
   int sweep_ = 0;
   double energy_ = 0.0;

@@ -67,6 +67,21 @@ struct LevelMesh {
 void local_sweep(const LevelMesh& level, const std::vector<int>& order, std::vector<Vec2>& uv,
                  int newton_iterations);
 
+//! A sweep order regrouped by colour (beyond the thesis): no two vertices of one colour share a
+//! triangle (greedy colouring, vertices taken in the given order and kept in it within each
+//! colour), so a colour's vertices can move at the same time.
+struct ColoredOrder {
+  std::vector<int> vertices;     //!< colour 0's vertices, then colour 1's, ...
+  std::vector<int> color_start;  //!< colours + 1 offsets into vertices
+};
+[[nodiscard]] ColoredOrder color_order(const LevelMesh& level, const std::vector<int>& order);
+
+//! local_sweep in a coloured order, colour by colour, each colour's vertices in parallel (TBB):
+//! a vertex's update reads only its ring, which no other vertex of its colour moves, so the
+//! result equals local_sweep(level, order.vertices, ...) whatever the threads.
+void colored_sweep(const LevelMesh& level, const ColoredOrder& order, std::vector<Vec2>& uv,
+                   int newton_iterations);
+
 //! Anderson acceleration (Walker & Ni 2011; for geometry optimization Peng et al. 2018) of the
 //! local sweeps on one level, beyond the thesis. A sweep in a fixed vertex order is a fixed-point
 //! map G; from the last `depth` differences of G(x) and of the residual f = G(x) - x it mixes

@@ -5,9 +5,13 @@
 
 #include <mercator/error.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -183,31 +187,88 @@ std::size_t level_flips(const LevelMesh& level, const std::vector<Vec2>& uv) {
   return flips;
 }
 
+namespace {
+
+// One visit of *optimize* (thesis 1.3.2): vertex u moved to the minimum of its local energy
+// (Newton in the kernel of its one-ring, Prop. 1.6) if that lowers it. `ring` is scratch space.
+void relax_vertex(const LevelMesh& level, int u, std::vector<Vec2>& uv, int newton_iterations,
+                  std::vector<LocalTri>& ring) {
+  ring.clear();
+  const Vec2 pu = uv[u];
+  for (int k = level.corner_offsets[u]; k < level.corner_offsets[u + 1]; ++k) {
+    const int c = level.corners[k];
+    const int f = c / 3, j = c % 3;
+    const int jv = f * 3 + (j + 1) % 3, jw = f * 3 + (j + 2) % 3;
+    LocalTri t;
+    t.v = uv[level.tris[jv]] - pu;
+    t.w = uv[level.tris[jw]] - pu;
+    t.ca = level.cot[c];
+    t.cb = level.cot[jv];
+    t.cc = level.cot[jw];
+    t.weighted = t.ca != 0.0 || t.cb != 0.0 || t.cc != 0.0;
+    ring.push_back(t);
+  }
+  double before = 0, after = 0;
+  int iterations = 0;
+  const Vec2 x = newton_local(ring.data(), static_cast<int>(ring.size()), newton_iterations, before,
+                              after, iterations);
+  if (after < before) uv[u] = pu + x;
+}
+
+}  // namespace
+
 void local_sweep(const LevelMesh& level, const std::vector<int>& order, std::vector<Vec2>& uv,
                  int newton_iterations) {
   std::vector<LocalTri> ring;
+  for (int u : order)
+    if (level.movable[u]) relax_vertex(level, u, uv, newton_iterations, ring);
+}
+
+ColoredOrder color_order(const LevelMesh& level, const std::vector<int>& order) {
+  // Greedy: each vertex takes the first colour none of its face neighbours has taken yet.
+  std::vector<int> color(static_cast<std::size_t>(level.num_vertices), -1);
+  std::vector<char> taken;
+  int colors = 0;
   for (int u : order) {
-    if (!level.movable[u]) continue;
-    ring.clear();
-    const Vec2 pu = uv[u];
+    taken.assign(static_cast<std::size_t>(colors) + 1, 0);
     for (int k = level.corner_offsets[u]; k < level.corner_offsets[u + 1]; ++k) {
-      const int c = level.corners[k];
-      const int f = c / 3, j = c % 3;
-      const int jv = f * 3 + (j + 1) % 3, jw = f * 3 + (j + 2) % 3;
-      LocalTri t;
-      t.v = uv[level.tris[jv]] - pu;
-      t.w = uv[level.tris[jw]] - pu;
-      t.ca = level.cot[c];
-      t.cb = level.cot[jv];
-      t.cc = level.cot[jw];
-      t.weighted = t.ca != 0.0 || t.cb != 0.0 || t.cc != 0.0;
-      ring.push_back(t);
+      const int f = level.corners[k] / 3;
+      for (int j = 0; j < 3; ++j)
+        if (const int c = color[level.tris[3 * f + j]]; c >= 0) taken[c] = 1;
     }
-    double before = 0, after = 0;
-    int iterations = 0;
-    const Vec2 x = newton_local(ring.data(), static_cast<int>(ring.size()), newton_iterations,
-                                before, after, iterations);
-    if (after < before) uv[u] = pu + x;
+    const int c = static_cast<int>(std::find(taken.begin(), taken.end(), 0) - taken.begin());
+    color[u] = c;
+    colors = std::max(colors, c + 1);
+  }
+  ColoredOrder out;
+  out.color_start.assign(static_cast<std::size_t>(colors) + 1, 0);
+  for (int u : order) ++out.color_start[color[u] + 1];
+  for (int c = 0; c < colors; ++c) out.color_start[c + 1] += out.color_start[c];
+  std::vector<int> next(out.color_start.begin(), out.color_start.end() - 1);
+  out.vertices.resize(order.size());
+  for (int u : order) out.vertices[next[color[u]]++] = u;
+  return out;
+}
+
+void colored_sweep(const LevelMesh& level, const ColoredOrder& order, std::vector<Vec2>& uv,
+                   int newton_iterations) {
+  // A vertex visit costs microseconds (several Newton steps on its ring), so colours from a few
+  // thousand vertices on pay for TBB's fork and join; smaller ones run on this thread.
+  constexpr int kParallelColor = 2000, kGrain = 256;
+  auto relax = [&](int first, const tbb::blocked_range<int>& r) {
+    std::vector<LocalTri> ring;
+    for (int i = r.begin(); i < r.end(); ++i)
+      if (const int u = order.vertices[first + i]; level.movable[u])
+        relax_vertex(level, u, uv, newton_iterations, ring);
+  };
+  for (std::size_t c = 0; c + 1 < order.color_start.size(); ++c) {
+    const int first = order.color_start[c], count = order.color_start[c + 1] - first;
+    if (count < kParallelColor) {
+      relax(first, tbb::blocked_range<int>(0, count));
+    } else {
+      tbb::parallel_for(tbb::blocked_range<int>(0, count, kGrain),
+                        [&](const tbb::blocked_range<int>& r) { relax(first, r); });
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 // Tests of the MIPS optimizers (thesis 1.3): the formulas of Prop. 1.5 / 1.6 against independent
 // computations, the thesis's small examples (Fig. 1.28, eq. 1.25), and the invariants of the
 // optimizers on real disc meshes (no flip ever, E_M never increases, below the harmonic map).
+#include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -20,6 +22,7 @@
 #include <random>
 #include <sstream>
 
+#include "param/mips_detail.hpp"
 #include "test_data.hpp"
 
 namespace mercator {
@@ -468,6 +471,40 @@ TEST(MipsOptimize, AndersonAccelerationClosesTheGapFaster) {
   EXPECT_EQ(plain_accelerated, 0);
   EXPECT_GT(accelerated, 0);
   EXPECT_LT(fast, 0.25 * plain) << "plain gap " << plain << ", accelerated gap " << fast;
+}
+
+// A coloured sweep (large levels, each colour's vertices on all cores) is the serial sweep of
+// thesis 1.3.2 in the coloured order, bit for bit: no two vertices of a colour share a triangle.
+TEST(MipsSweep, ColoredSweepIsTheSerialSweepInColourOrder) {
+  const SurfaceMesh mesh = planar_grid(sanitized() ? 60 : 160, 4);  // 3,721 / 25,921 vertices
+  const std::vector<Vec2> init = initial_map(mesh, Weights::uniform);
+  const FlatMesh flat = flatten(mesh);
+  const mips_detail::LevelMesh level = mips_detail::make_level(
+      flat.num_vertices, flat.triangles, flat.positions, flat.on_boundary, true);
+  std::vector<int> order = level.vertices;
+  std::shuffle(order.begin(), order.end(), std::mt19937(7));
+  const mips_detail::ColoredOrder colored = mips_detail::color_order(level, order);
+  std::vector<int> sorted = colored.vertices, expected = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(sorted, expected);
+  std::vector<int> color(static_cast<std::size_t>(flat.num_vertices), -1);
+  for (std::size_t c = 0; c + 1 < colored.color_start.size(); ++c)
+    for (int i = colored.color_start[c]; i < colored.color_start[c + 1]; ++i)
+      color[colored.vertices[i]] = static_cast<int>(c);
+  for (std::size_t f = 0; f < level.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NE(color[level.tris[3 * f + k]], color[level.tris[3 * f + (k + 1) % 3]]) << f;
+  EXPECT_LE(colored.color_start.size(), 12u);  // greedy on a 6-regular graph: a handful
+
+  std::vector<Vec2> parallel = init, serial = init;
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    mips_detail::colored_sweep(level, colored, parallel, 8);
+    mips_detail::local_sweep(level, colored.vertices, serial, 8);
+  }
+  for (std::size_t v = 0; v < init.size(); ++v) ASSERT_EQ(parallel[v], serial[v]) << v;
+  EXPECT_EQ(mips_detail::level_flips(level, parallel), 0u);
+  EXPECT_LT(mips_detail::level_energy(level, parallel), mips_detail::level_energy(level, init));
 }
 
 TEST(MipsOptimize, SameSeedSameResult) {
