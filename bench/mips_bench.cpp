@@ -4,7 +4,9 @@
 // 0.1% above the best energy found, final E_M, flipped triangles (CGAL's counted by our metrics).
 // Every run is a forked child (its own peak memory, a time cap that kills it); all start from
 // the same mesh in memory (I/O excluded) and the MIPS runs from the same shape-preserving map
-// with circle boundary.
+// with circle boundary, computed in each child before its clock starts: the parent never starts
+// TBB, whose worker threads a forked child would not have (its parallel loops then run on one
+// thread: lion-head-loop2's hierarchical + Newton took 22 s instead of 14 s that way).
 // Usage: bench_mips [data-dir] [out-dir] [max-level] [local-max-seconds] [arap-max-seconds]
 //   max-level 2 adds lion-head Loop-subdivided twice (133k vertices; written to out-dir once);
 //   flat local stops after local-max-seconds (default 120) and is skipped on that mesh (its
@@ -128,11 +130,12 @@ Run in_child(const std::string& name, double cap_seconds, const std::function<vo
 }
 
 // anderson_depth 0: the thesis's plain sweeps ("plain" in the table).
-Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
-             bool finest_newton, double max_seconds, int anderson_depth = 10) {
+Run run_mips(const SurfaceMesh& mesh, MipsOptimizer o, bool finest_newton, double max_seconds,
+             int anderson_depth = 10) {
   const std::string name = to_string(o) + (finest_newton ? " + Newton" : "") +
                            (o != MipsOptimizer::global && anderson_depth == 0 ? " plain" : "");
   return in_child(name, max_seconds + 120.0, [&](Run& run) {
+    const std::vector<Vec2> init = parameterize_linear(mesh).uv;  // shape-preserving, circle
     MipsOptions options;
     options.optimizer = o;
     options.finest_newton = finest_newton;
@@ -251,17 +254,16 @@ int main(int argc, char** argv) {
       "E_M / best | flipped | peak MB |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, mesh] : cases) {
-    const std::vector<Vec2> init = parameterize_linear(mesh).uv;  // shape-preserving, circle
     const bool big = mesh.number_of_faces() > 100000;
     std::vector<Run> runs;
-    runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, true, 600.0));
-    runs.push_back(run_mips(mesh, init, MipsOptimizer::global, false, 600.0));
+    runs.push_back(run_mips(mesh, MipsOptimizer::hierarchical, true, 600.0));
+    runs.push_back(run_mips(mesh, MipsOptimizer::global, false, 600.0));
     for (int depth : {10, 0})
-      runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, false,
-                              big ? local_budget : 600.0, depth));
+      runs.push_back(
+          run_mips(mesh, MipsOptimizer::hierarchical, false, big ? local_budget : 600.0, depth));
     if (!big)
       for (int depth : {10, 0})
-        runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget, depth));
+        runs.push_back(run_mips(mesh, MipsOptimizer::local, false, local_budget, depth));
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs)
       if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);
