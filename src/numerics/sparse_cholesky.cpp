@@ -143,6 +143,20 @@ cholmod_sparse view_lower(const LowerPattern& p, const double* x) {
   return s;
 }
 
+//! visit(i, j, k) for every entry k of a's lower triangle whose row and column both belong to a
+//! subset of the unknowns (local[v] >= 0: v's index in the subset), with i <= j their indices.
+template <class Visit>
+void for_each_entry_within(const LowerPattern& a, const std::vector<int>& local, Visit&& visit) {
+  for (int c = 0; c < a.n; ++c) {
+    const int lc = local[static_cast<size_t>(c)];
+    if (lc < 0) continue;
+    for (int k = a.col_start[static_cast<size_t>(c)]; k < a.col_start[static_cast<size_t>(c) + 1];
+         ++k)
+      if (const int lr = local[static_cast<size_t>(a.row_index[static_cast<size_t>(k)])]; lr >= 0)
+        visit(std::min(lc, lr), std::max(lc, lr), k);
+  }
+}
+
 //! One bordered side M_k: its unknowns (original indices: the side's, then the separator's), the
 //! upper triangle of A restricted to them in that order (each entry's value taken from `source`
 //! in A's lower-triangle values), and CHOLMOD's factor of it, analyzed once.
@@ -232,22 +246,11 @@ class BorderedSide {
     // Two passes over A's entries inside M_k (count per column, then place: flat arrays, no
     // per-column allocation), then each column sorted by row.
     ptr_.assign(static_cast<size_t>(m_) + 1, 0);
-    auto for_each_entry = [&](auto&& visit) {
-      for (int c = 0; c < a.n; ++c) {
-        const int lc = local[static_cast<size_t>(c)];
-        if (lc < 0) continue;
-        for (int k = a.col_start[static_cast<size_t>(c)];
-             k < a.col_start[static_cast<size_t>(c) + 1]; ++k)
-          if (const int lr = local[static_cast<size_t>(a.row_index[static_cast<size_t>(k)])];
-              lr >= 0)
-            visit(std::min(lc, lr), std::max(lc, lr), k);
-      }
-    };
-    for_each_entry([&](int, int j, int) { ++ptr_[static_cast<size_t>(j) + 1]; });
+    for_each_entry_within(a, local, [&](int, int j, int) { ++ptr_[static_cast<size_t>(j) + 1]; });
     for (int j = 0; j < m_; ++j) ptr_[static_cast<size_t>(j) + 1] += ptr_[static_cast<size_t>(j)];
     std::vector<std::pair<int, int>> entries(static_cast<size_t>(ptr_.back()));
     std::vector<int> next(ptr_.begin(), ptr_.end() - 1);
-    for_each_entry([&](int i, int j, int k) {
+    for_each_entry_within(a, local, [&](int i, int j, int k) {
       entries[static_cast<size_t>(next[static_cast<size_t>(j)]++)] = {i, k};
     });
     idx_.resize(entries.size());
@@ -345,16 +348,10 @@ struct SparseCholesky::Impl {
     std::vector<int> sep_local(static_cast<size_t>(n), -1);
     for (int k = 0; k < ns; ++k)
       sep_local[static_cast<size_t>(separator[static_cast<size_t>(k)])] = k;
-    for (int c = 0; c < n; ++c) {
-      const int j = sep_local[static_cast<size_t>(c)];
-      if (j < 0) continue;
-      for (int k = pattern.col_start[static_cast<size_t>(c)];
-           k < pattern.col_start[static_cast<size_t>(c) + 1]; ++k)
-        if (const int i = sep_local[static_cast<size_t>(pattern.row_index[static_cast<size_t>(k)])];
-            i >= 0)
-          a33.emplace_back(k, static_cast<size_t>(std::min(i, j)) * static_cast<size_t>(ns) +
-                                  static_cast<size_t>(std::max(i, j)));
-    }
+    for_each_entry_within(pattern, sep_local, [&](int i, int j, int k) {
+      a33.emplace_back(k,
+                       static_cast<size_t>(i) * static_cast<size_t>(ns) + static_cast<size_t>(j));
+    });
     const std::array<int, 2> first = {0, na}, count = {na, nb};
     on_two_threads([&](int k) {
       std::vector<int> u(perm + first[static_cast<size_t>(k)],
