@@ -257,9 +257,9 @@ class MipsState {
     result_.seconds_per_level[index] += std::chrono::duration<double>(Clock::now() - t0).count();
   }
 
-  // The finest level's Newton optimizer (its Hessian pattern, ordering and symbolic analysis:
-  // about 0.6 s on lion-head-loop2) built on another thread while the coarse levels run: their
-  // Gauss-Seidel sweeps keep one core busy and leave the other idle.
+  // The finest level's Newton optimizer (its Hessian pattern, ordering and symbolic analysis; on
+  // lion-head-loop2 the ordering takes 0.37 s and the analysis 0.17 s) built on another thread
+  // while the coarse levels run, whose Gauss-Seidel sweeps leave a core idle most of the time.
   void prepare_finest_newton() {
     pending_newton_ = std::async(std::launch::async, [this] {
       newton_level_ = std::make_unique<LevelMesh>(make_level(flat_.num_vertices, level_tris_.back(),

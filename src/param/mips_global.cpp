@@ -4,10 +4,9 @@
 // except near convergence, where a step with the previous factor is kept when it gains enough
 // (SparseCholesky: the pattern never changes, so the nested-dissection ordering of the vertex
 // graph and the symbolic analysis are done once; large levels are factored in two halves on two
-// threads); the
-// line search starts at the largest step that flips no triangle (Smith & Schaefer 2015: signed
-// areas are quadratic in the step, so the bound is a root of a quadratic per triangle) and
-// backtracks until E_M decreases.
+// threads); the line search starts at the largest step that flips no triangle (Smith & Schaefer
+// 2015: signed areas are quadratic in the step, so the bound is a root of a quadratic per
+// triangle) and backtracks until E_M decreases.
 #include "param/mips_detail.hpp"
 #include "param/parallel.hpp"
 
@@ -87,7 +86,7 @@ struct GlobalNewton::Impl {
   std::vector<Vec2> trial, dir;
   std::unique_ptr<SparseCholesky> cholesky;  // analyzed on the first factorization
   double shift = 1e-8;
-  bool reusable = false;        // chol holds the factor of a Hessian that gave a decrease
+  bool reusable = false;        // cholesky holds the factor of a Hessian that gave a decrease
   double fresh_decrease = 0.0;  // E_M decrease of the last step with a fresh factor
 
   Impl(const LevelMesh& l, const std::vector<double>& positions) : level(l) {
