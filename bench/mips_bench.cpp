@@ -4,7 +4,7 @@
 // 0.1% above the best energy found, final E_M, flipped triangles (CGAL's counted by our metrics).
 // Every run is a forked child (its own peak memory, a time cap that kills it); all start from
 // the same mesh in memory (I/O excluded) and the MIPS runs from the same shape-preserving map
-// with circle boundary, computed in each child before its clock starts: the parent never starts
+// with circle boundary. That map is computed in a child of its own too: the parent never starts
 // TBB, whose worker threads a forked child would not have (its parallel loops then run on one
 // thread: lion-head-loop2's hierarchical + Newton took 22 s instead of 14 s that way).
 // Usage: bench_mips [data-dir] [out-dir] [max-level] [local-max-seconds] [arap-max-seconds]
@@ -66,7 +66,8 @@ double cpu_seconds_self() {
 //! Runs work() in a child killed after cap_seconds; work fills a Run, sent back through a pipe
 //! as doubles: ok, stopped, seconds, cpu, energy, flips, sweeps, then (t, E) pairs.
 Run in_child(const std::string& name, double cap_seconds, const std::function<void(Run&)>& work) {
-  Run run{name};
+  Run run;
+  run.name = name;
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
   std::fflush(stdout);
@@ -77,7 +78,8 @@ Run in_child(const std::string& name, double cap_seconds, const std::function<vo
     alarm(static_cast<unsigned>(std::ceil(cap_seconds)));
     std::vector<double> out;
     try {
-      Run r{name};
+      Run r;
+      r.name = name;
       const double cpu0 = cpu_seconds_self();
       work(r);
       r.cpu_seconds = cpu_seconds_self() - cpu0;
@@ -130,12 +132,11 @@ Run in_child(const std::string& name, double cap_seconds, const std::function<vo
 }
 
 // anderson_depth 0: the thesis's plain sweeps ("plain" in the table).
-Run run_mips(const SurfaceMesh& mesh, MipsOptimizer o, bool finest_newton, double max_seconds,
-             int anderson_depth = 10) {
+Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
+             bool finest_newton, double max_seconds, int anderson_depth = 10) {
   const std::string name = to_string(o) + (finest_newton ? " + Newton" : "") +
                            (o != MipsOptimizer::global && anderson_depth == 0 ? " plain" : "");
   return in_child(name, max_seconds + 120.0, [&](Run& run) {
-    const std::vector<Vec2> init = parameterize_linear(mesh).uv;  // shape-preserving, circle
     MipsOptions options;
     options.optimizer = o;
     options.finest_newton = finest_newton;
@@ -186,6 +187,21 @@ Run run_arap(const SurfaceMesh& input, double cap_seconds) {
     run.energy = m.mips_energy;  // valid faces only; flipped ones are excluded from E_M
     run.flips = static_cast<double>(m.flipped_triangles);
   });
+}
+
+//! The shape-preserving map with circle boundary, computed in a child process (see the top).
+std::vector<Vec2> initial_map(const SurfaceMesh& mesh) {
+  const std::size_t n = mesh.number_of_vertices();
+  const std::vector<double> xy = bench::run_values_in_child(2 * n, [&] {
+                                   const std::vector<Vec2> uv = parameterize_linear(mesh).uv;
+                                   std::vector<double> out;
+                                   out.reserve(2 * n);
+                                   for (const Vec2& p : uv) out.insert(out.end(), {p.x(), p.y()});
+                                   return out;
+                                 }).values;
+  std::vector<Vec2> uv(n);
+  for (std::size_t v = 0; v < n; ++v) uv[v] = {xy[2 * v], xy[2 * v + 1]};
+  return uv;
 }
 
 double time_to_reach(const Run& r, double target) {
@@ -254,16 +270,17 @@ int main(int argc, char** argv) {
       "E_M / best | flipped | peak MB |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, mesh] : cases) {
+    const std::vector<Vec2> init = initial_map(mesh);
     const bool big = mesh.number_of_faces() > 100000;
     std::vector<Run> runs;
-    runs.push_back(run_mips(mesh, MipsOptimizer::hierarchical, true, 600.0));
-    runs.push_back(run_mips(mesh, MipsOptimizer::global, false, 600.0));
+    runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, true, 600.0));
+    runs.push_back(run_mips(mesh, init, MipsOptimizer::global, false, 600.0));
     for (int depth : {10, 0})
-      runs.push_back(
-          run_mips(mesh, MipsOptimizer::hierarchical, false, big ? local_budget : 600.0, depth));
+      runs.push_back(run_mips(mesh, init, MipsOptimizer::hierarchical, false,
+                              big ? local_budget : 600.0, depth));
     if (!big)
       for (int depth : {10, 0})
-        runs.push_back(run_mips(mesh, MipsOptimizer::local, false, local_budget, depth));
+        runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget, depth));
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs)
       if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);
