@@ -207,7 +207,7 @@ class MipsState {
     while (step()) {
     }
     result_.final_energy = energy_;
-    result_.seconds_total = seconds_ + result_.seconds_hierarchy;
+    result_.seconds_total = seconds_;  // the set-up (hierarchy included) and every step
     if (flat_.on_boundary.size() > 0 && options_.free_boundary) {
       const UvBoundaryCheck check = check_uv_boundary(mesh, uv_);
       if (!check.simple || !check.winding_ok)

@@ -15,6 +15,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -381,10 +382,11 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // The three optimizers find the same minimum (thesis: "optimize yielded the same minimum for
-// various initial values") for two seeds. On lion-head (8.4k vertices) flat local sweeps, even
-// accelerated, stall 0.2-0.6% above the minimum (docs/BENCHMARKS.md), so there lion-head checks
-// the hierarchical optimizer, with local sweeps and with Newton on the finest level, against
-// the global one.
+// various initial values") for two seeds. On lion-head (8.4k vertices) flat local sweeps need
+// thousands of sweeps for that, so there this test checks the hierarchical optimizer, with local
+// sweeps and with Newton on the finest level, against the global one, and
+// MipsLocalOnLionHead checks the local one. Each run's own time (MipsResult::seconds_total)
+// lies within the wall-clock time of the call and covers its hierarchy and levels.
 class MipsAgreement : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
@@ -405,7 +407,14 @@ TEST_P(MipsAgreement, OptimizersEndWithinOneThousandth) {
       EXPECT_LE(p.energy, last * (1 + 1e-12)) << what;
       last = p.energy;
     };
+    const auto start = std::chrono::steady_clock::now();
     const MipsResult r = optimize_mips(mesh, init, o);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LE(r.seconds_total, wall) << what;
+    double parts = r.seconds_hierarchy;
+    for (double s : r.seconds_per_level) parts += s;
+    EXPECT_LE(parts, r.seconds_total * (1 + 1e-9)) << what;
     EXPECT_TRUE(r.converged) << what;
     EXPECT_EQ(measure_distortion(mesh, r.uv).flipped_triangles, 0u) << what;
     EXPECT_NEAR(r.final_energy, reference, 1e-3 * reference) << what;
@@ -438,6 +447,45 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MipsAgreement, ::testing::Values("nefertiti.off
                              if (ch == '-') ch = '_';
                            return n;
                          });
+
+// Flat local sweeps (accelerated, the default) on lion-head reach 0.1% above the global
+// minimum too, for two seeds, with no flip after any sweep and E_M never increasing; that takes
+// 4,900 and 6,500 sweeps (seeds 1 and 2, about a minute each; hierarchical: under 900).
+class MipsLocalOnLionHead : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(MipsLocalOnLionHead, ReachesTheGlobalMinimumWithinOneThousandth) {
+  if (sanitized()) GTEST_SKIP() << "slow when sanitized";
+  const SurfaceMesh mesh = read_off_mesh("lion-head.off");
+  const std::vector<Vec2> init = initial_map(mesh);
+  MipsOptions g;
+  g.optimizer = MipsOptimizer::global;
+  g.tolerance = 1e-9;
+  const double target = optimize_mips(mesh, init, g).final_energy * (1 + 1e-3);
+  MipsOptions o;
+  o.optimizer = MipsOptimizer::local;
+  o.seed = GetParam();
+  o.tolerance = 0.0;
+  o.max_sweeps = 10000;
+  MipsSolver solver(mesh, init, o);
+  double last = solver.energy();
+  int sweeps = 0;
+  while (solver.energy() > target && solver.step()) {
+    ++sweeps;
+    const std::vector<int>& tris = solver.level_triangles();
+    ASSERT_LE(solver.energy(), last * (1 + 1e-12)) << "sweep " << sweeps;
+    last = solver.energy();
+    const std::vector<Vec2>& uv = solver.uv();
+    for (std::size_t f = 0; f < tris.size() / 3; ++f) {
+      const Vec2 a = uv[tris[3 * f]], b = uv[tris[3 * f + 1]], d = uv[tris[3 * f + 2]];
+      ASSERT_GT((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x(), 0.0)
+          << "face " << f << " flipped in sweep " << sweeps;
+    }
+  }
+  EXPECT_LE(solver.energy(), target) << "after " << sweeps << " sweeps";
+  EXPECT_EQ(measure_distortion(mesh, solver.uv()).flipped_triangles, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, MipsLocalOnLionHead, ::testing::Values(1u, 2u));
 
 // Anderson acceleration (MipsOptions::anderson_depth) removes the smooth error that plain
 // sweeps leave: after the same number of flat local sweeps the gap to the minimum is far smaller,

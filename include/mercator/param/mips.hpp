@@ -117,7 +117,7 @@ struct MipsResult {
   bool converged = false;      //!< finest level stopped by the tolerance
   std::vector<std::string> warnings;
   double seconds_hierarchy = 0.0;  //!< building the collapse hierarchy
-  double seconds_total = 0.0;
+  double seconds_total = 0.0;  //!< the optimizer's own time: set-up (hierarchy included), sweeps
 };
 
 namespace detail {
