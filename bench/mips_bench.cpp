@@ -9,10 +9,10 @@
 // thread: lion-head-loop2's hierarchical + Newton took 22 s instead of 14 s that way).
 // Usage: bench_mips [data-dir] [out-dir] [max-level] [local-max-seconds] [arap-max-seconds]
 //   max-level 2 adds lion-head Loop-subdivided twice (133k vertices; written to out-dir once);
-//   flat local stops after local-max-seconds (default 120) and is skipped on that mesh (its
-//   Gauss-Seidel-like sweeps need far more than 30,000 sweeps there), where the thesis's
-//   hierarchical (local sweeps on every level) gets the same budget; CGAL ARAP is killed after
-//   arap-max-seconds (default 600). Writes out-dir/mips-convergence-<mesh>.png: E_M / best - 1
+//   flat local (tolerance 1e-9) stops after local-max-seconds (default 120) and is skipped on
+//   that mesh (its Gauss-Seidel-like sweeps need far more than 30,000 sweeps there), where the
+//   thesis's hierarchical (local sweeps on every level) gets the same budget; CGAL ARAP is
+//   killed after arap-max-seconds (default 600). Writes out-dir/mips-convergence-<mesh>.png: E_M / best - 1
 //   against seconds for each run of ours.
 #include "bench_util.hpp"
 
@@ -43,6 +43,10 @@ using namespace mercator;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+//! Flat local runs on with this tolerance (the default 1e-6 stops it 0.6% above the minimum on
+//! lion-head, where it still gains 1e-8 per sweep after 5,000 sweeps), so that its time to
+//! 0.1% of the best is measured within local-max-seconds.
+constexpr double kLocalTolerance = 1e-9;
 
 struct Run {
   std::string name;
@@ -131,9 +135,10 @@ Run in_child(const std::string& name, double cap_seconds, const std::function<vo
   return run;
 }
 
-// anderson_depth 0: the thesis's plain sweeps ("plain" in the table).
+// anderson_depth 0: the thesis's plain sweeps ("plain" in the table); tolerance < 0: the default.
 Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimizer o,
-             bool finest_newton, double max_seconds, int anderson_depth = 10) {
+             bool finest_newton, double max_seconds, int anderson_depth = 10,
+             double tolerance = -1.0) {
   const std::string name = to_string(o) + (finest_newton ? " + Newton" : "") +
                            (o != MipsOptimizer::global && anderson_depth == 0 ? " plain" : "");
   return in_child(name, max_seconds + 120.0, [&](Run& run) {
@@ -142,6 +147,7 @@ Run run_mips(const SurfaceMesh& mesh, const std::vector<Vec2>& init, MipsOptimiz
     options.finest_newton = finest_newton;
     options.anderson_depth = anderson_depth;
     options.max_sweeps = 1000000;  // the time budget stops flat local, not a sweep count
+    if (tolerance >= 0.0) options.tolerance = tolerance;
     const auto start = std::chrono::steady_clock::now();
     bool stop = false;
     int sweeps = 0;
@@ -280,7 +286,8 @@ int main(int argc, char** argv) {
                               big ? local_budget : 600.0, depth));
     if (!big)
       for (int depth : {10, 0})
-        runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget, depth));
+        runs.push_back(run_mips(mesh, init, MipsOptimizer::local, false, local_budget, depth,
+                                kLocalTolerance));
     double best = std::numeric_limits<double>::infinity();
     for (const Run& r : runs)
       if (r.ok && r.flips == 0.0) best = std::min(best, r.energy);
