@@ -12,8 +12,8 @@
 //   flat local (tolerance 1e-9) stops after local-max-seconds (default 120) and is skipped on
 //   that mesh (its Gauss-Seidel-like sweeps need far more than 30,000 sweeps there), where the
 //   thesis's hierarchical (local sweeps on every level) gets the same budget; CGAL ARAP is
-//   killed after arap-max-seconds (default 600). Writes out-dir/mips-convergence-<mesh>.png: E_M / best - 1
-//   against seconds for each run of ours.
+//   killed after arap-max-seconds (default 600). Writes out-dir/mips-convergence-<mesh>.png:
+//   E_M / best - 1 against seconds for each run of ours.
 #include "bench_util.hpp"
 
 #include <mercator/io/mesh_io.hpp>
