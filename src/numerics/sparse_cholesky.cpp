@@ -7,7 +7,6 @@
 #include <mercator/numerics/sparse_cholesky.hpp>
 
 #include "numerics/cholmod_view.hpp"
-#include "numerics/solver_detail.hpp"
 
 #include <cholmod.h>
 #include <dlfcn.h>
@@ -15,10 +14,10 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -330,6 +329,7 @@ struct SparseCholesky::Impl {
   std::vector<std::pair<int, size_t>> a33;  // separator entries: (value index, dense position)
   std::vector<double> schur;                // Cholesky factor of S (lower, column-major)
   int failed = -1;
+  bool factored = false;  // the last factorize succeeded
   double schur_flops = 0.0;
 
   Impl(LowerPattern p, const NestedDissection& order) : pattern(std::move(p)) {
@@ -383,9 +383,10 @@ double SparseCholesky::flops() const {
 bool SparseCholesky::factorize(const double* values, double shift) {
   Impl& m = *impl_;
   m.failed = -1;
+  m.factored = false;
   if (m.whole) {
     cholmod_sparse a = view_lower(m.pattern, values);
-    if (m.whole->factorize(a, shift)) return true;
+    if (m.whole->factorize(a, shift)) return m.factored = true;
     const cholmod_factor* L = m.whole->factor;
     const auto* perm = static_cast<const int*>(L->Perm);
     m.failed = static_cast<int>(perm ? perm[L->minor] : static_cast<int>(L->minor));
@@ -413,13 +414,18 @@ bool SparseCholesky::factorize(const double* values, double shift) {
     m.schur[static_cast<size_t>(j) * (static_cast<size_t>(ns) + 1)] -= shift;
   int info = 0;
   dpotrf_("L", &ns, m.schur.data(), &ns, &info);
-  if (info == 0) return true;
+  if (info == 0) return m.factored = true;
   m.failed = m.separator[static_cast<size_t>(std::max(info, 1) - 1)];
   return false;
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& B) const {
   const Impl& m = *impl_;
+  if (!m.factored)
+    throw std::logic_error("SparseCholesky::solve: no successful factorize before it");
+  if (B.rows() != m.pattern.n)
+    throw std::logic_error("SparseCholesky::solve: B has " + std::to_string(B.rows()) +
+                           " rows, the matrix " + std::to_string(m.pattern.n));
   if (m.whole) return m.whole->solve(CHOLMOD_A, B);
   // x3 = S^-1 (b3 - sum A3k Akk^-1 bk), then xk = Akk^-1 (bk - Ak3 x3): one forward and one back
   // solve per side.

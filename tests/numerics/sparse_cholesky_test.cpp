@@ -11,6 +11,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <cstdlib>
+#include <stdexcept>
 #include <vector>
 
 namespace {
@@ -69,7 +70,8 @@ int grid_size() {
 }
 
 // Both ways of factoring (whole, split) solve A + shift I to rounding, for several values on the
-// same pattern (the symbolic analysis reused), and survive a failed factorization.
+// same pattern (the symbolic analysis reused), and survive a failed factorization; solve needs
+// a successful one and a right-hand side of the matrix's size.
 TEST(SparseCholesky, SplitAndWholeSolveEveryRefactorization) {
   const SparseMatrix grid = triangulated_grid(grid_size());
   const Eigen::MatrixXd B = random_matrix(2 * grid.rows(), 2, 5);
@@ -79,6 +81,7 @@ TEST(SparseCholesky, SplitAndWholeSolveEveryRefactorization) {
     SparseCholesky cholesky(mercator::lower_pattern(first, nullptr), block_order(grid, split));
     EXPECT_EQ(cholesky.is_split(), split);
     EXPECT_GT(cholesky.flops(), 0.0);
+    EXPECT_THROW((void)cholesky.solve(B), std::logic_error);  // nothing factored yet
     for (const auto& [s, c, shift] :
          {std::tuple{1.0, 0.3, 0.0}, std::tuple{3.0, -1.2, 0.5}, std::tuple{0.6, 1.0, 1e-3}}) {
       const SparseMatrix A = block_matrix(grid, s, c);
@@ -93,8 +96,10 @@ TEST(SparseCholesky, SplitAndWholeSolveEveryRefactorization) {
       EXPECT_FALSE(cholesky.factorize(values.data(), -100.0));
       EXPECT_GE(cholesky.failed_unknown(), 0);
       EXPECT_LT(cholesky.failed_unknown(), A.rows());
+      EXPECT_THROW((void)cholesky.solve(B), std::logic_error);  // no factor to solve with
       ASSERT_TRUE(cholesky.factorize(values.data(), shift));
       EXPECT_LT((cholesky.solve(B) - expected).norm(), 1e-10 * expected.norm());
+      EXPECT_THROW((void)cholesky.solve(B.topRows(3)), std::logic_error);
     }
   }
 }

@@ -49,8 +49,8 @@ class SparseCholesky {
   //! \throw SolverError when CHOLMOD fails otherwise (out of memory).
   [[nodiscard]] bool factorize(const double* values, double shift = 0.0);
 
-  //! X = (A + shift I)^-1 B with the last successful factorization.
-  //! \pre factorize returned true; B.rows() == n.
+  //! X = (A + shift I)^-1 B with the last factorization.
+  //! \throw std::logic_error unless the last factorize returned true and B.rows() == n.
   [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
 
   //! Whether the factorization is split in two halves (see the class comment).
