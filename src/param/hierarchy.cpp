@@ -19,6 +19,18 @@ namespace {
 // Signed area threshold relative to the squared edge lengths: a new triangle thinner than this
 // (in 3D or in the initial map) is not created.
 constexpr double kThin = 1e-10;
+//! A collapse creates no 3D triangle of mean ratio below this, unless the fan it replaces has
+//! one as poor: a sliver's MIPS-optimal parameter triangle is a sliver too, and reinserting the
+//! vertex into a fan with a flat parameter triangle can find no kernel (three_peaks.off, whose
+//! grid rows are straight lines, made such slivers of collinear vertices).
+constexpr double kMinMeanRatio = 0.05;
+
+//! Mean ratio 4 sqrt(3) area / (sum of squared edge lengths): 1 for an equilateral triangle,
+//! 0 for a degenerate one.
+double mean_ratio(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double len2 = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+  return len2 > 0.0 ? 2.0 * std::sqrt(3.0) * (b - a).cross(c - a).norm() / len2 : 0.0;
+}
 
 class Collapser {
  public:
@@ -153,11 +165,14 @@ class Collapser {
           return false;
         }
     }
-    // New triangles [w1, ring[i], ring[i+1]]: thick in 3D, same side as the old ones, and
-    // counter-clockwise in the initial map.
+    // New triangles [w1, ring[i], ring[i+1]]: thick in 3D (kMinMeanRatio), same side as the
+    // old ones, and counter-clockwise in the initial map.
     const int faces = border ? n - 1 : n;
     const Vec3 pv = pos(v), pw1 = pos(w1);
     const Vec2 uw1 = uv_[w1];
+    double min_ratio = kMinMeanRatio;
+    for (int i = 0; i < faces; ++i)
+      min_ratio = std::min(min_ratio, mean_ratio(pv, pos(ring_[i]), pos(ring_[(i + 1) % n])));
     for (int i = 0; i < faces; ++i) {
       const int a = ring_[i], b = ring_[(i + 1) % n];
       if (a == w1 || b == w1) continue;
@@ -167,6 +182,7 @@ class Collapser {
       const double len2 =
           (pa - pw1).squaredNorm() + (pb - pa).squaredNorm() + (pw1 - pb).squaredNorm();
       if (!(n_new.norm() > kThin * len2) || !(n_new.dot(n_old) > 0.0)) return false;
+      if (mean_ratio(pw1, pa, pb) < min_ratio) return false;
       const Vec2 ua = uv_[a], ub = uv_[b];
       const double ulen2 =
           (ua - uw1).squaredNorm() + (ub - ua).squaredNorm() + (uw1 - ub).squaredNorm();

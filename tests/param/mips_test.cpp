@@ -371,6 +371,12 @@ INSTANTIATE_TEST_SUITE_P(
                       DiscCase{"patch-01.off", MipsOptimizer::global},
                       DiscCase{"nefertiti.off", MipsOptimizer::hierarchical, true},
                       DiscCase{"patch-01.off", MipsOptimizer::hierarchical, true},
+                      DiscCase{"mushroom.off", MipsOptimizer::hierarchical},
+                      DiscCase{"mushroom.off", MipsOptimizer::global},
+                      DiscCase{"three_peaks.off", MipsOptimizer::local},
+                      DiscCase{"three_peaks.off", MipsOptimizer::hierarchical},
+                      DiscCase{"three_peaks.off", MipsOptimizer::hierarchical, true},
+                      DiscCase{"three_peaks.off", MipsOptimizer::global},
                       DiscCase{"lion-head.off", MipsOptimizer::global}),
     [](const auto& param_info) {
       std::string name = param_info.param.mesh;
@@ -593,6 +599,36 @@ TEST(MipsHierarchy, LevelsShrinkByAboutAQuarter) {
   const double mean_ratio = std::exp(log_ratio / (r.levels - 1));
   EXPECT_GT(mean_ratio, 1.15);
   EXPECT_LT(mean_ratio, 1.6);
+}
+
+// No level of the hierarchy has a 3D triangle of mean ratio below 0.05 unless the input has one
+// as poor (each collapse keeps that bound). On three_peaks.off, whose grid rows are straight,
+// collapses along a row made slivers of collinear vertices; their MIPS-optimal parameter
+// triangles were slivers too, and a vertex could then not be reinserted.
+TEST(MipsHierarchy, CollapsesMakeNoSlivers) {
+  const SurfaceMesh mesh = read_off_mesh("three_peaks.off");
+  const FlatMesh flat = flatten(mesh);
+  auto ratio = [&](const std::vector<int>& tris, std::size_t f) {
+    const Vec3 a = point(mesh, tris[3 * f]), b = point(mesh, tris[3 * f + 1]),
+               c = point(mesh, tris[3 * f + 2]);
+    const double len2 = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+    return 2.0 * std::sqrt(3.0) * (b - a).cross(c - a).norm() / len2;
+  };
+  double input_worst = 1.0;
+  for (std::size_t f = 0; f < flat.triangles.size() / 3; ++f)
+    input_worst = std::min(input_worst, ratio(flat.triangles, f));
+  ASSERT_GT(input_worst, 0.05);  // so the bound is 0.05 itself
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    mips_detail::Rng rng(seed);
+    const mips_detail::Hierarchy h =
+        mips_detail::build_hierarchy(flat.num_vertices, flat.triangles, flat.positions,
+                                     flat.on_boundary, initial_map(mesh), 64, 64, rng);
+    ASSERT_GE(h.level_tris.size(), 4u);
+    for (std::size_t level = 0; level < h.level_tris.size(); ++level)
+      for (std::size_t f = 0; f < h.level_tris[level].size() / 3; ++f)
+        ASSERT_GE(ratio(h.level_tris[level], f), 0.05)
+            << "seed " << seed << " level " << level << " face " << f;
+  }
 }
 
 // Fig. 1.32: keeping the MIPS boundary and solving the interior harmonically gives a slightly
