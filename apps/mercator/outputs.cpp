@@ -29,7 +29,7 @@ double convergence_fraction(double residual, double tolerance) {
   return std::clamp(std::log(residual) / std::log(tolerance), 0.0, 1.0);
 }
 
-void warn_if_not_bijective(const DistortionMetrics& m) {
+void warn_if_not_bijective(const DistortionMetrics& m, const std::string& fix) {
   if (m.bijective) return;
   std::string what;
   if (m.flipped_triangles > 0) {
@@ -40,9 +40,7 @@ void warn_if_not_bijective(const DistortionMetrics& m) {
   }
   if (!m.boundary_simple)
     what += std::string(what.empty() ? "" : " and ") + "a self-intersecting boundary";
-  warn("the map is not bijective: " + what +
-       "; use a convex-combination method (shape-preserving, mean-value, chord) with a convex "
-       "boundary (circle, square)");
+  warn("the map is not bijective: " + what + "; " + fix);
 }
 
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,

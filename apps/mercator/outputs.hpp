@@ -19,8 +19,15 @@ double seconds_since(std::chrono::steady_clock::time_point start);
 //! Progress of an iterative solve from its residual: log-scale from 1 down to the tolerance.
 double convergence_fraction(double residual, double tolerance);
 
-//! Prints a warning naming the flipped faces / boundary self-intersection when not bijective.
-void warn_if_not_bijective(const DistortionMetrics& metrics);
+//! The fix warn_if_not_bijective suggests by default.
+inline constexpr const char* kConvexCombinationFix =
+    "use a convex-combination method (shape-preserving, mean-value, chord) with a convex boundary "
+    "(circle, square)";
+
+//! Prints a warning naming the flipped faces / boundary self-intersection when not bijective,
+//! and `fix`.
+void warn_if_not_bijective(const DistortionMetrics& metrics,
+                           const std::string& fix = kConvexCombinationFix);
 
 //! Writes the mesh with per-vertex UVs; for OBJ also OUT.mtl and a checkerboard OUT-checker.png
 //! (unless texture is false). Write failures become ExitError{kIOFailure}.

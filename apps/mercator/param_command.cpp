@@ -210,7 +210,11 @@ int run_param(const ParamArgs& a) {
   const double seconds_total = seconds_since(start);
 
   const DistortionMetrics metrics = measure_distortion(read.mesh, param.uv);
-  warn_if_not_bijective(metrics);
+  // The harmonic interior (Fig. 1.32) can flip where cotangent weights are negative (Fig. 1.11).
+  warn_if_not_bijective(metrics, a.interior.empty()
+                                     ? kConvexCombinationFix
+                                     : "drop --interior harmonic: its cotangent weights can be "
+                                       "negative and flip triangles (thesis Fig. 1.11)");
   if (!param.stats.converged)
     warn(a.solver + " did not converge in " + std::to_string(param.stats.iterations) +
          " iterations (residual " + std::to_string(param.stats.residual) +

@@ -208,6 +208,21 @@ TEST(CliParamMips, LowersTheEnergyWithoutFlipsAndTracesIt) {
   EXPECT_TRUE(std::filesystem::exists(dir / "energy.png"));
 }
 
+// three_peaks.off has negative cotangent weights: its harmonic interior on the MIPS boundary
+// flips triangles. The report says so, and the warning names the option to drop.
+TEST(CliParamMips, FlippingHarmonicInteriorIsReportedWithItsFix) {
+  const std::filesystem::path dir = scratch_dir("param-mips-interior");
+  const CliRun r =
+      run_cli({"param", mesh_path("three_peaks.off").string(), "-o", (dir / "uv.obj").string(),
+               "--method", "mips", "--interior", "harmonic", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["metrics"]["bijective"].get<bool>());
+  EXPECT_GT(j["metrics"]["flipped_triangles"].get<int>(), 0);
+  EXPECT_NE(r.err.find("not bijective"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("drop --interior harmonic"), std::string::npos) << r.err;
+}
+
 TEST(CliParamMips, MipsOnlyOptionsNeedMips) {
   const std::filesystem::path dir = scratch_dir("param-mips-bad");
   const std::string mesh = mesh_path("nefertiti.off").string();
