@@ -167,6 +167,9 @@ struct Umfpack {
                     "condition) in every connected component");
 }
 
+//! A solve by UMFPACK whose relative residual exceeds this is redone with iterative refinement.
+constexpr double kRefineAbove = 1e-12;
+
 //! UMFPACK LU; returns false (result untouched) when UMFPACK itself fails, e.g. out of memory.
 bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveResult& result,
                    double& rcond) {
@@ -204,12 +207,23 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveR
   Eigen::MatrixXd x(B.rows(), B.cols());
   std::vector<int> wi(static_cast<size_t>(n));
   std::vector<double> w(static_cast<size_t>(5) * static_cast<size_t>(n));
+  // Without UMFPACK's iterative refinement first (by default up to two steps, each with a
+  // residual and a backward-error estimate): the convex-combination systems need none (lion-head
+  // loop2, mean value: relative residual 4.4e-15 against 2.3e-15, solve 0.06 s against 0.30 s).
+  // A column whose residual is not small is solved again with refinement.
+  const double default_refinement = control[UMFPACK_IRSTEP];
   for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    status = umfpack_di_wsolve(UMFPACK_A, ap, ai, ax, x.col(c).data(), B.col(c).data(), um.numeric,
-                               control, info, wi.data(), w.data());
-    if (status == UMFPACK_WARNING_singular_matrix)
-      throw_singular_lu(A, "UMFPACK found a zero pivot");
-    if (status != UMFPACK_OK) return false;
+    for (const double steps : {0.0, default_refinement}) {
+      control[UMFPACK_IRSTEP] = steps;
+      status = umfpack_di_wsolve(UMFPACK_A, ap, ai, ax, x.col(c).data(), B.col(c).data(),
+                                 um.numeric, control, info, wi.data(), w.data());
+      if (status == UMFPACK_WARNING_singular_matrix)
+        throw_singular_lu(A, "UMFPACK found a zero pivot");
+      if (status != UMFPACK_OK) return false;
+      if (steps > 0.0 ||
+          (B.col(c) - A * x.col(c)).norm() <= kRefineAbove * (B.col(c).norm() + 1e-300))
+        break;
+    }
   }
   result.x = std::move(x);
   result.stats.method = "umfpack";
