@@ -455,8 +455,11 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MipsAgreement, ::testing::Values("nefertiti.off
                          });
 
 // Flat local sweeps (accelerated, the default) on lion-head reach 0.1% above the global
-// minimum too, for two seeds, with no flip after any sweep and E_M never increasing; that takes
-// 4,900 and 6,500 sweeps (seeds 1 and 2, about a minute each; hierarchical: under 900).
+// minimum too, for two seeds, with no flip after any sweep and E_M never increasing. That took
+// 7,449 and 8,736 sweeps (seeds 1 and 2, 1.5-2 minutes each; hierarchical: under 900), and
+// 4,909 and 6,535 from a start map that differed only in its last bits (UMFPACK's solve with
+// iterative refinement): the accelerated sweeps' history is that sensitive, so the cap leaves
+// room (BLAS kernels differ between CPUs).
 class MipsLocalOnLionHead : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(MipsLocalOnLionHead, ReachesTheGlobalMinimumWithinOneThousandth) {
@@ -471,7 +474,7 @@ TEST_P(MipsLocalOnLionHead, ReachesTheGlobalMinimumWithinOneThousandth) {
   o.optimizer = MipsOptimizer::local;
   o.seed = GetParam();
   o.tolerance = 0.0;
-  o.max_sweeps = 10000;
+  o.max_sweeps = 30000;
   MipsSolver solver(mesh, init, o);
   double last = solver.energy();
   int sweeps = 0;
