@@ -457,9 +457,9 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MipsAgreement, ::testing::Values("nefertiti.off
 // Flat local sweeps (accelerated, the default) on lion-head reach 0.1% above the global
 // minimum too, for two seeds, with no flip after any sweep and E_M never increasing. That took
 // 7,449 and 8,736 sweeps (seeds 1 and 2, 1.5-2 minutes each; hierarchical: under 900), and
-// 4,909 and 6,535 from a start map that differed only in its last bits (UMFPACK's solve with
-// iterative refinement): the accelerated sweeps' history is that sensitive, so the cap leaves
-// room (BLAS kernels differ between CPUs).
+// 4,909 and 6,535 from the start map of UMFPACK's solve with iterative refinement (a rounding
+// difference): the accelerated sweeps' history is that sensitive, so the cap leaves room (BLAS
+// kernels differ between CPUs).
 class MipsLocalOnLionHead : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(MipsLocalOnLionHead, ReachesTheGlobalMinimumWithinOneThousandth) {
