@@ -84,6 +84,17 @@ std::vector<Vec2> initial_map(const SurfaceMesh& mesh, Weights w = Weights::shap
   return parameterize_linear(mesh, o).uv;
 }
 
+// Triangles of `tris` that are not counter-clockwise in uv.
+std::size_t flipped(const std::vector<int>& tris, const std::vector<Vec2>& uv) {
+  std::size_t flips = 0;
+  for (std::size_t f = 0; f < tris.size() / 3; ++f) {
+    const Vec2 e1 = uv[tris[3 * f + 1]] - uv[tris[3 * f]],
+               e2 = uv[tris[3 * f + 2]] - uv[tris[3 * f]];
+    if (!(e1.x() * e2.y() - e1.y() * e2.x() > 0)) ++flips;
+  }
+  return flips;
+}
+
 Vec3 point(const SurfaceMesh& mesh, int v) {
   const Point3& p = mesh.point(Vertex(v));
   return {p.x(), p.y(), p.z()};
@@ -332,15 +343,8 @@ TEST_P(MipsOnDiscs, NoFlipsMonotoneAndBelowHarmonic) {
   int steps = 0;
   while (solver.step()) {
     ++steps;
-    const std::vector<int>& tris = solver.level_triangles();
-    const std::vector<Vec2>& uv = solver.uv();
-    std::size_t flips = 0;
-    for (std::size_t f = 0; f < tris.size() / 3; ++f) {
-      const Vec2 a = uv[tris[3 * f]], b = uv[tris[3 * f + 1]], d = uv[tris[3 * f + 2]];
-      const Vec2 e1 = b - a, e2 = d - a;
-      if (!(e1.x() * e2.y() - e1.y() * e2.x() > 0)) ++flips;
-    }
-    ASSERT_EQ(flips, 0u) << c.mesh << " level " << solver.level() << " step " << steps;
+    ASSERT_EQ(flipped(solver.level_triangles(), solver.uv()), 0u)
+        << c.mesh << " level " << solver.level() << " step " << steps;
     if (solver.level() == level) {
       EXPECT_LE(solver.energy(), last * (1 + 1e-12)) << c.mesh << " step " << steps;
     }
@@ -480,15 +484,9 @@ TEST_P(MipsLocalOnLionHead, ReachesTheGlobalMinimumWithinOneThousandth) {
   int sweeps = 0;
   while (solver.energy() > target && solver.step()) {
     ++sweeps;
-    const std::vector<int>& tris = solver.level_triangles();
     ASSERT_LE(solver.energy(), last * (1 + 1e-12)) << "sweep " << sweeps;
     last = solver.energy();
-    const std::vector<Vec2>& uv = solver.uv();
-    for (std::size_t f = 0; f < tris.size() / 3; ++f) {
-      const Vec2 a = uv[tris[3 * f]], b = uv[tris[3 * f + 1]], d = uv[tris[3 * f + 2]];
-      ASSERT_GT((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x(), 0.0)
-          << "face " << f << " flipped in sweep " << sweeps;
-    }
+    ASSERT_EQ(flipped(solver.level_triangles(), solver.uv()), 0u) << "sweep " << sweeps;
   }
   EXPECT_LE(solver.energy(), target) << "after " << sweeps << " sweeps";
   EXPECT_EQ(measure_distortion(mesh, solver.uv()).flipped_triangles, 0u);
