@@ -141,6 +141,25 @@ struct Hierarchy {
 std::size_t reinsert(const LevelMesh& fine, const std::vector<CollapseRecord>& records,
                      std::vector<Vec2>& uv);
 
+//! The Hessian of E_2 = |J|_F^2 / det J (Cor. 1.4) in the entries (a, b, c, d) of the Jacobian
+//! J = [a b; c d], det J > 0, in closed form (an isotropic energy's eigensystem, Smith, de Goes &
+//! Kim 2019): with the singular values s1 >= s2 of J, the twist and flip directions are
+//! eigenvectors of eigenvalues -(s1 - s2)^2 / det^2 and (s1 + s2)^2 / det^2, and on the conformal
+//! and anticonformal directions the Hessian is the 2 x 2 Hessian of s1/s2 + s2/s1 in (s1, s2),
+//! rotated by 45 degrees. The four directions are orthonormal.
+struct JacobianHessian {
+  Eigen::Vector4d twist, flip, conformal, anticonformal;
+  double twist_value = 0.0, flip_value = 0.0;
+  Eigen::Matrix2d scaling;  //!< on (conformal, anticonformal)
+  //! The 4 x 4 matrix.
+  [[nodiscard]] Eigen::Matrix4d matrix() const;
+};
+//! `absolute`: every eigenvalue replaced by its absolute value, the positive definite
+//! modification that global Newton factors (Chen et al. 2024: on lion-head-loop2 it needs 5 fresh
+//! iterations where clamping the negative eigenvalues to 0 needs 6-9).
+[[nodiscard]] JacobianHessian jacobian_hessian(double a, double b, double c, double d,
+                                               bool absolute);
+
 //! Projected Newton on E_M over all movable vertices (global optimizer).
 class GlobalNewton {
  public:

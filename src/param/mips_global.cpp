@@ -1,6 +1,7 @@
 // Global optimizer: projected Newton on E_M (eq. 1.23) over all movable vertices. Per-triangle
-// Hessians are taken in the space of the Jacobian J (E_2 = ||J||_F^2 / det J, Cor. 1.4), projected
-// to positive semi-definite there and pulled back; one sparse Cholesky factorization per iteration,
+// Hessians are taken in the space of the Jacobian J (E_2 = ||J||_F^2 / det J, Cor. 1.4), made
+// positive definite there by the absolute values of their closed-form eigenvalues
+// (jacobian_hessian) and pulled back; one sparse Cholesky factorization per iteration,
 // except near convergence, where a step with the previous factor is kept when it gains enough
 // (SparseCholesky: the pattern never changes, so the nested-dissection ordering of the vertex
 // graph and the symbolic analysis are done once; large levels are factored in two halves on two
@@ -14,7 +15,6 @@
 #include <mercator/numerics/ordering.hpp>
 #include <mercator/numerics/sparse_cholesky.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
@@ -28,7 +28,6 @@
 namespace mercator::mips_detail {
 namespace {
 
-using Matrix4d = Eigen::Matrix4d;
 using Vector4d = Eigen::Vector4d;
 using param_detail::parallel_range;
 using param_detail::parallel_sum;
@@ -37,8 +36,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 //! (SparseCholesky's split).
 constexpr int kSplitVertices = 20000;
 //! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
-//! of the last fresh Newton step's decrease (it costs about a fifth of a fresh step).
-constexpr double kReuseShare = 0.25;
+//! of the last fresh Newton step's decrease: it costs about a tenth of a fresh step (0.09-0.12 s
+//! against 1.0-1.4 s on lion-head-loop2), and a fresh step near the minimum gains less than
+//! the last one did. With 0.25 the loop2 run took one more fresh step (5 against 4) and ended
+//! 8e-10 instead of 9e-7 above the minimum.
+constexpr double kReuseShare = 0.1;
 //! Steps with the previous factor are tried only once the last fresh step decreased E_M by less
 //! than this relative amount: before that the Hessian changes too much between steps (on
 //! lion-head-loop2 a stale factor gained 2-12% of the fresh step's decrease there, 19-200% after).
@@ -64,6 +66,55 @@ double first_root(double s0, double s1, double s2) {
 }
 
 }  // namespace
+
+JacobianHessian jacobian_hessian(double a, double b, double c, double d, bool absolute) {
+  // J = conformal part Q R + anticonformal part, Q = (s1 + s2) / 2, R = (s1 - s2) / 2.
+  const double ce = 0.5 * (a + d), ch = 0.5 * (c - b);  // conformal [ce -ch; ch ce]
+  const double af = 0.5 * (a - d), ag = 0.5 * (b + c);  // anticonformal [af ag; ag -af]
+  const double q = std::hypot(ce, ch), r = std::hypot(af, ag);
+  const double s1 = q + r, s2 = q - r, det = s1 * s2;
+  JacobianHessian h;
+  const double rq = 1.0 / (std::sqrt(2.0) * q);
+  h.conformal = Vector4d(ce, -ch, ch, ce) * rq;
+  h.twist = Vector4d(-ch, -ce, ce, -ch) * rq;
+  // At s1 = s2 the anticonformal plane is one eigenspace: any orthonormal pair of it will do.
+  if (r > 0.0) {
+    const double ra = 1.0 / (std::sqrt(2.0) * r);
+    h.anticonformal = Vector4d(af, ag, ag, -af) * ra;
+    h.flip = Vector4d(-ag, af, af, ag) * ra;
+  } else {
+    h.anticonformal = Vector4d(1, 0, 0, -1) / std::sqrt(2.0);
+    h.flip = Vector4d(0, 1, 1, 0) / std::sqrt(2.0);
+  }
+  h.twist_value = -4.0 * r * r / (det * det);
+  h.flip_value = 4.0 * q * q / (det * det);
+  // Hessian of s1/s2 + s2/s1 in (s1, s2), on the directions (conformal +- anticonformal) / sqrt 2.
+  const double p11 = 2.0 * s2 / (s1 * s1 * s1), p22 = 2.0 * s1 / (s2 * s2 * s2);
+  const double p12 = -(1.0 / (s1 * s1) + 1.0 / (s2 * s2));
+  Eigen::Matrix2d m;
+  m << 0.5 * (p11 + p22) + p12, 0.5 * (p11 - p22), 0.5 * (p11 - p22), 0.5 * (p11 + p22) - p12;
+  if (absolute) {
+    h.twist_value = std::abs(h.twist_value);
+    h.flip_value = std::abs(h.flip_value);
+    // |M| of a symmetric 2 x 2 with eigenvalues mean +- root: M if det M >= 0 (and the mean is
+    // positive), else (mean M - det M I) / root.
+    const double mean = 0.5 * m.trace(), det_m = m.determinant();
+    if (det_m < 0.0) {
+      m = (mean * m - det_m * Eigen::Matrix2d::Identity()) / std::sqrt(mean * mean - det_m);
+    } else if (mean < 0.0) {
+      m = -m;
+    }
+  }
+  h.scaling = m;
+  return h;
+}
+
+Eigen::Matrix4d JacobianHessian::matrix() const {
+  Eigen::Matrix<double, 4, 2> basis;
+  basis << conformal, anticonformal;
+  return twist_value * twist * twist.transpose() + flip_value * flip * flip.transpose() +
+         basis * scaling * basis.transpose();
+}
 
 struct GlobalNewton::Impl {
   const LevelMesh& level;
@@ -203,30 +254,27 @@ struct GlobalNewton::Impl {
     const Vector4d dd(d, -c, -b, a);
     const Vector4d ge = (2.0 * x - e * dd) / det;
     // Pull back: d J_rc / d uv_k[r] = G(k, c); J index 2 r + c, variable index 2 k + r.
-    double* fg = &face_grad[6 * static_cast<std::size_t>(f)];
-    for (int k = 0; k < 3; ++k)
-      for (int r = 0; r < 2; ++r)
-        fg[2 * k + r] = ge[2 * r] * g[2 * k] + ge[2 * r + 1] * g[2 * k + 1];
+    auto pull_back = [g](const Vector4d& q, double* out) {
+      for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 2; ++r)
+          out[2 * k + r] = q[2 * r] * g[2 * k] + q[2 * r + 1] * g[2 * k + 1];
+    };
+    pull_back(ge, &face_grad[6 * static_cast<std::size_t>(f)]);
     if (wanted != Derivatives::hessian) return e;
-    Matrix4d hd = Matrix4d::Zero();
-    hd(0, 3) = hd(3, 0) = 1.0;
-    hd(1, 2) = hd(2, 1) = -1.0;
-    Matrix4d h =
-        (2.0 * Matrix4d::Identity() - dd * ge.transpose() - ge * dd.transpose() - e * hd) / det;
-    Eigen::SelfAdjointEigenSolver<Matrix4d> eig(h);
-    Vector4d lambda = eig.eigenvalues();
-    for (int i = 0; i < 4; ++i) lambda[i] = std::max(lambda[i], 0.0);
-    h = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-    Eigen::Matrix<double, 4, 6> bmat = Eigen::Matrix<double, 4, 6>::Zero();
-    for (int k = 0; k < 3; ++k)
-      for (int r = 0; r < 2; ++r) {
-        bmat(2 * r, 2 * k + r) = g[2 * k];
-        bmat(2 * r + 1, 2 * k + r) = g[2 * k + 1];
-      }
-    const Eigen::Matrix<double, 6, 6> fh = bmat.transpose() * h * bmat;
+    // The modified Hessian, sum of lambda_i q_i q_i^T over the J-space eigenvectors, pulled back
+    // as sum of lambda_i (B^T q_i)(B^T q_i)^T.
+    const JacobianHessian h = jacobian_hessian(a, b, c, d, true);
+    double tw[6], fl[6], co[6], an[6];
+    pull_back(h.twist, tw);
+    pull_back(h.flip, fl);
+    pull_back(h.conformal, co);
+    pull_back(h.anticonformal, an);
+    const double s00 = h.scaling(0, 0), s01 = h.scaling(0, 1), s11 = h.scaling(1, 1);
     double* out = &face_hess[21 * static_cast<std::size_t>(f)];
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j <= i; ++j) *out++ = fh(i, j);
+      for (int j = 0; j <= i; ++j)
+        *out++ = h.twist_value * tw[i] * tw[j] + h.flip_value * fl[i] * fl[j] +
+                 s00 * co[i] * co[j] + s01 * (co[i] * an[j] + an[i] * co[j]) + s11 * an[i] * an[j];
     return e;
   }
 
@@ -363,11 +411,11 @@ struct GlobalNewton::Impl {
   }
 
   // One iteration. Near convergence (kReuseBelow) it first tries the factor of the last Hessian
-  // (a gradient pass and two triangular solves, about a fifth of a fresh iteration's cost on
+  // (a gradient pass and two triangular solves, about a tenth of a fresh iteration's cost on
   // lion-head-loop2: the numeric factorization dominates) and keeps that step while it gains at
   // least kReuseShare of the last fresh step's decrease; otherwise it factors the Hessian at the
   // current point and steps with it, so an iteration that ends on a stale-factor step gained at
-  // least a quarter of a fresh step's decrease before the caller's stopping rule judges it.
+  // least a tenth of a fresh step's decrease before the caller's stopping rule judges it.
   double iterate(std::vector<Vec2>& uv) {
     if (num_vars == 0) return energy(uv);
     double e = 0.0;

@@ -12,6 +12,7 @@
 #include <mercator/param/mips.hpp>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -171,6 +172,51 @@ TEST(MipsLocal, Proposition16MatchesFiniteDifferences) {
     }
     EXPECT_LE((t.hessian - hess).norm(), 1e-6 * std::max(1.0, hess.norm()))
         << "triangle " << tested;
+  }
+}
+
+// The closed-form eigensystem of the Hessian of E_2(J) = |J|_F^2 / det J (global Newton's
+// per-face Hessian) against second central differences of E_2 and against a numerical
+// eigen-decomposition, on random Jacobians and on exactly and nearly conformal ones (s1 = s2,
+// where the anticonformal eigenvectors are a free choice).
+TEST(MipsGlobal, ClosedFormHessianOfE2MatchesFiniteDifferencesAndEigenSolver) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  auto e2 = [](const Eigen::Vector4d& x) { return x.squaredNorm() / (x[0] * x[3] - x[1] * x[2]); };
+  std::vector<Eigen::Vector4d> jacobians = {{1, 0, 0, 1}, {0.3, -2, 2, 0.3}, {1, 1e-9, 0, 1}};
+  while (jacobians.size() < 1000) {
+    const Eigen::Vector4d x(u(rng), u(rng), u(rng), u(rng));
+    if (x[0] * x[3] - x[1] * x[2] > 0.05) jacobians.push_back(x);
+  }
+  for (const Eigen::Vector4d& x : jacobians) {
+    const mips_detail::JacobianHessian exact =
+        mips_detail::jacobian_hessian(x[0], x[1], x[2], x[3], false);
+    Eigen::Matrix4d basis;
+    basis << exact.twist, exact.flip, exact.conformal, exact.anticonformal;
+    EXPECT_LE((basis.transpose() * basis - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+    EXPECT_LE(exact.twist_value, 0.0);
+    EXPECT_GT(exact.flip_value, 0.0);
+    const Eigen::Matrix4d h = exact.matrix();
+    // The step scales with the smaller singular value (about det J / |J|): E_2 varies on that
+    // scale.
+    const double step = 1e-3 * (x[0] * x[3] - x[1] * x[2]) / x.norm();
+    Eigen::Matrix4d fd;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const Eigen::Vector4d a = Eigen::Vector4d::Unit(i) * step;
+        const Eigen::Vector4d b = Eigen::Vector4d::Unit(j) * step;
+        fd(i, j) =
+            (e2(x + a + b) - e2(x + a - b) - e2(x - a + b) + e2(x - a - b)) / (4 * step * step);
+      }
+    EXPECT_LE((h - fd).norm(), 1e-5 * h.norm()) << x.transpose();
+    // The absolute-value modification equals |lambda| of a numerical eigen-decomposition.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(h);
+    const Eigen::Matrix4d expected = eig.eigenvectors() *
+                                     eig.eigenvalues().cwiseAbs().asDiagonal() *
+                                     eig.eigenvectors().transpose();
+    const Eigen::Matrix4d modified =
+        mips_detail::jacobian_hessian(x[0], x[1], x[2], x[3], true).matrix();
+    EXPECT_LE((modified - expected).norm(), 1e-10 * expected.norm()) << x.transpose();
   }
 }
 
