@@ -79,7 +79,7 @@ LinearParamOptions linear_options(const ParamArgs& a) {
     if (o.solver.kind == SolverKind::direct)
       throw ExitError{kBadInput,
                       "--convergence needs an iterative --solver (jacobi, gauss-seidel, "
-                      "sor, cg, pcg, bicg, bicgstab)"};
+                      "sor, cg, pcg, bicg, bicgstab, amg)"};
     o.solver.record_trace = true;
     o.trace_error = true;
   }
@@ -272,7 +272,7 @@ Command add_param_command(CLI::App& parent) {
   app->add_option("--corner-rule", a->corner_rule, "angle | distance (corner choice)")
       ->capture_default_str();
   app->add_option("--solver", a->solver,
-                  "direct | jacobi | gauss-seidel | sor | cg | pcg | bicg | bicgstab")
+                  "direct | jacobi | gauss-seidel | sor | cg | pcg | bicg | bicgstab | amg")
       ->capture_default_str();
   app->add_option("--omega", a->omega, "SOR relaxation parameter in (0, 2)")->capture_default_str();
   app->add_option("--tolerance", a->tolerance,

@@ -657,6 +657,7 @@ Outcome run_method(const System& s, const SolverOptions& options, Monitor& monit
     case SolverKind::bicgstab:
       return run_bicgstab<K>(s, options, monitor, x);
     case SolverKind::direct:
+    case SolverKind::amg:
       break;
   }
   throw InputError("solve_iterative: not an iterative solver");

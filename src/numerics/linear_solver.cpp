@@ -2,6 +2,7 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/linear_solver.hpp>
 
+#include "numerics/amg.hpp"
 #include "numerics/solver_detail.hpp"
 
 #include <array>
@@ -13,7 +14,7 @@ namespace mercator {
 
 namespace {
 
-constexpr std::array<std::pair<SolverKind, const char*>, 8> kSolverNames = {{
+constexpr std::array<std::pair<SolverKind, const char*>, 9> kSolverNames = {{
     {SolverKind::direct, "direct"},
     {SolverKind::jacobi, "jacobi"},
     {SolverKind::gauss_seidel, "gauss-seidel"},
@@ -22,6 +23,7 @@ constexpr std::array<std::pair<SolverKind, const char*>, 8> kSolverNames = {{
     {SolverKind::pcg, "pcg"},
     {SolverKind::bicg, "bicg"},
     {SolverKind::bicgstab, "bicgstab"},
+    {SolverKind::amg, "amg"},
 }};
 
 //! True when the row indices of every column are strictly ascending.
@@ -182,6 +184,7 @@ LinearSolveResult solve_linear(const SparseMatrix& A_in, const Eigen::MatrixXd& 
   if (options.symmetric) check_symmetric(*A, rows);
 
   if (options.kind == SolverKind::direct) return numerics_detail::solve_direct(*A, B, options);
+  if (options.kind == SolverKind::amg) return numerics_detail::solve_amg(*A, rows, B, options, x0);
   return numerics_detail::solve_iterative(*A, rows, B, options, x0);
 }
 

@@ -128,7 +128,8 @@ TEST(SolverNames, RoundTripAndCliNames) {
       {SolverKind::cg, "cg"},
       {SolverKind::pcg, "pcg"},
       {SolverKind::bicg, "bicg"},
-      {SolverKind::bicgstab, "bicgstab"}};
+      {SolverKind::bicgstab, "bicgstab"},
+      {SolverKind::amg, "amg"}};
   for (const auto& [kind, name] : expected) {
     EXPECT_EQ(to_string(kind), name);
     EXPECT_EQ(solver_kind_from_string(name), kind);
@@ -160,7 +161,7 @@ TEST(TinyExact, SymmetricThreeByThreeAllSolvers) {
   const SparseMatrix A = dense_to_sparse(M);
   for (SolverKind kind :
        {SolverKind::direct, SolverKind::jacobi, SolverKind::gauss_seidel, SolverKind::sor,
-        SolverKind::cg, SolverKind::pcg, SolverKind::bicg, SolverKind::bicgstab}) {
+        SolverKind::cg, SolverKind::pcg, SolverKind::bicg, SolverKind::bicgstab, SolverKind::amg}) {
     SolverOptions o;
     o.kind = kind;
     o.symmetric = true;
@@ -369,7 +370,7 @@ TEST_F(UniformGrid, EverySolverReachesTheDirectSolution) {
   const double omega_opt = 2.0 / (1.0 + std::sin(std::numbers::pi * h));
   for (SolverKind kind :
        {SolverKind::jacobi, SolverKind::gauss_seidel, SolverKind::sor, SolverKind::cg,
-        SolverKind::pcg, SolverKind::bicg, SolverKind::bicgstab}) {
+        SolverKind::pcg, SolverKind::bicg, SolverKind::bicgstab, SolverKind::amg}) {
     const auto r = run(*grid_, kind, true, omega_opt);
     EXPECT_TRUE(r.stats.converged) << to_string(kind);
     EXPECT_EQ(r.stats.method, to_string(kind));
@@ -463,6 +464,46 @@ TEST(Iterative, PcgBeatsCgOnStronglyVaryingDiagonal) {
       << "cg " << c.stats.iterations << " pcg " << p.stats.iterations;
 }
 
+// ------------------------------------------------------------------ multigrid (beyond the thesis)
+
+//! Multigrid's promise: the iteration count does not grow with the grid (PCG's grows like the
+//! grid's side, sqrt of the condition number), for the symmetric system (CG) and for the
+//! row-normalized convex-combination system (BiCGSTAB), with strongly varying weights too.
+TEST(Amg, IterationsDoNotGrowWithTheGrid) {
+  for (const bool symmetric : {true, false}) {
+    std::vector<int> amg, pcg;
+    for (const int m : {40, 160}) {
+      const Grid g = symmetric ? varying_grid(m) : row_normalized(varying_grid(m));
+      const Eigen::MatrixXd exact = reference_solution(g.A, g.B, symmetric);
+      const auto a = run(g, SolverKind::amg, symmetric);
+      EXPECT_TRUE(a.stats.converged) << m;
+      EXPECT_LT(a.stats.residual, 1e-12) << m;
+      EXPECT_LT(rel_diff(a.x, exact), 1e-8) << m;
+      amg.push_back(a.stats.iterations);
+      pcg.push_back(
+          run(g, symmetric ? SolverKind::pcg : SolverKind::bicgstab, symmetric).stats.iterations);
+    }
+    EXPECT_LE(amg[1], amg[0] + amg[0] / 2 + 2) << "symmetric " << symmetric;
+    EXPECT_LT(amg[1], 40) << "symmetric " << symmetric;
+    EXPECT_GT(pcg[1], 2 * pcg[0]) << "symmetric " << symmetric;
+    EXPECT_LT(5 * amg[1], pcg[1]) << "symmetric " << symmetric;
+  }
+}
+
+//! With a trace (lockstep columns) the result is the parallel one's, and the trace's error
+//! starts at 1 and ends near 0.
+TEST(Amg, TraceRunsTheSameIterations) {
+  const Grid g = varying_grid(60);
+  const Eigen::MatrixXd exact = reference_solution(g.A, g.B, true);
+  const auto plain = run(g, SolverKind::amg, true);
+  const auto traced = run(g, SolverKind::amg, true, 1.9, &exact);
+  EXPECT_EQ(plain.stats.iterations, traced.stats.iterations);
+  EXPECT_EQ((plain.x - traced.x).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_EQ(traced.stats.trace.size(), static_cast<std::size_t>(traced.stats.iterations) + 1);
+  EXPECT_DOUBLE_EQ(traced.stats.trace.front().error, 1.0);
+  EXPECT_LT(traced.stats.trace.back().error, 1e-9);
+}
+
 // ------------------------------------------------------------------ iterative, eq. 1.15
 
 TEST(Iterative, ConvexCombinationSystemAllApplicableSolvers) {
@@ -471,8 +512,9 @@ TEST(Iterative, ConvexCombinationSystemAllApplicableSolvers) {
   const double h = 1.0 / 51;
   const double omega = 2.0 / (1.0 + std::sin(std::numbers::pi * h));
   int jacobi = 0, gs = 0, sor = 0;
-  for (SolverKind kind : {SolverKind::direct, SolverKind::jacobi, SolverKind::gauss_seidel,
-                          SolverKind::sor, SolverKind::bicg, SolverKind::bicgstab}) {
+  for (SolverKind kind :
+       {SolverKind::direct, SolverKind::jacobi, SolverKind::gauss_seidel, SolverKind::sor,
+        SolverKind::bicg, SolverKind::bicgstab, SolverKind::amg}) {
     const auto r = run(g, kind, false, omega);
     EXPECT_TRUE(r.stats.converged) << to_string(kind);
     EXPECT_LT(r.stats.residual, 1e-12) << to_string(kind);
@@ -597,6 +639,17 @@ TEST(Preconditions, EveryDocumentedThrow) {
   EXPECT_THROW((void)solve_linear(c.A, c.B, o), InputError);
   o.kind = SolverKind::direct;
   EXPECT_THROW((void)solve_linear(c.A, c.B, o), InputError);
+  // amg's smoother divides by the diagonal
+  o = {};
+  o.kind = SolverKind::amg;
+  Eigen::MatrixXd swap(2, 2);
+  swap << 0, 1, 1, 0;
+  try {
+    (void)solve_linear(dense_to_sparse(swap), Eigen::MatrixXd::Ones(2, 1), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("A(0, 0) = 0; amg"), std::string::npos) << e.what();
+  }
   // omega outside (0, 2)
   o = {};
   o.kind = SolverKind::sor;

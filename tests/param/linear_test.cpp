@@ -183,6 +183,29 @@ TEST(Solvers, IterativeSolversReachTheDirectSolutionInTheThesisOrder) {
   EXPECT_LT(max_distance(sp_it.uv, sp_direct.uv), 1e-8);
 }
 
+//! Multigrid (beyond the thesis) reaches the direct solution on every weight family of a real
+//! mesh, harmonic (cotangent weights, some negative) and the non-symmetric convex combinations
+//! included, in far fewer iterations than PCG.
+TEST(Solvers, AmgReachesTheDirectSolutionForEveryWeight) {
+  const SurfaceMesh m = testing::load(testing::sanitized() ? "nefertiti.off" : "lion-head.off");
+  for (const Weights w :
+       {Weights::uniform, Weights::harmonic, Weights::mean_value, Weights::shape_preserving}) {
+    LinearParamOptions o{.weights = w, .boundary = BoundaryMap::circle};
+    const Parameterization direct = parameterize_linear(m, o);
+    o.solver.kind = SolverKind::amg;
+    o.solver.tolerance = 1e-12;
+    const Parameterization amg = parameterize_linear(m, o);
+    EXPECT_TRUE(amg.stats.converged) << to_string(w);
+    EXPECT_LT(max_distance(amg.uv, direct.uv), 1e-8) << to_string(w);
+    EXPECT_LT(amg.stats.iterations, 60) << to_string(w);
+    if (is_symmetric(w)) {
+      o.solver.kind = SolverKind::pcg;
+      EXPECT_GT(parameterize_linear(m, o).stats.iterations, 4 * amg.stats.iterations)
+          << to_string(w);
+    }
+  }
+}
+
 TEST(Solvers, TraceErrorStartsAtOneAndDecreases) {
   const SurfaceMesh m = testing::load("nefertiti.off");
   LinearParamOptions o{.weights = Weights::harmonic, .boundary = BoundaryMap::circle};

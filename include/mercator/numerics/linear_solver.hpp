@@ -24,6 +24,9 @@ enum class SolverKind {
   pcg,           //!< CG with the diagonal preconditioner M = diag(A) (Prop. 1.4)
   bicg,          //!< biconjugate gradients (non-symmetric), M = diag(A) (identity for eq. 1.15)
   bicgstab,      //!< stabilized BiCG (van der Vorst), right-preconditioned with M = diag(A)
+  //! beyond the thesis: CG (symmetric) or BiCGSTAB preconditioned by one V-cycle of smoothed
+  //! aggregation algebraic multigrid (Vanek, Mandel & Brezina 1996)
+  amg,
 };
 
 //! Name as used on the command line ("gauss-seidel", ...); and the inverse.
@@ -61,7 +64,7 @@ struct SolveStats {
   int iterations = 0;  //!< 1 for a direct solve; iterative: until the last column converged
   double residual = 0.0;  //!< true ||B - A X||_F / ||B||_F of the returned X
   bool converged = false;
-  double seconds_factorize = 0.0;  //!< symbolic + numeric factorization (direct)
+  double seconds_factorize = 0.0;  //!< symbolic + numeric factorization (direct), set-up (amg)
   double seconds_solve = 0.0;      //!< triangular solves or iterations
   std::vector<ConvergenceSample> trace;
 };
