@@ -490,6 +490,33 @@ TEST(Amg, IterationsDoNotGrowWithTheGrid) {
   }
 }
 
+//! A matrix without off-diagonal entries cannot be coarsened: small ones go to the dense
+//! coarsest level, large ones get a clear error instead of a huge dense factorization.
+TEST(Amg, UncoarsenableMatrixIsSolvedWhenSmallAndRefusedWhenLarge) {
+  SolverOptions o;
+  o.kind = SolverKind::amg;
+  o.symmetric = true;
+  for (const int n : {1000, 5000}) {
+    SparseMatrix d(n, n);
+    d.setIdentity();
+    d *= 2.0;
+    const Eigen::MatrixXd b = Eigen::MatrixXd::Ones(n, 2);
+    if (n < 3000) {
+      const auto r = solve_linear(d, b, o);
+      EXPECT_LT((r.x - 0.5 * b).cwiseAbs().maxCoeff(), 1e-14);
+      continue;
+    }
+    try {
+      (void)solve_linear(d, b, o);
+      FAIL();
+    } catch (const SolverError& e) {
+      EXPECT_NE(std::string(e.what()).find("stalled at 5000 unknowns; use --solver direct"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 //! With a trace (lockstep columns) the result is the parallel one's, and the trace's error
 //! starts at 1 and ends near 0.
 TEST(Amg, TraceRunsTheSameIterations) {
