@@ -383,14 +383,12 @@ LinearSolveResult solve_amg(const SparseMatrix& A, const RowMajorMatrix& rows,
   const auto t1 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(A.rows()), k = static_cast<int>(B.cols());
   const double bnorm = B.norm() > 0.0 ? B.norm() : 1.0;
+  const std::vector<double> thresholds2 = residual_thresholds2(B, options.tolerance);
   std::vector<AmgColumn> columns;
   columns.reserve(static_cast<std::size_t>(k));
-  for (int c = 0; c < k; ++c) {
-    const double bc = B.col(c).norm();
-    const double t = options.tolerance * (bc > 0.0 ? bc : bnorm);
-    columns.emplace_back(amg, rows, B.col(c).data(), x0 ? x0->col(c).data() : nullptr, t * t,
-                         options.symmetric);
-  }
+  for (int c = 0; c < k; ++c)
+    columns.emplace_back(amg, rows, B.col(c).data(), x0 ? x0->col(c).data() : nullptr,
+                         thresholds2[static_cast<std::size_t>(c)], options.symmetric);
   auto run = [&](AmgColumn& column) {
     while (!column.done() && column.iterations() < options.max_iterations) column.step();
   };
@@ -438,19 +436,11 @@ LinearSolveResult solve_amg(const SparseMatrix& A, const RowMajorMatrix& rows,
   result.stats.seconds_solve = seconds_since(t1);
 
   result.x.resize(n, k);
-  double sum = 0.0;
-  bool converged = true;
   for (int c = 0; c < k; ++c) {
     result.x.col(c) = Eigen::Map<const Eigen::VectorXd>(columns[c].x().data(), n);
     result.stats.iterations = std::max(result.stats.iterations, columns[c].iterations());
-    const double rc2 = (B.col(c) - A * result.x.col(c)).squaredNorm();
-    sum += rc2;
-    const double bc = B.col(c).norm();
-    const double t = options.tolerance * (bc > 0.0 ? bc : bnorm);
-    converged = converged && rc2 <= t * t;
   }
-  result.stats.residual = std::sqrt(sum) / bnorm;
-  result.stats.converged = converged && std::isfinite(sum);
+  check_iterative_solution(A, B, result.x, thresholds2, result.stats);
   return result;
 }
 

@@ -723,12 +723,7 @@ LinearSolveResult solve_iterative(const SparseMatrix& A, const RowMajorMatrix& r
   // Stopping thresholds per column: relative to ||b_c|| (to ||B||_F for a zero column).
   const double bnorm = B.norm();
   s.bnorm = bnorm > 0.0 ? bnorm : 1.0;
-  s.threshold2.resize(static_cast<size_t>(s.k));
-  for (int c = 0; c < s.k; ++c) {
-    const double bc = B.col(c).norm();
-    const double t = options.tolerance * (bc > 0.0 ? bc : s.bnorm);
-    s.threshold2[static_cast<size_t>(c)] = t * t;
-  }
+  s.threshold2 = residual_thresholds2(B, options.tolerance);
 
   LinearSolveResult result;
   result.stats.method = to_string(kind);
@@ -759,15 +754,7 @@ LinearSolveResult solve_iterative(const SparseMatrix& A, const RowMajorMatrix& r
   result.x = deinterleave(x.data(), s.n, s.k);
 
   // Final check on the true residual (Krylov recursions drift from it).
-  double sum = 0.0;
-  bool converged = true;
-  for (int c = 0; c < s.k; ++c) {
-    const double rc2 = (B.col(c) - A * result.x.col(c)).squaredNorm();
-    sum += rc2;
-    converged = converged && rc2 <= s.threshold2[static_cast<size_t>(c)];
-  }
-  result.stats.residual = std::sqrt(sum) / s.bnorm;
-  result.stats.converged = converged && std::isfinite(sum);
+  check_iterative_solution(A, B, result.x, s.threshold2, result.stats);
   return result;
 }
 

@@ -197,6 +197,32 @@ double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
   return bnorm > 0.0 ? rnorm / bnorm : rnorm;
 }
 
+std::vector<double> residual_thresholds2(const Eigen::MatrixXd& B, double tolerance) {
+  const double bnorm = B.norm() > 0.0 ? B.norm() : 1.0;
+  std::vector<double> t2(static_cast<std::size_t>(B.cols()));
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    const double bc = B.col(c).norm();
+    const double t = tolerance * (bc > 0.0 ? bc : bnorm);
+    t2[static_cast<std::size_t>(c)] = t * t;
+  }
+  return t2;
+}
+
+void check_iterative_solution(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                              const Eigen::MatrixXd& X, const std::vector<double>& thresholds2,
+                              SolveStats& stats) {
+  double sum = 0.0;
+  bool converged = true;
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    const double rc2 = (B.col(c) - A * X.col(c)).squaredNorm();
+    sum += rc2;
+    converged = converged && rc2 <= thresholds2[static_cast<std::size_t>(c)];
+  }
+  const double bnorm = B.norm() > 0.0 ? B.norm() : 1.0;
+  stats.residual = std::sqrt(sum) / bnorm;
+  stats.converged = converged && std::isfinite(sum);
+}
+
 }  // namespace numerics_detail
 
 }  // namespace mercator

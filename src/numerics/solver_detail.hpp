@@ -31,6 +31,16 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
 [[nodiscard]] double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                        const Eigen::MatrixXd& X);
 
+//! Per column c: (tolerance * (||b_c||, or ||B||_F for a zero column, or 1 when B = 0))^2, the
+//! squared residual an iterative solve must reach.
+[[nodiscard]] std::vector<double> residual_thresholds2(const Eigen::MatrixXd& B, double tolerance);
+
+//! The true residual of an iterative solution X into stats: residual = ||B - A X||_F / ||B||_F,
+//! converged = every column within its threshold (residual_thresholds2) and all finite.
+void check_iterative_solution(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                              const Eigen::MatrixXd& X, const std::vector<double>& thresholds2,
+                              SolveStats& stats);
+
 //! Direct solve (CHOLMOD supernodal Cholesky when options.symmetric, else UMFPACK with an
 //! Eigen::SparseLU fallback). A is compressed with sorted columns.
 //! \throw SolverError when A is singular (or, when symmetric, not positive definite).
