@@ -8,7 +8,6 @@
 
 #include <SuiteSparse_config.h>
 #include <cholmod.h>
-#include <dlfcn.h>
 #include <sys/mman.h>
 #include <umfpack.h>
 
@@ -60,21 +59,6 @@ void* huge_page_calloc(size_t count, size_t size) {
   void* p = huge_page_malloc(bytes);
   if (p) std::memset(p, 0, bytes);
   return p;
-}
-
-//! Turns off the OpenMP loops inside CHOLMOD's supernodal factorization for the calling thread.
-//! They fork CHOLMOD_OMP_NUM_THREADS (4) threads per supernode for copies and scatters; on two
-//! cores those threads spin and wait on futexes more than they work: the numeric factorization of
-//! the 534k-unknown lion-head Laplacian took 3.0-3.4 s with them and 1.95-2.2 s without
-//! (nested-dissection ordering; AMD: 4.0 s and 2.4-2.6 s). Looked up at run time: a CHOLMOD
-//! built without OpenMP has no libgomp, and then there is nothing to turn off. The setting is
-//! per thread in libgomp (a thread without an OpenMP task writes its own copy), so every thread
-//! that factorizes calls this.
-void serial_cholmod_loops_in_this_thread() {
-  using SetLevels = void (*)(int);
-  static const auto set_max_active_levels =
-      reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
-  if (set_max_active_levels) set_max_active_levels(0);  // 0 active levels: every region serial
 }
 
 //! Systems from this many unknowns on are ordered by our nested dissection, smaller ones by
@@ -284,7 +268,22 @@ void prepare_sparse_direct_runtime() {
     SuiteSparse_config.malloc_func = numerics_detail::huge_page_malloc;
     SuiteSparse_config.calloc_func = numerics_detail::huge_page_calloc;
   });
-  numerics_detail::serial_cholmod_loops_in_this_thread();
 }
 
 }  // namespace mercator
+
+//! The OpenMP runtime's entry for `#pragma omp parallel`, the only one CHOLMOD calls (with
+//! omp_get_num_threads and omp_get_thread_num): defined here, it takes precedence over libgomp's
+//! for the whole process (the executable comes first in the dynamic linker's search), and every
+//! region runs on the calling thread as a team of one. CHOLMOD forks CHOLMOD_OMP_NUM_THREADS (4)
+//! threads per supernode for copies and scatters; on two cores those threads waited on futexes
+//! more than they worked (the numeric factorization of the 534k-unknown lion-head Laplacian:
+//! 3.0-3.4 s with them, 1.95-2.2 s serial). Serial through libgomp (omp_set_max_active_levels(0)),
+//! each region still costs a team set-up and a futex wake system call, about 9 per supernode: the
+//! numeric factorization of the 33k-unknown lion-head-loop1 Laplacian (3,791 supernodes) took
+//! 0.14-0.16 s that way and 0.06-0.08 s with this definition. Nothing else in the process uses
+//! OpenMP (TBB runs our threads, OpenBLAS its own pthreads).
+extern "C" void GOMP_parallel(void (*region)(void*), void* data, unsigned /*num_threads*/,
+                              unsigned /*flags*/) {
+  region(data);
+}

@@ -283,25 +283,27 @@ SparseMatrix neumann_laplacian(int m) {
   return A;
 }
 
-// CHOLMOD's OpenMP loops fork threads per supernode; the runtime set-up makes them serial in
-// every thread that factorizes (libgomp keeps the setting per thread), here the main thread and
-// a second one. Skipped where CHOLMOD is built without OpenMP (no libgomp in the process).
-TEST(Direct, RuntimeSetupMakesCholmodOpenMpLoopsSerialPerThread) {
-  using GetLevels = int (*)();
-  const auto get_levels =
-      reinterpret_cast<GetLevels>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels"));
-  if (!get_levels) GTEST_SKIP() << "no OpenMP runtime in this process";
-  int before_in_thread = -1, after_in_thread = -1;
-  std::thread other([&] {
-    before_in_thread = get_levels();
-    mercator::prepare_sparse_direct_runtime();
-    after_in_thread = get_levels();
-  });
-  other.join();
-  EXPECT_GT(before_in_thread, 0);
-  EXPECT_EQ(after_in_thread, 0);
-  mercator::prepare_sparse_direct_runtime();
-  EXPECT_EQ(get_levels(), 0);
+extern "C" void GOMP_parallel(void (*region)(void*), void* data, unsigned num_threads,
+                              unsigned flags);
+
+// CHOLMOD's OpenMP regions (`#pragma omp parallel`) run serially on the calling thread: the
+// dynamic linker resolves GOMP_parallel, for CHOLMOD too, to the library's definition and not
+// libgomp's (whose serial regions still cost a futex system call each).
+TEST(Direct, CholmodOpenMpRegionsRunOnTheCallingThread) {
+  EXPECT_EQ(dlsym(RTLD_DEFAULT, "GOMP_parallel"), reinterpret_cast<void*>(&GOMP_parallel));
+  struct Region {
+    int calls = 0;
+    std::thread::id thread;
+  } region;
+  GOMP_parallel(
+      [](void* data) {
+        auto& r = *static_cast<Region*>(data);
+        ++r.calls;
+        r.thread = std::this_thread::get_id();
+      },
+      &region, 4, 0);
+  EXPECT_EQ(region.calls, 1);
+  EXPECT_EQ(region.thread, std::this_thread::get_id());
   // A factorization still gives the exact answer of a 2 x 2 system afterwards.
   SparseMatrix A(2, 2);
   A.insert(0, 0) = 4.0;
