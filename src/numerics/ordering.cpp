@@ -92,25 +92,29 @@ class Bisector {
 
   enum class Outcome { separated, disconnected, no_separator };
 
-  //! Fills side (size n). disconnected: side = A for the component of vertex 0, B for the rest,
-  //! no separator. no_separator: the graph is (nearly) a clique.
-  Outcome bisect(std::vector<Side>& side) {
+  //! Fills side (size n). disconnected: side = A for the component of the first BFS's root, B
+  //! for the rest, no separator. no_separator: the graph is (nearly) a clique. `peripheral`: a
+  //! vertex known to lie at one end of the graph (an end of the parent's split), or -1.
+  Outcome bisect(std::vector<Side>& side, int peripheral = -1) {
     side.assign(size(), kPartB);
     side_ = &side;
     // Two far-apart vertices r, s (pseudo-peripheral: r farthest from vertex 0, s farthest
     // from r), then the cheaper separator of two: a level of the BFS from r (George & Liu's
     // level structure) or a level of d_r - d_s (a "bisector" of r and s, which crosses the
-    // domain across its long direction where the former is a circular arc around r).
-    int r = -1, s = -1;
+    // domain across its long direction where the former is a circular arc around r). A given
+    // peripheral vertex is r, which saves the first of the three searches.
+    int r = peripheral, s = -1;
     const int n = g_.n;
-    const int count = bfs(0, dist_s_, r);
+    const bool given = r >= 0;
+    const int count = given ? bfs(r, dist_r_, s) : bfs(0, dist_s_, r);
     if (count < n) {
       for (int k = 0; k < count; ++k)
         side[static_cast<size_t>(queue_[static_cast<size_t>(k)])] = kPartA;
       return Outcome::disconnected;
     }
-    bfs(r, dist_r_, s);
+    if (!given) bfs(r, dist_r_, s);
     if (dist_r_[static_cast<size_t>(s)] < 3) return Outcome::no_separator;
+    ends_ = {r, s};
     int ignored = -1;
     bfs(s, dist_s_, ignored);
     for (int v = 0; v < n; ++v)
@@ -140,6 +144,10 @@ class Bisector {
     if (opt_.refinement_passes > 0) refine(na, nb, ns);
     return Outcome::separated;
   }
+
+  //! After a separated bisection: r (in part A unless the refinement moved it) and s (in B
+  //! unless moved), the two far-apart vertices it started from; each is at one end of its part.
+  [[nodiscard]] std::pair<int, int> ends() const { return ends_; }
 
  private:
   [[nodiscard]] size_t size() const { return static_cast<size_t>(g_.n); }
@@ -379,6 +387,7 @@ class Bisector {
   std::vector<int> queue_, dist_r_, dist_s_, key_, low_, low_other_, stamp_of_, locked_;
   std::vector<int> count_a_, count_b_, hist_, sep_diff_, pulled_;
   std::vector<std::pair<int, int>> moves_;  // (vertex, first index in pulled_)
+  std::pair<int, int> ends_{-1, -1};
   int stamp_ = 0;
 };
 
@@ -427,6 +436,7 @@ class Dissector {
     Graph graph;
     std::vector<int> ids;  //!< global id of each vertex of graph
     int lo = 0;            //!< its vertices go to perm_[lo, lo + graph.n)
+    int peripheral = -1;   //!< a vertex at one end of graph (local id), -1 if none known
   };
 
   //! Parts from this size on are split in parallel with their sibling.
@@ -441,14 +451,30 @@ class Dissector {
       }
       std::vector<Side> side;
       const double min_share = top_a_ == 0 ? opt_.first_split_min_share : kMinShare;
-      if (Bisector(g, opt_, min_share).bisect(side) == Bisector::Outcome::no_separator) {
+      Bisector bisector(g, opt_, min_share);
+      const Bisector::Outcome outcome = bisector.bisect(side, task.peripheral);
+      if (outcome == Bisector::Outcome::no_separator) {
         order_leaf(task.ids, task.lo);
         return;
       }
-      std::vector<int> scratch(static_cast<size_t>(g.n));
+      const auto [r, s] =
+          outcome == Bisector::Outcome::separated ? bisector.ends() : std::pair<int, int>{-1, -1};
       Task a, b;
-      induced_subgraph(g, task.ids, side, kPartA, scratch, a.graph, a.ids);
-      induced_subgraph(g, task.ids, side, kPartB, scratch, b.graph, b.ids);
+      const auto split_part = [&](Side which, int end, Task& part) {
+        std::vector<int> local(static_cast<size_t>(g.n));
+        induced_subgraph(g, task.ids, side, which, local, part.graph, part.ids);
+        if (end >= 0 && side[static_cast<size_t>(end)] == which)
+          part.peripheral = local[static_cast<size_t>(end)];
+      };
+      if (g.n >= 2 * kParallelPart) {  // both copies at once
+        tbb::task_group group;
+        group.run([&] { split_part(kPartA, r, a); });
+        split_part(kPartB, s, b);
+        group.wait();
+      } else {
+        split_part(kPartA, r, a);
+        split_part(kPartB, s, b);
+      }
       a.lo = task.lo;
       b.lo = task.lo + a.graph.n;
       int at = b.lo + b.graph.n;  // the separator: after both parts
