@@ -1,7 +1,11 @@
 // Linear parameterizations, mercator vs CGAL 5.5 Surface_mesh_parameterization, same meshes, same
 // run: uniform (Barycentric_mapping), harmonic (Discrete_conformal_map), mean value
 // (Mean_value_coordinates), all with the arc-length circle boundary. In-process times (file I/O
-// excluded), medians, peak memory per run (forked child), and E_M of both results.
+// excluded), medians, peak memory per run (forked child), and E_M of both results. Each child
+// reads its mesh itself (before its clock starts): a parent holding the meshes would hand every
+// child its pages copy-on-write, which slowed the 33k-vertex runs by a third (0.16-0.22 s against
+// 0.27-0.29 s for harmonic with the 534k-vertex mesh resident in the parent) and counted the
+// parent's memory in each child's peak.
 // Usage: bench_param [data-dir] [out-dir] [max-level]
 #include "bench_util.hpp"
 
@@ -28,8 +32,8 @@ namespace {
 using Border = SMP::Circular_border_arc_length_parameterizer_3<SurfaceMesh>;
 
 template <class Parameterizer>
-std::pair<double, double> run_cgal(const SurfaceMesh& input) {
-  SurfaceMesh mesh = input;
+std::pair<double, double> run_cgal(const fs::path& file) {
+  SurfaceMesh mesh = read_mesh(file).mesh;
   auto uvmap = mesh.add_property_map<Vertex, Kernel::Point_2>("v:uv").first;
   const auto start = std::chrono::steady_clock::now();
   Halfedge border;  // a disc has one border: any border halfedge
@@ -46,7 +50,8 @@ std::pair<double, double> run_cgal(const SurfaceMesh& input) {
   return {seconds, measure_distortion(mesh, uv).mips_energy};
 }
 
-std::pair<double, double> run_ours(const SurfaceMesh& mesh, Weights w) {
+std::pair<double, double> run_ours(const fs::path& file, Weights w) {
+  const SurfaceMesh mesh = read_mesh(file).mesh;
   LinearParamOptions o;
   o.weights = w;
   o.boundary = BoundaryMap::circle;
@@ -56,14 +61,26 @@ std::pair<double, double> run_ours(const SurfaceMesh& mesh, Weights w) {
   return {seconds, measure_distortion(mesh, p.uv).mips_energy};
 }
 
-SurfaceMesh load_or_subdivide(const fs::path& data, const fs::path& out, int level) {
-  if (level == 0) return read_mesh(data / "lion-head.off").mesh;
+//! The lion-head mesh Loop-subdivided `level` times: its file, written to `out` on first use
+//! (by a child, so that this process never holds a mesh).
+fs::path subdivided(const fs::path& data, const fs::path& out, int level) {
+  if (level == 0) return data / "lion-head.off";
   const fs::path cached = out / ("lion-head-loop" + std::to_string(level) + ".off");
-  if (fs::exists(cached)) return read_mesh(cached).mesh;
-  SurfaceMesh m = read_mesh(data / "lion-head.off").mesh;
-  (void)loop_subdivide(m, {.levels = level});
-  write_mesh(cached, m);
-  return m;
+  if (!fs::exists(cached))
+    (void)bench::run_values_in_child(0, [&] {
+      SurfaceMesh m = read_mesh(data / "lion-head.off").mesh;
+      (void)loop_subdivide(m, {.levels = level});
+      write_mesh(cached, m);
+      return std::vector<double>{};
+    });
+  return cached;
+}
+
+std::size_t vertex_count(const fs::path& file) {
+  return static_cast<std::size_t>(bench::run_values_in_child(1, [&] {
+                                    return std::vector<double>{
+                                        double(read_mesh(file).mesh.number_of_vertices())};
+                                  }).values[0]);
 }
 
 }  // namespace
@@ -75,43 +92,43 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   struct Case {
     std::string name;
-    SurfaceMesh mesh;
+    fs::path file;
   };
   std::vector<Case> cases;
-  cases.push_back({"nefertiti", read_mesh(data / "nefertiti.off").mesh});
+  cases.push_back({"nefertiti", data / "nefertiti.off"});
   for (int level = 0; level <= max_level; ++level)
     cases.push_back({level == 0 ? "lion-head" : "lion-head loop" + std::to_string(level),
-                     load_or_subdivide(data, out, level)});
+                     subdivided(data, out, level)});
 
   std::printf(
       "| mesh | vertices | method | mercator s | CGAL s | speed-up | mercator MB | CGAL MB "
       "| E_M mercator | E_M CGAL | rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
-    const bool huge = c.mesh.number_of_vertices() > 200000;
+    const std::size_t vertices = vertex_count(c.file);
+    const bool huge = vertices > 200000;
     const int ours_runs = huge ? 3 : 5, cgal_runs = huge ? 1 : 3;
     const std::pair<Weights, std::string> methods[] = {{Weights::uniform, "uniform"},
                                                        {Weights::harmonic, "harmonic"},
                                                        {Weights::mean_value, "mean-value"}};
     for (const auto& [w, name] : methods) {
-      const bench::Sample ours = bench::median_of(ours_runs, [&] { return run_ours(c.mesh, w); });
+      const bench::Sample ours = bench::median_of(ours_runs, [&] { return run_ours(c.file, w); });
       bench::Sample cgal;
       if (w == Weights::uniform)
         cgal = bench::median_of(cgal_runs, [&] {
-          return run_cgal<SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+          return run_cgal<SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, Border>>(c.file);
         });
       else if (w == Weights::harmonic)
         cgal = bench::median_of(cgal_runs, [&] {
-          return run_cgal<SMP::Discrete_conformal_map_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+          return run_cgal<SMP::Discrete_conformal_map_parameterizer_3<SurfaceMesh, Border>>(c.file);
         });
       else
         cgal = bench::median_of(cgal_runs, [&] {
-          return run_cgal<SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, Border>>(c.mesh);
+          return run_cgal<SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, Border>>(c.file);
         });
       std::printf("| %s | %zu | %s | %.4f | %.4f | %.1fx | %.0f | %.0f | %.8g | %.8g | %.1e |\n",
-                  c.name.c_str(), std::size_t(c.mesh.number_of_vertices()), name.c_str(),
-                  ours.seconds, cgal.seconds, cgal.seconds / ours.seconds, ours.peak_rss_mb,
-                  cgal.peak_rss_mb, ours.value, cgal.value,
-                  std::abs(ours.value - cgal.value) / cgal.value);
+                  c.name.c_str(), vertices, name.c_str(), ours.seconds, cgal.seconds,
+                  cgal.seconds / ours.seconds, ours.peak_rss_mb, cgal.peak_rss_mb, ours.value,
+                  cgal.value, std::abs(ours.value - cgal.value) / cgal.value);
       std::fflush(stdout);
     }
   }
