@@ -53,7 +53,7 @@ struct BoundaryOptions {
   CornerRule corner_rule = CornerRule::angle;  //!< square / rectangle only
   //! square / rectangle: four boundary vertex ids, overriding corner_rule (any order; they are
   //! sorted along the loop). Must be empty for the other maps.
-  std::vector<int> corners;
+  std::vector<int> corners{};
 };
 
 struct BoundaryParameterization {

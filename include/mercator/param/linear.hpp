@@ -19,8 +19,8 @@ struct LinearParamOptions {
   Weights weights = Weights::shape_preserving;  //!< thesis 1.2.4
   BoundaryMap boundary = BoundaryMap::circle;   //!< thesis 1.2.5
   CornerRule corner_rule = CornerRule::angle;   //!< square / rectangle only
-  std::vector<int> corners;  //!< square / rectangle: four boundary vertex ids, overrides the rule
-  SolverOptions solver;      //!< thesis 1.2.6; `symmetric` is set by the method
+  std::vector<int> corners{};  //!< square / rectangle: four boundary vertex ids, overrides the rule
+  SolverOptions solver{};      //!< thesis 1.2.6; `symmetric` is set by the method
   //! Iterative solvers: also compute the direct solution to trace the error e(k)/e(0).
   bool trace_error = false;
 };
