@@ -75,10 +75,12 @@ bool wants_nested_dissection(const SparseMatrix& A) {
   return choice == "nd" || (choice != "amd" && A.rows() >= kNestedDissectionMin);
 }
 
-//! Our ordering for A, or empty for the solver's default (AMD).
+//! Our ordering for A, whose pattern is symmetric, or empty for the solver's default (AMD).
 std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
   if (!wants_nested_dissection(A)) return {};
-  return nested_dissection_ordering(A);
+  NestedDissectionOptions options;
+  options.symmetric_pattern = true;
+  return nested_dissection_ordering(A, options);
 }
 
 //! Symmetric systems from this many unknowns on (when nested dissection orders them) are solved
@@ -104,6 +106,7 @@ LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B)
   if (wants_nested_dissection(A)) {
     const bool use_split = wants_split(A);
     NestedDissectionOptions options;
+    options.symmetric_pattern = true;  // solve_linear checked A = A^T
     if (use_split) options.first_split_min_share = kSplitMinShare;
     order = nested_dissection(A, options);
     if (!use_split) order.part_a = order.part_b = 0;

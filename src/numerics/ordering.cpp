@@ -4,7 +4,9 @@
 #include <mercator/numerics/ordering.hpp>
 
 #include <camd.h>
+#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
@@ -62,6 +64,64 @@ Graph symmetric_graph(const SparseMatrix& A) {
     g.ptr[static_cast<size_t>(v) + 1] = static_cast<int>(g.adj.size());
   }
   return g;
+}
+
+//! The neighbours of v in a graph, or in a matrix whose pattern is symmetric (its column v
+//! without the diagonal): rows(v, f) calls f(u) for each.
+struct GraphRows {
+  const Graph& g;
+  template <class F>
+  void operator()(int v, F&& f) const {
+    for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
+      f(g.adj[static_cast<size_t>(k)]);
+  }
+};
+struct MatrixRows {
+  const SparseMatrix& a;
+  template <class F>
+  void operator()(int v, F&& f) const {
+    for (SparseMatrix::InnerIterator it(a, v); it; ++it)
+      if (it.row() != v) f(static_cast<int>(it.row()));
+  }
+};
+
+//! The graph given by `rows` (n vertices) renumbered in breadth-first order, each component
+//! from its least vertex; old_of[i] = the original id of new vertex i. Rows are not sorted.
+template <class Rows>
+Graph bfs_renumbered(int n, const Rows& rows, std::vector<int>& old_of) {
+  Graph h;
+  h.n = n;
+  h.ptr.assign(static_cast<size_t>(n) + 1, 0);
+  std::vector<int> new_of(static_cast<size_t>(n), -1);
+  old_of.clear();
+  old_of.reserve(static_cast<size_t>(n));
+  for (int root = 0; root < n; ++root) {
+    if (new_of[static_cast<size_t>(root)] >= 0) continue;
+    size_t head = old_of.size();
+    new_of[static_cast<size_t>(root)] = static_cast<int>(old_of.size());
+    old_of.push_back(root);
+    while (head < old_of.size()) {
+      int degree = 0;
+      rows(old_of[head], [&](int u) {
+        ++degree;
+        if (new_of[static_cast<size_t>(u)] < 0) {
+          new_of[static_cast<size_t>(u)] = static_cast<int>(old_of.size());
+          old_of.push_back(u);
+        }
+      });
+      h.ptr[++head] = degree;  // new vertex head - 1
+    }
+  }
+  for (size_t i = 0; i < static_cast<size_t>(n); ++i) h.ptr[i + 1] += h.ptr[i];
+  h.adj.resize(static_cast<size_t>(h.ptr.back()));
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int i = r.begin(); i < r.end(); ++i) {
+      int at = h.ptr[static_cast<size_t>(i)];
+      rows(old_of[static_cast<size_t>(i)],
+           [&](int u) { h.adj[static_cast<size_t>(at++)] = new_of[static_cast<size_t>(u)]; });
+    }
+  });
+  return h;
 }
 
 //! Each side of a split has at least this share of the part's vertices (a mild balance rule:
@@ -578,38 +638,15 @@ NestedDissection nested_dissection(const SparseMatrix& A, const NestedDissection
   if (!(options.first_split_min_share > 0.0 && options.first_split_min_share <= 0.5))
     throw InputError("nested_dissection_ordering: first_split_min_share must be in (0, 0.5], got " +
                      std::to_string(options.first_split_min_share));
-  const Graph g = symmetric_graph(A);
-  // Renumber by breadth-first search (each component from its first vertex): the dissection's
-  // many passes then touch nearby memory.
-  std::vector<int> old_of, new_of(static_cast<size_t>(g.n), -1);
-  old_of.reserve(static_cast<size_t>(g.n));
-  for (int root = 0; root < g.n; ++root) {
-    if (new_of[static_cast<size_t>(root)] >= 0) continue;
-    size_t head = old_of.size();
-    new_of[static_cast<size_t>(root)] = static_cast<int>(old_of.size());
-    old_of.push_back(root);
-    while (head < old_of.size()) {
-      const int v = old_of[head++];
-      for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
-        if (const int u = g.adj[static_cast<size_t>(k)]; new_of[static_cast<size_t>(u)] < 0) {
-          new_of[static_cast<size_t>(u)] = static_cast<int>(old_of.size());
-          old_of.push_back(u);
-        }
-    }
-  }
+  // Renumbered by breadth-first search (each component from its first vertex): the dissection's
+  // many passes then touch nearby memory. A known symmetric pattern is read from A directly.
+  std::vector<int> old_of;
   Graph h;
-  h.n = g.n;
-  h.ptr.resize(g.ptr.size());
-  h.adj.resize(g.adj.size());
-  h.ptr[0] = 0;
-  for (int i = 0; i < g.n; ++i) {
-    const int v = old_of[static_cast<size_t>(i)];
-    int at = h.ptr[static_cast<size_t>(i)];
-    const int first = at;
-    for (int k = g.ptr[static_cast<size_t>(v)]; k < g.ptr[static_cast<size_t>(v) + 1]; ++k)
-      h.adj[static_cast<size_t>(at++)] = new_of[static_cast<size_t>(g.adj[static_cast<size_t>(k)])];
-    std::sort(h.adj.begin() + first, h.adj.begin() + at);
-    h.ptr[static_cast<size_t>(i) + 1] = at;
+  if (options.symmetric_pattern) {
+    h = bfs_renumbered(static_cast<int>(A.rows()), MatrixRows{A}, old_of);
+  } else {
+    const Graph g = symmetric_graph(A);
+    h = bfs_renumbered(g.n, GraphRows{g}, old_of);
   }
   NestedDissection nd = Dissector(h, options).run();
   for (int& p : nd.perm) p = old_of[static_cast<size_t>(p)];

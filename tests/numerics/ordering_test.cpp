@@ -181,6 +181,22 @@ TEST(NestedDissection, FirstSplitSeparatesTheTwoSides) {
   EXPECT_THROW((void)mercator::nested_dissection(A, balanced), mercator::InputError);
 }
 
+// A pattern declared symmetric is read from A's columns directly; the graph, and so the order,
+// are those of A + A^T. A matrix stored as its lower triangle only is not symmetric in pattern:
+// read as given it loses the upper neighbours, so the default (A + A^T) must be kept for it.
+TEST(NestedDissection, SymmetricPatternReadDirectlyGivesTheSameOrder) {
+  const SparseMatrix A = triangulated_grid(70);
+  mercator::NestedDissectionOptions direct;
+  direct.symmetric_pattern = true;
+  const mercator::NestedDissection general = mercator::nested_dissection(A);
+  const mercator::NestedDissection read = mercator::nested_dissection(A, direct);
+  EXPECT_EQ(read.perm, general.perm);
+  EXPECT_EQ(read.part_a, general.part_a);
+  EXPECT_EQ(read.part_b, general.part_b);
+  const SparseMatrix lower = A.triangularView<Eigen::Lower>();
+  EXPECT_EQ(mercator::nested_dissection(lower).perm, general.perm);
+}
+
 // The two-way split solve (both sides bordered by the separator on two threads, dense Schur
 // complement) gives the solution of the whole factorization to roundoff; a singular matrix
 // still gets the SolverError of the whole factorization.

@@ -21,6 +21,9 @@ struct NestedDissectionOptions {
   //! (in (0, 0.5]); every later split at least 0.1. The two-way split solver asks for 0.4, so
   //! that its two threads get about the same work.
   double first_split_min_share = 0.1;
+  //! A's pattern is known to equal A^T's (a symmetric matrix, or one found structurally
+  //! symmetric): the graph is read from A's columns directly instead of forming A + A^T.
+  bool symmetric_pattern = false;
 };
 
 //! Nested-dissection ordering of the graph of a structurally symmetric matrix (the pattern of
