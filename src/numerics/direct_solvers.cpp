@@ -247,7 +247,7 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
     solve_sparselu(A, B, result);
   }
   result.stats.iterations = 1;
-  result.stats.residual = relative_residual(A, B, result.x);
+  result.stats.residual = relative_residual(A, B, result.x, options.symmetric);
   if (!(result.stats.residual <= kSingularResidual)) {
     std::ostringstream msg;
     msg << "the " << A.rows() << "x" << A.cols() << " matrix is singular to working precision ("

@@ -5,8 +5,15 @@
 #include "numerics/amg.hpp"
 #include "numerics/solver_detail.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <utility>
 
@@ -58,45 +65,58 @@ void check_finite(const Eigen::MatrixXd& M, const char* name) {
       }
 }
 
-//! Compares A with its transpose `rows` (A stored by rows): both hold, for index j, the
-//! entries of column j resp. row j sorted by the other index. Entries missing on one side
-//! count as zero; a relative difference above 1e-12 of max |a_ij| is an error.
-void check_symmetric(const SparseMatrix& A, const numerics_detail::RowMajorMatrix& rows) {
-  double max_abs = 0.0;
-  for (Eigen::Index p = 0; p < A.nonZeros(); ++p)
-    max_abs = std::max(max_abs, std::abs(A.valuePtr()[p]));
+//! a_ji for the entry p = (i, j) of A (columns sorted): found by binary search in column i, 0 if
+//! column i has no row j.
+double mirrored_value(const SparseMatrix& A, int j, int p) {
+  const int i = A.innerIndexPtr()[p];
+  const int* begin = A.innerIndexPtr() + A.outerIndexPtr()[i];
+  const int* end = A.innerIndexPtr() + A.outerIndexPtr()[i + 1];
+  const int* at = std::lower_bound(begin, end, j);
+  return at != end && *at == j ? A.valuePtr()[at - A.innerIndexPtr()] : 0.0;
+}
+
+//! Every a_ij equals a_ji to 1e-12 of max |a_ij| (an entry missing on one side counts as zero);
+//! else InputError naming the first such pair by column. Each entry's mirror is found by
+//! binary search in its row's column, in parallel over the columns: no transposed copy (at
+//! 534k unknowns that copy took 0.15 s).
+void check_symmetric(const SparseMatrix& A) {
+  const int n = static_cast<int>(A.cols());
+  const int* ptr = A.outerIndexPtr();
+  const double* val = A.valuePtr();
+  const double max_abs = tbb::parallel_reduce(
+      tbb::blocked_range<Eigen::Index>(0, A.nonZeros(), 1 << 16), 0.0,
+      [&](const tbb::blocked_range<Eigen::Index>& r, double m) {
+        for (Eigen::Index p = r.begin(); p < r.end(); ++p) m = std::max(m, std::abs(val[p]));
+        return m;
+      },
+      [](double a, double b) { return std::max(a, b); });
   const double tol = 1e-12 * max_abs;
-  const int* cp = A.outerIndexPtr();
-  const int* ci = A.innerIndexPtr();
-  const double* cv = A.valuePtr();
-  const int* rp = rows.outerIndexPtr();
-  const int* ri = rows.innerIndexPtr();
-  const double* rv = rows.valuePtr();
-  for (int j = 0; j < static_cast<int>(A.cols()); ++j) {
-    int p = cp[j], q = rp[j];
-    while (p < cp[j + 1] || q < rp[j + 1]) {
-      int i;
-      double a_ij = 0.0, a_ji = 0.0;
-      if (q >= rp[j + 1] || (p < cp[j + 1] && ci[p] < ri[q])) {
-        i = ci[p];
-        a_ij = cv[p++];
-      } else if (p >= cp[j + 1] || ri[q] < ci[p]) {
-        i = ri[q];
-        a_ji = rv[q++];
-      } else {
-        i = ci[p];
-        a_ij = cv[p++];
-        a_ji = rv[q++];
+  auto column_is_symmetric = [&](int j) {
+    for (int p = ptr[j]; p < ptr[j + 1]; ++p)
+      if (std::abs(val[p] - mirrored_value(A, j, p)) > tol) return false;
+    return true;
+  };
+  std::atomic<int> first_bad{n};
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 2048), [&](const tbb::blocked_range<int>& r) {
+    for (int j = r.begin(); j < r.end() && j < first_bad.load(std::memory_order_relaxed); ++j)
+      if (!column_is_symmetric(j)) {
+        int seen = first_bad.load();
+        while (j < seen && !first_bad.compare_exchange_weak(seen, j)) {
+        }
+        return;
       }
-      if (std::abs(a_ij - a_ji) > tol) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << "solve_linear: symmetric = true but A(" << i << ", " << j << ") = " << a_ij
-            << " differs from A(" << j << ", " << i << ") = " << a_ji
-            << "; pass symmetric = false (and use direct, bicg or bicgstab)";
-        throw InputError(msg.str());
-      }
-    }
+  });
+  const int j = first_bad.load();
+  if (j == n) return;
+  for (int p = ptr[j]; p < ptr[j + 1]; ++p) {
+    const double a_ij = val[p], a_ji = mirrored_value(A, j, p);
+    if (std::abs(a_ij - a_ji) <= tol) continue;
+    std::ostringstream msg;
+    msg.precision(17);
+    msg << "solve_linear: symmetric = true but A(" << A.innerIndexPtr()[p] << ", " << j
+        << ") = " << a_ij << " differs from A(" << j << ", " << A.innerIndexPtr()[p]
+        << ") = " << a_ji << "; pass symmetric = false (and use direct, bicg or bicgstab)";
+    throw InputError(msg.str());
   }
 }
 
@@ -178,22 +198,39 @@ LinearSolveResult solve_linear(const SparseMatrix& A_in, const Eigen::MatrixXd& 
     return result;
   }
 
-  const bool need_rows = options.symmetric || is_iterative(options.kind);
-  numerics_detail::RowMajorMatrix rows;
-  if (need_rows) rows = *A;
-  if (options.symmetric) check_symmetric(*A, rows);
-
+  if (options.symmetric) check_symmetric(*A);
   if (options.kind == SolverKind::direct) return numerics_detail::solve_direct(*A, B, options);
+  const numerics_detail::RowMajorMatrix rows = *A;
   if (options.kind == SolverKind::amg) return numerics_detail::solve_amg(*A, rows, B, options, x0);
   return numerics_detail::solve_iterative(*A, rows, B, options, x0);
 }
 
 namespace numerics_detail {
 
-double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
-                         const Eigen::MatrixXd& X) {
+double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& X,
+                         bool symmetric) {
   const double bnorm = B.norm();
-  const double rnorm = (B - A * X).norm();
+  double rnorm = 0.0;
+  if (!symmetric) {
+    rnorm = (B - A * X).norm();
+  } else {  // A X = A^T X: row r of it is column r of A dotted with X, in parallel over r
+    const int* ptr = A.outerIndexPtr();
+    const int* idx = A.innerIndexPtr();
+    const double* val = A.valuePtr();
+    rnorm = std::sqrt(tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, static_cast<int>(A.cols()), 4096), 0.0,
+        [&](const tbb::blocked_range<int>& range, double sum) {
+          for (Eigen::Index c = 0; c < X.cols(); ++c)
+            for (int r = range.begin(); r < range.end(); ++r) {
+              double ax = 0.0;
+              for (int p = ptr[r]; p < ptr[r + 1]; ++p) ax += val[p] * X(idx[p], c);
+              const double d = B(r, c) - ax;
+              sum += d * d;
+            }
+          return sum;
+        },
+        std::plus<>()));
+  }
   return bnorm > 0.0 ? rnorm / bnorm : rnorm;
 }
 

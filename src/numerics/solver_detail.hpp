@@ -27,9 +27,10 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-//! ||B - A X||_F / ||B||_F (||B||_F replaced by 1 when B = 0).
+//! ||B - A X||_F / ||B||_F (||B||_F replaced by 1 when B = 0). symmetric: A = A^T, so A X is
+//! formed row by row from A's columns, in parallel.
 [[nodiscard]] double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B,
-                                       const Eigen::MatrixXd& X);
+                                       const Eigen::MatrixXd& X, bool symmetric = false);
 
 //! Per column c: (tolerance * (||b_c||, or ||B||_F for a zero column, or 1 when B = 0))^2, the
 //! squared residual an iterative solve must reach.

@@ -647,6 +647,36 @@ TEST(Iterative, ZeroRightHandSideGivesZero) {
 
 // ------------------------------------------------------------------ preconditions
 
+// symmetric = true is checked entry by entry against the mirrored entry (an absent one counts
+// as zero); the message names the first pair by column. A direct solve of a symmetric matrix
+// reports the residual computed from A's columns, which must match an independent one.
+TEST(Preconditions, SymmetryCheckNamesTheFirstMismatchedPair) {
+  SolverOptions o;
+  o.symmetric = true;
+  auto message = [&](const Eigen::MatrixXd& M) {
+    try {
+      (void)solve_linear(dense_to_sparse(M), Eigen::MatrixXd::Ones(M.rows(), 1), o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Eigen::MatrixXd M(3, 3);
+  M << 4, 0, 1, 0, 4, 0, 1.5, 0, 4;
+  EXPECT_NE(message(M).find("A(2, 0) = 1.5 differs from A(0, 2) = 1"), std::string::npos)
+      << message(M);
+  M << 4, 0, 0, 0, 4, 0.5, 0, 0, 4;  // present above the diagonal only
+  EXPECT_NE(message(M).find("A(1, 2) = 0.5 differs from A(2, 1) = 0"), std::string::npos)
+      << message(M);
+  M << 4, 0, 1 + 1e-14, 0, 4, 0, 1, 0, 4;  // within 1e-12 of max |a_ij|: accepted
+  EXPECT_EQ(message(M), "no error");
+  const Grid g = uniform_grid(30);
+  const LinearSolveResult r = solve_linear(g.A, g.B, o);
+  const double independent = (g.B - g.A * r.x).norm() / g.B.norm();
+  EXPECT_NEAR(r.stats.residual, independent, 1e-15);
+  EXPECT_LT(r.stats.residual, 1e-13);
+}
+
 TEST(Preconditions, EveryDocumentedThrow) {
   const Grid g = uniform_grid(5);
   const Grid c = row_normalized(varying_grid(5));
