@@ -2,10 +2,31 @@
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/error.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <string>
 
 namespace mercator {
+
+namespace {
+
+//! Below this many elements a loop runs on the calling thread (TBB's first use costs ~8 ms).
+constexpr std::size_t kParallelMin = 20000;
+
+template <class Body>
+void for_range(std::size_t n, const Body& body) {
+  if (n < kParallelMin) {
+    body(std::size_t{0}, n);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+}
+
+}  // namespace
 
 FlatMesh flatten(const SurfaceMesh& mesh) {
   if (mesh.has_garbage())
@@ -17,60 +38,91 @@ FlatMesh flatten(const SurfaceMesh& mesh) {
   flat.num_vertices = static_cast<int>(nv);
   flat.num_faces = static_cast<int>(nf);
 
+  // Faces and vertices in parallel: the walks through the halfedge arrays are bound by their
+  // scattered loads (0.11-0.15 s serial at 1.07M faces).
   flat.triangles.resize(3 * nf);
-  for (std::size_t f = 0; f < nf; ++f) {
-    const Halfedge h = mesh.halfedge(Face(static_cast<SurfaceMesh::size_type>(f)));
-    const Halfedge n = mesh.next(h);
-    const Halfedge nn = mesh.next(n);
-    if (mesh.next(nn) != h)
-      throw InputError("face " + std::to_string(f) +
-                       " is not a triangle; triangulate the mesh first");
-    // Corners in face order, starting at the source of halfedge(f).
-    flat.triangles[3 * f] = static_cast<int>(mesh.target(nn).idx());
-    flat.triangles[3 * f + 1] = static_cast<int>(mesh.target(h).idx());
-    flat.triangles[3 * f + 2] = static_cast<int>(mesh.target(n).idx());
-  }
+  std::atomic<std::size_t> first_polygon{nf};
+  for_range(nf, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t f = begin; f < end; ++f) {
+      const Halfedge h = mesh.halfedge(Face(static_cast<SurfaceMesh::size_type>(f)));
+      const Halfedge n = mesh.next(h);
+      const Halfedge nn = mesh.next(n);
+      if (mesh.next(nn) != h) {
+        std::size_t seen = first_polygon.load();
+        while (f < seen && !first_polygon.compare_exchange_weak(seen, f)) {
+        }
+        continue;
+      }
+      // Corners in face order, starting at the source of halfedge(f).
+      flat.triangles[3 * f] = static_cast<int>(mesh.target(nn).idx());
+      flat.triangles[3 * f + 1] = static_cast<int>(mesh.target(h).idx());
+      flat.triangles[3 * f + 2] = static_cast<int>(mesh.target(n).idx());
+    }
+  });
+  if (first_polygon.load() < nf)
+    throw InputError("face " + std::to_string(first_polygon.load()) +
+                     " is not a triangle; triangulate the mesh first");
 
+  // Degrees from the edges (both halfedges of edge e are 2e and 2e + 1), then each ring walked
+  // into its own slice.
+  flat.adjacency_offsets.assign(nv + 1, 0);
+  const std::size_t ne = mesh.number_of_edges();
+  for (std::size_t e = 0; e < ne; ++e) {
+    const auto h = static_cast<SurfaceMesh::size_type>(2 * e);
+    ++flat.adjacency_offsets[mesh.target(Halfedge(h)).idx() + 1];
+    ++flat.adjacency_offsets[mesh.target(Halfedge(h + 1)).idx() + 1];
+  }
+  for (std::size_t i = 0; i < nv; ++i) flat.adjacency_offsets[i + 1] += flat.adjacency_offsets[i];
+  flat.adjacency.resize(static_cast<std::size_t>(flat.adjacency_offsets[nv]));
   flat.positions.resize(3 * nv);
   flat.on_boundary.assign(nv, 0);
-  flat.adjacency_offsets.resize(nv + 1);
-  flat.adjacency.reserve(2 * mesh.number_of_edges());
-  flat.adjacency_offsets[0] = 0;
-  for (std::size_t i = 0; i < nv; ++i) {
-    const Vertex v(static_cast<SurfaceMesh::size_type>(i));
-    const Point3& p = mesh.point(v);
-    flat.positions[3 * i] = p.x();
-    flat.positions[3 * i + 1] = p.y();
-    flat.positions[3 * i + 2] = p.z();
-    const Halfedge in = mesh.halfedge(v);
-    if (in == mesh.null_halfedge()) {  // isolated vertex: no neighbours, counted as boundary
-      flat.on_boundary[i] = 1;
-      flat.adjacency_offsets[i + 1] = static_cast<int>(flat.adjacency.size());
-      continue;
-    }
-    // Same walk as one_ring_ccw: outgoing halfedges counter-clockwise, rotated to start after
-    // the boundary gap.
-    const std::size_t begin = flat.adjacency.size();
-    std::size_t gap_after = 0;
-    bool border = false;
-    const Halfedge start = mesh.opposite(in);
-    Halfedge h = start;
-    do {
-      flat.adjacency.push_back(static_cast<int>(mesh.target(h).idx()));
-      if (mesh.is_border(h)) {
-        border = true;
-        gap_after = flat.adjacency.size();
+  std::atomic<std::size_t> first_bad_ring{nv};
+  for_range(nv, [&](std::size_t begin_v, std::size_t end_v) {
+    for (std::size_t i = begin_v; i < end_v; ++i) {
+      const Vertex v(static_cast<SurfaceMesh::size_type>(i));
+      const Point3& p = mesh.point(v);
+      flat.positions[3 * i] = p.x();
+      flat.positions[3 * i + 1] = p.y();
+      flat.positions[3 * i + 2] = p.z();
+      const Halfedge in = mesh.halfedge(v);
+      if (in == mesh.null_halfedge()) {  // isolated vertex: no neighbours, counted as boundary
+        flat.on_boundary[i] = 1;
+        continue;
       }
-      h = mesh.opposite(mesh.prev(h));
-    } while (h != start);
-    if (border) {
-      flat.on_boundary[i] = 1;
-      std::rotate(flat.adjacency.begin() + static_cast<std::ptrdiff_t>(begin),
-                  flat.adjacency.begin() + static_cast<std::ptrdiff_t>(gap_after),
-                  flat.adjacency.end());
+      // Same walk as one_ring_ccw: outgoing halfedges counter-clockwise, rotated to start after
+      // the boundary gap.
+      const auto begin = static_cast<std::size_t>(flat.adjacency_offsets[i]);
+      const auto end = static_cast<std::size_t>(flat.adjacency_offsets[i + 1]);
+      std::size_t at = begin, gap_after = begin;
+      bool border = false;
+      const Halfedge start = mesh.opposite(in);
+      Halfedge h = start;
+      do {
+        if (at == end) break;  // more halfedges around v than edges at v: not a valid mesh
+        flat.adjacency[at++] = static_cast<int>(mesh.target(h).idx());
+        if (mesh.is_border(h)) {
+          border = true;
+          gap_after = at;
+        }
+        h = mesh.opposite(mesh.prev(h));
+      } while (h != start);
+      if (at != end || h != start) {
+        std::size_t seen = first_bad_ring.load();
+        while (i < seen && !first_bad_ring.compare_exchange_weak(seen, i)) {
+        }
+        continue;
+      }
+      if (border) {
+        flat.on_boundary[i] = 1;
+        std::rotate(flat.adjacency.begin() + static_cast<std::ptrdiff_t>(begin),
+                    flat.adjacency.begin() + static_cast<std::ptrdiff_t>(gap_after),
+                    flat.adjacency.begin() + static_cast<std::ptrdiff_t>(end));
+      }
     }
-    flat.adjacency_offsets[i + 1] = static_cast<int>(flat.adjacency.size());
-  }
+  });
+  if (first_bad_ring.load() < nv)
+    throw InputError("the halfedges around vertex " + std::to_string(first_bad_ring.load()) +
+                     " do not form one ring of its edges; the mesh is not valid (repair it)");
   return flat;
 }
 

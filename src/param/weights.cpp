@@ -52,6 +52,19 @@ double cot_dot(const Geometry& g, int v, int w, int r) {
   return (g.at(lo) - pr).dot(g.at(hi) - pr);
 }
 
+//! The loops over one-rings and faces are bound by the scattered loads of neighbour positions
+//! (a Loop-subdivided mesh numbers its vertices by edge, so a ring's vertices lie far apart in
+//! memory); they prefetch the positions of an element this many ahead.
+constexpr int kPrefetchAhead = 4;
+
+void prefetch_ring(const double* p, const int* off, const int* adj, int v) {
+  for (int k = off[v]; k < off[v + 1]; ++k) __builtin_prefetch(p + 3 * adj[k]);
+}
+
+void prefetch_triangle(const double* p, const int* t) {
+  for (int c = 0; c < 3; ++c) __builtin_prefetch(p + 3 * t[c]);
+}
+
 }  // namespace
 
 WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
@@ -73,8 +86,10 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   // Mean edge length: the scale of the clamps.
   const double length_sum =
       param_detail::parallel_sum(nv, [&](const tbb::blocked_range<int>& r, double acc) {
-        for (int v = r.begin(); v < r.end(); ++v)
+        for (int v = r.begin(); v < r.end(); ++v) {
+          if (v + kPrefetchAhead < r.end()) prefetch_ring(g.p, off, adj, v + kPrefetchAhead);
           for (int k = off[v]; k < off[v + 1]; ++k) acc += (g.at(adj[k]) - g.at(v)).norm();
+        }
         return acc;
       });
   const double mean_length = nadj > 0 ? length_sum / static_cast<double>(nadj) : 1.0;
@@ -97,6 +112,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
     std::vector<Vec2> q;
     std::vector<double> area;
     for (int v = range.begin(); v < range.end(); ++v) {
+      if (v + kPrefetchAhead < range.end()) prefetch_ring(g.p, off, adj, v + kPrefetchAhead);
       const int b = off[v], n = off[v + 1] - b;
       if (n == 0) continue;
       const bool boundary = mesh.on_boundary[v] != 0;
@@ -229,8 +245,11 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   std::vector<std::uint8_t> degenerate(mesh.num_faces);
   param_detail::parallel_range(mesh.num_faces, [&](const tbb::blocked_range<int>& range) {
     const int* t = mesh.triangles.data();
-    for (int f = range.begin(); f < range.end(); ++f)
+    for (int f = range.begin(); f < range.end(); ++f) {
+      if (f + 2 * kPrefetchAhead < range.end())
+        prefetch_triangle(g.p, t + 3 * (f + 2 * kPrefetchAhead));
       degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1], t[3 * f + 2], min_length);
+    }
   });
   for (int f = 0; f < mesh.num_faces; ++f)
     if (degenerate[f]) rows.degenerate_faces.push_back(f);

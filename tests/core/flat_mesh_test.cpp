@@ -58,6 +58,8 @@ TEST(FlatMesh, ArraysMatchTheHalfedgeMesh) {
   expect_flat_matches(mesh_from(testing::torus_soup(10, 7)));
   expect_flat_matches(mesh_from(testing::read_off_soup(testing::mesh_path("pig.off"))));
   expect_flat_matches(mesh_from(testing::read_off_soup(testing::mesh_path("lion-head.off"))));
+  // large enough (>= 20000 vertices and faces) for the parallel loops
+  expect_flat_matches(mesh_from(testing::grid_soup(200, 150)));
 }
 
 TEST(FlatMesh, PlanarDiscTrianglesAreCounterClockwise) {
@@ -85,6 +87,28 @@ TEST(FlatMesh, IsolatedVertexHasNoNeighbours) {
   EXPECT_EQ(flat.degree(4), 0);
   EXPECT_EQ(flat.on_boundary[4], 1);
   EXPECT_EQ(flat.adjacency_offsets.back(), static_cast<int>(flat.adjacency.size()));
+}
+
+// A vertex whose halfedge belongs to another vertex's ring (a corrupted halfedge structure, not
+// a file a reader accepts): its walk does not match its edge count, and flatten says so.
+TEST(FlatMesh, ThrowsOnACorruptedRing) {
+  SurfaceMesh m = mesh_from(testing::grid_soup(4, 4));
+  Vertex corner, interior;
+  for (Vertex v : m.vertices()) {
+    if (m.degree(v) <= 3 && corner == SurfaceMesh::null_vertex()) corner = v;
+    if (m.degree(v) == 6 && interior == SurfaceMesh::null_vertex()) interior = v;
+  }
+  ASSERT_NE(corner, SurfaceMesh::null_vertex());
+  ASSERT_NE(interior, SurfaceMesh::null_vertex());
+  m.set_halfedge(corner, m.halfedge(interior));
+  try {
+    (void)flatten(m);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex " + std::to_string(corner.idx())),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(FlatMesh, EmptyMesh) {

@@ -25,12 +25,13 @@ struct FlatMesh {
   [[nodiscard]] int degree(int v) const { return adjacency_offsets[v + 1] - adjacency_offsets[v]; }
 };
 
-//! Extracts the flat arrays in one pass over vertices and faces (about 15 ms per million faces).
+//! Extracts the flat arrays in one pass over vertices and faces, in parallel from 20000 of them
+//! (0.10-0.17 s at 1.07M faces on two cores: bound by the halfedge walks' scattered loads).
 //! Vertex and face ids equal the mesh's indices. Triangle f lists source(halfedge(f)) first, then
 //! follows the face. adjacency of v equals one_ring_ccw(mesh, v); isolated vertices have degree 0
 //! and on_boundary = 1 (as in boundary_vertices()).
-//! \throw InputError if the mesh has removed elements (call collect_garbage() first) or a
-//!        face that is not a triangle.
+//! \throw InputError if the mesh has removed elements (call collect_garbage() first), a face
+//!        that is not a triangle, or a vertex whose halfedges do not form one ring of its edges.
 [[nodiscard]] FlatMesh flatten(const SurfaceMesh& mesh);
 
 }  // namespace mercator
