@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -99,6 +100,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   rows.values.assign(nadj, 0.0);
   rows.symmetric = is_symmetric(kind);
   std::vector<std::uint8_t> fallback(nv, 0);
+  std::atomic<bool> ring_saw_degenerate{false};  // a ring met a degenerate triangle
   double* out = rows.values.data();
 
   auto uniform_row = [&](int v) {
@@ -137,9 +139,11 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
           // Per triangle t_i = [v, w_i, w_{i+1}]: |cross| in the sorted-id frame (so every vertex
           // of the triangle gets bit-identical cotangents), 0 if absent or degenerate.
           area.resize(n);
-          for (int i = 0; i < n; ++i)
+          for (int i = 0; i < n; ++i) {
             area[i] =
                 has_triangle(i) ? triangle_cross(g, v, ring(i), ring(i + 1), min_length) : 0.0;
+            if (has_triangle(i) && area[i] == 0.0) ring_saw_degenerate = true;
+          }
           for (int i = 0; i < n; ++i) {
             const int w = ring(i);
             double d = 0.0;
@@ -159,7 +163,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
             angle[i] = 0.0;
             if (!has_triangle(i)) continue;
             if (degenerate_triangle(g, v, ring(i), ring(i + 1), min_length)) {
-              degenerate = true;
+              degenerate = ring_saw_degenerate = true;
               continue;
             }
             const Vec3 e0 = g.at(ring(i)) - pv, e1 = g.at(ring(i + 1)) - pv;
@@ -221,14 +225,14 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
               break;
             }
             const Vec2 &a = q[i], &bq = q[j], &c = q[j1];
-            const double area = cross2(bq - a, c - a);
-            if (!(area > 0.0)) {
+            const double sector = cross2(bq - a, c - a);  // twice the area of [q_i, q_j, q_j1]
+            if (!(sector > 0.0)) {
               degenerate = true;
               break;
             }
-            tau[i] += cross2(bq, c) / area;
-            tau[j] += cross2(c, a) / area;
-            tau[j1] += cross2(a, bq) / area;
+            tau[i] += cross2(bq, c) / sector;
+            tau[j] += cross2(c, a) / sector;
+            tau[j1] += cross2(a, bq) / sector;
           }
           if (degenerate) {
             uniform_row(v);
@@ -241,16 +245,21 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
     }
   });
 
-  // Reports: degenerate faces (all of them) and fallback rows.
-  std::vector<std::uint8_t> degenerate(mesh.num_faces);
-  param_detail::parallel_range(mesh.num_faces, [&](const tbb::blocked_range<int>& range) {
-    const int* t = mesh.triangles.data();
-    for (int f = range.begin(); f < range.end(); ++f) {
-      if (f + 2 * kPrefetchAhead < range.end())
-        prefetch_triangle(g.p, t + 3 * (f + 2 * kPrefetchAhead));
-      degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1], t[3 * f + 2], min_length);
-    }
-  });
+  // Reports: degenerate faces (all of them) and fallback rows. The harmonic and mean value rings
+  // test every triangle at each of its vertices with the same test, so the face scan runs for
+  // them only when a ring saw a degenerate one.
+  const bool rings_tested_every_face = kind == Weights::harmonic || kind == Weights::mean_value;
+  std::vector<std::uint8_t> degenerate(mesh.num_faces, 0);
+  param_detail::parallel_range(rings_tested_every_face && !ring_saw_degenerate ? 0 : mesh.num_faces,
+                               [&](const tbb::blocked_range<int>& range) {
+                                 const int* t = mesh.triangles.data();
+                                 for (int f = range.begin(); f < range.end(); ++f) {
+                                   if (f + 2 * kPrefetchAhead < range.end())
+                                     prefetch_triangle(g.p, t + 3 * (f + 2 * kPrefetchAhead));
+                                   degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1],
+                                                                       t[3 * f + 2], min_length);
+                                 }
+                               });
   for (int f = 0; f < mesh.num_faces; ++f)
     if (degenerate[f]) rows.degenerate_faces.push_back(f);
   for (int v = 0; v < nv; ++v)

@@ -131,11 +131,15 @@ TEST(Weights, DegenerateFacesGiveFiniteWeightsAndNamedWarnings) {
   const auto t = soup.triangles[36];
   p[t[2]] = 0.5 * (p[t[0]] + p[t[1]]);
   const FlatMesh f = flatten(make_mesh(p, soup.triangles));
+  // uniform weights scan every face; harmonic and mean value scan the faces only when one of
+  // their rings met a degenerate triangle: all kinds list the same faces.
+  const std::vector<int> scanned = compute_weights(f, Weights::uniform).degenerate_faces;
   for (Weights kind : {Weights::uniform, Weights::centripetal, Weights::chord, Weights::harmonic,
                        Weights::shape_preserving, Weights::mean_value}) {
     const WeightRows w = compute_weights(f, kind);
     for (double x : w.values) ASSERT_TRUE(std::isfinite(x)) << to_string(kind);
     ASSERT_FALSE(w.degenerate_faces.empty());
+    EXPECT_EQ(w.degenerate_faces, scanned) << to_string(kind);
     ASSERT_FALSE(w.warnings.empty());
     // every listed face really is degenerate, and the warning names the first one
     for (int face : w.degenerate_faces) {
