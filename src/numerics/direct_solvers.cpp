@@ -83,33 +83,59 @@ std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
   return nested_dissection_ordering(A, options);
 }
 
-//! Symmetric systems from this many unknowns on (when nested dissection orders them) are solved
-//! by the two-way split of SparseCholesky. `mercator param --method harmonic` (ordering,
-//! analysis and numeric factorization): lion-head-loop2 (133k) 0.76-0.81 s against 1.08-1.25 s
-//! whole, -loop3 (534k) 3.3-3.8 s against 4.3-4.7 s. MERCATOR_SPLIT=1 forces it from any size,
-//! MERCATOR_SPLIT=0 turns it off.
-constexpr Eigen::Index kSplitMin = 100000;
+//! Symmetric systems from this many unknowns on are solved by the two-way split of
+//! SparseCholesky (both sides on two threads). Ordering, analysis and numeric factorization of
+//! the lion-head Laplacians (a driver, 2026-12-17): 33k unknowns 0.086-0.099 s split (one
+//! bisection, minimum degree on each side) against 0.104-0.118 s whole with AMD; 133k 0.46-0.59
+//! s split against 0.60-0.66 s split with full nested dissection (and 1.08-1.25 s whole on
+//! 2026-12-16); 534k 3.3-3.8 s split against 4.3-4.7 s whole (2026-12-16).
+constexpr Eigen::Index kSplitMin = 30000;
+
+//! Below this many unknowns a split bisects once and orders each side by constrained minimum
+//! degree (CAMD, the separator last); from it on, each side is dissected further. Minimum degree
+//! on the sides gives more flops (133k: 1.74e9 against 1.12e9; 534k: 1.72e10 against 8.8e9) but
+//! larger supernodes and a far cheaper ordering: at 133k the factorization is 0.1-0.2 s faster,
+//! at 534k no faster and L a quarter larger.
+constexpr Eigen::Index kFullDissectionMin = 300000;
 
 //! The split's smaller side has at least this share (the dissection's first split otherwise
 //! follows the cheapest separator: on lion-head-loop3 409k against 123k unknowns).
 constexpr double kSplitMinShare = 0.4;
 
-bool wants_split(const SparseMatrix& A) {
-  const char* env = std::getenv("MERCATOR_SPLIT");
-  const std::string choice = env ? env : "";
-  return choice == "1" || (choice != "0" && A.rows() >= kSplitMin);
+//! How solve_cholmod orders A. MERCATOR_ORDERING=amd / nd forces AMD (whole, no split) or full
+//! nested dissection, MERCATOR_SPLIT=1 / 0 the split on or off (benchmarks and tests);
+//! otherwise by size (kSplitMin, kNestedDissectionMin, kFullDissectionMin).
+struct CholeskyPlan {
+  bool dissect = false;  //!< our nested dissection, else AMD
+  bool split = false;
+  int leaf_size = NestedDissectionOptions{}.leaf_size;
+};
+
+CholeskyPlan cholesky_plan(const SparseMatrix& A) {
+  const char* ordering_env = std::getenv("MERCATOR_ORDERING");
+  const char* split_env = std::getenv("MERCATOR_SPLIT");
+  const std::string ordering = ordering_env ? ordering_env : "";
+  const std::string split = split_env ? split_env : "";
+  const Eigen::Index n = A.rows();
+  CholeskyPlan plan;
+  plan.split = split == "1" || (split != "0" && ordering != "amd" && n >= kSplitMin);
+  plan.dissect = plan.split || ordering == "nd" || (ordering != "amd" && n >= kNestedDissectionMin);
+  if (plan.split && ordering != "nd" && n < kFullDissectionMin)
+    plan.leaf_size = std::max(1, static_cast<int>(n) - 1);  // each side of the bisection a leaf
+  return plan;
 }
 
 LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B) {
   const auto t0 = std::chrono::steady_clock::now();
   NestedDissection order;  // empty: AMD
-  if (wants_nested_dissection(A)) {
-    const bool use_split = wants_split(A);
+  const CholeskyPlan plan = cholesky_plan(A);
+  if (plan.dissect) {
     NestedDissectionOptions options;
     options.symmetric_pattern = true;  // solve_linear checked A = A^T
-    if (use_split) options.first_split_min_share = kSplitMinShare;
+    options.leaf_size = plan.leaf_size;
+    if (plan.split) options.first_split_min_share = kSplitMinShare;
     order = nested_dissection(A, options);
-    if (!use_split) order.part_a = order.part_b = 0;
+    if (!plan.split) order.part_a = order.part_b = 0;
   }
   std::vector<double> values;
   SparseCholesky cholesky(lower_pattern(A, &values), order);

@@ -500,7 +500,7 @@ class Dissector {
   };
 
   //! Parts from this size on are split in parallel with their sibling.
-  static constexpr int kParallelPart = 20000;
+  static constexpr int kParallelPart = 8000;
 
   void dissect(Task task) {
     while (true) {

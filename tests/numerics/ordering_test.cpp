@@ -228,6 +228,25 @@ TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
   EXPECT_THROW((void)mercator::solve_linear(L, B, o), mercator::SolverError);
 }
 
+// By default, from 30k unknowns on, a symmetric system is split: one bisection, then minimum
+// degree on each side (below 300k unknowns). Its solution is that of AMD's whole factorization.
+TEST(NestedDissection, DefaultSplitOfMidSizedSystemsMatchesAmd) {
+  const SparseMatrix A = triangulated_grid(180);  // 32,400 unknowns
+  const Eigen::MatrixXd B = random_matrix(A.rows(), 2, 5);
+  mercator::SolverOptions o;
+  o.symmetric = true;
+  const mercator::LinearSolveResult split = mercator::solve_linear(A, B, o);
+  mercator::LinearSolveResult whole;
+  {
+    const ScopedEnv amd("MERCATOR_ORDERING", "amd");
+    whole = mercator::solve_linear(A, B, o);
+  }
+  EXPECT_EQ(split.stats.method, "cholmod-supernodal-split");
+  EXPECT_EQ(whole.stats.method, "cholmod-supernodal");
+  EXPECT_LT(split.stats.residual, 1e-12);
+  EXPECT_LT((split.x - whole.x).norm(), 1e-10 * whole.x.norm());
+}
+
 TEST(NestedDissection, EveryOptionGivesAPermutation) {
   const SparseMatrix A = triangulated_grid(45);
   for (const int passes : {0, 1, 4})
