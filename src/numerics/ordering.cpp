@@ -85,6 +85,9 @@ struct MatrixRows {
   }
 };
 
+//! Graphs from this many vertices on are copied in parallel (TBB's first use costs ~8 ms).
+constexpr int kParallelRenumber = 20000;
+
 //! The graph given by `rows` (n vertices) renumbered in breadth-first order, each component
 //! from its least vertex; old_of[i] = the original id of new vertex i. Rows are not sorted.
 template <class Rows>
@@ -114,13 +117,17 @@ Graph bfs_renumbered(int n, const Rows& rows, std::vector<int>& old_of) {
   }
   for (size_t i = 0; i < static_cast<size_t>(n); ++i) h.ptr[i + 1] += h.ptr[i];
   h.adj.resize(static_cast<size_t>(h.ptr.back()));
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), [&](const tbb::blocked_range<int>& r) {
+  const auto fill = [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i < r.end(); ++i) {
       int at = h.ptr[static_cast<size_t>(i)];
       rows(old_of[static_cast<size_t>(i)],
            [&](int u) { h.adj[static_cast<size_t>(at++)] = new_of[static_cast<size_t>(u)]; });
     }
-  });
+  };
+  if (n < kParallelRenumber)
+    fill(tbb::blocked_range<int>(0, n));
+  else
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), fill);
   return h;
 }
 
