@@ -65,6 +65,28 @@ void check_finite(const Eigen::MatrixXd& M, const char* name) {
       }
 }
 
+//! Loops over this many elements or more run in parallel; shorter ones on the calling thread
+//! (TBB's first use in a process costs ~8 ms, more than a small solve).
+constexpr Eigen::Index kParallelMin = 20000;
+
+//! body(range, init) over [0, n), split across threads (results combined by join) when long.
+template <class T, class Body, class Join>
+T reduce_range(Eigen::Index n, Eigen::Index grain, T init, const Body& body, const Join& join) {
+  const tbb::blocked_range<Eigen::Index> all(0, n, grain);
+  if (n < kParallelMin) return body(all, init);
+  return tbb::parallel_reduce(all, init, body, join);
+}
+
+//! body(range) over [0, n), in parallel when long.
+template <class Body>
+void for_range(Eigen::Index n, Eigen::Index grain, const Body& body) {
+  const tbb::blocked_range<Eigen::Index> all(0, n, grain);
+  if (n < kParallelMin)
+    body(all);
+  else
+    tbb::parallel_for(all, body);
+}
+
 //! a_ji for the entry p = (i, j) of A (columns sorted): found by binary search in column i, 0 if
 //! column i has no row j.
 double mirrored_value(const SparseMatrix& A, int j, int p) {
@@ -83,8 +105,8 @@ void check_symmetric(const SparseMatrix& A) {
   const int n = static_cast<int>(A.cols());
   const int* ptr = A.outerIndexPtr();
   const double* val = A.valuePtr();
-  const double max_abs = tbb::parallel_reduce(
-      tbb::blocked_range<Eigen::Index>(0, A.nonZeros(), 1 << 16), 0.0,
+  const double max_abs = reduce_range(
+      A.nonZeros(), 1 << 16, 0.0,
       [&](const tbb::blocked_range<Eigen::Index>& r, double m) {
         for (Eigen::Index p = r.begin(); p < r.end(); ++p) m = std::max(m, std::abs(val[p]));
         return m;
@@ -97,8 +119,10 @@ void check_symmetric(const SparseMatrix& A) {
     return true;
   };
   std::atomic<int> first_bad{n};
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 2048), [&](const tbb::blocked_range<int>& r) {
-    for (int j = r.begin(); j < r.end() && j < first_bad.load(std::memory_order_relaxed); ++j)
+  for_range(n, 2048, [&](const tbb::blocked_range<Eigen::Index>& r) {
+    const auto end = static_cast<int>(r.end());
+    for (auto j = static_cast<int>(r.begin());
+         j < end && j < first_bad.load(std::memory_order_relaxed); ++j)
       if (!column_is_symmetric(j)) {
         int seen = first_bad.load();
         while (j < seen && !first_bad.compare_exchange_weak(seen, j)) {
@@ -217,11 +241,11 @@ double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B, const 
     const int* ptr = A.outerIndexPtr();
     const int* idx = A.innerIndexPtr();
     const double* val = A.valuePtr();
-    rnorm = std::sqrt(tbb::parallel_reduce(
-        tbb::blocked_range<int>(0, static_cast<int>(A.cols()), 4096), 0.0,
-        [&](const tbb::blocked_range<int>& range, double sum) {
+    rnorm = std::sqrt(reduce_range(
+        A.cols(), 4096, 0.0,
+        [&](const tbb::blocked_range<Eigen::Index>& range, double sum) {
           for (Eigen::Index c = 0; c < X.cols(); ++c)
-            for (int r = range.begin(); r < range.end(); ++r) {
+            for (Eigen::Index r = range.begin(); r < range.end(); ++r) {
               double ax = 0.0;
               for (int p = ptr[r]; p < ptr[r + 1]; ++p) ax += val[p] * X(idx[p], c);
               const double d = B(r, c) - ax;
