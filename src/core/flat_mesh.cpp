@@ -2,8 +2,7 @@
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/error.hpp>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "core/parallel.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -11,22 +10,12 @@
 
 namespace mercator {
 
-namespace {
+using core_detail::for_range;
+using core_detail::keep_least;
+using Range = tbb::blocked_range<std::size_t>;
 
-//! Below this many elements a loop runs on the calling thread (TBB's first use costs ~8 ms).
-constexpr std::size_t kParallelMin = 20000;
-
-template <class Body>
-void for_range(std::size_t n, const Body& body) {
-  if (n < kParallelMin) {
-    body(std::size_t{0}, n);
-    return;
-  }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
-                    [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
-}
-
-}  // namespace
+//! Chunk size of the parallel walks.
+constexpr std::size_t kGrain = 4096;
 
 FlatMesh flatten(const SurfaceMesh& mesh) {
   if (mesh.has_garbage())
@@ -39,26 +28,27 @@ FlatMesh flatten(const SurfaceMesh& mesh) {
   flat.num_faces = static_cast<int>(nf);
 
   // Faces and vertices in parallel: the walks through the halfedge arrays are bound by their
-  // scattered loads (0.11-0.15 s serial at 1.07M faces).
+  // scattered loads (0.12-0.24 s serial at 1.07M faces).
   flat.triangles.resize(3 * nf);
   std::atomic<std::size_t> first_polygon{nf};
-  for_range(nf, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t f = begin; f < end; ++f) {
-      const Halfedge h = mesh.halfedge(Face(static_cast<SurfaceMesh::size_type>(f)));
-      const Halfedge n = mesh.next(h);
-      const Halfedge nn = mesh.next(n);
-      if (mesh.next(nn) != h) {
-        std::size_t seen = first_polygon.load();
-        while (f < seen && !first_polygon.compare_exchange_weak(seen, f)) {
+  for_range(
+      nf,
+      [&](const Range& faces) {
+        for (std::size_t f = faces.begin(); f < faces.end(); ++f) {
+          const Halfedge h = mesh.halfedge(Face(static_cast<SurfaceMesh::size_type>(f)));
+          const Halfedge n = mesh.next(h);
+          const Halfedge nn = mesh.next(n);
+          if (mesh.next(nn) != h) {
+            keep_least(first_polygon, f);
+            continue;
+          }
+          // Corners in face order, starting at the source of halfedge(f).
+          flat.triangles[3 * f] = static_cast<int>(mesh.target(nn).idx());
+          flat.triangles[3 * f + 1] = static_cast<int>(mesh.target(h).idx());
+          flat.triangles[3 * f + 2] = static_cast<int>(mesh.target(n).idx());
         }
-        continue;
-      }
-      // Corners in face order, starting at the source of halfedge(f).
-      flat.triangles[3 * f] = static_cast<int>(mesh.target(nn).idx());
-      flat.triangles[3 * f + 1] = static_cast<int>(mesh.target(h).idx());
-      flat.triangles[3 * f + 2] = static_cast<int>(mesh.target(n).idx());
-    }
-  });
+      },
+      kGrain);
   if (first_polygon.load() < nf)
     throw InputError("face " + std::to_string(first_polygon.load()) +
                      " is not a triangle; triangulate the mesh first");
@@ -77,49 +67,50 @@ FlatMesh flatten(const SurfaceMesh& mesh) {
   flat.positions.resize(3 * nv);
   flat.on_boundary.assign(nv, 0);
   std::atomic<std::size_t> first_bad_ring{nv};
-  for_range(nv, [&](std::size_t begin_v, std::size_t end_v) {
-    for (std::size_t i = begin_v; i < end_v; ++i) {
-      const Vertex v(static_cast<SurfaceMesh::size_type>(i));
-      const Point3& p = mesh.point(v);
-      flat.positions[3 * i] = p.x();
-      flat.positions[3 * i + 1] = p.y();
-      flat.positions[3 * i + 2] = p.z();
-      const Halfedge in = mesh.halfedge(v);
-      if (in == mesh.null_halfedge()) {  // isolated vertex: no neighbours, counted as boundary
-        flat.on_boundary[i] = 1;
-        continue;
-      }
-      // Same walk as one_ring_ccw: outgoing halfedges counter-clockwise, rotated to start after
-      // the boundary gap.
-      const auto begin = static_cast<std::size_t>(flat.adjacency_offsets[i]);
-      const auto end = static_cast<std::size_t>(flat.adjacency_offsets[i + 1]);
-      std::size_t at = begin, gap_after = begin;
-      bool border = false;
-      const Halfedge start = mesh.opposite(in);
-      Halfedge h = start;
-      do {
-        if (at == end) break;  // more halfedges around v than edges at v: not a valid mesh
-        flat.adjacency[at++] = static_cast<int>(mesh.target(h).idx());
-        if (mesh.is_border(h)) {
-          border = true;
-          gap_after = at;
+  for_range(
+      nv,
+      [&](const Range& vertices) {
+        for (std::size_t i = vertices.begin(); i < vertices.end(); ++i) {
+          const Vertex v(static_cast<SurfaceMesh::size_type>(i));
+          const Point3& p = mesh.point(v);
+          flat.positions[3 * i] = p.x();
+          flat.positions[3 * i + 1] = p.y();
+          flat.positions[3 * i + 2] = p.z();
+          const Halfedge in = mesh.halfedge(v);
+          if (in == mesh.null_halfedge()) {  // isolated vertex: no neighbours, counted as boundary
+            flat.on_boundary[i] = 1;
+            continue;
+          }
+          // Same walk as one_ring_ccw: outgoing halfedges counter-clockwise, rotated to start after
+          // the boundary gap.
+          const auto begin = static_cast<std::size_t>(flat.adjacency_offsets[i]);
+          const auto end = static_cast<std::size_t>(flat.adjacency_offsets[i + 1]);
+          std::size_t at = begin, gap_after = begin;
+          bool border = false;
+          const Halfedge start = mesh.opposite(in);
+          Halfedge h = start;
+          do {
+            if (at == end) break;  // more halfedges around v than edges at v: not a valid mesh
+            flat.adjacency[at++] = static_cast<int>(mesh.target(h).idx());
+            if (mesh.is_border(h)) {
+              border = true;
+              gap_after = at;
+            }
+            h = mesh.opposite(mesh.prev(h));
+          } while (h != start);
+          if (at != end || h != start) {
+            keep_least(first_bad_ring, i);
+            continue;
+          }
+          if (border) {
+            flat.on_boundary[i] = 1;
+            std::rotate(flat.adjacency.begin() + static_cast<std::ptrdiff_t>(begin),
+                        flat.adjacency.begin() + static_cast<std::ptrdiff_t>(gap_after),
+                        flat.adjacency.begin() + static_cast<std::ptrdiff_t>(end));
+          }
         }
-        h = mesh.opposite(mesh.prev(h));
-      } while (h != start);
-      if (at != end || h != start) {
-        std::size_t seen = first_bad_ring.load();
-        while (i < seen && !first_bad_ring.compare_exchange_weak(seen, i)) {
-        }
-        continue;
-      }
-      if (border) {
-        flat.on_boundary[i] = 1;
-        std::rotate(flat.adjacency.begin() + static_cast<std::ptrdiff_t>(begin),
-                    flat.adjacency.begin() + static_cast<std::ptrdiff_t>(gap_after),
-                    flat.adjacency.begin() + static_cast<std::ptrdiff_t>(end));
-      }
-    }
-  });
+      },
+      kGrain);
   if (first_bad_ring.load() < nv)
     throw InputError("the halfedges around vertex " + std::to_string(first_bad_ring.load()) +
                      " do not form one ring of its edges; the mesh is not valid (repair it)");

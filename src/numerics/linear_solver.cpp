@@ -2,12 +2,9 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/linear_solver.hpp>
 
+#include "core/parallel.hpp"
 #include "numerics/amg.hpp"
 #include "numerics/solver_detail.hpp"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <array>
@@ -18,6 +15,11 @@
 #include <utility>
 
 namespace mercator {
+
+using core_detail::for_range;
+using core_detail::keep_least;
+using core_detail::reduce_range;
+using core_detail::sum_range;
 
 namespace {
 
@@ -65,28 +67,6 @@ void check_finite(const Eigen::MatrixXd& M, const char* name) {
       }
 }
 
-//! Loops over this many elements or more run in parallel; shorter ones on the calling thread
-//! (TBB's first use in a process costs ~8 ms, more than a small solve).
-constexpr Eigen::Index kParallelMin = 20000;
-
-//! body(range, init) over [0, n), split across threads (results combined by join) when long.
-template <class T, class Body, class Join>
-T reduce_range(Eigen::Index n, Eigen::Index grain, T init, const Body& body, const Join& join) {
-  const tbb::blocked_range<Eigen::Index> all(0, n, grain);
-  if (n < kParallelMin) return body(all, init);
-  return tbb::parallel_reduce(all, init, body, join);
-}
-
-//! body(range) over [0, n), in parallel when long.
-template <class Body>
-void for_range(Eigen::Index n, Eigen::Index grain, const Body& body) {
-  const tbb::blocked_range<Eigen::Index> all(0, n, grain);
-  if (n < kParallelMin)
-    body(all);
-  else
-    tbb::parallel_for(all, body);
-}
-
 //! a_ji for the entry p = (i, j) of A (columns sorted): found by binary search in column i, 0 if
 //! column i has no row j.
 double mirrored_value(const SparseMatrix& A, int j, int p) {
@@ -106,12 +86,12 @@ void check_symmetric(const SparseMatrix& A) {
   const int* ptr = A.outerIndexPtr();
   const double* val = A.valuePtr();
   const double max_abs = reduce_range(
-      A.nonZeros(), 1 << 16, 0.0,
+      A.nonZeros(), 0.0,
       [&](const tbb::blocked_range<Eigen::Index>& r, double m) {
         for (Eigen::Index p = r.begin(); p < r.end(); ++p) m = std::max(m, std::abs(val[p]));
         return m;
       },
-      [](double a, double b) { return std::max(a, b); });
+      [](double a, double b) { return std::max(a, b); }, Eigen::Index{1 << 16});
   const double tol = 1e-12 * max_abs;
   auto column_is_symmetric = [&](int j) {
     for (int p = ptr[j]; p < ptr[j + 1]; ++p)
@@ -119,17 +99,16 @@ void check_symmetric(const SparseMatrix& A) {
     return true;
   };
   std::atomic<int> first_bad{n};
-  for_range(n, 2048, [&](const tbb::blocked_range<Eigen::Index>& r) {
-    const auto end = static_cast<int>(r.end());
-    for (auto j = static_cast<int>(r.begin());
-         j < end && j < first_bad.load(std::memory_order_relaxed); ++j)
-      if (!column_is_symmetric(j)) {
-        int seen = first_bad.load();
-        while (j < seen && !first_bad.compare_exchange_weak(seen, j)) {
-        }
-        return;
-      }
-  });
+  for_range(
+      n,
+      [&](const tbb::blocked_range<int>& r) {
+        for (int j = r.begin(); j < r.end() && j < first_bad.load(std::memory_order_relaxed); ++j)
+          if (!column_is_symmetric(j)) {
+            keep_least(first_bad, j);
+            return;
+          }
+      },
+      2048);
   const int j = first_bad.load();
   if (j == n) return;
   for (int p = ptr[j]; p < ptr[j + 1]; ++p) {
@@ -241,8 +220,8 @@ double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B, const 
     const int* ptr = A.outerIndexPtr();
     const int* idx = A.innerIndexPtr();
     const double* val = A.valuePtr();
-    rnorm = std::sqrt(reduce_range(
-        A.cols(), 4096, 0.0,
+    rnorm = std::sqrt(sum_range(
+        A.cols(),
         [&](const tbb::blocked_range<Eigen::Index>& range, double sum) {
           for (Eigen::Index c = 0; c < X.cols(); ++c)
             for (Eigen::Index r = range.begin(); r < range.end(); ++r) {
@@ -253,7 +232,7 @@ double relative_residual(const SparseMatrix& A, const Eigen::MatrixXd& B, const 
             }
           return sum;
         },
-        std::plus<>()));
+        Eigen::Index{4096}));
   }
   return bnorm > 0.0 ? rnorm / bnorm : rnorm;
 }

@@ -3,10 +3,11 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
 
+#include "core/parallel.hpp"
+
 #include <camd.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
@@ -85,9 +86,6 @@ struct MatrixRows {
   }
 };
 
-//! Graphs from this many vertices on are copied in parallel (TBB's first use costs ~8 ms).
-constexpr int kParallelRenumber = 20000;
-
 //! The graph given by `rows` (n vertices) renumbered in breadth-first order, each component
 //! from its least vertex; old_of[i] = the original id of new vertex i. Rows are not sorted.
 template <class Rows>
@@ -124,10 +122,7 @@ Graph bfs_renumbered(int n, const Rows& rows, std::vector<int>& old_of) {
            [&](int u) { h.adj[static_cast<size_t>(at++)] = new_of[static_cast<size_t>(u)]; });
     }
   };
-  if (n < kParallelRenumber)
-    fill(tbb::blocked_range<int>(0, n));
-  else
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), fill);
+  core_detail::for_range(n, fill, 4096);
   return h;
 }
 

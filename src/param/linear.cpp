@@ -4,7 +4,7 @@
 #include <mercator/error.hpp>
 #include <mercator/param/linear.hpp>
 
-#include "parallel.hpp"
+#include "core/parallel.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -156,7 +156,7 @@ Parameterization solve_linear_map(const FlatMesh& mesh, const WeightRows& weight
   Eigen::MatrixXd rhs(n, 2);
   std::vector<std::uint8_t> bad_row(n, 0);
 
-  param_detail::parallel_range(n, [&](const tbb::blocked_range<int>& range) {
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
     for (int c = range.begin(); c < range.end(); ++c) {
       const int w = free_ids[c];
       int pos = outer[c];

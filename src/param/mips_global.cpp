@@ -8,8 +8,8 @@
 // threads); the line search starts at the largest step that flips no triangle (Smith & Schaefer
 // 2015: signed areas are quadratic in the step, so the bound is a root of a quadratic per
 // triangle) and backtracks until E_M decreases.
+#include "core/parallel.hpp"
 #include "param/mips_detail.hpp"
-#include "param/parallel.hpp"
 
 #include <mercator/error.hpp>
 #include <mercator/numerics/ordering.hpp>
@@ -29,8 +29,8 @@ namespace mercator::mips_detail {
 namespace {
 
 using Vector4d = Eigen::Vector4d;
-using param_detail::parallel_range;
-using param_detail::parallel_sum;
+using core_detail::for_range;
+using core_detail::sum_range;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 //! From this many movable vertices on, the Hessian is factored in two halves on two threads
 //! (SparseCholesky's split).
@@ -279,7 +279,7 @@ struct GlobalNewton::Impl {
   }
 
   double energy(const std::vector<Vec2>& uv) {
-    return parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
+    return sum_range(nf, [&](const tbb::blocked_range<int>& r, double acc) {
       for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, Derivatives::none);
       return acc;
     });
@@ -331,7 +331,7 @@ struct GlobalNewton::Impl {
   // values, the matrix CHOLMOD factors) summed over the faces.
   double evaluate(const std::vector<Vec2>& uv, bool hessian) {
     const Derivatives wanted = hessian ? Derivatives::hessian : Derivatives::gradient;
-    const double e0 = parallel_sum(nf, [&](const tbb::blocked_range<int>& r, double acc) {
+    const double e0 = sum_range(nf, [&](const tbb::blocked_range<int>& r, double acc) {
       for (int f = r.begin(); f < r.end(); ++f) acc += face_terms(f, uv, wanted);
       return acc;
     });
@@ -390,15 +390,12 @@ struct GlobalNewton::Impl {
       }
       return m;
     };
-    const double t_max =
-        nf < param_detail::kParallelMin
-            ? bound(tbb::blocked_range<int>(0, nf), kInf)
-            : tbb::parallel_reduce(tbb::blocked_range<int>(0, nf), kInf, bound,
-                                   [](double x, double y) { return std::min(x, y); });
+    const double t_max = core_detail::reduce_range(
+        nf, kInf, bound, [](double x, double y) { return std::min(x, y); });
     double step = std::min(1.0, 0.9 * t_max);
     trial.resize(nv);
     for (int halvings = 0; halvings < 50; ++halvings, step *= 0.5) {
-      parallel_range(nv, [&](const tbb::blocked_range<int>& r) {
+      for_range(nv, [&](const tbb::blocked_range<int>& r) {
         for (int v = r.begin(); v < r.end(); ++v) trial[v] = uv[v] + step * dir[v];
       });
       const double e = energy(trial);

@@ -3,7 +3,7 @@
 #include <mercator/error.hpp>
 #include <mercator/param/weights.hpp>
 
-#include "parallel.hpp"
+#include "core/parallel.hpp"
 
 #include <Eigen/Geometry>
 
@@ -86,7 +86,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
 
   // Mean edge length: the scale of the clamps.
   const double length_sum =
-      param_detail::parallel_sum(nv, [&](const tbb::blocked_range<int>& r, double acc) {
+      core_detail::sum_range(nv, [&](const tbb::blocked_range<int>& r, double acc) {
         for (int v = r.begin(); v < r.end(); ++v) {
           if (v + kPrefetchAhead < r.end()) prefetch_ring(g.p, off, adj, v + kPrefetchAhead);
           for (int k = off[v]; k < off[v + 1]; ++k) acc += (g.at(adj[k]) - g.at(v)).norm();
@@ -109,7 +109,7 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
     fallback[v] = 1;
   };
 
-  param_detail::parallel_range(nv, [&](const tbb::blocked_range<int>& range) {
+  core_detail::for_range(nv, [&](const tbb::blocked_range<int>& range) {
     std::vector<double> angle, delta, length, tau;
     std::vector<Vec2> q;
     std::vector<double> area;
@@ -250,16 +250,16 @@ WeightRows compute_weights(const FlatMesh& mesh, Weights kind) {
   // them only when a ring saw a degenerate one.
   const bool rings_tested_every_face = kind == Weights::harmonic || kind == Weights::mean_value;
   std::vector<std::uint8_t> degenerate(mesh.num_faces, 0);
-  param_detail::parallel_range(rings_tested_every_face && !ring_saw_degenerate ? 0 : mesh.num_faces,
-                               [&](const tbb::blocked_range<int>& range) {
-                                 const int* t = mesh.triangles.data();
-                                 for (int f = range.begin(); f < range.end(); ++f) {
-                                   if (f + 2 * kPrefetchAhead < range.end())
-                                     prefetch_triangle(g.p, t + 3 * (f + 2 * kPrefetchAhead));
-                                   degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1],
-                                                                       t[3 * f + 2], min_length);
-                                 }
-                               });
+  core_detail::for_range(rings_tested_every_face && !ring_saw_degenerate ? 0 : mesh.num_faces,
+                         [&](const tbb::blocked_range<int>& range) {
+                           const int* t = mesh.triangles.data();
+                           for (int f = range.begin(); f < range.end(); ++f) {
+                             if (f + 2 * kPrefetchAhead < range.end())
+                               prefetch_triangle(g.p, t + 3 * (f + 2 * kPrefetchAhead));
+                             degenerate[f] = degenerate_triangle(g, t[3 * f], t[3 * f + 1],
+                                                                 t[3 * f + 2], min_length);
+                           }
+                         });
   for (int f = 0; f < mesh.num_faces; ++f)
     if (degenerate[f]) rows.degenerate_faces.push_back(f);
   for (int v = 0; v < nv; ++v)

@@ -147,8 +147,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"garbage.stl", garbage(4093)}, BadInput{"garbage.obj", garbage(4096)},
         BadInput{"no-faces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n"},
         BadInput{"no-faces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"}),
-    [](const auto& info) {
-      std::string n = info.param.name;
+    [](const auto& param_info) {
+      std::string n = param_info.param.name;
       for (char& c : n)
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       return n;

@@ -200,10 +200,10 @@ INSTANTIATE_TEST_SUITE_P(Meshes, BaseMeshOnData,
                                            Case{"eight.off", 100}, Case{"elephant.off", 100},
                                            Case{"holes.off", 100}, Case{"pig.off", 100},
                                            Case{"head.off", 60}, Case{"mushroom.off", 20}),
-                         [](const auto& info) {
-                           std::string name = info.param.mesh;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param.mesh;
                            name = name.substr(0, name.find('.'));
-                           return name + "_" + std::to_string(info.param.target);
+                           return name + "_" + std::to_string(param_info.param.target);
                          });
 
 TEST(BaseMesh, SameSeedSameOutputOtherSeedValid) {

@@ -66,7 +66,9 @@ TEST(Weights, HarmonicIsExactlySymmetricAndReproducesPlanarRings) {
       sum += w.values[k] * (f.position(u) - f.position(v));
     }
     // proof of Thm. 1.4: sum_w D_vw (w - v) = 0 at interior vertices of a planar mesh
-    if (!f.on_boundary[v]) EXPECT_LT(sum.norm(), 1e-12);
+    if (!f.on_boundary[v]) {
+      EXPECT_LT(sum.norm(), 1e-12);
+    }
   }
 }
 
