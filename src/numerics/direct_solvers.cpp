@@ -5,6 +5,7 @@
 #include <mercator/numerics/sparse_cholesky.hpp>
 
 #include "numerics/solver_detail.hpp"
+#include "numerics/sparse_lu.hpp"
 
 #include <SuiteSparse_config.h>
 #include <cholmod.h>
@@ -184,8 +185,8 @@ struct Umfpack {
 constexpr double kRefineAbove = 1e-12;
 
 //! UMFPACK LU; returns false (result untouched) when UMFPACK itself fails, e.g. out of memory.
-bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveResult& result,
-                   double& rcond) {
+bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structurally_symmetric,
+                   LinearSolveResult& result, double& rcond) {
   double control[UMFPACK_CONTROL];
   double info[UMFPACK_INFO];
   umfpack_di_defaults(control);
@@ -199,7 +200,7 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveR
   auto t0 = std::chrono::steady_clock::now();
   int status = UMFPACK_OK;
   std::vector<int> perm;
-  if (is_structurally_symmetric(A)) perm = fill_reducing_ordering(A);
+  if (structurally_symmetric) perm = fill_reducing_ordering(A);
   if (!perm.empty()) {
     // Symmetric strategy: the column order is taken as given and pivots are sought on the
     // diagonal first, so the LU keeps the fill of the symmetric ordering.
@@ -245,6 +246,41 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveR
   return true;
 }
 
+//! Structurally symmetric systems from this many unknowns on are first solved by SupernodalLu
+//! (no pivoting), in the order of cholesky_plan. MERCATOR_LU=umfpack turns it off.
+constexpr Eigen::Index kSupernodalLuMin = 0;
+
+bool wants_supernodal_lu(const SparseMatrix& A) {
+  const char* env = std::getenv("MERCATOR_LU");
+  const std::string choice = env ? env : "";
+  return choice == "supernodal" || (choice != "umfpack" && A.rows() >= kSupernodalLuMin);
+}
+
+//! SupernodalLu's solution, refined once where its residual is not small; false (result
+//! untouched) when a pivot was too small for elimination without pivoting.
+bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                         LinearSolveResult& result) {
+  auto t0 = std::chrono::steady_clock::now();
+  const CholeskyPlan plan = cholesky_plan(A);
+  std::vector<int> perm;
+  if (plan.dissect) {
+    NestedDissectionOptions options;
+    options.symmetric_pattern = true;
+    options.leaf_size = plan.leaf_size;
+    perm = nested_dissection(A, options).perm;
+  }
+  SupernodalLu lu(A, perm);
+  if (!lu.factorize(A)) return false;
+  result.stats.seconds_factorize = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  result.x = lu.solve(B);
+  const Eigen::MatrixXd residual = B - A * result.x;
+  if (residual.norm() > kRefineAbove * B.norm()) result.x += lu.solve(residual);
+  result.stats.method = "supernodal-lu";
+  result.stats.seconds_solve = seconds_since(t0);
+  return true;
+}
+
 void solve_sparselu(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolveResult& result) {
   result.stats.method = "sparselu";
   auto t0 = std::chrono::steady_clock::now();
@@ -269,8 +305,12 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {
     result = solve_cholmod(A, B);
-  } else if (!solve_umfpack(A, B, result, rcond)) {
-    solve_sparselu(A, B, result);
+  } else {
+    const bool structurally_symmetric = is_structurally_symmetric(A);
+    const bool solved =
+        structurally_symmetric && wants_supernodal_lu(A) && solve_supernodal_lu(A, B, result);
+    if (!solved && !solve_umfpack(A, B, structurally_symmetric, result, rcond))
+      solve_sparselu(A, B, result);
   }
   result.stats.iterations = 1;
   result.stats.residual = relative_residual(A, B, result.x, options.symmetric);

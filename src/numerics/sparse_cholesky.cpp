@@ -6,16 +6,15 @@
 #include <mercator/numerics/ordering.hpp>
 #include <mercator/numerics/sparse_cholesky.hpp>
 
+#include "numerics/blas_threads.hpp"
 #include "numerics/cholmod_view.hpp"
 
 #include <cholmod.h>
-#include <dlfcn.h>
 #include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -32,6 +31,7 @@ void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, con
 namespace mercator {
 namespace {
 
+using numerics_detail::SingleThreadedBlas;
 using numerics_detail::view_upper;
 
 //! Splits are used when each side has at least this share of the unknowns (below it hardly
@@ -39,39 +39,6 @@ using numerics_detail::view_upper;
 constexpr double kMinSideShare = 0.1;
 //! ... and the separator at most this many (its dense Schur complement: 8 ns^2 bytes, 3 copies).
 constexpr int kMaxSeparator = 6000;
-
-//! OpenBLAS's thread count set to one while the two sides run (each side's BLAS calls are small;
-//! two threads of each would oversubscribe two cores), restored when the last of any concurrent
-//! split solves ends. No-op for other BLAS libraries.
-class SingleThreadedBlas {
- public:
-  SingleThreadedBlas() {
-    static const auto set =
-        reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    static const auto get =
-        reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    set_ = get ? set : nullptr;
-    if (!set_) return;
-    const std::lock_guard lock(mutex_);
-    if (users_++ == 0) {
-      saved_ = get();
-      set_(1);
-    }
-  }
-  ~SingleThreadedBlas() {
-    if (!set_) return;
-    const std::lock_guard lock(mutex_);
-    if (--users_ == 0) set_(saved_);
-  }
-  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
-  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
-
- private:
-  void (*set_)(int) = nullptr;
-  static inline std::mutex mutex_;
-  static inline int users_ = 0;  //!< split solves running
-  static inline int saved_ = 1;  //!< the thread count before the first of them
-};
 
 //! CHOLMOD's workspace and one factor, released on every path.
 struct CholmodFactor {

@@ -5,6 +5,8 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/linear_solver.hpp>
 
+#include "numerics/numerics_test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
@@ -248,8 +250,12 @@ TEST(Direct, CholmodMatchesIndependentLdltToRoundoff) {
 
 TEST(Direct, UmfpackMatchesIndependentSparseLu) {
   const Grid g = row_normalized(varying_grid(60));
+  const auto lu = run(g, SolverKind::direct, false);  // by default without pivoting
+  EXPECT_EQ(lu.stats.method, "supernodal-lu");
+  const mercator::test::ScopedEnv umfpack("MERCATOR_LU", "umfpack");
   const auto r = run(g, SolverKind::direct, false);
   EXPECT_EQ(r.stats.method, "umfpack");
+  EXPECT_LT(rel_diff(lu.x, r.x), 1e-12);
   EXPECT_TRUE(r.stats.converged);
   EXPECT_LT(r.stats.residual, 1e-12);
   EXPECT_LT(rel_diff(r.x, reference_solution(g.A, g.B, false)), 1e-12);

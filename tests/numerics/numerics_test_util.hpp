@@ -4,6 +4,7 @@
 
 #include <mercator/numerics/linear_solver.hpp>
 
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -42,5 +43,18 @@ inline Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, unsig
   for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = uni(rng);
   return B;
 }
+
+//! Sets an environment variable of the direct solver for its scope (MERCATOR_ORDERING = nd /
+//! amd, MERCATOR_SPLIT = 1 / 0, MERCATOR_LU = supernodal / umfpack).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+  ~ScopedEnv() { unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+};
 
 }  // namespace mercator::test

@@ -19,6 +19,8 @@
 
 namespace {
 
+using mercator::test::ScopedEnv;
+
 using mercator::SparseMatrix;
 using mercator::test::random_matrix;
 using mercator::test::triangulated_grid;
@@ -50,20 +52,6 @@ double amd_factor_nonzeros(const SparseMatrix& A) {
   EXPECT_EQ(llt.info(), Eigen::Success);
   return static_cast<double>(SparseMatrix(llt.matrixL()).nonZeros());
 }
-
-//! Sets MERCATOR_ORDERING for one scope.
-//! Sets an environment variable of the direct solver for its scope (MERCATOR_ORDERING = nd /
-//! amd, MERCATOR_SPLIT = 1 / 0).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-  ~ScopedEnv() { unsetenv(name_); }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-};
 
 TEST(NestedDissection, IsAPermutationOnGridsOfEverySize) {
   for (const int m : {1, 2, 3, 7, 8, 9, 31, 64}) {

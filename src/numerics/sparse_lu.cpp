@@ -1,0 +1,370 @@
+// SupernodalLu (sparse_lu.hpp): multifrontal LU without pivoting on CHOLMOD's supernodal
+// symbolic analysis.
+#include "numerics/sparse_lu.hpp"
+
+#include <mercator/error.hpp>
+
+#include "numerics/blas_threads.hpp"
+#include "numerics/cholmod_view.hpp"
+
+#include <cholmod.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/task_group.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+extern "C" {
+void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag, const int* m,
+            const int* n, const double* alpha, const double* a, const int* lda, double* b,
+            const int* ldb);
+void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+            const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
+            const double* beta, double* c, const int* ldc);
+}
+
+namespace mercator::numerics_detail {
+
+namespace {
+
+//! Subtrees of the elimination tree with at least this many flops are factored as tasks of
+//! their own (below it, TBB's task overhead outweighs the work).
+constexpr double kTaskFlops = 2e6;
+
+//! Columns eliminated one at a time inside a front before its trailing block is updated by one
+//! BLAS-3 call.
+constexpr int kBlock = 32;
+
+//! A pivot counts as too small below this share of its row's largest entry in A.
+constexpr double kPivotShare = 1e-13;
+
+//! Flops of eliminating `columns` pivots from a rows x rows front.
+double front_flops(int rows, int columns) {
+  double f = 0.0;
+  for (int k = 0; k < columns; ++k) {
+    const double below = rows - k - 1;
+    f += below + 2.0 * below * below;
+  }
+  return f;
+}
+
+//! CHOLMOD's workspace, released on every path.
+struct Cholmod {
+  cholmod_common common{};
+  cholmod_factor* factor = nullptr;
+  Cholmod() {
+    cholmod_start(&common);
+    common.print = 0;
+    common.supernodal = CHOLMOD_SUPERNODAL;
+  }
+  ~Cholmod() {
+    if (factor) cholmod_free_factor(&factor, &common);
+    cholmod_finish(&common);
+  }
+  Cholmod(const Cholmod&) = delete;
+  Cholmod& operator=(const Cholmod&) = delete;
+};
+
+}  // namespace
+
+//! Per-thread work space: each permuted row's position in the current front, and the front.
+struct SupernodalLu::Scratch {
+  std::vector<int> local;
+  std::vector<double> front;
+};
+
+struct SupernodalLu::ScratchPool {
+  tbb::enumerable_thread_specific<Scratch> threads;
+};
+
+SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
+    : scratch_(std::make_unique<ScratchPool>()) {
+  if (A.rows() != A.cols())
+    throw InputError("SupernodalLu: the matrix is " + std::to_string(A.rows()) + "x" +
+                     std::to_string(A.cols()) + ", not square");
+  n_ = static_cast<int>(A.cols());
+  const int* ptr = A.outerIndexPtr();
+  const int* idx = A.innerIndexPtr();
+  // The transpose of each entry, found by binary search in its row's column.
+  mirror_.resize(static_cast<size_t>(A.nonZeros()));
+  for (int j = 0; j < n_; ++j)
+    for (int p = ptr[j]; p < ptr[j + 1]; ++p) {
+      const int i = idx[p];
+      const int* at = std::lower_bound(idx + ptr[i], idx + ptr[i + 1], j);
+      if (at == idx + ptr[i + 1] || *at != j)
+        throw InputError("SupernodalLu: A(" + std::to_string(i) + ", " + std::to_string(j) +
+                         ") is stored but A(" + std::to_string(j) + ", " + std::to_string(i) +
+                         ") is not; the pattern must be symmetric");
+      mirror_[static_cast<size_t>(p)] = static_cast<int>(at - idx);
+    }
+
+  // Supernodes and their rows: CHOLMOD's analysis of the (symmetric) pattern, postordered.
+  Cholmod cm;
+  cholmod_sparse pattern = view_upper(n_, ptr, idx, nullptr);
+  pattern.xtype = CHOLMOD_PATTERN;
+  cm.common.nmethods = 1;
+  cm.common.method[0].ordering = perm.empty() ? CHOLMOD_AMD : CHOLMOD_GIVEN;
+  cm.common.postorder = 1;
+  cm.factor = cholmod_analyze_p(&pattern, perm.empty() ? nullptr : const_cast<int*>(perm.data()),
+                                nullptr, 0, &cm.common);
+  if (!cm.factor || cm.common.status < CHOLMOD_OK || !cm.factor->is_super)
+    throw SolverError("CHOLMOD could not analyze the " + std::to_string(n_) +
+                      "-row matrix (status " + std::to_string(cm.common.status) +
+                      ", out of memory?)");
+  const cholmod_factor& L = *cm.factor;
+  const auto* final_perm = static_cast<const int*>(L.Perm);
+  perm_.assign(final_perm, final_perm + n_);
+  inverse_.resize(static_cast<size_t>(n_));
+  for (int k = 0; k < n_; ++k) inverse_[static_cast<size_t>(perm_[static_cast<size_t>(k)])] = k;
+  const auto nsuper = static_cast<int>(L.nsuper);
+  const auto* super = static_cast<const int*>(L.super);
+  const auto* pi = static_cast<const int*>(L.pi);
+  const auto* s = static_cast<const int*>(L.s);
+  rows_.assign(s, s + pi[nsuper]);
+
+  std::vector<int> supernode_of(static_cast<size_t>(n_));
+  supernodes_.resize(static_cast<size_t>(nsuper));
+  children_.assign(static_cast<size_t>(nsuper), {});
+  long long panel = 0;
+  for (int k = 0; k < nsuper; ++k) {
+    Supernode& node = supernodes_[static_cast<size_t>(k)];
+    node.first_column = super[k];
+    node.columns = super[k + 1] - super[k];
+    node.row_start = pi[k];
+    node.rows = pi[k + 1] - pi[k];
+    node.update_rows = node.rows - node.columns;
+    node.panel = panel;
+    node.first_descendant = k;
+    panel += static_cast<long long>(node.rows) * node.columns;
+    for (int c = node.first_column; c < node.first_column + node.columns; ++c)
+      supernode_of[static_cast<size_t>(c)] = k;
+    node.subtree_flops = front_flops(node.rows, node.columns);
+    flops_ += node.subtree_flops;
+  }
+  for (int k = 0; k < nsuper; ++k) {  // children come before their parent (postorder)
+    Supernode& node = supernodes_[static_cast<size_t>(k)];
+    if (node.update_rows == 0) {
+      roots_.push_back(k);
+      continue;
+    }
+    node.parent = supernode_of[static_cast<size_t>(
+        rows_[static_cast<size_t>(node.row_start + node.columns)])];
+    Supernode& parent = supernodes_[static_cast<size_t>(node.parent)];
+    if (node.parent <= k) throw std::logic_error("SupernodalLu: supernodes not postordered");
+    children_[static_cast<size_t>(node.parent)].push_back(k);
+    parent.first_descendant = std::min(parent.first_descendant, node.first_descendant);
+    parent.subtree_flops += node.subtree_flops;
+  }
+  l_.resize(static_cast<size_t>(panel));
+  ut_.resize(static_cast<size_t>(panel));
+}
+
+SupernodalLu::~SupernodalLu() = default;
+
+double SupernodalLu::factor_entries() const {
+  return 2.0 * static_cast<double>(l_.size());
+}
+
+bool SupernodalLu::eliminate(const Supernode& node, double* front) const {
+  const int m = node.rows;
+  const int nc = node.columns;
+  const auto at = [&](int i, int j) -> double& {
+    return front[static_cast<size_t>(j) * static_cast<size_t>(m) + static_cast<size_t>(i)];
+  };
+  for (int kb = 0; kb < nc; kb += kBlock) {
+    const int b = std::min(kBlock, nc - kb);
+    for (int k = kb; k < kb + b; ++k) {  // the block's columns, all rows below
+      const double pivot = at(k, k);
+      const double scale =
+          row_scale_[static_cast<size_t>(perm_[static_cast<size_t>(node.first_column + k)])];
+      if (!(std::abs(pivot) > kPivotShare * scale) || !std::isfinite(pivot)) return false;
+      const double inverse = 1.0 / pivot;
+      double* lk = &at(0, k);
+      for (int i = k + 1; i < m; ++i) lk[i] *= inverse;
+      for (int j = k + 1; j < kb + b; ++j) {
+        const double ukj = at(k, j);
+        if (ukj == 0.0) continue;
+        double* cj = &at(0, j);
+        for (int i = k + 1; i < m; ++i) cj[i] -= lk[i] * ukj;
+      }
+    }
+    const int rest = m - kb - b;
+    if (rest == 0) continue;
+    const double one = 1.0, minus_one = -1.0;
+    // U's block rows: L_bb^-1 times the front's rows kb .. kb + b right of the block.
+    dtrsm_("L", "L", "N", "U", &b, &rest, &one, &at(kb, kb), &m, &at(kb, kb + b), &m);
+    // Trailing update, the Schur complement of the parent included.
+    dgemm_("N", "N", &rest, &rest, &b, &minus_one, &at(kb + b, kb), &m, &at(kb, kb + b), &m, &one,
+           &at(kb + b, kb + b), &m);
+  }
+  return true;
+}
+
+void SupernodalLu::factor_supernode(int s, const SparseMatrix& A, Scratch& scratch) {
+  const Supernode& node = supernodes_[static_cast<size_t>(s)];
+  const int m = node.rows;
+  const int nc = node.columns;
+  const int k1 = node.first_column;
+  const int k2 = k1 + nc;
+  const int* rows = rows_.data() + node.row_start;
+  if (scratch.local.size() != static_cast<size_t>(n_))
+    scratch.local.resize(static_cast<size_t>(n_));
+  for (int r = 0; r < m; ++r) scratch.local[static_cast<size_t>(rows[r])] = r;
+  const auto mm = static_cast<size_t>(m);
+  scratch.front.assign(mm * mm, 0.0);
+  double* front = scratch.front.data();
+
+  // A's entries of the supernode's columns (rows from k1 on) and of its rows (columns after k2).
+  const int* ptr = A.outerIndexPtr();
+  const int* idx = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (int c = 0; c < nc; ++c) {
+    const int original = perm_[static_cast<size_t>(k1 + c)];
+    for (int p = ptr[original]; p < ptr[original + 1]; ++p) {
+      const int i = inverse_[static_cast<size_t>(idx[p])];
+      if (i < k1) continue;
+      const auto r = static_cast<size_t>(scratch.local[static_cast<size_t>(i)]);
+      front[static_cast<size_t>(c) * mm + r] += val[p];
+      if (i >= k2) front[r * mm + static_cast<size_t>(c)] += val[mirror_[static_cast<size_t>(p)]];
+    }
+  }
+  // The children's Schur complements (extend-add).
+  std::vector<int> position;
+  for (const int child : children_[static_cast<size_t>(s)]) {
+    const Supernode& c = supernodes_[static_cast<size_t>(child)];
+    const int mc = c.update_rows;
+    position.resize(static_cast<size_t>(mc));
+    for (int a = 0; a < mc; ++a)
+      position[static_cast<size_t>(a)] =
+          scratch
+              .local[static_cast<size_t>(rows_[static_cast<size_t>(c.row_start + c.columns + a)])];
+    std::vector<double>& update = updates_[static_cast<size_t>(child)];
+    for (int b = 0; b < mc; ++b) {
+      double* column = front + static_cast<size_t>(position[static_cast<size_t>(b)]) * mm;
+      const double* from = update.data() + static_cast<size_t>(b) * static_cast<size_t>(mc);
+      for (int a = 0; a < mc; ++a) column[position[static_cast<size_t>(a)]] += from[a];
+    }
+    std::vector<double>().swap(update);
+  }
+
+  if (!eliminate(node, front)) {
+    failed_ = true;
+    return;
+  }
+  // The panels: L's columns, U's rows (as columns of U^T), and the Schur complement.
+  double* l = l_.data() + node.panel;
+  double* ut = ut_.data() + node.panel;
+  for (int c = 0; c < nc; ++c) {
+    std::copy_n(front + static_cast<size_t>(c) * mm, m, l + static_cast<size_t>(c) * mm);
+    for (int r = 0; r < m; ++r)
+      ut[static_cast<size_t>(c) * mm + static_cast<size_t>(r)] =
+          front[static_cast<size_t>(r) * mm + static_cast<size_t>(c)];
+  }
+  const int mu = node.update_rows;
+  if (mu == 0) return;
+  std::vector<double>& update = updates_[static_cast<size_t>(s)];
+  update.resize(static_cast<size_t>(mu) * static_cast<size_t>(mu));
+  for (int b = 0; b < mu; ++b)
+    std::copy_n(front + static_cast<size_t>(nc + b) * mm + static_cast<size_t>(nc), mu,
+                update.data() + static_cast<size_t>(b) * static_cast<size_t>(mu));
+}
+
+void SupernodalLu::factor_range(int first, int last, const SparseMatrix& A) {
+  Scratch& scratch = scratch_->threads.local();
+  for (int k = first; k <= last && !failed_; ++k) factor_supernode(k, A, scratch);
+}
+
+void SupernodalLu::factor_forest(const std::vector<int>& tops, const SparseMatrix& A) {
+  std::vector<int> heavy;
+  for (const int t : tops)
+    if (supernodes_[static_cast<size_t>(t)].subtree_flops >= kTaskFlops) heavy.push_back(t);
+  const auto light = [&] {
+    for (const int t : tops)
+      if (supernodes_[static_cast<size_t>(t)].subtree_flops < kTaskFlops)
+        factor_range(supernodes_[static_cast<size_t>(t)].first_descendant, t, A);
+  };
+  if (heavy.size() < 2) {
+    light();
+    if (!heavy.empty()) factor_subtree(heavy[0], A);  // a chain: descend to where it branches
+    return;
+  }
+  const SingleThreadedBlas blas;  // the cores are busy with subtrees
+  tbb::task_group group;
+  for (const int t : heavy) group.run([this, t, &A] { factor_subtree(t, A); });
+  light();
+  group.wait();
+}
+
+void SupernodalLu::factor_subtree(int s, const SparseMatrix& A) {
+  factor_forest(children_[static_cast<size_t>(s)], A);
+  if (!failed_) factor_range(s, s, A);
+}
+
+bool SupernodalLu::factorize(const SparseMatrix& A) {
+  factored_ = false;
+  failed_ = false;
+  if (A.cols() != n_ || A.nonZeros() != static_cast<Eigen::Index>(mirror_.size()))
+    throw std::logic_error("SupernodalLu::factorize: A's pattern differs from the analyzed one");
+  row_scale_.assign(static_cast<size_t>(n_), 0.0);
+  const int* idx = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (Eigen::Index p = 0; p < A.nonZeros(); ++p) {
+    double& scale = row_scale_[static_cast<size_t>(idx[p])];
+    scale = std::max(scale, std::abs(val[p]));
+  }
+  updates_.assign(supernodes_.size(), {});
+  factor_forest(roots_, A);
+  updates_.clear();
+  factored_ = !failed_;
+  return factored_;
+}
+
+Eigen::MatrixXd SupernodalLu::solve(const Eigen::MatrixXd& B) const {
+  if (!factored_) throw std::logic_error("SupernodalLu::solve: no successful factorize before it");
+  if (B.rows() != n_)
+    throw std::logic_error("SupernodalLu::solve: B has " + std::to_string(B.rows()) +
+                           " rows, the matrix " + std::to_string(n_));
+  const int k = static_cast<int>(B.cols());
+  const int n = n_;
+  Eigen::MatrixXd X(n, k);
+  for (int c = 0; c < k; ++c)
+    for (int j = 0; j < n; ++j) X(j, c) = B(perm_[static_cast<size_t>(j)], c);
+  std::vector<double> gathered;
+  const double one = 1.0, zero = 0.0, minus_one = -1.0;
+  // L y = b, supernodes in order: y1 = L11^-1 b1, then b2 -= L21 y1.
+  for (const Supernode& node : supernodes_) {
+    const int m = node.rows, nc = node.columns, mu = node.update_rows;
+    const double* l = l_.data() + node.panel;
+    double* x1 = X.data() + node.first_column;
+    dtrsm_("L", "L", "N", "U", &nc, &k, &one, l, &m, x1, &n);
+    if (mu == 0) continue;
+    gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
+    dgemm_("N", "N", &mu, &k, &nc, &one, l + nc, &m, x1, &n, &zero, gathered.data(), &mu);
+    const int* below = rows_.data() + node.row_start + nc;
+    for (int c = 0; c < k; ++c)
+      for (int a = 0; a < mu; ++a) X(below[a], c) -= gathered[static_cast<size_t>(c * mu + a)];
+  }
+  // U x = y, supernodes in reverse: x1 = U11^-1 (y1 - U12 x2), with U = (U^T)^T.
+  for (auto it = supernodes_.rbegin(); it != supernodes_.rend(); ++it) {
+    const Supernode& node = *it;
+    const int m = node.rows, nc = node.columns, mu = node.update_rows;
+    const double* ut = ut_.data() + node.panel;
+    double* x1 = X.data() + node.first_column;
+    if (mu > 0) {
+      gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
+      const int* below = rows_.data() + node.row_start + nc;
+      for (int c = 0; c < k; ++c)
+        for (int a = 0; a < mu; ++a) gathered[static_cast<size_t>(c * mu + a)] = X(below[a], c);
+      dgemm_("T", "N", &nc, &k, &mu, &minus_one, ut + nc, &m, gathered.data(), &mu, &one, x1, &n);
+    }
+    dtrsm_("L", "L", "T", "N", &nc, &k, &one, ut, &m, x1, &n);
+  }
+  Eigen::MatrixXd out(n, k);
+  for (int c = 0; c < k; ++c)
+    for (int j = 0; j < n; ++j) out(perm_[static_cast<size_t>(j)], c) = X(j, c);
+  return out;
+}
+
+}  // namespace mercator::numerics_detail
