@@ -23,6 +23,23 @@
 
 namespace mercator::numerics_detail {
 
+//! Size of a transparent huge page (x86-64, aarch64 with 4k pages).
+constexpr size_t kHugePage = size_t{2} << 20;
+
+// Also SuiteSparse's malloc for the large blocks (the factor L, UMFPACK's LU and fronts). On the
+// virtual machines the benchmarks run on, the page faults of filling L took ~40% of CHOLMOD's
+// numeric factorization; 2M pages take 512 times fewer. The block is an ordinary heap block:
+// SuiteSparse's free and realloc (the C library's) accept it.
+void* huge_page_malloc(size_t size) {
+  if (size < kHugePage) return std::malloc(size);
+  void* p = nullptr;
+  if (posix_memalign(&p, kHugePage, size) != 0) return nullptr;
+#ifdef MADV_HUGEPAGE
+  madvise(p, size & ~(kHugePage - 1), MADV_HUGEPAGE);  // advice only; failure is harmless
+#endif
+  return p;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -34,24 +51,6 @@ constexpr double kDirectResidual = 1e-8;
 //! to working precision (a pivot of rounding-error size that the factorization did not catch).
 //! Regular mesh Laplacians give residuals near 1e-15.
 constexpr double kSingularResidual = 1e-6;
-
-//! Size of a transparent huge page (x86-64, aarch64 with 4k pages).
-constexpr size_t kHugePage = size_t{2} << 20;
-
-//! SuiteSparse's malloc for the large blocks (the factor L, UMFPACK's LU and fronts): aligned to
-//! huge pages and advised to use them. On the virtual machines the benchmarks run on, the first
-//! touch of each 4k page costs a trap (the page faults of filling L took ~40% of CHOLMOD's
-//! numeric factorization); 2M pages take 512 times fewer. The block is an ordinary heap block:
-//! SuiteSparse's free and realloc (the C library's) accept it.
-void* huge_page_malloc(size_t size) {
-  if (size < kHugePage) return std::malloc(size);
-  void* p = nullptr;
-  if (posix_memalign(&p, kHugePage, size) != 0) return nullptr;
-#ifdef MADV_HUGEPAGE
-  madvise(p, size & ~(kHugePage - 1), MADV_HUGEPAGE);  // advice only; failure is harmless
-#endif
-  return p;
-}
 
 void* huge_page_calloc(size_t count, size_t size) {
   if (size != 0 && count > std::numeric_limits<size_t>::max() / size) return nullptr;

@@ -22,7 +22,13 @@ struct CsrView {
 
 using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
+//! malloc for large blocks (the factors of the direct solvers): from 2 MB on aligned to huge
+//! pages and advised to use them (the first touch of each 4k page costs a trap on the virtual
+//! machines the benchmarks run on). Released by std::free.
+void* huge_page_malloc(size_t size);
+
 //! Seconds since `start`.
+
 inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

@@ -6,6 +6,7 @@
 
 #include "numerics/blas_threads.hpp"
 #include "numerics/cholmod_view.hpp"
+#include "numerics/solver_detail.hpp"
 
 #include <cholmod.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -137,7 +139,7 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
     node.update_rows = node.rows - node.columns;
     node.panel = panel;
     node.first_descendant = k;
-    panel += static_cast<long long>(node.rows) * node.columns;
+    panel += static_cast<long long>(node.columns) * (node.columns + 2LL * node.update_rows);
     for (int c = node.first_column; c < node.first_column + node.columns; ++c)
       supernode_of[static_cast<size_t>(c)] = k;
     node.subtree_flops = front_flops(node.rows, node.columns);
@@ -157,48 +159,65 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
     parent.first_descendant = std::min(parent.first_descendant, node.first_descendant);
     parent.subtree_flops += node.subtree_flops;
   }
-  l_.resize(static_cast<size_t>(panel));
-  ut_.resize(static_cast<size_t>(panel));
+  // Not zeroed: every entry is written by the numeric factorization.
+  panel_entries_ = static_cast<size_t>(panel);
+  auto* p =
+      static_cast<double*>(huge_page_malloc(std::max<size_t>(panel_entries_, 1) * sizeof(double)));
+  if (!p)
+    throw SolverError("SupernodalLu: out of memory for the factor (" +
+                      std::to_string(panel_entries_) + " entries)");
+  factor_.reset(p);
 }
 
 SupernodalLu::~SupernodalLu() = default;
 
+void SupernodalLu::Free::operator()(double* p) const {
+  std::free(p);
+}
+
 double SupernodalLu::factor_entries() const {
-  return 2.0 * static_cast<double>(l_.size());
+  return static_cast<double>(panel_entries_);
 }
 
 bool SupernodalLu::eliminate(const Supernode& node, double* front) const {
   const int m = node.rows;
   const int nc = node.columns;
+  const int mu = node.update_rows;
   const auto at = [&](int i, int j) -> double& {
     return front[static_cast<size_t>(j) * static_cast<size_t>(m) + static_cast<size_t>(i)];
   };
+  const double one = 1.0, minus_one = -1.0;
+  // F11 = L11 U11, in blocks of kBlock columns: each block eliminated column by column, then
+  // the rest of F11 updated by BLAS-3.
   for (int kb = 0; kb < nc; kb += kBlock) {
     const int b = std::min(kBlock, nc - kb);
-    for (int k = kb; k < kb + b; ++k) {  // the block's columns, all rows below
+    for (int k = kb; k < kb + b; ++k) {
       const double pivot = at(k, k);
       const double scale =
           row_scale_[static_cast<size_t>(perm_[static_cast<size_t>(node.first_column + k)])];
       if (!(std::abs(pivot) > kPivotShare * scale) || !std::isfinite(pivot)) return false;
       const double inverse = 1.0 / pivot;
       double* lk = &at(0, k);
-      for (int i = k + 1; i < m; ++i) lk[i] *= inverse;
+      for (int i = k + 1; i < nc; ++i) lk[i] *= inverse;
       for (int j = k + 1; j < kb + b; ++j) {
         const double ukj = at(k, j);
         if (ukj == 0.0) continue;
         double* cj = &at(0, j);
-        for (int i = k + 1; i < m; ++i) cj[i] -= lk[i] * ukj;
+        for (int i = k + 1; i < nc; ++i) cj[i] -= lk[i] * ukj;
       }
     }
-    const int rest = m - kb - b;
+    const int rest = nc - kb - b;
     if (rest == 0) continue;
-    const double one = 1.0, minus_one = -1.0;
-    // U's block rows: L_bb^-1 times the front's rows kb .. kb + b right of the block.
     dtrsm_("L", "L", "N", "U", &b, &rest, &one, &at(kb, kb), &m, &at(kb, kb + b), &m);
-    // Trailing update, the Schur complement of the parent included.
     dgemm_("N", "N", &rest, &rest, &b, &minus_one, &at(kb + b, kb), &m, &at(kb, kb + b), &m, &one,
            &at(kb + b, kb + b), &m);
   }
+  if (mu == 0) return true;
+  // L21 = F21 U11^-1, U12 = L11^-1 F12, and the parent's Schur complement F22 - L21 U12.
+  dtrsm_("R", "U", "N", "N", &mu, &nc, &one, front, &m, &at(nc, 0), &m);
+  dtrsm_("L", "L", "N", "U", &nc, &mu, &one, front, &m, &at(0, nc), &m);
+  dgemm_("N", "N", &mu, &mu, &nc, &minus_one, &at(nc, 0), &m, &at(0, nc), &m, &one, &at(nc, nc),
+         &m);
   return true;
 }
 
@@ -253,16 +272,18 @@ void SupernodalLu::factor_supernode(int s, const SparseMatrix& A, Scratch& scrat
     failed_ = true;
     return;
   }
-  // The panels: L's columns, U's rows (as columns of U^T), and the Schur complement.
-  double* l = l_.data() + node.panel;
-  double* ut = ut_.data() + node.panel;
-  for (int c = 0; c < nc; ++c) {
-    std::copy_n(front + static_cast<size_t>(c) * mm, m, l + static_cast<size_t>(c) * mm);
-    for (int r = 0; r < m; ++r)
-      ut[static_cast<size_t>(c) * mm + static_cast<size_t>(r)] =
-          front[static_cast<size_t>(r) * mm + static_cast<size_t>(c)];
-  }
+  // The factor's blocks (see Supernode::panel), then the Schur complement.
   const int mu = node.update_rows;
+  const auto nu = static_cast<size_t>(mu);
+  const auto ncs = static_cast<size_t>(nc);
+  double* diagonal = factor_.get() + node.panel;
+  double* l21 = diagonal + ncs * ncs;
+  double* u12 = l21 + nu * ncs;
+  for (size_t c = 0; c < ncs; ++c) {
+    std::copy_n(front + c * mm, nc, diagonal + c * ncs);
+    std::copy_n(front + c * mm + ncs, mu, l21 + c * nu);
+  }
+  for (size_t a = 0; a < nu; ++a) std::copy_n(front + (ncs + a) * mm, nc, u12 + a * ncs);
   if (mu == 0) return;
   std::vector<double>& update = updates_[static_cast<size_t>(s)];
   update.resize(static_cast<size_t>(mu) * static_cast<size_t>(mu));
@@ -335,31 +356,33 @@ Eigen::MatrixXd SupernodalLu::solve(const Eigen::MatrixXd& B) const {
   const double one = 1.0, zero = 0.0, minus_one = -1.0;
   // L y = b, supernodes in order: y1 = L11^-1 b1, then b2 -= L21 y1.
   for (const Supernode& node : supernodes_) {
-    const int m = node.rows, nc = node.columns, mu = node.update_rows;
-    const double* l = l_.data() + node.panel;
+    const int nc = node.columns, mu = node.update_rows;
+    const double* diagonal = factor_.get() + node.panel;
     double* x1 = X.data() + node.first_column;
-    dtrsm_("L", "L", "N", "U", &nc, &k, &one, l, &m, x1, &n);
+    dtrsm_("L", "L", "N", "U", &nc, &k, &one, diagonal, &nc, x1, &n);
     if (mu == 0) continue;
     gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
-    dgemm_("N", "N", &mu, &k, &nc, &one, l + nc, &m, x1, &n, &zero, gathered.data(), &mu);
+    const double* l21 = diagonal + static_cast<size_t>(nc) * static_cast<size_t>(nc);
+    dgemm_("N", "N", &mu, &k, &nc, &one, l21, &mu, x1, &n, &zero, gathered.data(), &mu);
     const int* below = rows_.data() + node.row_start + nc;
     for (int c = 0; c < k; ++c)
       for (int a = 0; a < mu; ++a) X(below[a], c) -= gathered[static_cast<size_t>(c * mu + a)];
   }
-  // U x = y, supernodes in reverse: x1 = U11^-1 (y1 - U12 x2), with U = (U^T)^T.
+  // U x = y, supernodes in reverse: x1 = U11^-1 (y1 - U12 x2).
   for (auto it = supernodes_.rbegin(); it != supernodes_.rend(); ++it) {
     const Supernode& node = *it;
-    const int m = node.rows, nc = node.columns, mu = node.update_rows;
-    const double* ut = ut_.data() + node.panel;
+    const int nc = node.columns, mu = node.update_rows;
+    const double* diagonal = factor_.get() + node.panel;
     double* x1 = X.data() + node.first_column;
     if (mu > 0) {
       gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
       const int* below = rows_.data() + node.row_start + nc;
       for (int c = 0; c < k; ++c)
         for (int a = 0; a < mu; ++a) gathered[static_cast<size_t>(c * mu + a)] = X(below[a], c);
-      dgemm_("T", "N", &nc, &k, &mu, &minus_one, ut + nc, &m, gathered.data(), &mu, &one, x1, &n);
+      const double* u12 = diagonal + static_cast<size_t>(nc) * (static_cast<size_t>(nc) + static_cast<size_t>(mu));
+      dgemm_("N", "N", &nc, &k, &mu, &minus_one, u12, &nc, gathered.data(), &mu, &one, x1, &n);
     }
-    dtrsm_("L", "L", "T", "N", &nc, &k, &one, ut, &m, x1, &n);
+    dtrsm_("L", "U", "N", "N", &nc, &k, &one, diagonal, &nc, x1, &n);
   }
   Eigen::MatrixXd out(n, k);
   for (int c = 0; c < k; ++c)

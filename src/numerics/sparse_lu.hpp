@@ -53,9 +53,12 @@ class SupernodalLu {
   struct Supernode {
     int first_column = 0;  //!< in the permuted order
     int columns = 0;
-    int row_start = 0;    //!< into rows_: rows[row_start .. row_start + rows) are its rows
-    int rows = 0;         //!< the first `columns` of them are its own columns
-    long long panel = 0;  //!< offset of its rows x columns panels in l_ and ut_
+    int row_start = 0;  //!< into rows_: rows[row_start .. row_start + rows) are its rows
+    int rows = 0;       //!< the first `columns` of them are its own columns
+    //! Offset of its blocks in factor_, each column-major: L11 and U11 in one columns x columns
+    //! block (L's unit diagonal implied), L21 (update_rows x columns), U12 (columns x
+    //! update_rows).
+    long long panel = 0;
     int parent = -1;
     int update_rows = 0;       //!< rows - columns: the size of its Schur complement
     int first_descendant = 0;  //!< its subtree is supernodes first_descendant .. itself
@@ -79,8 +82,12 @@ class SupernodalLu {
   std::vector<std::vector<int>> children_;
   std::vector<int> roots_;         //!< supernodes without a parent
   std::vector<double> row_scale_;  //!< max |a_ij| of each original row, for the pivot test
-  std::vector<double> l_;   //!< L panels, column-major rows x columns (unit diagonal implied)
-  std::vector<double> ut_;  //!< U^T panels, same layout (U's rows as columns)
+  struct Free {
+    void operator()(double* p) const;
+  };
+  using Panels = std::unique_ptr<double[], Free>;
+  size_t panel_entries_ = 0;
+  Panels factor_;                             //!< every supernode's blocks (Supernode::panel)
   std::vector<std::vector<double>> updates_;  //!< Schur complements awaiting their parent
   std::unique_ptr<ScratchPool> scratch_;
   std::atomic<bool> failed_{false};

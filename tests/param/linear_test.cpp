@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "numerics/numerics_test_util.hpp"
 #include "param_test_meshes.hpp"
 
 #include <cmath>
@@ -181,6 +182,24 @@ TEST(Solvers, IterativeSolversReachTheDirectSolutionInTheThesisOrder) {
   sp.solver.tolerance = 1e-13;
   const Parameterization sp_it = parameterize_linear(m, sp);
   EXPECT_LT(max_distance(sp_it.uv, sp_direct.uv), 1e-8);
+}
+
+//! The non-symmetric systems (1.15) are factored without pivoting (SupernodalLu): on every disc
+//! mesh of the data their maps equal those of UMFPACK's partial-pivoting LU.
+TEST(Solvers, LuWithoutPivotingMatchesUmfpackOnEveryDiscMesh) {
+  for (const std::string& name : testing::disc_meshes()) {
+    if (testing::sanitized() && name == "lion-head.off") continue;  // slow under ASan
+    const SurfaceMesh m = testing::load(name);
+    for (Weights w : {Weights::shape_preserving, Weights::mean_value}) {
+      const LinearParamOptions o{.weights = w, .boundary = BoundaryMap::circle};
+      const Parameterization lu = parameterize_linear(m, o);
+      EXPECT_EQ(lu.stats.method, "supernodal-lu") << name;
+      const mercator::test::ScopedEnv env("MERCATOR_LU", "umfpack");
+      const Parameterization umfpack = parameterize_linear(m, o);
+      EXPECT_EQ(umfpack.stats.method, "umfpack") << name;
+      EXPECT_LT(max_distance(lu.uv, umfpack.uv), 1e-11) << name << " " << to_string(w);
+    }
+  }
 }
 
 //! Multigrid (beyond the thesis) reaches the direct solution on every weight family of a real
