@@ -379,7 +379,8 @@ Eigen::MatrixXd SupernodalLu::solve(const Eigen::MatrixXd& B) const {
       const int* below = rows_.data() + node.row_start + nc;
       for (int c = 0; c < k; ++c)
         for (int a = 0; a < mu; ++a) gathered[static_cast<size_t>(c * mu + a)] = X(below[a], c);
-      const double* u12 = diagonal + static_cast<size_t>(nc) * (static_cast<size_t>(nc) + static_cast<size_t>(mu));
+      const double* u12 =
+          diagonal + static_cast<size_t>(nc) * (static_cast<size_t>(nc) + static_cast<size_t>(mu));
       dgemm_("N", "N", &nc, &k, &mu, &minus_one, u12, &nc, gathered.data(), &mu, &one, x1, &n);
     }
     dtrsm_("L", "U", "N", "N", &nc, &k, &one, diagonal, &nc, x1, &n);
