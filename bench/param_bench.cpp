@@ -9,6 +9,8 @@
 // Usage: bench_param [data-dir] [out-dir] [max-level]
 #include "bench_util.hpp"
 
+#include <mercator/core/polygon_soup.hpp>
+#include <mercator/core/topology.hpp>
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/metrics/distortion.hpp>
 #include <mercator/param/linear.hpp>
@@ -20,6 +22,8 @@
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
 #include <iostream>
 
@@ -76,6 +80,39 @@ fs::path subdivided(const fs::path& data, const fs::path& out, int level) {
   return cached;
 }
 
+//! The disc of the `faces` faces of `file` with the least centroid x (on lion-head-loop2 one
+//! component with one boundary loop: issue 3's size of 100k faces), written to `out` on first
+//! use (by a child).
+fs::path cut_disc(const fs::path& file, const fs::path& out, std::size_t faces) {
+  const fs::path cached =
+      out / (file.stem().string() + "-cut" + std::to_string(faces / 1000) + "k.off");
+  if (!fs::exists(cached))
+    (void)bench::run_values_in_child(0, [&] {
+      const SurfaceMesh m = read_mesh(file).mesh;
+      std::vector<std::pair<double, Face>> by_x;
+      for (Face f : m.faces()) {
+        double x = 0.0;
+        for (Vertex v : vertices_around_face(m.halfedge(f), m)) x += m.point(v).x();
+        by_x.emplace_back(x, f);
+      }
+      std::sort(by_x.begin(), by_x.end());
+      PolygonSoup soup;
+      for (Vertex v : m.vertices()) soup.points.push_back(m.point(v));
+      for (std::size_t k = 0; k < std::min(faces, by_x.size()); ++k) {
+        std::array<int, 3> t{};
+        int c = 0;
+        for (Vertex v : vertices_around_face(m.halfedge(by_x[k].second), m))
+          t[static_cast<std::size_t>(c++)] = static_cast<int>(v.idx());
+        soup.triangles.push_back(t);
+      }
+      const SurfaceMesh cut = build_mesh(std::move(soup), {.remove_isolated_vertices = true}).mesh;
+      if (!is_disc(cut)) throw std::runtime_error(cached.string() + " is not a disc");
+      write_mesh(cached, cut);
+      return std::vector<double>{};
+    });
+  return cached;
+}
+
 std::size_t vertex_count(const fs::path& file) {
   return static_cast<std::size_t>(bench::run_values_in_child(1, [&] {
                                     return std::vector<double>{
@@ -96,9 +133,12 @@ int main(int argc, char** argv) {
   };
   std::vector<Case> cases;
   cases.push_back({"nefertiti", data / "nefertiti.off"});
-  for (int level = 0; level <= max_level; ++level)
-    cases.push_back({level == 0 ? "lion-head" : "lion-head loop" + std::to_string(level),
-                     subdivided(data, out, level)});
+  for (int level = 0; level <= max_level; ++level) {
+    const fs::path file = subdivided(data, out, level);
+    if (level == 2)  // issue 3's 100k faces, between loop1 (67k) and loop2 (267k)
+      cases.push_back({"lion-head loop2 cut", cut_disc(file, out, 101000)});
+    cases.push_back({level == 0 ? "lion-head" : "lion-head loop" + std::to_string(level), file});
+  }
 
   std::printf(
       "| mesh | vertices | method | mercator s | CGAL s | speed-up | mercator MB | CGAL MB "
