@@ -5,6 +5,7 @@
 #include <mercator/error.hpp>
 
 #include "numerics/blas_threads.hpp"
+#include "numerics/cholmod_factor.hpp"
 #include "numerics/cholmod_view.hpp"
 #include "numerics/solver_detail.hpp"
 
@@ -52,28 +53,13 @@ double front_flops(int rows, int columns) {
   return f;
 }
 
-//! CHOLMOD's workspace, released on every path.
-struct Cholmod {
-  cholmod_common common{};
-  cholmod_factor* factor = nullptr;
-  Cholmod() {
-    cholmod_start(&common);
-    common.print = 0;
-    common.supernodal = CHOLMOD_SUPERNODAL;
-  }
-  ~Cholmod() {
-    if (factor) cholmod_free_factor(&factor, &common);
-    cholmod_finish(&common);
-  }
-  Cholmod(const Cholmod&) = delete;
-  Cholmod& operator=(const Cholmod&) = delete;
-};
-
 }  // namespace
 
-//! Per-thread work space: each permuted row's position in the current front, and the front.
+//! Per-thread work space: each permuted row's position in the current front, the front, and
+//! the positions of a child's update rows in it.
 struct SupernodalLu::Scratch {
   std::vector<int> local;
+  std::vector<int> position;
   std::vector<double> front;
 };
 
@@ -103,18 +89,13 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
     }
 
   // Supernodes and their rows: CHOLMOD's analysis of the (symmetric) pattern, postordered.
-  Cholmod cm;
+  CholmodFactor cm;
   cholmod_sparse pattern = view_upper(n_, ptr, idx, nullptr);
   pattern.xtype = CHOLMOD_PATTERN;
-  cm.common.nmethods = 1;
-  cm.common.method[0].ordering = perm.empty() ? CHOLMOD_AMD : CHOLMOD_GIVEN;
-  cm.common.postorder = 1;
-  cm.factor = cholmod_analyze_p(&pattern, perm.empty() ? nullptr : const_cast<int*>(perm.data()),
-                                nullptr, 0, &cm.common);
-  if (!cm.factor || cm.common.status < CHOLMOD_OK || !cm.factor->is_super)
-    throw SolverError("CHOLMOD could not analyze the " + std::to_string(n_) +
-                      "-row matrix (status " + std::to_string(cm.common.status) +
-                      ", out of memory?)");
+  cm.analyze(pattern, perm.empty() ? nullptr : perm.data(), false);
+  if (!cm.factor->is_super)
+    throw SolverError("CHOLMOD's analysis of the " + std::to_string(n_) +
+                      "-row matrix is not supernodal");
   const cholmod_factor& L = *cm.factor;
   const auto* final_perm = static_cast<const int*>(L.Perm);
   perm_.assign(final_perm, final_perm + n_);
@@ -250,7 +231,7 @@ void SupernodalLu::factor_supernode(int s, const SparseMatrix& A, Scratch& scrat
     }
   }
   // The children's Schur complements (extend-add).
-  std::vector<int> position;
+  std::vector<int>& position = scratch.position;
   for (const int child : children_[static_cast<size_t>(s)]) {
     const Supernode& c = supernodes_[static_cast<size_t>(child)];
     const int mc = c.update_rows;
