@@ -67,17 +67,16 @@ struct SupernodalLu::ScratchPool {
   tbb::enumerable_thread_specific<Scratch> threads;
 };
 
-SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
-    : scratch_(std::make_unique<ScratchPool>()) {
-  if (A.rows() != A.cols())
-    throw InputError("SupernodalLu: the matrix is " + std::to_string(A.rows()) + "x" +
-                     std::to_string(A.cols()) + ", not square");
-  n_ = static_cast<int>(A.cols());
+namespace {
+
+//! mirror[p] = the index in A of the transpose of entry p, found by binary search in its row's
+//! column (A compressed, columns sorted).
+//! \throw InputError naming the first entry whose transpose is not stored.
+std::vector<int> mirror_positions(const SparseMatrix& A) {
   const int* ptr = A.outerIndexPtr();
   const int* idx = A.innerIndexPtr();
-  // The transpose of each entry, found by binary search in its row's column.
-  mirror_.resize(static_cast<size_t>(A.nonZeros()));
-  for (int j = 0; j < n_; ++j)
+  std::vector<int> mirror(static_cast<size_t>(A.nonZeros()));
+  for (int j = 0; j < static_cast<int>(A.cols()); ++j)
     for (int p = ptr[j]; p < ptr[j + 1]; ++p) {
       const int i = idx[p];
       const int* at = std::lower_bound(idx + ptr[i], idx + ptr[i + 1], j);
@@ -85,12 +84,34 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
         throw InputError("SupernodalLu: A(" + std::to_string(i) + ", " + std::to_string(j) +
                          ") is stored but A(" + std::to_string(j) + ", " + std::to_string(i) +
                          ") is not; the pattern must be symmetric");
-      mirror_[static_cast<size_t>(p)] = static_cast<int>(at - idx);
+      mirror[static_cast<size_t>(p)] = static_cast<int>(at - idx);
     }
+  return mirror;
+}
 
-  // Supernodes and their rows: CHOLMOD's analysis of the (symmetric) pattern, postordered.
+}  // namespace
+
+SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
+    : scratch_(std::make_unique<ScratchPool>()) {
+  if (A.rows() != A.cols())
+    throw InputError("SupernodalLu: the matrix is " + std::to_string(A.rows()) + "x" +
+                     std::to_string(A.cols()) + ", not square");
+  n_ = static_cast<int>(A.cols());
+  mirror_ = mirror_positions(A);
+  analyze(A, perm);
+  link_supernodes();
+  // Not zeroed: every entry is written by the numeric factorization.
+  auto* p =
+      static_cast<double*>(huge_page_malloc(std::max<size_t>(panel_entries_, 1) * sizeof(double)));
+  if (!p)
+    throw SolverError("SupernodalLu: out of memory for the factor (" +
+                      std::to_string(panel_entries_) + " entries)");
+  factor_.reset(p);
+}
+
+void SupernodalLu::analyze(const SparseMatrix& A, const std::vector<int>& perm) {
   CholmodFactor cm;
-  cholmod_sparse pattern = view_upper(n_, ptr, idx, nullptr);
+  cholmod_sparse pattern = view_upper(n_, A.outerIndexPtr(), A.innerIndexPtr(), nullptr);
   pattern.xtype = CHOLMOD_PATTERN;
   cm.analyze(pattern, perm.empty() ? nullptr : perm.data(), false);
   if (!cm.factor->is_super)
@@ -106,10 +127,7 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
   const auto* pi = static_cast<const int*>(L.pi);
   const auto* s = static_cast<const int*>(L.s);
   rows_.assign(s, s + pi[nsuper]);
-
-  std::vector<int> supernode_of(static_cast<size_t>(n_));
   supernodes_.resize(static_cast<size_t>(nsuper));
-  children_.assign(static_cast<size_t>(nsuper), {});
   long long panel = 0;
   for (int k = 0; k < nsuper; ++k) {
     Supernode& node = supernodes_[static_cast<size_t>(k)];
@@ -119,13 +137,23 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
     node.rows = pi[k + 1] - pi[k];
     node.update_rows = node.rows - node.columns;
     node.panel = panel;
-    node.first_descendant = k;
     panel += static_cast<long long>(node.columns) * (node.columns + 2LL * node.update_rows);
+  }
+  panel_entries_ = static_cast<size_t>(panel);
+}
+
+void SupernodalLu::link_supernodes() {
+  const auto nsuper = static_cast<int>(supernodes_.size());
+  std::vector<int> supernode_of(static_cast<size_t>(n_));
+  for (int k = 0; k < nsuper; ++k) {
+    Supernode& node = supernodes_[static_cast<size_t>(k)];
     for (int c = node.first_column; c < node.first_column + node.columns; ++c)
       supernode_of[static_cast<size_t>(c)] = k;
+    node.first_descendant = k;
     node.subtree_flops = front_flops(node.rows, node.columns);
     flops_ += node.subtree_flops;
   }
+  children_.assign(static_cast<size_t>(nsuper), {});
   for (int k = 0; k < nsuper; ++k) {  // children come before their parent (postorder)
     Supernode& node = supernodes_[static_cast<size_t>(k)];
     if (node.update_rows == 0) {
@@ -134,20 +162,12 @@ SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
     }
     node.parent = supernode_of[static_cast<size_t>(
         rows_[static_cast<size_t>(node.row_start + node.columns)])];
-    Supernode& parent = supernodes_[static_cast<size_t>(node.parent)];
     if (node.parent <= k) throw std::logic_error("SupernodalLu: supernodes not postordered");
+    Supernode& parent = supernodes_[static_cast<size_t>(node.parent)];
     children_[static_cast<size_t>(node.parent)].push_back(k);
     parent.first_descendant = std::min(parent.first_descendant, node.first_descendant);
     parent.subtree_flops += node.subtree_flops;
   }
-  // Not zeroed: every entry is written by the numeric factorization.
-  panel_entries_ = static_cast<size_t>(panel);
-  auto* p =
-      static_cast<double*>(huge_page_malloc(std::max<size_t>(panel_entries_, 1) * sizeof(double)));
-  if (!p)
-    throw SolverError("SupernodalLu: out of memory for the factor (" +
-                      std::to_string(panel_entries_) + " entries)");
-  factor_.reset(p);
 }
 
 SupernodalLu::~SupernodalLu() = default;
@@ -204,73 +224,76 @@ bool SupernodalLu::eliminate(const Supernode& node, double* front) const {
 
 void SupernodalLu::factor_supernode(int s, const SparseMatrix& A, Scratch& scratch) {
   const Supernode& node = supernodes_[static_cast<size_t>(s)];
-  const int m = node.rows;
-  const int nc = node.columns;
-  const int k1 = node.first_column;
-  const int k2 = k1 + nc;
-  const int* rows = rows_.data() + node.row_start;
+  const auto m = static_cast<size_t>(node.rows);
   if (scratch.local.size() != static_cast<size_t>(n_))
     scratch.local.resize(static_cast<size_t>(n_));
-  for (int r = 0; r < m; ++r) scratch.local[static_cast<size_t>(rows[r])] = r;
-  const auto mm = static_cast<size_t>(m);
-  scratch.front.assign(mm * mm, 0.0);
-  double* front = scratch.front.data();
+  const int* rows = rows_.data() + node.row_start;
+  for (int r = 0; r < node.rows; ++r) scratch.local[static_cast<size_t>(rows[r])] = r;
+  scratch.front.assign(m * m, 0.0);
+  assemble(s, A, scratch);
+  if (!eliminate(node, scratch.front.data())) {
+    failed_ = true;
+    return;
+  }
+  store(s, scratch.front.data());
+}
 
+void SupernodalLu::assemble(int s, const SparseMatrix& A, Scratch& scratch) {
+  const Supernode& node = supernodes_[static_cast<size_t>(s)];
+  const auto m = static_cast<size_t>(node.rows);
+  const int k1 = node.first_column;
+  const int k2 = k1 + node.columns;
+  double* front = scratch.front.data();
   // A's entries of the supernode's columns (rows from k1 on) and of its rows (columns after k2).
   const int* ptr = A.outerIndexPtr();
   const int* idx = A.innerIndexPtr();
   const double* val = A.valuePtr();
-  for (int c = 0; c < nc; ++c) {
+  for (int c = 0; c < node.columns; ++c) {
     const int original = perm_[static_cast<size_t>(k1 + c)];
     for (int p = ptr[original]; p < ptr[original + 1]; ++p) {
       const int i = inverse_[static_cast<size_t>(idx[p])];
       if (i < k1) continue;
       const auto r = static_cast<size_t>(scratch.local[static_cast<size_t>(i)]);
-      front[static_cast<size_t>(c) * mm + r] += val[p];
-      if (i >= k2) front[r * mm + static_cast<size_t>(c)] += val[mirror_[static_cast<size_t>(p)]];
+      front[static_cast<size_t>(c) * m + r] += val[p];
+      if (i >= k2) front[r * m + static_cast<size_t>(c)] += val[mirror_[static_cast<size_t>(p)]];
     }
   }
-  // The children's Schur complements (extend-add).
+  // The children's Schur complements (extend-add), released once added.
   std::vector<int>& position = scratch.position;
   for (const int child : children_[static_cast<size_t>(s)]) {
     const Supernode& c = supernodes_[static_cast<size_t>(child)];
-    const int mc = c.update_rows;
-    position.resize(static_cast<size_t>(mc));
-    for (int a = 0; a < mc; ++a)
-      position[static_cast<size_t>(a)] =
-          scratch
-              .local[static_cast<size_t>(rows_[static_cast<size_t>(c.row_start + c.columns + a)])];
+    const auto mc = static_cast<size_t>(c.update_rows);
+    const int* below = rows_.data() + c.row_start + c.columns;
+    position.resize(mc);
+    for (size_t a = 0; a < mc; ++a) position[a] = scratch.local[static_cast<size_t>(below[a])];
     std::vector<double>& update = updates_[static_cast<size_t>(child)];
-    for (int b = 0; b < mc; ++b) {
-      double* column = front + static_cast<size_t>(position[static_cast<size_t>(b)]) * mm;
-      const double* from = update.data() + static_cast<size_t>(b) * static_cast<size_t>(mc);
-      for (int a = 0; a < mc; ++a) column[position[static_cast<size_t>(a)]] += from[a];
+    for (size_t b = 0; b < mc; ++b) {
+      double* column = front + static_cast<size_t>(position[b]) * m;
+      const double* from = update.data() + b * mc;
+      for (size_t a = 0; a < mc; ++a) column[position[a]] += from[a];
     }
     std::vector<double>().swap(update);
   }
+}
 
-  if (!eliminate(node, front)) {
-    failed_ = true;
-    return;
+void SupernodalLu::store(int s, const double* front) {
+  const Supernode& node = supernodes_[static_cast<size_t>(s)];
+  const auto m = static_cast<size_t>(node.rows);
+  const auto nc = static_cast<size_t>(node.columns);
+  const auto mu = static_cast<size_t>(node.update_rows);
+  double* diagonal = factor_.get() + node.panel;  // the blocks of Supernode::panel
+  double* l21 = diagonal + nc * nc;
+  double* u12 = l21 + mu * nc;
+  for (size_t c = 0; c < nc; ++c) {
+    std::copy_n(front + c * m, nc, diagonal + c * nc);
+    std::copy_n(front + c * m + nc, mu, l21 + c * mu);
   }
-  // The factor's blocks (see Supernode::panel), then the Schur complement.
-  const int mu = node.update_rows;
-  const auto nu = static_cast<size_t>(mu);
-  const auto ncs = static_cast<size_t>(nc);
-  double* diagonal = factor_.get() + node.panel;
-  double* l21 = diagonal + ncs * ncs;
-  double* u12 = l21 + nu * ncs;
-  for (size_t c = 0; c < ncs; ++c) {
-    std::copy_n(front + c * mm, nc, diagonal + c * ncs);
-    std::copy_n(front + c * mm + ncs, mu, l21 + c * nu);
-  }
-  for (size_t a = 0; a < nu; ++a) std::copy_n(front + (ncs + a) * mm, nc, u12 + a * ncs);
+  for (size_t a = 0; a < mu; ++a) std::copy_n(front + (nc + a) * m, nc, u12 + a * nc);
   if (mu == 0) return;
   std::vector<double>& update = updates_[static_cast<size_t>(s)];
-  update.resize(static_cast<size_t>(mu) * static_cast<size_t>(mu));
-  for (int b = 0; b < mu; ++b)
-    std::copy_n(front + static_cast<size_t>(nc + b) * mm + static_cast<size_t>(nc), mu,
-                update.data() + static_cast<size_t>(b) * static_cast<size_t>(mu));
+  update.resize(mu * mu);
+  for (size_t b = 0; b < mu; ++b)
+    std::copy_n(front + (nc + b) * m + nc, mu, update.data() + b * mu);
 }
 
 void SupernodalLu::factor_range(int first, int last, const SparseMatrix& A) {
@@ -328,48 +351,60 @@ Eigen::MatrixXd SupernodalLu::solve(const Eigen::MatrixXd& B) const {
   if (B.rows() != n_)
     throw std::logic_error("SupernodalLu::solve: B has " + std::to_string(B.rows()) +
                            " rows, the matrix " + std::to_string(n_));
-  const int k = static_cast<int>(B.cols());
+  Eigen::MatrixXd X(n_, B.cols());
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (int j = 0; j < n_; ++j) X(j, c) = B(perm_[static_cast<size_t>(j)], c);
+  forward_solve(X);
+  back_solve(X);
+  Eigen::MatrixXd out(n_, B.cols());
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (int j = 0; j < n_; ++j) out(perm_[static_cast<size_t>(j)], c) = X(j, c);
+  return out;
+}
+
+void SupernodalLu::forward_solve(Eigen::MatrixXd& X) const {
+  // Supernodes in order: x1 = L11^-1 x1, then x2 -= L21 x1.
+  const int k = static_cast<int>(X.cols());
   const int n = n_;
-  Eigen::MatrixXd X(n, k);
-  for (int c = 0; c < k; ++c)
-    for (int j = 0; j < n; ++j) X(j, c) = B(perm_[static_cast<size_t>(j)], c);
-  std::vector<double> gathered;
-  const double one = 1.0, zero = 0.0, minus_one = -1.0;
-  // L y = b, supernodes in order: y1 = L11^-1 b1, then b2 -= L21 y1.
+  const double one = 1.0, zero = 0.0;
+  std::vector<double> product;
   for (const Supernode& node : supernodes_) {
     const int nc = node.columns, mu = node.update_rows;
     const double* diagonal = factor_.get() + node.panel;
     double* x1 = X.data() + node.first_column;
     dtrsm_("L", "L", "N", "U", &nc, &k, &one, diagonal, &nc, x1, &n);
     if (mu == 0) continue;
-    gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
+    product.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
     const double* l21 = diagonal + static_cast<size_t>(nc) * static_cast<size_t>(nc);
-    dgemm_("N", "N", &mu, &k, &nc, &one, l21, &mu, x1, &n, &zero, gathered.data(), &mu);
+    dgemm_("N", "N", &mu, &k, &nc, &one, l21, &mu, x1, &n, &zero, product.data(), &mu);
     const int* below = rows_.data() + node.row_start + nc;
     for (int c = 0; c < k; ++c)
-      for (int a = 0; a < mu; ++a) X(below[a], c) -= gathered[static_cast<size_t>(c * mu + a)];
+      for (int a = 0; a < mu; ++a) X(below[a], c) -= product[static_cast<size_t>(c * mu + a)];
   }
-  // U x = y, supernodes in reverse: x1 = U11^-1 (y1 - U12 x2).
+}
+
+void SupernodalLu::back_solve(Eigen::MatrixXd& X) const {
+  // Supernodes in reverse: x1 = U11^-1 (x1 - U12 x2).
+  const int k = static_cast<int>(X.cols());
+  const int n = n_;
+  const double one = 1.0, minus_one = -1.0;
+  std::vector<double> x2;
   for (auto it = supernodes_.rbegin(); it != supernodes_.rend(); ++it) {
     const Supernode& node = *it;
     const int nc = node.columns, mu = node.update_rows;
     const double* diagonal = factor_.get() + node.panel;
     double* x1 = X.data() + node.first_column;
     if (mu > 0) {
-      gathered.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
+      x2.resize(static_cast<size_t>(mu) * static_cast<size_t>(k));
       const int* below = rows_.data() + node.row_start + nc;
       for (int c = 0; c < k; ++c)
-        for (int a = 0; a < mu; ++a) gathered[static_cast<size_t>(c * mu + a)] = X(below[a], c);
+        for (int a = 0; a < mu; ++a) x2[static_cast<size_t>(c * mu + a)] = X(below[a], c);
       const double* u12 =
           diagonal + static_cast<size_t>(nc) * (static_cast<size_t>(nc) + static_cast<size_t>(mu));
-      dgemm_("N", "N", &nc, &k, &mu, &minus_one, u12, &nc, gathered.data(), &mu, &one, x1, &n);
+      dgemm_("N", "N", &nc, &k, &mu, &minus_one, u12, &nc, x2.data(), &mu, &one, x1, &n);
     }
     dtrsm_("L", "U", "N", "N", &nc, &k, &one, diagonal, &nc, x1, &n);
   }
-  Eigen::MatrixXd out(n, k);
-  for (int c = 0; c < k; ++c)
-    for (int j = 0; j < n; ++j) out(perm_[static_cast<size_t>(j)], c) = X(j, c);
-  return out;
 }
 
 }  // namespace mercator::numerics_detail

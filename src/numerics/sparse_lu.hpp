@@ -67,11 +67,24 @@ class SupernodalLu {
 
   struct Scratch;
   struct ScratchPool;
+  //! perm_, inverse_, rows_ and the supernodes' columns, rows and blocks, from CHOLMOD.
+  void analyze(const SparseMatrix& A, const std::vector<int>& perm);
+  //! Parents, children, roots, subtrees and their flops.
+  void link_supernodes();
+  //! Assembles, eliminates and stores supernode s (sets failed_ on a too small pivot).
   void factor_supernode(int s, const SparseMatrix& A, Scratch& scratch);
+  //! s's front (zeroed, its rows' positions in scratch.local): A's entries and the children's
+  //! Schur complements.
+  void assemble(int s, const SparseMatrix& A, Scratch& scratch);
+  //! Copies the eliminated front's blocks into factor_ and its Schur complement into updates_.
+  void store(int s, const double* front);
   void factor_range(int first, int last, const SparseMatrix& A);
   void factor_forest(const std::vector<int>& tops, const SparseMatrix& A);
   void factor_subtree(int s, const SparseMatrix& A);
   [[nodiscard]] bool eliminate(const Supernode& node, double* front) const;
+  //! L y = x and U x = y in place, X in the permuted order.
+  void forward_solve(Eigen::MatrixXd& X) const;
+  void back_solve(Eigen::MatrixXd& X) const;
 
   int n_ = 0;
   std::vector<int> perm_;     //!< perm_[k] = original unknown of permuted k
