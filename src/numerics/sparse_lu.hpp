@@ -22,8 +22,9 @@ namespace mercator::numerics_detail {
 //! Without pivoting the elimination is stable when every row of A is diagonally dominant
 //! (|a_ii| >= sum_j |a_ij|, strictly somewhere in each component): Schur complements keep that
 //! property and the growth factor is at most 2 (Wilkinson). The systems of convex-combination
-//! maps are such matrices: row i is v_i minus a convex combination of its neighbours, and
-//! boundary rows are identity rows.
+//! maps are such matrices: row i is v_i minus a convex combination of its interior neighbours
+//! (the boundary ones are on the right-hand side, eq. 1.4), strictly dominant next to the
+//! boundary.
 class SupernodalLu {
  public:
   //! Symbolic analysis of A's pattern in the order perm (perm[k] = the unknown eliminated k-th;
