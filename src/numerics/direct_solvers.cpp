@@ -125,18 +125,24 @@ CholeskyPlan cholesky_plan(const SparseMatrix& A) {
   return plan;
 }
 
+//! The order of cholesky_plan for A, whose pattern is symmetric (empty perm: AMD; the first
+//! split only when the plan splits).
+NestedDissection planned_order(const SparseMatrix& A) {
+  NestedDissection order;
+  const CholeskyPlan plan = cholesky_plan(A);
+  if (!plan.dissect) return order;
+  NestedDissectionOptions options;
+  options.symmetric_pattern = true;
+  options.leaf_size = plan.leaf_size;
+  if (plan.split) options.first_split_min_share = kSplitMinShare;
+  order = nested_dissection(A, options);
+  if (!plan.split) order.part_a = order.part_b = 0;
+  return order;
+}
+
 LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B) {
   const auto t0 = std::chrono::steady_clock::now();
-  NestedDissection order;  // empty: AMD
-  const CholeskyPlan plan = cholesky_plan(A);
-  if (plan.dissect) {
-    NestedDissectionOptions options;
-    options.symmetric_pattern = true;  // solve_linear checked A = A^T
-    options.leaf_size = plan.leaf_size;
-    if (plan.split) options.first_split_min_share = kSplitMinShare;
-    order = nested_dissection(A, options);
-    if (!plan.split) order.part_a = order.part_b = 0;
-  }
+  const NestedDissection order = planned_order(A);  // solve_linear checked A = A^T
   std::vector<double> values;
   SparseCholesky cholesky(lower_pattern(A, &values), order);
   if (!cholesky.factorize(values.data())) {
@@ -245,30 +251,21 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structu
   return true;
 }
 
-//! Structurally symmetric systems from this many unknowns on are first solved by SupernodalLu
-//! (no pivoting), in the order of cholesky_plan. MERCATOR_LU=umfpack turns it off.
-constexpr Eigen::Index kSupernodalLuMin = 0;
-
-bool wants_supernodal_lu(const SparseMatrix& A) {
+//! Structurally symmetric systems are first solved by SupernodalLu (no pivoting) at every size
+//! (lion-head, 8k unknowns: 0.026-0.027 s against UMFPACK's 0.035-0.043 s; nefertiti the same).
+//! MERCATOR_LU=umfpack turns it off (benchmarks, tests).
+bool wants_supernodal_lu() {
   const char* env = std::getenv("MERCATOR_LU");
-  const std::string choice = env ? env : "";
-  return choice == "supernodal" || (choice != "umfpack" && A.rows() >= kSupernodalLuMin);
+  return !env || std::string(env) != "umfpack";
 }
 
-//! SupernodalLu's solution, refined once where its residual is not small; false (result
+//! SupernodalLu's solution in the order of cholesky_plan (its balanced first split gives the
+//! two threads equal subtrees), refined once where its residual is not small; false (result
 //! untouched) when a pivot was too small for elimination without pivoting.
 bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B,
                          LinearSolveResult& result) {
   auto t0 = std::chrono::steady_clock::now();
-  const CholeskyPlan plan = cholesky_plan(A);
-  std::vector<int> perm;
-  if (plan.dissect) {
-    NestedDissectionOptions options;
-    options.symmetric_pattern = true;
-    options.leaf_size = plan.leaf_size;
-    perm = nested_dissection(A, options).perm;
-  }
-  SupernodalLu lu(A, perm);
+  SupernodalLu lu(A, planned_order(A).perm);
   if (!lu.factorize(A)) return false;
   result.stats.seconds_factorize = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -307,7 +304,7 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   } else {
     const bool structurally_symmetric = is_structurally_symmetric(A);
     const bool solved =
-        structurally_symmetric && wants_supernodal_lu(A) && solve_supernodal_lu(A, B, result);
+        structurally_symmetric && wants_supernodal_lu() && solve_supernodal_lu(A, B, result);
     if (!solved && !solve_umfpack(A, B, structurally_symmetric, result, rcond))
       solve_sparselu(A, B, result);
   }

@@ -45,7 +45,7 @@ inline Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, unsig
 }
 
 //! Sets an environment variable of the direct solver for its scope (MERCATOR_ORDERING = nd /
-//! amd, MERCATOR_SPLIT = 1 / 0, MERCATOR_LU = supernodal / umfpack).
+//! amd, MERCATOR_SPLIT = 1 / 0, MERCATOR_LU = umfpack).
 class ScopedEnv {
  public:
   ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }

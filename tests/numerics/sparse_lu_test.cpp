@@ -22,7 +22,6 @@ namespace {
 using mercator::SparseMatrix;
 using mercator::numerics_detail::SupernodalLu;
 using mercator::test::random_matrix;
-using mercator::test::ScopedEnv;
 using mercator::test::triangulated_grid;
 
 //! The grid's pattern with a random positive weight per directed edge: row i is
@@ -110,7 +109,6 @@ TEST(SupernodalLu, RejectsAnUnsymmetricPattern) {
 }
 
 TEST(SupernodalLu, SolveDirectFallsBackToUmfpackWhereAPivotVanishes) {
-  const ScopedEnv env("MERCATOR_LU", "supernodal");
   mercator::SolverOptions options;
   options.symmetric = false;
   // Dominant: solved without pivoting.
