@@ -18,7 +18,9 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace mercator::numerics_detail {
@@ -161,14 +163,6 @@ LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B)
   return result;
 }
 
-//! The pattern of A equals that of A^T (values may differ). A is compressed with sorted columns.
-bool is_structurally_symmetric(const SparseMatrix& A) {
-  const SparseMatrix At = A.transpose();
-  if (At.nonZeros() != A.nonZeros()) return false;
-  return std::equal(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1, At.outerIndexPtr()) &&
-         std::equal(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), At.innerIndexPtr());
-}
-
 //! UMFPACK symbolic/numeric objects, released on every path.
 struct Umfpack {
   void* symbolic = nullptr;
@@ -262,10 +256,10 @@ bool wants_supernodal_lu() {
 //! SupernodalLu's solution in the order of cholesky_plan (its balanced first split gives the
 //! two threads equal subtrees), refined once where its residual is not small; false (result
 //! untouched) when a pivot was too small for elimination without pivoting.
-bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B,
+bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B, std::vector<int> mirror,
                          LinearSolveResult& result) {
   auto t0 = std::chrono::steady_clock::now();
-  SupernodalLu lu(A, planned_order(A).perm);
+  SupernodalLu lu(A, planned_order(A).perm, std::move(mirror));
   if (!lu.factorize(A)) return false;
   result.stats.seconds_factorize = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -302,9 +296,12 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   if (options.symmetric) {
     result = solve_cholmod(A, B);
   } else {
-    const bool structurally_symmetric = is_structurally_symmetric(A);
-    const bool solved =
-        structurally_symmetric && wants_supernodal_lu() && solve_supernodal_lu(A, B, result);
+    // The transpose of each entry: found once, for the LU's assembly, and it tells whether
+    // A's pattern is symmetric (what UMFPACK's ordering needs).
+    std::optional<std::vector<int>> mirror = mirror_positions(A);
+    const bool structurally_symmetric = mirror.has_value();
+    const bool solved = structurally_symmetric && wants_supernodal_lu() &&
+                        solve_supernodal_lu(A, B, std::move(*mirror), result);
     if (!solved && !solve_umfpack(A, B, structurally_symmetric, result, rcond))
       solve_sparselu(A, B, result);
   }

@@ -16,8 +16,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 extern "C" {
 void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag, const int* m,
@@ -67,12 +69,7 @@ struct SupernodalLu::ScratchPool {
   tbb::enumerable_thread_specific<Scratch> threads;
 };
 
-namespace {
-
-//! mirror[p] = the index in A of the transpose of entry p, found by binary search in its row's
-//! column (A compressed, columns sorted).
-//! \throw InputError naming the first entry whose transpose is not stored.
-std::vector<int> mirror_positions(const SparseMatrix& A) {
+std::optional<std::vector<int>> mirror_positions(const SparseMatrix& A, int* missing) {
   const int* ptr = A.outerIndexPtr();
   const int* idx = A.innerIndexPtr();
   std::vector<int> mirror(static_cast<size_t>(A.nonZeros()));
@@ -80,24 +77,38 @@ std::vector<int> mirror_positions(const SparseMatrix& A) {
     for (int p = ptr[j]; p < ptr[j + 1]; ++p) {
       const int i = idx[p];
       const int* at = std::lower_bound(idx + ptr[i], idx + ptr[i + 1], j);
-      if (at == idx + ptr[i + 1] || *at != j)
-        throw InputError("SupernodalLu: A(" + std::to_string(i) + ", " + std::to_string(j) +
-                         ") is stored but A(" + std::to_string(j) + ", " + std::to_string(i) +
-                         ") is not; the pattern must be symmetric");
+      if (at == idx + ptr[i + 1] || *at != j) {
+        if (missing) *missing = p;
+        return std::nullopt;
+      }
       mirror[static_cast<size_t>(p)] = static_cast<int>(at - idx);
     }
   return mirror;
 }
 
-}  // namespace
-
-SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm)
-    : scratch_(std::make_unique<ScratchPool>()) {
+SupernodalLu::SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm,
+                           std::vector<int> mirror)
+    : mirror_(std::move(mirror)), scratch_(std::make_unique<ScratchPool>()) {
   if (A.rows() != A.cols())
     throw InputError("SupernodalLu: the matrix is " + std::to_string(A.rows()) + "x" +
                      std::to_string(A.cols()) + ", not square");
   n_ = static_cast<int>(A.cols());
-  mirror_ = mirror_positions(A);
+  if (mirror_.empty() && A.nonZeros() > 0) {
+    int p = 0;
+    std::optional<std::vector<int>> found = mirror_positions(A, &p);
+    if (!found) {
+      const int* ptr = A.outerIndexPtr();
+      const auto j = static_cast<int>(std::upper_bound(ptr, ptr + n_ + 1, p) - ptr - 1);
+      const int i = A.innerIndexPtr()[p];
+      throw InputError("SupernodalLu: A(" + std::to_string(i) + ", " + std::to_string(j) +
+                       ") is stored but A(" + std::to_string(j) + ", " + std::to_string(i) +
+                       ") is not; the pattern must be symmetric");
+    }
+    mirror_ = std::move(*found);
+  }
+  if (mirror_.size() != static_cast<size_t>(A.nonZeros()))
+    throw std::logic_error("SupernodalLu: mirror has " + std::to_string(mirror_.size()) +
+                           " entries, A " + std::to_string(A.nonZeros()));
   analyze(A, perm);
   link_supernodes();
   // Not zeroed: every entry is written by the numeric factorization.

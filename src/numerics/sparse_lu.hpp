@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace mercator::numerics_detail {
@@ -25,13 +26,20 @@ namespace mercator::numerics_detail {
 //! maps are such matrices: row i is v_i minus a convex combination of its interior neighbours
 //! (the boundary ones are on the right-hand side, eq. 1.4), strictly dominant next to the
 //! boundary.
+//! mirror[p] = the index in A of the transpose of entry p, found by binary search in its row's
+//! column (A compressed, columns sorted); nullopt when some entry's transpose is not stored (the
+//! pattern is not symmetric), *missing then the index of the first such entry.
+[[nodiscard]] std::optional<std::vector<int>> mirror_positions(const SparseMatrix& A,
+                                                               int* missing = nullptr);
+
 class SupernodalLu {
  public:
   //! Symbolic analysis of A's pattern in the order perm (perm[k] = the unknown eliminated k-th;
-  //! empty: CHOLMOD's AMD).
+  //! empty: CHOLMOD's AMD). `mirror` is mirror_positions(A) when the caller has it (empty: found
+  //! here).
   //! \throw InputError if A is not square or its pattern is not symmetric.
   //! \throw SolverError if CHOLMOD cannot analyze it (out of memory).
-  SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm);
+  SupernodalLu(const SparseMatrix& A, const std::vector<int>& perm, std::vector<int> mirror = {});
   ~SupernodalLu();
   SupernodalLu(const SupernodalLu&) = delete;
   SupernodalLu& operator=(const SupernodalLu&) = delete;

@@ -106,6 +106,24 @@ TEST(SupernodalLu, RejectsAnUnsymmetricPattern) {
     EXPECT_EQ(std::string(e.what()),
               "SupernodalLu: A(0, 1) is stored but A(1, 0) is not; the pattern must be symmetric");
   }
+  int missing = -1;
+  EXPECT_FALSE(mercator::numerics_detail::mirror_positions(A, &missing).has_value());
+  EXPECT_EQ(missing, 1);  // column 1 stores (0, 1), then (1, 1)
+}
+
+TEST(SupernodalLu, MirrorPositionsPairEachEntryWithItsTranspose) {
+  const SparseMatrix A = dominant_matrix(12, 0.0, 3u);
+  const auto mirror = mercator::numerics_detail::mirror_positions(A);
+  ASSERT_TRUE(mirror.has_value());
+  ASSERT_EQ(mirror->size(), static_cast<size_t>(A.nonZeros()));
+  for (int j = 0; j < A.cols(); ++j)
+    for (int p = A.outerIndexPtr()[j]; p < A.outerIndexPtr()[j + 1]; ++p) {
+      const int q = (*mirror)[static_cast<size_t>(p)];
+      EXPECT_EQ((*mirror)[static_cast<size_t>(q)], p);
+      EXPECT_EQ(A.innerIndexPtr()[q], j);  // the transpose of (i, j) is (j, i)
+      EXPECT_GE(q, A.outerIndexPtr()[A.innerIndexPtr()[p]]);
+      EXPECT_LT(q, A.outerIndexPtr()[A.innerIndexPtr()[p] + 1]);
+    }
 }
 
 TEST(SupernodalLu, SolveDirectFallsBackToUmfpackWhereAPivotVanishes) {
