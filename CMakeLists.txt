@@ -16,8 +16,9 @@ option(MERCATOR_BENCH "Build the benchmarks in bench/" OFF)
 option(MERCATOR_TESTS "Build the tests" ON)
 
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+if(CCACHE_PROGRAM)  # pch_defines,time_macros: ccache may cache the precompiled-header compiles too
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+                                  CCACHE_SLOPPINESS=pch_defines,time_macros ${CCACHE_PROGRAM})
 endif()
 
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
@@ -30,6 +31,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Threads REQUIRED)
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)  # Chebyshev fits as LPs (thesis 4.3.5)
+find_package(OpenCASCADE REQUIRED)                   # STEP / IGES export of B-spline surfaces
 
 set(MERCATOR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-unused-parameter)
 if(MERCATOR_SANITIZE)
@@ -99,10 +102,20 @@ mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
 if(TARGET test_render)  # the render tests decode PNGs with cairo
   target_link_libraries(test_render PRIVATE PkgConfig::CAIRO)
 endif()
-mercator_module(remesh DEPS core)
-if(TARGET test_param)  # the param tests read the shared meshes
-  target_link_libraries(test_param PRIVATE mercator_io)
+mercator_module(optimize DEPS core numerics metrics LIBS TBB::tbb)
+mercator_module(points DEPS core numerics metrics param optimize LIBS TBB::tbb)
+mercator_module(remesh DEPS core numerics metrics param LIBS TBB::tbb)
+mercator_module(spline DEPS core numerics metrics param remesh
+                LIBS TBB::tbb PkgConfig::CLP TKernel TKMath TKG3d TKGeomBase TKBRep TKTopAlgo
+                     TKShHealing TKXSBase TKSTEP TKIGES)
+if(TARGET mercator_spline)  # OpenCASCADE's headers, for the exporter's .cpp only
+  target_include_directories(mercator_spline SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 endif()
+foreach(m IN ITEMS param optimize points remesh spline)  # these tests read the shared meshes
+  if(TARGET test_${m})
+    target_link_libraries(test_${m} PRIVATE mercator_io)
+  endif()
+endforeach()
 
 add_library(mercator INTERFACE)
 target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES})

@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
 
   std::vector<Command> commands = {add_info_command(app), add_param_command(app),
                                    add_metrics_command(app), add_subdivide_command(app),
-                                   add_atlas_command(app)};
+                                   add_atlas_command(app),       add_triangulate_command(app),
+                                   add_optimize_command(app),    add_remesh_command(app),
+                                   add_fit_command(app)};
 
   std::string help_topic;
   CLI::App* help = app.add_subcommand("help", "Show the help of a subcommand");
