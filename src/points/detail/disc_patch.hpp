@@ -1,0 +1,35 @@
+// Internal: the meshless parameterization of one disc-like patch (thesis 2.2.2), shared by the
+// disc triangulation and the spherical one (2.2.3, each patch is a disc).
+#pragma once
+
+#include <mercator/param/weights.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mercator::points_detail {
+
+struct PatchTriangulation {
+  //! Global point ids, counter-clockwise in the parameter plane where `boundary` runs
+  //! counter-clockwise; every id of `patch` appears, every boundary edge is an edge.
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<Vec2> uv;  //!< parameter point of patch[i] (same order as `patch`)
+  std::vector<std::string> warnings;
+};
+
+//! Triangulates the points `patch` (global ids into `points`) as a disc whose boundary is the
+//! closed loop `boundary` (ordered global ids, a subset of `patch`): the boundary on a circle by
+//! chord length, the other points by the sparse system (1.15) with `weights` over the
+//! neighbourhoods of E restricted to the patch, then the 2D Delaunay triangulation of the
+//! parameter points (CGAL). Coinciding parameter points are repaired or reported in warnings.
+//! \throw TopologyError if a patch point has no path in E to the boundary inside the patch.
+[[nodiscard]] PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points,
+                                                        const Neighbourhoods& graph,
+                                                        std::span<const int> patch,
+                                                        std::span<const int> boundary,
+                                                        Weights weights);
+
+}  // namespace mercator::points_detail
