@@ -16,9 +16,13 @@ option(MERCATOR_BENCH "Build the benchmarks in bench/" OFF)
 option(MERCATOR_TESTS "Build the tests" ON)
 
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)  # pch_defines,time_macros: ccache may cache the precompiled-header compiles too
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
-                                  CCACHE_SLOPPINESS=pch_defines,time_macros ${CCACHE_PROGRAM})
+# ccache: pch_defines,time_macros let it cache the precompiled-header compiles too; paths relative
+# to the source folder (and no working-directory hash) let every build folder and every fresh CI
+# clone share one cache.
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+      ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros
+      CCACHE_BASEDIR=${CMAKE_CURRENT_SOURCE_DIR} CCACHE_NOHASHDIR=true ${CCACHE_PROGRAM})
 endif()
 
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
