@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <system_error>
 
 namespace mercator::render_detail {
@@ -160,18 +161,31 @@ std::string exponent_text(int e) {
 
 std::vector<Tick> linear_ticks(double lo, double hi, int target) {
   std::vector<Tick> ticks;
-  if (!(hi > lo)) {
-    ticks.push_back({lo, format_value(lo, std::max(std::abs(lo), 1.0) * 0.01)});
+  auto single = [&ticks](double v) {
+    ticks.push_back({v, format_value(v, std::max(std::abs(v), 1.0) * 0.01)});
     return ticks;
-  }
-  const double raw = (hi - lo) / std::max(target, 1);
+  };
+  if (!std::isfinite(lo) && !std::isfinite(hi)) return ticks;  // nothing to label
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return single(std::isfinite(lo) ? lo : hi);
+  if (!(hi > lo)) return single(lo);
+  // A width below the doubles' resolution at lo (or that overflows) has no 1-2-5 steps: the tick
+  // index k = lo / step would pass 2^53, where k + 1 == k. One tick at the centre instead.
+  const double width = hi - lo;
+  if (!std::isfinite(width) || width <= kRelativeResolution * std::max(std::abs(lo), std::abs(hi)))
+    return single(std::isfinite(width) ? lo + 0.5 * width : 0.5 * lo + 0.5 * hi);
+  target = std::max(target, 1);
+  const double raw = width / target;
   const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
   const double norm = raw / magnitude;
   const double step = (norm < 1.5 ? 1.0 : norm < 3.0 ? 2.0 : norm < 7.0 ? 5.0 : 10.0) * magnitude;
   const double first = std::ceil(lo / step - 1e-9);
   const double last = std::floor(hi / step + 1e-9);
-  for (double k = first; k <= last; k += 1.0) {
-    double v = k * step;
+  // A subnormal width gives step 0 or NaN; at most ~2 * target steps fit into a normal one.
+  const double count = last - first;
+  if (!(step > 0.0) || !std::isfinite(step) || !(count >= 0.0) || count > 4.0 * target + 8.0)
+    return single(lo + 0.5 * width);
+  for (int i = 0; i <= static_cast<int>(count); ++i) {
+    double v = (first + i) * step;
     if (std::abs(v) < step * 1e-9) v = 0.0;
     ticks.push_back({v, format_value(v, step)});
   }
@@ -180,6 +194,10 @@ std::vector<Tick> linear_ticks(double lo, double hi, int target) {
 
 std::vector<Tick> log_ticks(double lo, double hi) {
   std::vector<Tick> ticks;
+  // Decades of finite positive doubles only (an infinite or NaN end would overflow the int).
+  if (!(lo > 0.0) || !std::isfinite(lo)) lo = std::numeric_limits<double>::denorm_min();
+  if (!std::isfinite(hi)) hi = std::numeric_limits<double>::max();
+  if (!(hi >= lo)) hi = lo;
   const int e0 = static_cast<int>(std::ceil(std::log10(lo) - 1e-9));
   const int e1 = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
   const int decades = e1 - e0 + 1;

@@ -72,11 +72,18 @@ struct Tick {
   int exponent = 0;
 };
 
-//! Ticks at 1, 2 or 5 times a power of ten inside [lo, hi], about `target` of them.
+//! Ranges narrower than this times their magnitude are drawn as one value (a double has ~16
+//! digits: finer 1-2-5 steps cannot be told apart, and counting them would not terminate).
+inline constexpr double kRelativeResolution = 1e-12;
+
+//! Ticks at 1, 2 or 5 times a power of ten inside [lo, hi], about `target` of them (at most
+//! 4 target + 9). A range too narrow for steps (see kRelativeResolution), a subnormal or
+//! overflowing width gives one tick at its centre; NaN or infinite ends are skipped.
 [[nodiscard]] std::vector<Tick> linear_ticks(double lo, double hi, int target);
 
 //! Major ticks at powers of ten inside [lo, hi] (every k-th decade when there are many), minor
-//! ticks at 2..9 times them when few decades show. lo > 0.
+//! ticks at 2..9 times them when few decades show. lo > 0; a non-positive or non-finite end is
+//! clamped to the finite positive doubles.
 [[nodiscard]] std::vector<Tick> log_ticks(double lo, double hi);
 
 //! Width and drawing of a tick label (handles the power-of-ten form).

@@ -53,13 +53,16 @@ void set_range(Axis& axis, double lo, double hi, bool pad, bool decades) {
       lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
       hi = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
     }
+    // Whole decades of finite doubles: 10^309 would be infinite.
+    lo = std::clamp(lo, std::numeric_limits<double>::denorm_min(), 1e307);
+    hi = std::min(hi, std::numeric_limits<double>::max());
     if (!(hi > lo)) hi = lo * 10.0;
   } else {
-    if (!(hi > lo)) {
+    if (!(hi - lo > kRelativeResolution * std::max(std::abs(lo), std::abs(hi)))) {
       const double d = lo != 0.0 ? 0.1 * std::abs(lo) : 1.0;
       lo -= d;
       hi += d;
-    } else if (pad) {
+    } else if (pad && std::isfinite(0.05 * (hi - lo))) {
       const double d = 0.05 * (hi - lo);
       lo -= d;
       hi += d;

@@ -63,8 +63,9 @@ std::pair<double, double> choose_range(const LayoutOptions& options) {
     lo = c - half;
     hi = c + half;
   }
-  if (!(hi > lo)) {
-    const double c = lo;
+  // Constant or nearly constant values (E_M = 2 on an isometric map): a range of +-5 % around them.
+  if (!(hi - lo > kRelativeResolution * std::max(std::abs(lo), std::abs(hi)))) {
+    const double c = std::isfinite(hi - lo) ? lo + 0.5 * (hi - lo) : lo;
     const double d = c != 0.0 ? 0.05 * std::abs(c) : 1.0;
     lo = c - d;
     hi = c + d;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <limits>
 #include <map>
@@ -89,6 +91,39 @@ TEST(PlotLines, LinearAxisMapsLinearly) {
   const int xm = static_cast<int>(std::lround(0.5 * (x0 + x1)));
   ASSERT_TRUE(rows.contains(xm));
   EXPECT_NEAR((rows.at(xm) - y0) / (y1 - y0), 0.25, 0.02);
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A constant-to-rounding series and one spanning every decade of the doubles: the axes get a
+// bounded number of ticks (a child process with an alarm, so a tick loop that never ends fails).
+TEST(PlotLines, DegenerateRangesPlotInBoundedTime) {
+  const fs::path dir = testing::scratch_dir("render-plot-degenerate");
+  PlotSeries flat, wide;
+  double y = 2.0;
+  for (int k = 0; k < 10; ++k, y = std::nextafter(y, 3.0)) {
+    flat.xs.push_back(k);
+    flat.ys.push_back(y);
+  }
+  wide.xs = {1.0, 2.0, 3.0};
+  wide.ys = {std::numeric_limits<double>::denorm_min(), 1.0, std::numeric_limits<double>::max()};
+  PlotOptions linear;
+  linear.path = dir / "flat.png";
+  linear.series = {flat};
+  PlotOptions log = linear;
+  log.path = dir / "wide.png";
+  log.series = {wide};
+  log.log_y = true;
+  for (const PlotOptions* options : {&linear, &log}) {
+    EXPECT_EXIT(
+        {
+          alarm(10);
+          (void)plot_lines(*options);
+          std::exit(0);
+        },
+        ::testing::ExitedWithCode(0), "")
+        << options->path;
+    EXPECT_GT(fs::file_size(options->path), 100u);
+  }
   if (!HasFailure()) fs::remove_all(dir);
 }
 

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 
+#include "render/drawing.hpp"
 #include "render/render_test_util.hpp"
 #include "test_data.hpp"
 
@@ -293,6 +294,69 @@ TEST(UvLayout, ConstantValuesGetAWidenedRangeAndNanAndInfAreCounted) {
   EXPECT_EQ(result.values_nan, 1u);
   EXPECT_EQ(result.values_above, 1u);
   EXPECT_EQ(result.values_below, 0u);
+  if (!HasFailure()) fs::remove_all(dir);  // kept for a look when a check failed
+}
+
+// Values whose range is below a double's resolution, subnormal, overflowing or not finite
+// (E_M = 2 up to rounding on an isometric map): the ticks are few, finite and inside the range.
+// Each call runs in a child process with an alarm, so a tick loop that never ends fails the test
+// instead of hanging it (it used to count k += 1 past 2^53 until memory ran out).
+TEST(LinearTicks, AnyRangeGivesFewFiniteTicksInBoundedTime) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  constexpr double tiny = std::numeric_limits<double>::denorm_min();
+  const double two_plus = std::nextafter(2.0, 3.0);
+  const std::vector<std::pair<double, double>> ranges = {
+      {2.0, 2.0 + 8.0 * (two_plus - 2.0)},  // k = lo / step > 2^53
+      {2.0, two_plus},
+      {1e15, 1e15 + 0.125},
+      {0.0, tiny},
+      {0.0, 1e-310},
+      {-1e308, 1e308},  // width overflows
+      {3.0, 3.0},
+      {-inf, inf},
+      {1.0, inf},
+      {std::nan(""), 1.0},
+      {0.0, 1.0}};
+  for (const auto& [lo, hi] : ranges) {
+    EXPECT_EXIT(
+        {
+          alarm(5);
+          const std::vector<render_detail::Tick> ticks = render_detail::linear_ticks(lo, hi, 6);
+          bool ok = ticks.size() <= 4 * 6 + 9;
+          for (const render_detail::Tick& t : ticks)
+            ok = ok && std::isfinite(t.value) && !t.label.empty() &&
+                 (!(hi > lo) || (t.value >= lo - 1e-9 * std::abs(lo) && t.value <= hi));
+          std::exit(ok ? 0 : 1);
+        },
+        ::testing::ExitedWithCode(0), "")
+        << "[" << lo << ", " << hi << "]";
+  }
+  // An ordinary range keeps its 1-2-5 ticks.
+  const auto ticks = render_detail::linear_ticks(0.0, 1.0, 5);
+  ASSERT_EQ(ticks.size(), 6u);
+  EXPECT_DOUBLE_EQ(ticks[1].value, 0.2);
+  EXPECT_EQ(ticks[5].label, "1.0");
+}
+
+TEST(UvLayout, NearlyConstantValuesDrawWithAWidenedRange) {
+  const fs::path dir = testing::scratch_dir("render-layout-near-const");
+  const auto grid = make_grid(2);  // 8 faces
+  LayoutOptions options;
+  options.path = dir / "iso.png";
+  options.size_px = 256;
+  double v = 2.0;
+  for (int f = 0; f < 8; ++f, v = std::nextafter(v, 3.0)) options.per_face_values.push_back(v);
+  EXPECT_EXIT(
+      {
+        alarm(10);
+        const LayoutResult r = draw_uv_layout(grid.mesh, grid.uv, options);
+        std::exit(r.value_min < 2.0 && r.value_max > 2.0 ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "");
+  const LayoutResult result = draw_uv_layout(grid.mesh, grid.uv, options);
+  EXPECT_NEAR(result.value_min, 1.9, 1e-9);  // +-5 % around the values
+  EXPECT_NEAR(result.value_max, 2.1, 1e-9);
+  EXPECT_GT(fs::file_size(options.path), 100u);
   if (!HasFailure()) fs::remove_all(dir);  // kept for a look when a check failed
 }
 
