@@ -213,4 +213,35 @@ BoundaryParameterization map_boundary(const FlatMesh& mesh, std::span<const int>
   return out;
 }
 
+std::vector<std::array<int, 2>> straight_side_chords(const FlatMesh& mesh,
+                                                     const BoundaryParameterization& border) {
+  std::vector<std::array<int, 2>> chords;
+  if (border.corners.size() != 4) return chords;  // circle / project
+  const int n = static_cast<int>(border.vertices.size());
+  std::vector<int> position(mesh.num_vertices, -1);
+  for (int i = 0; i < n; ++i) position[border.vertices[i]] = i;
+  const std::vector<int>& c = border.corners;
+  // Side k runs along the loop from position c[k] to c[k + 1] (cyclically, corners included).
+  auto on_side = [&](int p, int k) {
+    const int length = k < 3 ? c[k + 1] - c[k] : c[0] + n - c[3];
+    return (p - c[k] + n) % n <= length;
+  };
+  for (int v : border.vertices) {
+    for (int k = mesh.adjacency_offsets[v]; k < mesh.adjacency_offsets[v + 1]; ++k) {
+      const int w = mesh.adjacency[k];
+      if (w < v || position[w] < 0) continue;
+      const int gap = (position[w] - position[v] + n) % n;
+      if (gap == 1 || gap == n - 1) continue;  // a boundary edge
+      for (int side = 0; side < 4; ++side) {
+        if (on_side(position[v], side) && on_side(position[w], side)) {
+          chords.push_back({v, w});
+          break;
+        }
+      }
+    }
+  }
+  std::sort(chords.begin(), chords.end());
+  return chords;
+}
+
 }  // namespace mercator

@@ -6,6 +6,9 @@
 
 #include "core/parallel.hpp"
 
+#include <CGAL/boost/graph/Euler_operations.h>
+
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -329,6 +332,7 @@ Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamO
   boundary.corner_rule = options.corner_rule;
   boundary.corners = options.corners;
   const BoundaryParameterization border = map_boundary(flat, loop, boundary);
+  const std::vector<std::array<int, 2>> chords = straight_side_chords(flat, border);
   const double seconds_setup = seconds_since(t_start);
 
   const auto t_weights = Clock::now();
@@ -341,8 +345,50 @@ Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamO
   result.seconds_setup = seconds_setup;
   result.seconds_assembly += seconds_weights;
   result.warnings.insert(result.warnings.begin(), weights.warnings.begin(), weights.warnings.end());
+  if (!chords.empty())
+    result.warnings.push_back(std::to_string(chords.size()) +
+                              " edge(s) join two boundary vertices on one side of the " +
+                              to_string(options.boundary) + " (first " +
+                              std::to_string(chords[0][0]) + "-" + std::to_string(chords[0][1]) +
+                              "): their triangles degenerate (thesis Cor. 1.3); split them first "
+                              "(split_straight_side_chords) or choose other corners");
+  for (int c : border.corners) result.corners.push_back(border.vertices[c]);
   result.seconds_total = seconds_since(t_start);
   return result;
+}
+
+ChordSplit split_straight_side_chords(SurfaceMesh& mesh, const LinearParamOptions& options) {
+  ChordSplit out;
+  if (options.boundary != BoundaryMap::square && options.boundary != BoundaryMap::rectangle)
+    return out;
+  FlatMesh flat;
+  try {
+    flat = flatten(mesh);
+  } catch (const InputError&) {
+    if (!is_disc(mesh)) throw_not_disc(mesh);
+    throw;
+  }
+  std::vector<int> loop;
+  if (!disc_boundary(mesh, flat, loop)) throw_not_disc(mesh);
+  BoundaryOptions boundary;
+  boundary.map = options.boundary;
+  boundary.corner_rule = options.corner_rule;
+  boundary.corners = options.corners;
+  const BoundaryParameterization border = map_boundary(flat, loop, boundary);
+  for (int c : border.corners) out.corners.push_back(border.vertices[c]);
+  for (const auto& [a, b] : straight_side_chords(flat, border)) {
+    const Halfedge h = mesh.halfedge(Vertex(a), Vertex(b));
+    const Point3 mid = CGAL::midpoint(mesh.point(Vertex(a)), mesh.point(Vertex(b)));
+    // split_edge: hnew runs a -> m and is followed by h (m -> b); then each side's quad is cut
+    // from m to its opposite vertex.
+    const Halfedge hnew = CGAL::Euler::split_edge(h, mesh);
+    mesh.point(mesh.target(hnew)) = mid;
+    (void)CGAL::Euler::split_face(hnew, mesh.next(h), mesh);
+    const Halfedge back = mesh.opposite(h);  // b -> m
+    (void)CGAL::Euler::split_face(back, mesh.next(mesh.next(back)), mesh);
+    ++out.split_edges;
+  }
+  return out;
 }
 
 }  // namespace mercator

@@ -9,6 +9,7 @@
 
 #include "param_test_meshes.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -245,6 +246,45 @@ TEST(Boundary, FitPlaneIsTheLeastSquaresPlane) {
   EXPECT_NEAR(plane.axis_v.dot(plane.normal), 0.0, 1e-14);
   EXPECT_NEAR(plane.axis_u.cross(plane.axis_v).dot(plane.normal), 1.0, 1e-14);
   EXPECT_THROW((void)fit_plane(std::vector<Vec3>{}), InputError);
+}
+
+// A 2 x 2 grid (vertices 0..8, row by row, diagonals from (i, j) to (i+1, j+1)) with an ear
+// glued under its bottom edge 0-1 (apex 9 at (0.5, -0.3)).
+SurfaceMesh grid_with_an_ear() {
+  std::vector<Vec3> p;
+  for (int j = 0; j <= 2; ++j)
+    for (int i = 0; i <= 2; ++i) p.emplace_back(i, j, 0);
+  p.emplace_back(0.5, -0.3, 0);
+  return testing::make_mesh(p, {{0, 1, 4},
+                                {0, 4, 3},
+                                {1, 2, 5},
+                                {1, 5, 4},
+                                {3, 4, 7},
+                                {3, 7, 6},
+                                {4, 5, 8},
+                                {4, 8, 7},
+                                {0, 9, 1}});
+}
+
+TEST(Boundary, StraightSideChordsAreTheInteriorEdgesBetweenBoundaryVerticesOfOneSide) {
+  const SurfaceMesh m = grid_with_an_ear();
+  const FlatMesh f = flatten(m);
+  const std::vector<int> loop = loop_of(m);
+  // Corners at the grid's corners: the ear's base 0-1 lies on the bottom side (Cor. 1.3 fails
+  // for the ear); the chords 1-5 and 3-7 cut the corners 2 and 6, whose two sides differ.
+  const BoundaryParameterization grid_corners =
+      map_boundary(f, loop, {.map = BoundaryMap::square, .corners = {0, 2, 8, 6}});
+  EXPECT_EQ(straight_side_chords(f, grid_corners), (std::vector<std::array<int, 2>>{{0, 1}}));
+  // A corner at the apex puts 0 and 1 on two sides.
+  const BoundaryParameterization apex_corner =
+      map_boundary(f, loop, {.map = BoundaryMap::square, .corners = {9, 2, 8, 6}});
+  EXPECT_TRUE(straight_side_chords(f, apex_corner).empty());
+  // No corner at 6: the chord 3-7 lies on the side from 7 to 9 (7, 6, 3, 0, 9).
+  const BoundaryParameterization no_corner_at_6 =
+      map_boundary(f, loop, {.map = BoundaryMap::rectangle, .corners = {9, 2, 8, 7}});
+  EXPECT_EQ(straight_side_chords(f, no_corner_at_6), (std::vector<std::array<int, 2>>{{3, 7}}));
+  // The circle is strictly convex: nothing to report.
+  EXPECT_TRUE(straight_side_chords(f, map_boundary(f, loop, {.map = BoundaryMap::circle})).empty());
 }
 
 TEST(Boundary, NamesRoundTrip) {

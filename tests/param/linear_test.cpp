@@ -2,6 +2,7 @@
 // reproduction (Thms. 1.4, 1.7), Figs. 1.11 and 1.13, bijectivity (Thm. 1.6) on the shared disc
 // meshes, the iterative solvers of 1.2.6 against the direct solution, and every documented throw.
 #include <mercator/core/flat_mesh.hpp>
+#include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/metrics/distortion.hpp>
 #include <mercator/param/linear.hpp>
@@ -137,6 +138,60 @@ TEST(Bijectivity, ConvexCombinationMapsWithConvexBoundariesNeverFlip) {
 }
 
 // ---------------------------------------------------------------- 1.2.6 solvers
+
+// A 2 x 2 grid with an ear under its bottom edge 0-1 (apex 9): with the grid's corners as the
+// square's corners, the ear's image has zero area (Cor. 1.3) until the chord 0-1 is split.
+TEST(Bijectivity, SplittingStraightSideChordsMakesSquareMapsBijective) {
+  std::vector<Vec3> p;
+  for (int j = 0; j <= 2; ++j)
+    for (int i = 0; i <= 2; ++i) p.emplace_back(i, j, 0);
+  p.emplace_back(0.5, -0.3, 0);
+  const SurfaceMesh eared = make_mesh(p, {{0, 1, 4},
+                                          {0, 4, 3},
+                                          {1, 2, 5},
+                                          {1, 5, 4},
+                                          {3, 4, 7},
+                                          {3, 7, 6},
+                                          {4, 5, 8},
+                                          {4, 8, 7},
+                                          {0, 9, 1}});
+  for (Weights w : {Weights::uniform, Weights::centripetal, Weights::chord,
+                    Weights::shape_preserving, Weights::mean_value}) {
+    LinearParamOptions options;
+    options.weights = w;
+    options.boundary = BoundaryMap::square;
+    options.corners = {0, 2, 8, 6};
+    const Parameterization before = parameterize_linear(eared, options);
+    EXPECT_FALSE(measure_distortion(eared, before.uv).bijective) << to_string(w);
+    ASSERT_FALSE(before.warnings.empty());
+    EXPECT_NE(before.warnings.back().find("Cor. 1.3"), std::string::npos) << before.warnings.back();
+    EXPECT_EQ(before.corners, (std::vector<int>{0, 2, 8, 6}));
+
+    SurfaceMesh split = eared;
+    const ChordSplit s = split_straight_side_chords(split, options);
+    EXPECT_EQ(s.split_edges, 1);
+    EXPECT_EQ(s.corners, (std::vector<int>{0, 2, 8, 6}));
+    ASSERT_EQ(split.number_of_vertices(), 11u);
+    ASSERT_EQ(split.number_of_faces(), 11u);  // two faces cut in two
+    EXPECT_TRUE(is_disc(split));
+    const Point3 m = split.point(Vertex(10));
+    EXPECT_DOUBLE_EQ(m.x(), 0.5);  // the chord's midpoint
+    EXPECT_DOUBLE_EQ(m.y(), 0.0);
+    options.corners = s.corners;
+    const Parameterization after = parameterize_linear(split, options);
+    const DistortionMetrics d = measure_distortion(split, after.uv);
+    EXPECT_TRUE(d.bijective) << to_string(w);
+    EXPECT_EQ(d.flipped_triangles, 0u) << to_string(w);
+    for (const std::string& warning : after.warnings)
+      EXPECT_EQ(warning.find("Cor. 1.3"), std::string::npos) << warning;
+    // A second split finds nothing left.
+    EXPECT_EQ(split_straight_side_chords(split, options).split_edges, 0);
+  }
+  // The circle needs no split.
+  SurfaceMesh untouched = eared;
+  EXPECT_EQ(split_straight_side_chords(untouched, {}).split_edges, 0);
+  EXPECT_EQ(untouched.number_of_vertices(), 10u);
+}
 
 TEST(Solvers, IterativeSolversReachTheDirectSolutionInTheThesisOrder) {
   const SurfaceMesh m = testing::load(testing::sanitized() ? "nefertiti.off" : "lion-head.off");

@@ -5,6 +5,7 @@
 
 #include <mercator/core/flat_mesh.hpp>
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -88,5 +89,15 @@ struct BoundaryParameterization {
 //!        loop, corners are given for a circle / project map, or the loop has zero length.
 [[nodiscard]] BoundaryParameterization map_boundary(const FlatMesh& mesh, std::span<const int> loop,
                                                     const BoundaryOptions& options = {});
+
+//! The chords on a straight side: edges between two boundary vertices that are not boundary
+//! edges and whose endpoints the square / rectangle map puts on one side of the polygon. Every
+//! triangle between such a chord and its side has three collinear images, so the convex
+//! combination map degenerates there (thesis Cor. 1.3 needs no such triangle; Floater's
+//! condition [44]: no dividing edge on a straight side). A chord is reported with its smaller
+//! vertex id first, in increasing order. Empty for the circle maps (strictly convex, Thm. 1.6)
+//! and for project (not a convex polygon: Thm. 1.6 does not apply).
+[[nodiscard]] std::vector<std::array<int, 2>> straight_side_chords(
+    const FlatMesh& mesh, const BoundaryParameterization& border);
 
 }  // namespace mercator

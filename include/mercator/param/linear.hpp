@@ -29,8 +29,10 @@ struct Parameterization {
   std::vector<Vec2> uv;  //!< one per vertex, indexed like the mesh
   SolveStats stats;
   std::vector<std::string> warnings;  //!< degenerate faces, clamped weights, ...
-  double seconds_assembly = 0.0;      //!< weights + matrix
-  double seconds_weights = 0.0;       //!< the weights alone (part of seconds_assembly)
+  //! square / rectangle: the corner vertices mapped to (0,0), (a,0), (a,b), (0,b); else empty.
+  std::vector<int> corners;
+  double seconds_assembly = 0.0;  //!< weights + matrix
+  double seconds_weights = 0.0;   //!< the weights alone (part of seconds_assembly)
   //! topology check, flat arrays, boundary loop and its map (parameterize_linear only)
   double seconds_setup = 0.0;
   //! the whole solve_linear call (stats.seconds_factorize + seconds_solve + the solver's set-up)
@@ -42,13 +44,33 @@ struct Parameterization {
 //! solve for u and v (1.2.6). Bijective for convex-combination weights and a convex boundary
 //! (Thm. 1.6); harmonic weights may flip triangles (reported by metrics, never thrown). With the
 //! `project` boundary, harmonic, shape_preserving and mean_value reproduce a planar mesh up to a
-//! rigid motion (Thm. 1.4, 1.7).
+//! rigid motion (Thm. 1.4, 1.7). A square / rectangle whose corners put a chord on one straight
+//! side breaks Cor. 1.3: a warning names it (split_straight_side_chords removes it).
 //! \throw TopologyError if the mesh is not a disc (the message says loops, genus, and what to do);
 //!        InputError for invalid options (corners not on the boundary, cg / pcg with
 //!        non-symmetric weights, ...) or non-finite coordinates; SolverError if the
 //!        factorization fails or the solution is not finite.
 [[nodiscard]] Parameterization parameterize_linear(const SurfaceMesh& mesh,
                                                    const LinearParamOptions& options = {});
+
+//! What split_straight_side_chords did.
+struct ChordSplit {
+  int split_edges = 0;       //!< chords split (one new interior vertex each)
+  std::vector<int> corners;  //!< square / rectangle: the corner vertices (kept by the split)
+};
+
+//! Makes a square / rectangle map satisfy Cor. 1.3: every chord on a straight side
+//! (straight_side_chords: an edge between two boundary vertices that the corners put on one side
+//! of the polygon) is split at its midpoint by a new interior vertex joined to the two opposite
+//! vertices. The new vertex is a convex combination that includes those opposite vertices, so
+//! no triangle keeps three collinear images and convex-combination weights give a bijection.
+//! The boundary loop, its inner angles and arc lengths are unchanged, so the corners (chosen by
+//! options.corner_rule, or options.corners) are the same before and after; pass the returned
+//! corners to parameterize_linear to keep them. New vertices are appended (old ids are kept).
+//! Does nothing for the circle and project maps.
+//! \throw TopologyError if the mesh is not a disc; InputError as map_boundary.
+[[nodiscard]] ChordSplit split_straight_side_chords(SurfaceMesh& mesh,
+                                                    const LinearParamOptions& options);
 
 //! Solves the linear system of given weights with given fixed positions: for every free vertex v
 //! (eq. 1.4 / 1.14)
