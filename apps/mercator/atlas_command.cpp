@@ -31,22 +31,34 @@ struct AtlasArgs {
   std::string report;
   bool json = false;
   bool no_texture = false;
-  std::uint64_t seed = 1;
+  long long seed = 1;  // signed, so that "-1" is refused instead of wrapping to 2^64 - 1
   double padding = AtlasOptions{}.chart_padding;
 };
 
-void check_outputs(const AtlasArgs& a) {
-  check_output_extension(a.output, {".obj"}, "atlas mesh (per-corner texture coordinates)");
-  if (!a.base_out.empty())
-    check_output_extension(a.base_out, {".off", ".obj", ".ply", ".stl"}, "base mesh");
-  if (!a.map.empty()) check_output_extension(a.map, {".json", ".ply"}, "map");
-  if (!a.layout.empty()) check_output_extension(a.layout, {".png", ".svg", ".pdf"}, "layout");
-  if (!a.report.empty()) check_output_extension(a.report, {".json"}, "report");
+//! Inputs, outputs (by extension, with the OBJ's companions) and options, before any work.
+void check_arguments(const AtlasArgs& a, OutputSet& files) {
+  files.add_input(a.mesh, "MESH");
+  if (!a.base.empty()) files.add_input(a.base, "--base");
+  files.add(a.output, "-o", {".obj"}, "atlas mesh (per-corner texture coordinates)");
+  if (!a.no_texture) {
+    const std::filesystem::path out(a.output);
+    files.add_companion(std::filesystem::path(out).replace_extension(".mtl"),
+                        "-o (its material file)");
+    files.add_companion(out.parent_path() / (out.stem().string() + "-checker.png"),
+                        "-o (its checkerboard texture)");
+  }
+  files.add(a.base_out, "--base-out", {".off", ".obj", ".ply", ".stl"}, "base mesh");
+  files.add(a.map, "--map", {".json", ".ply"}, "map");
+  files.add(a.layout, "--layout", {".png", ".svg", ".pdf"}, "layout");
+  files.add(a.report, "--report", {".json"}, "report");
   if (a.base_faces && *a.base_faces < 1)
-    throw ExitError{kBadInput,
-                    "--base-faces must be positive, got " + std::to_string(*a.base_faces)};
+    throw ExitError{kBadInput, "--base-faces must be positive, got " +
+                                   std::to_string(*a.base_faces) + " (default 100)"};
   if (!(a.padding >= 0.0 && a.padding < 0.25))
     throw ExitError{kBadInput, "--padding must be in [0, 0.25), got " + std::to_string(a.padding)};
+  if (a.seed < 0)
+    throw ExitError{kBadInput, "--seed " + std::to_string(a.seed) +
+                                   ": give a non-negative integer (default 1)"};
 }
 
 //! The atlas needs one connected manifold surface (any genus, any number of boundary loops).
@@ -172,7 +184,8 @@ void write_map(const std::filesystem::path& path, const Atlas& atlas) {
 }
 
 int run_atlas(const AtlasArgs& a) {
-  check_outputs(a);
+  OutputSet files;
+  check_arguments(a, files);
   const auto io_start = std::chrono::steady_clock::now();
   const ReadMeshResult read =
       load_mesh(a.mesh, [&](const ReadMeshResult& r) { check_input(a.mesh, r); });
@@ -182,8 +195,8 @@ int run_atlas(const AtlasArgs& a) {
 
   AtlasOptions options;
   if (a.base_faces) options.base.target_faces = *a.base_faces;
-  options.base.seed = a.seed;
-  options.paths.seed = a.seed;
+  options.base.seed = static_cast<std::uint64_t>(a.seed);
+  options.paths.seed = static_cast<std::uint64_t>(a.seed);
   options.chart_padding = a.padding;
   ProgressBar progress("atlas");
   options.progress = [&progress](const std::string& stage, double fraction) {
@@ -205,35 +218,26 @@ int run_atlas(const AtlasArgs& a) {
     } else {
       atlas = build_atlas(read.mesh, options);
     }
-  } catch (const InputError& e) {
-    throw ExitError{kBadInput, (base_file ? a.base : a.mesh) + ": " + e.what()};
-  } catch (const TopologyError& e) {
-    throw ExitError{kBadInput, (base_file ? a.base : a.mesh) + ": " + e.what()};
+  } catch (const Error& e) {
+    if (dynamic_cast<const InputError*>(&e) == nullptr &&
+        dynamic_cast<const TopologyError*>(&e) == nullptr)
+      throw;
+    // Library names become the options that change them.
+    const std::string what = for_cli_user(e.what(), {{"target_faces", "--base-faces"},
+                                                     {"ask for at least", "use --base-faces"},
+                                                     {"ask for more faces", "raise --base-faces"},
+                                                     {"chart_padding", "--padding"}});
+    throw ExitError{kBadInput, (base_file ? "--base " + a.base : a.mesh) + ": " + what};
   }
   const double seconds_total = seconds_since(start);
   progress.finish();
-  for (const std::string& w : atlas.warnings) warn(w);
+  std::vector<std::string> warnings = atlas.warnings;
   if (atlas.flipped_triangles > 0)
-    warn("the patch maps flip " + std::to_string(atlas.flipped_triangles) +
-         " triangle(s); the surface paths are not shortest paths (Cor. 1.3 needs them)");
-
-  // Outputs (each written atomically, after all the work succeeded).
-  const auto write_start = std::chrono::steady_clock::now();
-  writing([&] {
-    WriteMeshOptions mesh_options;
-    mesh_options.corner_uv = &atlas.corner_uv;
-    const std::filesystem::path out(a.output);
-    if (!a.no_texture) {
-      const std::filesystem::path image =
-          out.parent_path() / (out.stem().string() + "-checker.png");
-      write_checkerboard_texture(image);
-      mesh_options.texture_image = image.filename().string();
-    }
-    write_mesh(out, atlas.paths.refined, mesh_options);
-  });
-  if (!a.base_out.empty()) writing([&] { write_mesh(a.base_out, base_surface(atlas)); });
-  if (!a.map.empty()) write_map(a.map, atlas);
-  if (!a.layout.empty()) write_atlas_layout(a.layout, atlas);
+    warnings.push_back("the patch maps flip " + std::to_string(atlas.flipped_triangles) +
+                       " triangle(s); the surface paths are not shortest paths (Cor. 1.3 needs "
+                       "them)");
+  for (const std::string& w : warnings) warn(w);
+  warnings.insert(warnings.begin(), read.warnings.begin(), read.warnings.end());  // printed
 
   nlohmann::json report;
   report["input"] = input_json(read.mesh, summarize_topology(read.mesh));
@@ -269,15 +273,33 @@ int run_atlas(const AtlasArgs& a) {
                        {"mips_energy", mips},
                        {"mips_energy_per_face", faces ? mips / double(faces) : 0.0}};
   report["seed"] = a.seed;
-  report["warnings"] = atlas.warnings;
+  report["warnings"] = warnings;
   report["output"] = a.output;
-  report["seconds"] = {{"simplify", atlas.seconds_simplify},
-                       {"paths", atlas.seconds_paths},
-                       {"patch_maps", atlas.seconds_patch_maps},
-                       {"packing", atlas.seconds_packing},
-                       {"total", seconds_total},
-                       {"io", seconds_read + seconds_since(write_start)}};
-  if (!a.report.empty()) write_json(a.report, report);
+  // Outputs: each written atomically, all of them after the work succeeded (or none).
+  const auto write_start = std::chrono::steady_clock::now();
+  files.commit([&] {
+    WriteMeshOptions mesh_options;
+    mesh_options.corner_uv = &atlas.corner_uv;
+    const std::filesystem::path out(a.output);
+    if (!a.no_texture) {
+      const std::filesystem::path image =
+          out.parent_path() / (out.stem().string() + "-checker.png");
+      write_checkerboard_texture(image);
+      mesh_options.texture_image = image.filename().string();
+    }
+    write_mesh(out, atlas.paths.refined, mesh_options);
+    if (!a.base_out.empty()) write_mesh(a.base_out, base_surface(atlas));
+    if (!a.map.empty()) write_map(a.map, atlas);
+    if (!a.layout.empty()) write_atlas_layout(a.layout, atlas);
+    report["seconds"] = {{"simplify", atlas.seconds_simplify},
+                         {"paths", atlas.seconds_paths},
+                         {"patch_maps", atlas.seconds_patch_maps},
+                         {"packing", atlas.seconds_packing},
+                         {"total", seconds_total},
+                         {"io", seconds_read + seconds_since(write_start)}};
+    if (!a.report.empty()) write_json(a.report, report);
+  });
+
   if (a.json) {
     std::cout << report.dump(2) << '\n';
   } else {

@@ -5,11 +5,29 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 #include <new>
 
 namespace mercator::cli {
+
+namespace {
+
+//! What the readers advise for a file of points without faces (names the library function).
+constexpr const char* kPointCloudAdvice =
+    "use read_point_cloud (`mercator triangulate`) to mesh it";
+
+//! `mercator triangulate` meshes point clouds once it exists (apps/mercator/triangulate_command).
+constexpr bool kTriangulateAvailable = false;
+
+std::string point_cloud_advice() {
+  return kTriangulateAvailable ? "mesh it with `mercator triangulate` first"
+                               : "mercator cannot mesh point clouds yet; give a mesh with faces";
+}
+
+}  // namespace
 
 ReadMeshResult load_mesh(const std::filesystem::path& path,
                          const std::function<void(const ReadMeshResult&)>& check) {
@@ -19,7 +37,7 @@ ReadMeshResult load_mesh(const std::filesystem::path& path,
     for (const std::string& w : result.warnings) warn(w);
     return result;
   } catch (const Error& e) {
-    throw ExitError{kBadInput, e.what()};
+    throw ExitError{kBadInput, for_cli_user(e.what(), {{kPointCloudAdvice, point_cloud_advice()}})};
   }
 }
 
@@ -38,6 +56,134 @@ void check_output_extension(const std::filesystem::path& path,
   for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
   throw ExitError{
       kBadInput, path.string() + ": unknown " + what + " format '" + ext + "'; use one of " + list};
+}
+
+namespace {
+
+//! The path with every existing part resolved (weakly_canonical of the absolute path).
+std::filesystem::path canonical_of(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::path c = std::filesystem::weakly_canonical(std::filesystem::absolute(path), ec);
+  return ec ? std::filesystem::absolute(path).lexically_normal() : c;
+}
+
+//! The folder an output goes into ("." for a bare file name).
+std::filesystem::path folder_of(const std::filesystem::path& path) {
+  const std::filesystem::path parent = path.parent_path();
+  return parent.empty() ? std::filesystem::path(".") : parent;
+}
+
+void check_writable_folder(const std::filesystem::path& folder, const std::string& option,
+                           const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw ExitError{kIOFailure, option + " " + path.string() + ": the folder " + folder.string() +
+                                    " does not exist; create it first"};
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw ExitError{kIOFailure, option + " " + path.string() + ": the folder " + folder.string() +
+                                    " is not writable; choose another folder"};
+}
+
+}  // namespace
+
+void OutputSet::claim(const std::filesystem::path& path, const std::string& option, bool input) {
+  const std::filesystem::path c = canonical_of(path);
+  for (const Entry& e : entries_) {
+    if (e.canonical != c) continue;
+    if (input && e.input) return;  // the same file read twice is fine
+    if (e.input || input)
+      throw ExitError{kBadInput, (input ? e.option : option) + " " + path.string() +
+                                     " is the input " + (input ? option : e.option) +
+                                     "; write the output to another file"};
+    throw ExitError{kBadInput, option + " " + path.string() + " is also the output of " + e.option +
+                                   "; give each output its own file"};
+  }
+  entries_.push_back({c, option, input});
+  if (!input) outputs_.push_back(path);
+}
+
+void OutputSet::add_input(const std::filesystem::path& path, const std::string& option) {
+  claim(path, option, true);
+}
+
+void OutputSet::add(const std::filesystem::path& path, const std::string& option,
+                    const std::vector<std::string>& allowed, const std::string& what) {
+  if (path.empty()) return;
+  check_output_extension(path, allowed, what);
+  add_companion(path, option);
+}
+
+void OutputSet::add_companion(const std::filesystem::path& path, const std::string& option) {
+  if (path.empty()) return;
+  claim(path, option, false);
+  check_writable_folder(folder_of(path), option, path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ExitError{kIOFailure, option + " " + path.string() + " is a folder; name a file"};
+}
+
+void OutputSet::add_folder(const std::filesystem::path& folder, const std::string& option) {
+  if (folder.empty()) return;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw ExitError{kIOFailure, option + " " + folder.string() +
+                                    ": not a folder; create it first or name an existing one"};
+}
+
+void OutputSet::commit(const std::function<void()>& write) const {
+  namespace fs = std::filesystem;
+  struct Kept {
+    fs::path output, backup;  // backup: a hard link (or copy) of the file that exists now
+    bool existed = false;
+  };
+  std::vector<Kept> kept;
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    Kept k{outputs_[i], {}, false};
+    std::error_code ec;
+    k.existed = fs::exists(k.output, ec);
+    if (k.existed && fs::is_regular_file(k.output, ec)) {
+      k.backup = folder_of(k.output) / ("." + k.output.filename().string() + ".keep-" +
+                                        std::to_string(::getpid()) + "-" + std::to_string(i));
+      fs::create_hard_link(k.output, k.backup, ec);
+      if (ec) fs::copy_file(k.output, k.backup, fs::copy_options::overwrite_existing, ec);
+      if (ec) k.backup.clear();
+    }
+    kept.push_back(std::move(k));
+  }
+  auto drop_backups = [&kept] {
+    std::error_code ec;
+    for (const Kept& k : kept)
+      if (!k.backup.empty()) fs::remove(k.backup, ec);
+  };
+  try {
+    writing(write);
+  } catch (...) {
+    std::error_code ec;
+    for (const Kept& k : kept) {
+      if (!k.existed)
+        fs::remove(k.output, ec);  // new in this run
+      else if (!k.backup.empty())
+        fs::rename(k.backup, k.output, ec);  // put the old file back
+    }
+    drop_backups();
+    throw;
+  }
+  drop_backups();
+}
+
+std::string for_cli_user(std::string message,
+                         const std::vector<std::pair<std::string, std::string>>& replacements) {
+  const std::size_t colon = message.find(": ");
+  if (colon != std::string::npos && colon > 0 && message.find('_') < colon &&
+      std::all_of(message.begin(), message.begin() + static_cast<std::ptrdiff_t>(colon),
+                  [](char c) { return std::islower(static_cast<unsigned char>(c)) || c == '_'; }))
+    message.erase(0, colon + 2);
+  for (const auto& [from, to] : replacements) {
+    for (std::size_t at = message.find(from); at != std::string::npos;
+         at = message.find(from, at + to.size()))
+      message.replace(at, from.size(), to);
+  }
+  return message;
 }
 
 void warn(const std::string& message) {

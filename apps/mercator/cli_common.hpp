@@ -56,6 +56,58 @@ void writing(F&& write) {
 void check_output_extension(const std::filesystem::path& path,
                             const std::vector<std::string>& allowed, const std::string& what);
 
+//! Every file a run reads and writes, so that a run keeps the CLI contract on its outputs:
+//! no output replaces an input or another output of the same run, every output's folder exists
+//! before work starts, and a run that fails while writing leaves no new file and every old one
+//! as it was. Paths are compared canonically (`./a.obj` and `a.obj` are one file; symbolic links
+//! are followed).
+//!
+//!   OutputSet files;
+//!   files.add_input(mesh_path, "MESH");
+//!   files.add(out, "-o", {".obj", ".ply"}, "output mesh");   // before reading the input
+//!   files.add(report, "--report", {".json"}, "report");
+//!   files.add_companion(mtl, "-o (its material file)");       // files an output implies
+//!   ... compute ...
+//!   files.commit([&] { write_mesh(...); write_json(...); });  // all or nothing
+class OutputSet {
+ public:
+  //! An input of the run; `option` names it in messages ("MESH", "--base").
+  void add_input(const std::filesystem::path& path, const std::string& option);
+  //! An output named by `option`. Checks the extension (ExitError{kBadInput}, like
+  //! check_output_extension), that it is neither an input nor another output
+  //! (ExitError{kBadInput}), and that its folder exists and is writable and the path is not a
+  //! folder (ExitError{kIOFailure}). An empty path is ignored (an option not given).
+  void add(const std::filesystem::path& path, const std::string& option,
+           const std::vector<std::string>& allowed, const std::string& what);
+  //! A file written beside an output (OUT.mtl, OUT-checker.png, FILE.png of a CSV): the same
+  //! checks without the extension.
+  void add_companion(const std::filesystem::path& path, const std::string& option);
+  //! Folders a run writes into (metrics --histograms): must exist (ExitError{kIOFailure}).
+  void add_folder(const std::filesystem::path& folder, const std::string& option);
+  //! Runs `write` (the run's writes, each atomic). If it throws, the outputs it created are
+  //! removed and the ones it replaced are restored (from hard links taken before), then the
+  //! exception propagates (an IOError as ExitError{kIOFailure}).
+  void commit(const std::function<void()>& write) const;
+
+  [[nodiscard]] const std::vector<std::filesystem::path>& outputs() const { return outputs_; }
+
+ private:
+  struct Entry {
+    std::filesystem::path canonical;
+    std::string option;
+    bool input;
+  };
+  void claim(const std::filesystem::path& path, const std::string& option, bool input);
+  std::vector<Entry> entries_;
+  std::vector<std::filesystem::path> outputs_;
+};
+
+//! A library message for a CLI user: a leading "function_name: " (a snake_case identifier) is
+//! dropped and each (library name, option) pair is replaced, e.g. {"target_faces",
+//! "--base-faces"}, so that the message names the option to change.
+[[nodiscard]] std::string for_cli_user(
+    std::string message, const std::vector<std::pair<std::string, std::string>>& replacements = {});
+
 //! "mercator: warning: ..." on stderr.
 void warn(const std::string& message);
 

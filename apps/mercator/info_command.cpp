@@ -119,7 +119,9 @@ void print_info(const nlohmann::json& j, const ReadMeshResult& read) {
 }
 
 int run_info(const InfoArgs& args) {
-  if (!args.report.empty()) check_output_extension(args.report, {".json"}, "report");
+  OutputSet files;
+  files.add_input(args.mesh, "MESH");
+  files.add(args.report, "--report", {".json"}, "report");
   const ReadMeshResult read = load_mesh(args.mesh);
   const TopologySummary topology = summarize_topology(read.mesh);
   const nlohmann::json j = info_json(args.mesh, read, topology);
@@ -127,7 +129,7 @@ int run_info(const InfoArgs& args) {
     std::cout << j.dump(2) << '\n';
   else
     print_info(j, read);
-  if (!args.report.empty()) write_json(args.report, j);
+  if (!args.report.empty()) files.commit([&] { write_json(args.report, j); });
   return kSuccess;
 }
 

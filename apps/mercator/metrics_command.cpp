@@ -36,41 +36,56 @@ void plot_one(const std::filesystem::path& path, const Histogram& h, const std::
 }
 
 //! Thesis Fig. 3.14 style pictures: relative triangle size and shape deformation.
-std::vector<std::string> write_histograms(const std::filesystem::path& dir,
-                                          const DistortionMetrics& metrics) {
+std::filesystem::path size_png(const std::filesystem::path& dir) {
+  return dir / "relative-size.png";
+}
+std::filesystem::path shape_png(const std::filesystem::path& dir) {
+  return dir / "shape-deformation.png";
+}
+
+void write_histograms(const std::filesystem::path& dir, const DistortionMetrics& metrics) {
   const QualityHistograms q = distortion_histograms(metrics);
-  const auto size_png = dir / "relative-size.png", shape_png = dir / "shape-deformation.png";
-  try {
-    plot_one(size_png, q.relative_size, "Relative triangle size (uv share / 3D share)",
+  writing([&] {
+    plot_one(size_png(dir), q.relative_size, "Relative triangle size (uv share / 3D share)",
              "relative size (1 = area preserved)");
-    plot_one(shape_png, q.shape_deformation, "Shape deformation (MIPS energy per face)",
+    plot_one(shape_png(dir), q.shape_deformation, "Shape deformation (MIPS energy per face)",
              "E_M per face (2 = similar triangle)");
-  } catch (const IOError& e) {
-    throw ExitError{kIOFailure, e.what()};
-  }
-  return {size_png.string(), shape_png.string()};
+  });
 }
 
 int run_metrics(const MetricsArgs& a) {
-  if (!a.report.empty()) check_output_extension(a.report, {".json"}, "report");
-  if (!a.layout.empty()) check_output_extension(a.layout, {".png", ".svg", ".pdf"}, "layout");
-  if (!a.histograms.empty() && !std::filesystem::is_directory(a.histograms))
-    throw ExitError{kBadInput, "--histograms " + a.histograms +
-                                   ": not a folder; create it first or name an existing one"};
+  OutputSet files;
+  files.add_input(a.mesh, "MESH");
+  files.add(a.report, "--report", {".json"}, "report");
+  files.add(a.layout, "--layout", {".png", ".svg", ".pdf"}, "layout");
+  if (!a.histograms.empty()) {
+    files.add_folder(a.histograms, "--histograms");
+    files.add_companion(size_png(a.histograms), "--histograms");
+    files.add_companion(shape_png(a.histograms), "--histograms");
+  }
   const ReadMeshResult read = load_mesh(a.mesh);
   if (read.uv.empty())
     throw ExitError{kBadInput, a.mesh +
                                    ": has no texture coordinates (OBJ vt or PLY u v); "
                                    "make some with `mercator param`"};
   const DistortionMetrics metrics = measure_distortion(read.mesh, read.uv);
-  warn_if_not_bijective(metrics);
+  std::vector<std::string> warnings = read.warnings;  // repairs (printed by load_mesh)
+  if (const std::string w = bijectivity_warning(metrics); !w.empty()) {
+    warn(w);
+    warnings.push_back(w);
+  }
   nlohmann::json report;
   report["input"] = input_json(read.mesh, summarize_topology(read.mesh));
   report["input"]["file"] = a.mesh;
   report["metrics"] = metrics_json(metrics);
-  if (!a.histograms.empty()) report["pictures"] = write_histograms(a.histograms, metrics);
-  if (!a.layout.empty()) write_layout(a.layout, read.mesh, read.uv, metrics, a.mesh);
-  if (!a.report.empty()) write_json(a.report, report);
+  report["warnings"] = warnings;
+  if (!a.histograms.empty())
+    report["pictures"] = {size_png(a.histograms).string(), shape_png(a.histograms).string()};
+  files.commit([&] {
+    if (!a.histograms.empty()) write_histograms(a.histograms, metrics);
+    if (!a.layout.empty()) write_layout(a.layout, read.mesh, read.uv, metrics, a.mesh);
+    if (!a.report.empty()) write_json(a.report, report);
+  });
   if (a.json) {
     std::cout << report.dump(2) << '\n';
   } else {

@@ -30,7 +30,11 @@ double convergence_fraction(double residual, double tolerance) {
 }
 
 void warn_if_not_bijective(const DistortionMetrics& m, const std::string& fix) {
-  if (m.bijective) return;
+  if (const std::string w = bijectivity_warning(m, fix); !w.empty()) warn(w);
+}
+
+std::string bijectivity_warning(const DistortionMetrics& m, const std::string& fix) {
+  if (m.bijective) return {};
   std::string what;
   if (m.flipped_triangles > 0) {
     what = std::to_string(m.flipped_triangles) + " flipped triangle(s) (faces";
@@ -40,7 +44,7 @@ void warn_if_not_bijective(const DistortionMetrics& m, const std::string& fix) {
   }
   if (!m.boundary_simple)
     what += std::string(what.empty() ? "" : " and ") + "a self-intersecting boundary";
-  warn("the map is not bijective: " + what + "; " + fix);
+  return "the map is not bijective: " + what + "; " + fix;
 }
 
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,

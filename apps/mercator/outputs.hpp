@@ -24,8 +24,12 @@ inline constexpr const char* kConvexCombinationFix =
     "use a convex-combination method (shape-preserving, mean-value, chord) with a convex boundary "
     "(circle, square)";
 
-//! Prints a warning naming the flipped faces / boundary self-intersection when not bijective,
-//! and `fix`.
+//! The warning naming the flipped faces / boundary self-intersection when not bijective, and
+//! `fix`; empty when bijective.
+[[nodiscard]] std::string bijectivity_warning(const DistortionMetrics& metrics,
+                                              const std::string& fix = kConvexCombinationFix);
+
+//! Prints bijectivity_warning when there is one.
 void warn_if_not_bijective(const DistortionMetrics& metrics,
                            const std::string& fix = kConvexCombinationFix);
 

@@ -6,6 +6,9 @@
 #include <mercator/error.hpp>
 #include <mercator/remesh/subdivision.hpp>
 
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -16,17 +19,64 @@ struct SubdivideArgs {
   std::string mesh;
   std::string output;
   int levels = 1;
+  bool force = false;
 };
 
+// Measured on the shared meshes (docs/CLI.md): peak memory of the process per output face
+// (the mesh, its 1-to-4 copy and the writer's buffers) and bytes per face of the ascii files.
+constexpr double kBytesPerFaceInMemory = 260.0;
+constexpr double kBytesPerFaceInFile = 110.0;  // OFF / OBJ / PLY / STL ascii (STL: 250)
+
+std::string gigabytes(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f GB", bytes / 1e9);
+  return text;
+}
+
+//! Refuses (exit 2, with the estimate) an output that does not fit into half the memory or the
+//! free space of the output folder, unless --force.
+void check_size(const SubdivideArgs& a, std::size_t faces) {
+  const double out_faces = static_cast<double>(faces) * std::pow(4.0, a.levels);
+  const double memory = out_faces * kBytesPerFaceInMemory;
+  const double file =
+      out_faces * (lower_extension(a.output) == ".stl" ? 250.0 : kBytesPerFaceInFile);
+  const double physical =
+      static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::path(a.output).parent_path();
+  const auto space = std::filesystem::space(folder.empty() ? "." : folder, ec);
+  const double free_disk = ec ? 1e300 : static_cast<double>(space.available);
+  std::string what;
+  if (memory > 0.5 * physical)
+    what =
+        "about " + gigabytes(memory) + " of memory (this machine has " + gigabytes(physical) + ")";
+  else if (file > free_disk)
+    what = "a file of about " + gigabytes(file) + " (the folder has " + gigabytes(free_disk) +
+           " free)";
+  if (what.empty() || a.force) return;
+  char count[32];
+  std::snprintf(count, sizeof count, "%.3g", out_faces);
+  throw ExitError{kBadInput, "--levels " + std::to_string(a.levels) + " makes " + count +
+                                 " faces from " + std::to_string(faces) + ": " + what +
+                                 "; use fewer --levels, or --force to run anyway"};
+}
+
 int run_subdivide(const SubdivideArgs& a) {
-  check_output_extension(a.output, {".off", ".obj", ".ply", ".stl"}, "output mesh");
+  OutputSet files;
+  files.add_input(a.mesh, "MESH");
+  files.add(a.output, "-o", {".off", ".obj", ".ply", ".stl"}, "output mesh");
+  if (a.levels < 0 || a.levels > 8)
+    throw ExitError{kBadInput,
+                    "--levels " + std::to_string(a.levels) + " is out of range; use 0 .. 8"};
   ReadMeshResult read = load_mesh(a.mesh);
-  const SubdivisionStats s = loop_subdivide(read.mesh, {.levels = a.levels});
+  check_size(a, read.mesh.number_of_faces());
+  SubdivisionStats s;
   try {
-    write_mesh(a.output, read.mesh);
-  } catch (const IOError& e) {
-    throw ExitError{kIOFailure, e.what()};
+    s = loop_subdivide(read.mesh, {.levels = a.levels});
+  } catch (const InputError& e) {
+    throw ExitError{kBadInput, a.mesh + ": " + e.what()};
   }
+  files.commit([&] { write_mesh(a.output, read.mesh); });
   std::printf("%s: %zu vertices, %zu faces (from %zu, %zu) in %.2f s\n", a.output.c_str(),
               s.vertices_after, s.faces_after, s.vertices_before, s.faces_before, s.seconds);
   return kSuccess;
@@ -41,6 +91,8 @@ Command add_subdivide_command(CLI::App& parent) {
   app->add_option("-o,--output", a->output, "refined mesh (.off .obj .ply .stl)")->required();
   app->add_option("--levels", a->levels, "number of 1-to-4 refinements (0..8)")
       ->capture_default_str();
+  app->add_flag("--force", a->force,
+                "run even when the estimated memory or file size does not fit (refused without)");
   return {app, [a] { return run_subdivide(*a); }};
 }
 
