@@ -1,0 +1,428 @@
+// Greedy edge swaps that lower a discrete smoothness functional (thesis 2.3.2), on flat
+// halfedge arrays with an indexed priority queue of swap values (Fig. 2.18).
+#include <mercator/error.hpp>
+#include <mercator/optimize/edge_swap.hpp>
+
+#include "optimize/detail/halfedge_arrays.hpp"
+#include "optimize/detail/swap_heap.hpp"
+
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <unordered_set>
+
+namespace mercator {
+
+std::string to_string(SmoothnessFunctional f) {
+  switch (f) {
+    case SmoothnessFunctional::mean_curvature_l2:
+      return "F1";
+    case SmoothnessFunctional::mean_curvature_l1:
+      return "F2";
+    case SmoothnessFunctional::gauss_curvature_l1:
+      return "F3";
+  }
+  return "F2";
+}
+
+SmoothnessFunctional functional_from_string(const std::string& name) {
+  if (name == "F1" || name == "f1") return SmoothnessFunctional::mean_curvature_l2;
+  if (name == "F2" || name == "f2") return SmoothnessFunctional::mean_curvature_l1;
+  if (name == "F3" || name == "f3") return SmoothnessFunctional::gauss_curvature_l1;
+  throw InputError("unknown functional '" + name +
+                   "'; use F1 (||H||_2^2), F2 (||H||_1) or F3 (||kappa||_1)");
+}
+
+namespace {
+
+using namespace optimize_detail;
+
+//! One vertex's share of the functional (thesis 2.3.2): F1 |H̄|²/S, F2 |H̄|, F3 the integral of
+//! |κ1| + |κ2| (2|H̄| where K̄ >= 0, else 2 sqrt(|H̄|² - S K̄)); boundary vertices 2|H̄| in F3.
+double vertex_term(SmoothnessFunctional f, double mean, double gauss, double area, bool boundary) {
+  switch (f) {
+    case SmoothnessFunctional::mean_curvature_l2:
+      return area > 0.0 ? mean * mean / area : 0.0;
+    case SmoothnessFunctional::mean_curvature_l1:
+      return mean;
+    case SmoothnessFunctional::gauss_curvature_l1:
+      if (boundary || gauss >= 0.0) return 2.0 * mean;
+      return 2.0 * std::sqrt(std::max(0.0, mean * mean - area * gauss));
+  }
+  return mean;
+}
+
+std::uint64_t edge_key(int a, int b) {
+  const auto x = static_cast<std::uint64_t>(std::min(a, b));
+  const auto y = static_cast<std::uint64_t>(std::max(a, b));
+  return x << 32 | y;
+}
+
+//! A swap to be: edge e between (a, b, c) and (b, a, d) becomes (c, d) with the new triangles
+//! t1 = (c, d, b) and t2 = (d, c, a); what it changes and its swap value.
+struct SwapCandidate {
+  int e = -1;
+  int a = 0, b = 0, c = 0, d = 0;
+  int e_bc = 0, e_db = 0, e_ca = 0, e_ad = 0;  // the quad's edges
+  TriangleMeasures t1, t2;
+  double diagonal_length = 0, diagonal_term = 0;        // ||cd|| and ||cd|| |β|
+  double q_bc = 0, q_db = 0, q_ca = 0, q_ad = 0;        // the quad edges' new ||e|| |β|
+  std::array<double, 4> d_mean{}, d_gauss{}, d_area{};  // per a, b, c, d (F1, F3)
+  double gain = 0;   // the swap value s_j: functional before minus after
+  double scale = 0;  // the functional's local part before the swap (for the tolerance)
+};
+
+//! Relative size of a swap value below which it counts as no gain (rounding).
+constexpr double kRelativeTolerance = 1e-10;
+//! A new triangle whose twice area is below this times its longest squared edge is degenerate
+//! (a sliver): such swaps are forbidden.
+constexpr double kDegenerate = 1e-12;
+
+class SwapOptimizer {
+ public:
+  SwapOptimizer(HalfedgeArrays& m, SmoothnessFunctional f) : m_(m), f_(f) { measure_all(); }
+
+  //! Fills s for edge e; false if the swap is forbidden (boundary, valence <= 3, pinched
+  //! vertex, degenerate new triangle). Does not test whether (c, d) exists (see swappable).
+  bool evaluate(int e, SwapCandidate& s) const;
+  [[nodiscard]] bool worth_it(const SwapCandidate& s) const {
+    return s.gain > kRelativeTolerance * s.scale && s.gain > 0.0;
+  }
+  //! (c, d) is not an edge yet.
+  [[nodiscard]] bool creates_new_edge(const SwapCandidate& s) const {
+    return !edges_.contains(edge_key(s.c, s.d));
+  }
+  void apply(const SwapCandidate& s);
+  //! The edges whose swap values the swap of s changed (Fig. 2.18), each once.
+  void changed_edges(const SwapCandidate& s, std::vector<int>& out);
+  [[nodiscard]] int pinched_vertices() const {
+    return static_cast<int>(std::count(pinched_.begin(), pinched_.end(), 1));
+  }
+
+ private:
+  void measure_all();
+  void find_pinched_vertices();
+  void add_face_edges(int f, std::vector<int>& out);
+  template <class Fn>
+  void for_each_outgoing(int start, Fn&& fn) const;
+  [[nodiscard]] double vertex_part(int v, double d_mean, double d_gauss, double d_area) const {
+    return vertex_term(f_, mean_[v] + d_mean, gauss_[v] + d_gauss, area_[v] + d_area,
+                       boundary_[v] != 0);
+  }
+
+  HalfedgeArrays& m_;
+  SmoothnessFunctional f_;
+  bool per_vertex_ = false;                  // F1, F3: per-vertex sums and the 2-neighbourhood
+  std::vector<Vec3> normal_;                 // per face
+  std::vector<double> angle_, voronoi_;      // per halfedge slot: its source corner
+  std::vector<double> length_, term_;        // per edge: ||e||, ||e|| |β| (0 on the boundary)
+  std::vector<double> mean_, gauss_, area_;  // per vertex: |H̄|, K̄, S
+  std::vector<int> valence_;
+  std::vector<std::uint8_t> boundary_, pinched_;
+  std::unordered_set<std::uint64_t> edges_;
+  std::vector<int> stamp_;  // per edge: last changed_edges call that listed it
+  int stamp_now_ = 0;
+};
+
+void SwapOptimizer::measure_all() {
+  per_vertex_ = f_ != SmoothnessFunctional::mean_curvature_l1;
+  const int faces = m_.num_faces(), n = m_.num_vertices;
+  normal_.assign(faces, Vec3::Zero());
+  angle_.assign(m_.tri.size(), 0.0);
+  voronoi_.assign(m_.tri.size(), 0.0);
+  mean_.assign(n, 0.0);
+  gauss_.assign(n, 0.0);
+  area_.assign(n, 0.0);
+  boundary_.assign(n, 0);
+  valence_.assign(n, 0);
+  std::vector<double> angle_sum(n, 0.0);
+  for (int f = 0; f < faces; ++f) {
+    const int* t = &m_.tri[3 * f];
+    const TriangleMeasures tm = measure_triangle(m_.point(t[0]), m_.point(t[1]), m_.point(t[2]));
+    normal_[f] = tm.normal;
+    for (int k = 0; k < 3; ++k) {
+      angle_[3 * f + k] = tm.angle[k];
+      voronoi_[3 * f + k] = tm.voronoi[k];
+      angle_sum[t[k]] += tm.angle[k];
+      area_[t[k]] += tm.voronoi[k];
+    }
+  }
+  const int edges = m_.num_edges();
+  length_.assign(edges, 0.0);
+  term_.assign(edges, 0.0);
+  stamp_.assign(edges, -1);
+  edges_.reserve(2 * static_cast<std::size_t>(edges));
+  for (int e = 0; e < edges; ++e) {
+    const int h = m_.edge_half[e];
+    if (h < 0) continue;
+    const int a = m_.tri[h], b = m_.tri[next_half(h)], g = m_.opp[h];
+    edges_.insert(edge_key(a, b));
+    ++valence_[a], ++valence_[b];
+    length_[e] = (m_.point(b) - m_.point(a)).norm();
+    if (g < 0) {
+      boundary_[a] = boundary_[b] = 1;
+      continue;
+    }
+    term_[e] = length_[e] * dihedral_angle(normal_[h / 3], normal_[g / 3]);  // thesis eq. 2.1
+    mean_[a] += 0.25 * term_[e];
+    mean_[b] += 0.25 * term_[e];
+  }
+  for (int v = 0; v < n; ++v)
+    gauss_[v] = (boundary_[v] ? std::numbers::pi : 2.0 * std::numbers::pi) - angle_sum[v];
+  find_pinched_vertices();
+}
+
+template <class Fn>
+void SwapOptimizer::for_each_outgoing(int start, Fn&& fn) const {
+  for (int s = start;;) {
+    fn(s);
+    const int p = m_.opp[prev_half(s)];
+    if (p == start) return;
+    if (p < 0) break;
+    s = p;
+  }
+  for (int s = start;;) {  // hit the boundary: the rest of the fan the other way round
+    const int o = m_.opp[s];
+    if (o < 0) return;
+    s = next_half(o);
+    fn(s);
+  }
+}
+
+void SwapOptimizer::find_pinched_vertices() {
+  // A vertex whose corners do not all lie in one fan (two umbrellas meet there).
+  const int n = m_.num_vertices;
+  std::vector<int> corners(n, 0), first(n, -1);
+  for (int s = 0; s < static_cast<int>(m_.tri.size()); ++s) {
+    ++corners[m_.tri[s]];
+    if (first[m_.tri[s]] < 0) first[m_.tri[s]] = s;
+  }
+  pinched_.assign(n, 0);
+  for (int v = 0; v < n; ++v) {
+    if (first[v] < 0) continue;
+    int fan = 0;
+    for_each_outgoing(first[v], [&fan](int) { ++fan; });
+    pinched_[v] = fan != corners[v];
+  }
+}
+
+bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
+  const int h = m_.edge_half[e];
+  if (h < 0) return false;
+  const int g = m_.opp[h];
+  if (g < 0) return false;  // boundary edge
+  const int h1 = next_half(h), h2 = prev_half(h), g1 = next_half(g), g2 = prev_half(g);
+  s.e = e;
+  s.a = m_.tri[h], s.b = m_.tri[h1], s.c = m_.tri[h2], s.d = m_.tri[g2];
+  if (s.c == s.d || valence_[s.a] <= 3 || valence_[s.b] <= 3) return false;
+  if (pinched_[s.a] || pinched_[s.b] || pinched_[s.c] || pinched_[s.d]) return false;
+  const Vec3 pa = m_.point(s.a), pb = m_.point(s.b), pc = m_.point(s.c), pd = m_.point(s.d);
+  s.t1 = measure_triangle(pc, pd, pb);
+  s.t2 = measure_triangle(pd, pc, pa);
+  const double cd2 = (pd - pc).squaredNorm();
+  const double longest1 = std::max({cd2, (pb - pd).squaredNorm(), (pc - pb).squaredNorm()});
+  const double longest2 = std::max({cd2, (pa - pc).squaredNorm(), (pd - pa).squaredNorm()});
+  if (!(s.t1.twice_area > kDegenerate * longest1) || !(s.t2.twice_area > kDegenerate * longest2))
+    return false;
+  s.e_bc = m_.edge_of[h1], s.e_ca = m_.edge_of[h2], s.e_ad = m_.edge_of[g1],
+  s.e_db = m_.edge_of[g2];
+  // ||e|| |β| of a quad edge between a new triangle and the outer one (0 on the boundary).
+  auto quad_term = [this](int slot, int edge, const Vec3& n) {
+    const int o = m_.opp[slot];
+    return o < 0 ? 0.0 : length_[edge] * dihedral_angle(n, normal_[o / 3]);
+  };
+  s.q_bc = quad_term(h1, s.e_bc, s.t1.normal);
+  s.q_db = quad_term(g2, s.e_db, s.t1.normal);
+  s.q_ca = quad_term(h2, s.e_ca, s.t2.normal);
+  s.q_ad = quad_term(g1, s.e_ad, s.t2.normal);
+  s.diagonal_length = std::sqrt(cd2);
+  s.diagonal_term = s.diagonal_length * dihedral_angle(s.t1.normal, s.t2.normal);
+  const double dbc = s.q_bc - term_[s.e_bc], ddb = s.q_db - term_[s.e_db];
+  const double dca = s.q_ca - term_[s.e_ca], dad = s.q_ad - term_[s.e_ad];
+  if (!per_vertex_) {  // F2 = 1/2 Σ_e ||e|| |β|: five edges change (butterfly)
+    const double before = term_[e] + term_[s.e_bc] + term_[s.e_db] + term_[s.e_ca] + term_[s.e_ad];
+    s.scale = 0.5 * before;
+    s.gain = 0.5 * (term_[e] - s.diagonal_term - dbc - ddb - dca - dad);
+    return true;
+  }
+  s.d_mean = {0.25 * (-term_[e] + dca + dad), 0.25 * (-term_[e] + dbc + ddb),
+              0.25 * (s.diagonal_term + dbc + dca), 0.25 * (s.diagonal_term + dad + ddb)};
+  // Corner slots before: a at h, g1; b at h1, g; c at h2; d at g2. After: t1 = (c, d, b),
+  // t2 = (d, c, a).
+  s.d_gauss = {angle_[h] + angle_[g1] - s.t2.angle[2], angle_[h1] + angle_[g] - s.t1.angle[2],
+               angle_[h2] - s.t1.angle[0] - s.t2.angle[1],
+               angle_[g2] - s.t1.angle[1] - s.t2.angle[0]};
+  s.d_area = {s.t2.voronoi[2] - voronoi_[h] - voronoi_[g1],
+              s.t1.voronoi[2] - voronoi_[h1] - voronoi_[g],
+              s.t1.voronoi[0] + s.t2.voronoi[1] - voronoi_[h2],
+              s.t1.voronoi[1] + s.t2.voronoi[0] - voronoi_[g2]};
+  const std::array<int, 4> v = {s.a, s.b, s.c, s.d};
+  s.scale = 0.0;
+  s.gain = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double before = vertex_part(v[i], 0.0, 0.0, 0.0);
+    s.scale += before;
+    s.gain += before - vertex_part(v[i], s.d_mean[i], s.d_gauss[i], s.d_area[i]);
+  }
+  return true;
+}
+
+void SwapOptimizer::apply(const SwapCandidate& s) {
+  const int e = s.e;
+  swap_edge(m_, e);
+  const int h = m_.edge_half[e], g = m_.opp[h];
+  normal_[h / 3] = s.t1.normal;
+  normal_[g / 3] = s.t2.normal;
+  const int t1[3] = {h, next_half(h), prev_half(h)}, t2[3] = {g, next_half(g), prev_half(g)};
+  for (int k = 0; k < 3; ++k) {
+    angle_[t1[k]] = s.t1.angle[k], voronoi_[t1[k]] = s.t1.voronoi[k];
+    angle_[t2[k]] = s.t2.angle[k], voronoi_[t2[k]] = s.t2.voronoi[k];
+  }
+  length_[e] = s.diagonal_length;
+  term_[e] = s.diagonal_term;
+  term_[s.e_bc] = s.q_bc, term_[s.e_db] = s.q_db, term_[s.e_ca] = s.q_ca, term_[s.e_ad] = s.q_ad;
+  const std::array<int, 4> v = {s.a, s.b, s.c, s.d};
+  for (int i = 0; i < 4; ++i) {
+    mean_[v[i]] += s.d_mean[i];
+    gauss_[v[i]] += s.d_gauss[i];
+    area_[v[i]] += s.d_area[i];
+  }
+  --valence_[s.a], --valence_[s.b], ++valence_[s.c], ++valence_[s.d];
+  edges_.erase(edge_key(s.a, s.b));
+  edges_.insert(edge_key(s.c, s.d));
+}
+
+void SwapOptimizer::add_face_edges(int f, std::vector<int>& out) {
+  for (int k = 0; k < 3; ++k) {
+    const int e = m_.edge_of[3 * f + k];
+    if (stamp_[e] == stamp_now_) continue;
+    stamp_[e] = stamp_now_;
+    out.push_back(e);
+  }
+}
+
+void SwapOptimizer::changed_edges(const SwapCandidate& s, std::vector<int>& out) {
+  ++stamp_now_;
+  out.clear();
+  const int h = m_.edge_half[s.e], g = m_.opp[h];            // after apply: h = c->d, g = d->c
+  const int around[4] = {prev_half(g), prev_half(h), h, g};  // outgoing from a, b, c, d
+  if (per_vertex_) {  // F1, F3: the 2-neighbourhood, every triangle at a, b, c, d
+    for (int start : around)
+      for_each_outgoing(start, [&](int slot) { add_face_edges(slot / 3, out); });
+    return;
+  }
+  // F2: the butterfly, the two new triangles and the four beside them.
+  for (int t : {h, g}) {
+    add_face_edges(t / 3, out);
+    for (int slot : {next_half(t), prev_half(t)})
+      if (m_.opp[slot] >= 0) add_face_edges(m_.opp[slot] / 3, out);
+  }
+  // An edge (x, y) between triangles (a, x, y) and (y, x, b) was blocked by the edge (a, b),
+  // which is gone now.
+  auto unblocked = [&](int start, int other) {
+    for_each_outgoing(start, [&](int slot) {
+      const int link = next_half(slot), o = m_.opp[link];
+      const int e = m_.edge_of[link];
+      if (o >= 0 && m_.tri[prev_half(o)] == other && stamp_[e] != stamp_now_) {
+        stamp_[e] = stamp_now_;
+        out.push_back(e);
+      }
+    });
+  };
+  unblocked(around[0], s.b);
+  unblocked(around[1], s.a);
+}
+
+}  // namespace
+
+double smoothness_functional(const DiscreteCurvatures& c, SmoothnessFunctional f) {
+  double sum = 0.0;
+  for (std::size_t v = 0; v < c.mean_abs.size(); ++v)
+    sum += vertex_term(f, c.mean_abs[v], c.gauss[v], c.voronoi_area[v], c.on_boundary[v] != 0);
+  return sum;
+}
+
+double smoothness_functional(const SurfaceMesh& mesh, SmoothnessFunctional f) {
+  return smoothness_functional(discrete_curvatures(mesh), f);
+}
+
+namespace {
+
+//! Swap values of all edges; in parallel on large meshes (the evaluations are independent).
+void initial_swap_values(const SwapOptimizer& opt, int edges, SwapHeap& heap) {
+  std::vector<double> gain(edges, 0.0);
+  auto body = [&](int begin, int end) {
+    SwapCandidate s;
+    for (int e = begin; e < end; ++e)
+      if (opt.evaluate(e, s) && opt.worth_it(s)) gain[e] = s.gain;
+  };
+  if (edges >= 20000)
+    tbb::parallel_for(tbb::blocked_range<int>(0, edges, 4096),
+                      [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
+  else
+    body(0, edges);
+  for (int e = 0; e < edges; ++e)
+    if (gain[e] > 0.0) heap.set(e, gain[e]);
+}
+
+}  // namespace
+
+EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  HalfedgeArrays m = halfedges_from_mesh(mesh);
+  EdgeSwapResult result;
+  result.functional_before = smoothness_functional(curvatures_of(m), options.functional);
+  SwapOptimizer opt(m, options.functional);
+  const int edges = m.num_edges();
+  SwapHeap heap(edges);
+  initial_swap_values(opt, edges, heap);
+  result.evaluations = static_cast<std::size_t>(edges);
+  const double initial_queue = std::max<double>(1.0, static_cast<double>(heap.size()));
+  double reported = 0.0;
+  std::vector<int> swapped, changed;
+  SwapCandidate s;
+  while (!heap.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps)) {
+    const int e = heap.top();
+    ++result.evaluations;  // re-checked: a valence or an edge elsewhere may have changed
+    if (!opt.evaluate(e, s) || !opt.worth_it(s) || !opt.creates_new_edge(s)) {
+      heap.remove(e);
+      continue;
+    }
+    opt.apply(s);
+    swapped.push_back(e);
+    opt.changed_edges(s, changed);
+    SwapCandidate t;
+    for (int c : changed) {
+      ++result.evaluations;
+      if (opt.evaluate(c, t) && opt.worth_it(t))
+        heap.set(c, t.gain);
+      else
+        heap.remove(c);
+    }
+    if (options.progress && swapped.size() % 1024 == 0) {
+      reported = std::max(reported, 1.0 - static_cast<double>(heap.size()) / initial_queue);
+      options.progress(reported);
+    }
+  }
+  if (const int pinched = opt.pinched_vertices())
+    result.warnings.push_back(std::to_string(pinched) +
+                              " non-manifold vertices (two fans meet): their edges were not "
+                              "swapped; split them into manifold vertices to optimize there");
+  if (options.max_swaps != 0 && swapped.size() >= options.max_swaps && !heap.empty())
+    result.warnings.push_back("stopped at max_swaps = " + std::to_string(options.max_swaps) +
+                              " with swaps left that lower the functional");
+  for (int e : swapped)  // write back: the same swaps, in order, on the same edge indices
+    CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(e))), mesh);
+  result.swaps = swapped.size();
+  result.functional_after = smoothness_functional(curvatures_of(m), options.functional);
+  if (options.progress) options.progress(1.0);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace mercator

@@ -1,0 +1,150 @@
+// Edge-swap optimization (thesis 2.3.2): the functional never increases, the result is a local
+// minimum checked by flipping every edge with CGAL, the mesh stays manifold with its boundary,
+// the convex hull beats every optimized scramble on convex data, and Fig. 2.19's trap.
+#include <mercator/core/topology.hpp>
+#include <mercator/error.hpp>
+#include <mercator/optimize/edge_swap.hpp>
+
+#include "optimize/optimize_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace mercator::testing {
+namespace {
+
+constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2,
+                                         SmoothnessFunctional::mean_curvature_l1,
+                                         SmoothnessFunctional::gauss_curvature_l1};
+
+TEST(EdgeSwap, FunctionalNamesRoundTrip) {
+  for (SmoothnessFunctional f : kAll) EXPECT_EQ(functional_from_string(to_string(f)), f);
+  EXPECT_EQ(to_string(SmoothnessFunctional::mean_curvature_l1), "F2");
+  EXPECT_THROW((void)functional_from_string("F4"), InputError);
+}
+
+TEST(EdgeSwap, FunctionalIsTheSumOfFormula21) {
+  // F2 = Σ |H̄| = 1/2 Σ_e ||e|| |β|: a hinge of two triangles folded by 90 degrees.
+  SurfaceMesh m;
+  const Vertex a = m.add_vertex(Point3(0, 0, 0)), b = m.add_vertex(Point3(2, 0, 0));
+  const Vertex c = m.add_vertex(Point3(1, 1, 0)), d = m.add_vertex(Point3(1, 0, 1));
+  m.add_face(a, b, c);
+  m.add_face(b, a, d);
+  EXPECT_NEAR(smoothness_functional(m, SmoothnessFunctional::mean_curvature_l1),
+              0.5 * 2.0 * std::numbers::pi / 2, 1e-14);
+}
+
+//! Boundary loops as vertex id sequences.
+std::vector<std::vector<int>> loops_of(const SurfaceMesh& m) {
+  std::vector<std::vector<int>> out;
+  for (const BoundaryLoop& l : boundary_loops(m)) {
+    std::vector<int> ids;
+    for (Vertex v : l.vertices) ids.push_back(static_cast<int>(v.idx()));
+    out.push_back(ids);
+  }
+  return out;
+}
+
+void expect_valid_optimization(SurfaceMesh mesh, SmoothnessFunctional f, const std::string& what) {
+  const SurfaceMesh before = mesh;
+  const auto loops = loops_of(mesh);
+  const EdgeSwapResult r = optimize_edge_swaps(mesh, {.functional = f});
+  EXPECT_NEAR(r.functional_before, smoothness_functional(before, f), 1e-9 * r.functional_before);
+  // The written-back mesh has exactly the functional the flat arrays ended with.
+  const double after = smoothness_functional(mesh, f);
+  EXPECT_NEAR(r.functional_after, after, 1e-9 * r.functional_before) << what;
+  EXPECT_LE(after, r.functional_before) << what;
+  if (r.swaps > 0) {
+    EXPECT_LT(after, r.functional_before) << what;
+  }
+  EXPECT_GE(r.evaluations, mesh.number_of_edges());
+  EXPECT_TRUE(mesh.is_valid(false)) << what;
+  EXPECT_EQ(vertex_pairs(mesh).size(), mesh.number_of_edges()) << what << ": repeated edge";
+  EXPECT_EQ(mesh.number_of_faces(), before.number_of_faces());
+  EXPECT_EQ(euler_characteristic(mesh), euler_characteristic(before));
+  EXPECT_EQ(loops_of(mesh), loops) << what << ": boundary changed";
+  for (Vertex v : mesh.vertices()) EXPECT_EQ(mesh.point(v), before.point(v));
+  for (Face fc : mesh.faces()) {
+    std::set<Vertex> corners;
+    for (Vertex v : CGAL::vertices_around_face(mesh.halfedge(fc), mesh)) corners.insert(v);
+    EXPECT_EQ(corners.size(), 3u);
+  }
+}
+
+TEST(EdgeSwap, NeverIncreasesAndKeepsAManifoldWithItsBoundary) {
+  for (SmoothnessFunctional f : kAll) {
+    for (const char* name : {"nefertiti.off", "three_peaks.off", "hand.off", "pig.off"})
+      expect_valid_optimization(shared_mesh(name), f, std::string(name) + " " + to_string(f));
+    SurfaceMesh scrambled = shared_mesh("mesh_with_border.off");
+    scramble(scrambled, 400, 11);
+    expect_valid_optimization(scrambled, f, "scrambled mesh_with_border " + to_string(f));
+  }
+}
+
+TEST(EdgeSwap, EndsInALocalMinimumThatEveryCgalFlipConfirms) {
+  // Independent: flip each flippable edge with CGAL and recompute the functional from scratch.
+  for (SmoothnessFunctional f : kAll) {
+    SurfaceMesh m = shared_mesh("nefertiti.off");
+    scramble(m, 200, 3);
+    const EdgeSwapResult r = optimize_edge_swaps(m, {.functional = f});
+    EXPECT_GT(r.swaps, 0u);
+    const double at = smoothness_functional(m, f);
+    int checked = 0;
+    for (Edge e : m.edges()) {
+      if (!flippable(m, e)) continue;
+      SurfaceMesh copy = m;
+      CGAL::Euler::flip_edge(copy.halfedge(e), copy);
+      EXPECT_GE(smoothness_functional(copy, f), at - 1e-9 * at) << to_string(f) << " edge " << e;
+      ++checked;
+    }
+    EXPECT_GT(checked, 300);
+  }
+}
+
+TEST(EdgeSwap, MaxSwapsStopsEarlyWithAWarning) {
+  SurfaceMesh m = shared_mesh("nefertiti.off");
+  scramble(m, 200, 4);
+  std::vector<double> progress;
+  const EdgeSwapResult r = optimize_edge_swaps(
+      m, {.max_swaps = 5, .progress = [&](double x) { progress.push_back(x); }});
+  EXPECT_EQ(r.swaps, 5u);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("max_swaps"), std::string::npos);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_EQ(progress.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+}
+
+TEST(EdgeSwap, ConvexHullIsNoWorseThanAnyOptimizedScramble) {
+  // Thesis 2.3.2: on convex data the convex triangulation was the global optimum of F2 and F3.
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const SurfaceMesh hull = ellipsoid_hull(200, seed, 1.0, 1.5, 0.7);
+    for (SmoothnessFunctional f :
+         {SmoothnessFunctional::mean_curvature_l1, SmoothnessFunctional::gauss_curvature_l1}) {
+      const double convex = smoothness_functional(hull, f);
+      SurfaceMesh start = hull;
+      scramble(start, 150 * static_cast<int>(seed), seed);
+      const double scrambled = smoothness_functional(start, f);
+      EXPECT_GT(scrambled, convex);
+      const EdgeSwapResult r = optimize_edge_swaps(start, {.functional = f});
+      EXPECT_GE(r.functional_after, convex - 1e-9 * convex) << to_string(f) << " seed " << seed;
+      SurfaceMesh from_hull = hull;  // the hull itself is a local minimum
+      EXPECT_EQ(optimize_edge_swaps(from_hull, {.functional = f}).swaps, 0u) << to_string(f);
+    }
+  }
+}
+
+TEST(EdgeSwap, RejectsMeshesItCannotSwap) {
+  SurfaceMesh quad;
+  std::vector<Vertex> v;
+  for (int i = 0; i < 4; ++i) v.push_back(quad.add_vertex(Point3(i % 2, i / 2, 0)));
+  quad.add_face(v[0], v[1], v[3], v[2]);
+  EXPECT_THROW((void)optimize_edge_swaps(quad), InputError);
+  SurfaceMesh garbage = shared_mesh("nefertiti.off");
+  garbage.remove_face(*garbage.faces().begin());
+  EXPECT_THROW((void)optimize_edge_swaps(garbage), InputError);
+}
+
+}  // namespace
+}  // namespace mercator::testing
