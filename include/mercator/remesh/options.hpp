@@ -1,0 +1,45 @@
+//! \file options.hpp
+//! Choices shared by the subdivision-connectivity and the quad remeshers (thesis ch. 3).
+#pragma once
+
+#include <mercator/param/boundary.hpp>
+#include <mercator/param/weights.hpp>
+
+#include <string>
+
+namespace mercator {
+
+//! Weights of the system (3.1) that places the interior remesh vertices.
+enum class RemeshWeights {
+  uniform,  //!< lambda_vw = 1 / |N_v| (thesis 3.2.1; 1/4 for quads)
+  area,     //!< eq. 3.2: lambda_vw proportional to rho_w times the fan area of w, iterated
+};
+
+//! Where the base boundary spacing, the halfway rule and the area weights are measured.
+enum class RemeshSpace {
+  planar,   //!< in the parameter domain S (thesis 3.2.1)
+  spatial,  //!< on the surface T through phi (thesis 3.2.2)
+};
+
+[[nodiscard]] std::string to_string(RemeshWeights w);
+[[nodiscard]] std::string to_string(RemeshSpace s);
+//! \throw InputError listing the valid names.
+[[nodiscard]] RemeshWeights remesh_weights_from_string(const std::string& name);
+[[nodiscard]] RemeshSpace remesh_space_from_string(const std::string& name);
+
+//! The parameterization phi of a disc that the remesh is lifted with (thesis 1.2 / 1.3).
+struct RemeshParamOptions {
+  Weights weights = Weights::shape_preserving;  //!< the linear map (thesis 1.2.4)
+  //! Continue with free-boundary MIPS (thesis 1.3) from the linear map; the boundary is then no
+  //! circle, so the subdivision base mesh is built by corners + Delaunay refinement (Fig. 3.8).
+  bool mips = false;
+};
+
+//! Iteration of the area weights (3.2): alternate weights and solves until no interior vertex
+//! moves by more than tolerance times the parameter domain's diameter.
+struct AreaIterationOptions {
+  double tolerance = 1e-6;
+  int max_iterations = 30;
+};
+
+}  // namespace mercator

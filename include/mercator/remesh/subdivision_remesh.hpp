@@ -1,0 +1,85 @@
+//! \file subdivision_remesh.hpp
+//! Remeshing with subdivision connectivity (thesis 3.2): a small base mesh T0, J one-to-four
+//! splits (Fig. 3.5, 3.6), every vertex lifted onto the input surface by a parameterization phi.
+//! Discs go through one planar parameterization (3.2.1, 3.2.2); closed meshes, higher genus and
+//! discs with holes through the base mesh and patch maps of the atlas (thesis 1.4, Fig. 3.2).
+#pragma once
+
+#include <mercator/core/surface_mesh.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/remesh/options.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace mercator {
+
+//! The planar base mesh S0 of a disc (thesis 3.2.1).
+enum class RemeshBase {
+  automatic,  //!< hexagon for a circle boundary, else delaunay; the atlas for other topologies
+  hexagon,    //!< six triangles around a centre vertex (Fig. 3.7 d)
+  triangle,   //!< one triangle (Fig. 3.7 a; distorted refinements, for comparison)
+  delaunay,   //!< corners + evenly spaced boundary vertices + Ruppert Steiner points (Fig. 3.8)
+  atlas,      //!< the base mesh of `mercator atlas` (thesis 1.4), any topology
+};
+[[nodiscard]] std::string to_string(RemeshBase b);
+//! \throw InputError listing the valid names.
+[[nodiscard]] RemeshBase remesh_base_from_string(const std::string& name);
+
+struct SubdivisionRemeshOptions {
+  int levels = 4;  //!< J one-to-four splits: |T^J| = |T0| 4^J
+  //! > 0: choose J (overriding levels) so that |T0| 4^J is nearest to this (on a log scale).
+  long long target_faces = 0;
+  RemeshBase base = RemeshBase::automatic;
+  //! Discs: weights of (3.1) for the interior vertices (the atlas path splits each base
+  //! triangle uniformly in barycentric coordinates and ignores this).
+  RemeshWeights weights = RemeshWeights::uniform;
+  RemeshSpace space = RemeshSpace::spatial;    //!< discs: where spacing and areas are measured
+  RemeshParamOptions param{};                  //!< discs: phi
+  BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
+  int corners = 4;                             //!< delaunay base: the k sharpest boundary vertices
+  int base_boundary_vertices = 12;             //!< delaunay base: about this many boundary vertices
+  AreaIterationOptions area_iteration{};
+  int atlas_base_faces = 100;  //!< atlas: simplify to at most this many base faces
+  std::uint64_t seed = 1;      //!< atlas: collapse order and path ties
+  //! Refuse (InputError) before allocating when the remesh would need more memory than this.
+  double max_memory_bytes = 8e9;
+  std::function<void(const std::string& stage, double fraction)> progress;  //!< optional
+};
+
+struct SubdivisionRemesh {
+  SurfaceMesh mesh;  //!< T^J; vertices on the input surface
+  //! Discs: the parameter point of every vertex of `mesh` (S^J); empty for the atlas path.
+  std::vector<Vec2> uv;
+  //! level_vertices[k] = |V(T^k)|, k = 0..J: the first level_vertices[k] vertices of `mesh` are
+  //! those of T^k (same positions: T^k is T^J restricted to them).
+  std::vector<int> level_vertices;
+  //! level_triangles[k]: the triangles of T^k, 3 vertex ids each (ids into `mesh`).
+  std::vector<std::vector<int>> level_triangles;
+  //! Per vertex of T0 (base vertex): the input vertex it sits on, or -1 (Steiner, hexagon centre).
+  std::vector<int> base_input_vertex;
+  RemeshBase base = RemeshBase::automatic;  //!< the base actually used
+  int levels = 0;                           //!< J actually used
+  int iterations = 0;     //!< solves of (3.1) (area weights: until converged); 0 for the atlas
+  bool converged = true;  //!< area weights reached the tolerance
+  double seconds_param = 0.0, seconds_base = 0.0, seconds_refine = 0.0, seconds_solve = 0.0,
+         seconds_lift = 0.0, seconds_total = 0.0;
+  std::vector<std::string> warnings;
+
+  //! T^k as a mesh (its vertices are the first level_vertices[k] of `mesh`).
+  [[nodiscard]] SurfaceMesh level_mesh(int k) const;
+};
+
+//! Remeshes `mesh` with subdivision connectivity of level options.levels.
+//! \throw InputError for levels outside 0..12, a remesh larger than max_memory_bytes, a base
+//!        that does not fit the topology (hexagon / triangle / delaunay need a disc);
+//!        TopologyError for a non-manifold mesh; SolverError as the solves and the atlas.
+[[nodiscard]] SubdivisionRemesh remesh_subdivision(const SurfaceMesh& mesh,
+                                                   const SubdivisionRemeshOptions& options = {});
+
+//! Bytes the remesh of `faces` faces needs (a conservative estimate used by the refusal).
+[[nodiscard]] double remesh_memory_estimate(double faces);
+
+}  // namespace mercator

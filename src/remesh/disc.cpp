@@ -1,0 +1,202 @@
+// Shared steps of the disc remeshers (thesis 3.2, 3.3).
+#include "remesh/detail/disc.hpp"
+
+#include <mercator/core/topology.hpp>
+#include <mercator/error.hpp>
+#include <mercator/param/linear.hpp>
+#include <mercator/param/mips.hpp>
+#include <mercator/param/weights.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+namespace mercator::remesh_detail {
+namespace {
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+}  // namespace
+
+DiscParam parameterize_disc(const SurfaceMesh& mesh, const RemeshParamOptions& param,
+                            const BoundaryOptions& boundary) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!is_disc(mesh)) {
+    const auto loops = boundary_loops(mesh);
+    throw TopologyError("the mesh is not a disc (" + std::to_string(loops.size()) +
+                        " boundary loops, genus " + std::to_string(genus(mesh)) +
+                        "); quad remeshing needs a disc: use --type subdivision, which goes "
+                        "through the atlas for other topologies");
+  }
+  DiscParam d;
+  d.flat = flatten(mesh);
+  d.positions.resize(d.flat.num_vertices);
+  for (int v = 0; v < d.flat.num_vertices; ++v) d.positions[v] = d.flat.position(v);
+  const auto loops = boundary_loops(mesh);
+  for (Vertex v : loops.front().vertices) d.loop.push_back(static_cast<int>(v.idx()));
+  const BoundaryParameterization border = map_boundary(d.flat, d.loop, boundary);
+  d.loop = border.vertices;
+  d.corners = border.corners;
+  WeightRows weights = compute_weights(d.flat, param.weights);
+  Parameterization p = solve_linear_map(d.flat, weights, border.vertices, border.uv);
+  d.warnings = weights.warnings;
+  d.uv = std::move(p.uv);
+  if (param.mips) {
+    MipsResult m = optimize_mips(mesh, d.uv);
+    d.uv = std::move(m.uv);
+    d.warnings.insert(d.warnings.end(), m.warnings.begin(), m.warnings.end());
+  }
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return d;
+}
+
+Vec2 BoundaryCurve::at(double s) const {
+  s = std::fmod(s, length);
+  if (s < 0.0) s += length;
+  const auto it = std::upper_bound(t.begin(), t.end(), s);
+  const std::size_t n = uv.size();
+  std::size_t i = std::min<std::size_t>(std::max<std::ptrdiff_t>(it - t.begin(), 1) - 1, n - 1);
+  const double span = t[i + 1] - t[i];
+  const double f = span > 0.0 ? std::clamp((s - t[i]) / span, 0.0, 1.0) : 0.0;
+  return (1.0 - f) * uv[i] + f * uv[(i + 1) % n];
+}
+
+BoundaryCurve boundary_curve(const DiscParam& disc, RemeshSpace space) {
+  BoundaryCurve c;
+  const std::size_t n = disc.loop.size();
+  c.uv.resize(n);
+  c.t.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) c.uv[i] = disc.uv[disc.loop[i]];
+  for (std::size_t i = 0; i < n; ++i) {
+    const int a = disc.loop[i], b = disc.loop[(i + 1) % n];
+    const double len = space == RemeshSpace::planar
+                           ? (disc.uv[b] - disc.uv[a]).norm()
+                           : (disc.positions[b] - disc.positions[a]).norm();
+    c.t[i + 1] = c.t[i] + len;
+  }
+  c.length = c.t[n];
+  if (!(c.length > 0.0)) throw InputError("the boundary has zero length; the mesh is degenerate");
+  return c;
+}
+
+std::vector<double> boundary_angles(const DiscParam& disc, RemeshSpace space) {
+  const std::size_t n = disc.loop.size();
+  std::vector<double> angles(n, 0.0);
+  if (space == RemeshSpace::planar) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 p = disc.uv[disc.loop[(i + n - 1) % n]], v = disc.uv[disc.loop[i]],
+                 q = disc.uv[disc.loop[(i + 1) % n]];
+      const Vec2 a = q - v, b = p - v;
+      double ang = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+      if (ang < 0.0) ang += 2.0 * std::numbers::pi;
+      angles[i] = ang;  // counter-clockwise from the next to the previous: the inside
+    }
+    return angles;
+  }
+  std::vector<int> position_in_loop(disc.flat.num_vertices, -1);
+  for (std::size_t i = 0; i < n; ++i) position_in_loop[disc.loop[i]] = static_cast<int>(i);
+  const auto& tri = disc.flat.triangles;
+  for (std::size_t f = 0; f * 3 < tri.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = tri[3 * f + k];
+      if (position_in_loop[v] < 0) continue;
+      const Vec3& p = disc.positions[v];
+      angles[position_in_loop[v]] += angle_between(disc.positions[tri[3 * f + (k + 1) % 3]] - p,
+                                                   disc.positions[tri[3 * f + (k + 2) % 3]] - p);
+    }
+  return angles;
+}
+
+std::vector<int> sharpest_corners(const std::vector<double>& angles, const BoundaryCurve& curve,
+                                  int k) {
+  std::vector<int> order(angles.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return angles[a] < angles[b]; });
+  const double min_gap = curve.length / (2.0 * k);
+  std::vector<int> chosen;
+  for (int i : order) {
+    if (static_cast<int>(chosen.size()) == k) break;
+    bool far = true;
+    for (int c : chosen) {
+      const double d = std::abs(curve.t[i] - curve.t[c]);
+      if (std::min(d, curve.length - d) < min_gap) far = false;
+    }
+    if (far) chosen.push_back(i);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
+double wrap_mid(double t0, double t1, double length) {
+  double d = t1 - t0;
+  if (d <= 0.0) d += length;
+  double m = t0 + 0.5 * d;
+  return m >= length ? m - length : m;
+}
+
+void solve_interior(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                    const std::vector<double>& weights, bool symmetric,
+                    const std::vector<std::uint8_t>& fixed, std::vector<Vec2>& uv) {
+  FlatMesh graph;
+  graph.num_vertices = static_cast<int>(uv.size());
+  graph.adjacency_offsets = offsets;
+  graph.adjacency = adjacency;
+  graph.positions.resize(3 * uv.size());
+  for (std::size_t v = 0; v < uv.size(); ++v) {
+    graph.positions[3 * v] = uv[v].x();
+    graph.positions[3 * v + 1] = uv[v].y();
+    graph.positions[3 * v + 2] = 0.0;
+  }
+  graph.on_boundary = fixed;
+  WeightRows rows;
+  rows.values = weights;
+  rows.symmetric = symmetric;
+  std::vector<int> ids;
+  std::vector<Vec2> at;
+  for (std::size_t v = 0; v < uv.size(); ++v)
+    if (fixed[v]) {
+      ids.push_back(static_cast<int>(v));
+      at.push_back(uv[v]);
+    }
+  Parameterization p = solve_linear_map(graph, rows, ids, at);
+  uv = std::move(p.uv);
+}
+
+void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
+                        std::vector<int>& adjacency) {
+  // Directed edges (a, b) of every triangle, plus the reverse of boundary ones: collect both
+  // directions of each edge, sort, unique.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(2 * triangles.size());
+  for (std::size_t f = 0; f * 3 < triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t a = static_cast<std::uint32_t>(triangles[3 * f + k]);
+      const std::uint64_t b = static_cast<std::uint32_t>(triangles[3 * f + (k + 1) % 3]);
+      keys.push_back(a << 32 | b);
+      keys.push_back(b << 32 | a);
+    }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  offsets.assign(num_vertices + 1, 0);
+  adjacency.resize(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    ++offsets[(keys[i] >> 32) + 1];
+    adjacency[i] = static_cast<int>(keys[i] & 0xffffffffu);
+  }
+  for (int v = 0; v < num_vertices; ++v) offsets[v + 1] += offsets[v];
+}
+
+double diameter(std::span<const Vec2> uv) {
+  if (uv.empty()) return 0.0;
+  Vec2 lo = uv[0], hi = uv[0];
+  for (const Vec2& p : uv) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return (hi - lo).norm();
+}
+
+}  // namespace mercator::remesh_detail

@@ -1,0 +1,537 @@
+// Remeshing with subdivision connectivity (thesis 3.2): planar base mesh S0 (Fig. 3.7, 3.8),
+// one-to-four splits (Fig. 3.5), boundary vertices half way along the boundary, interior vertices
+// by (3.1) with uniform or area weights (3.2), lifting with phi; other topologies through the
+// atlas's base mesh and patch maps (thesis 1.4, Fig. 3.2).
+#include <mercator/core/topology.hpp>
+#include <mercator/error.hpp>
+#include <mercator/param/atlas.hpp>
+#include <mercator/remesh/subdivision_remesh.hpp>
+
+#include "remesh/detail/disc.hpp"
+#include "remesh/detail/locator.hpp"
+#include "remesh/detail/split.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace mercator {
+
+using namespace remesh_detail;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+constexpr double kNoT = -1.0;  // boundary parameter of an interior vertex
+
+//! S0 and everything refined from it: uv, triangles, boundary parameter t (kNoT inside).
+struct PlanarMesh {
+  std::vector<Vec2> uv;
+  std::vector<double> t;
+  std::vector<int> triangles;
+  std::vector<int> input_vertex;  // base vertices only
+};
+
+void report(const SubdivisionRemeshOptions& o, const std::string& stage, double f) {
+  if (o.progress) o.progress(stage, f);
+}
+
+int add_boundary_vertex(PlanarMesh& s, const BoundaryCurve& c, double t) {
+  s.uv.push_back(c.at(t));
+  s.t.push_back(t);
+  s.input_vertex.push_back(-1);
+  return static_cast<int>(s.uv.size()) - 1;
+}
+
+// Fig. 3.7 d: six triangles around the centre, boundary vertices evenly spaced in t.
+PlanarMesh hexagon_base(const BoundaryCurve& c) {
+  PlanarMesh s;
+  Vec2 centre = Vec2::Zero();
+  for (int i = 0; i < 6; ++i) centre += c.at(c.length * i / 6.0) / 6.0;
+  s.uv.push_back(centre);
+  s.t.push_back(kNoT);
+  s.input_vertex.push_back(-1);
+  for (int i = 0; i < 6; ++i) add_boundary_vertex(s, c, c.length * i / 6.0);
+  for (int i = 0; i < 6; ++i) s.triangles.insert(s.triangles.end(), {0, 1 + i, 1 + (i + 1) % 6});
+  return s;
+}
+
+// Fig. 3.7 a: one triangle.
+PlanarMesh triangle_base(const BoundaryCurve& c) {
+  PlanarMesh s;
+  for (int i = 0; i < 3; ++i) add_boundary_vertex(s, c, c.length * i / 3.0);
+  s.triangles = {0, 1, 2};
+  return s;
+}
+
+// Boundary of S0: the k sharpest corners plus evenly spaced vertices between them (Fig. 3.8).
+std::vector<double> base_boundary_parameters(const DiscParam& disc, const BoundaryCurve& c,
+                                             const SubdivisionRemeshOptions& o,
+                                             std::vector<int>& corner_of) {
+  const std::vector<int> corners =
+      sharpest_corners(boundary_angles(disc, o.space), c, std::max(1, o.corners));
+  const double h = c.length / std::max(3, o.base_boundary_vertices);
+  std::vector<double> ts;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const double t0 = c.t[corners[i]];
+    double arc = c.t[corners[(i + 1) % corners.size()]] - t0;
+    if (arc <= 0.0) arc += c.length;
+    const int segments =
+        std::max(corners.size() < 3 ? 2 : 1, static_cast<int>(std::lround(arc / h)));
+    for (int j = 0; j < segments; ++j) {
+      ts.push_back(std::fmod(t0 + arc * j / segments, c.length));
+      corner_of.push_back(j == 0 ? disc.loop[corners[i]] : -1);
+    }
+  }
+  return ts;
+}
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+using Fb = CGAL::Delaunay_mesh_face_base_2<Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
+
+// Fig. 3.8: the base boundary triangulated by Ruppert's Delaunay refinement (CGAL's 2D mesher,
+// minimum angle bound 20.7 degrees, edge length bound the boundary spacing). Steiner points on
+// the boundary are moved onto dS at their interpolated parameter.
+PlanarMesh delaunay_base(const DiscParam& disc, const BoundaryCurve& c,
+                         const SubdivisionRemeshOptions& o) {
+  std::vector<int> corner_of;
+  const std::vector<double> ts = base_boundary_parameters(disc, c, o, corner_of);
+  const std::size_t nb = ts.size();
+  Cdt cdt;
+  std::vector<Cdt::Vertex_handle> handles(nb);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const Vec2 p = c.at(ts[i]);
+    handles[i] = cdt.insert(Kernel::Point_2(p.x(), p.y()));
+    handles[i]->info() = static_cast<int>(i);
+  }
+  for (std::size_t i = 0; i < nb; ++i) cdt.insert_constraint(handles[i], handles[(i + 1) % nb]);
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+    if (v->info() < 0 || v->info() >= static_cast<int>(nb)) v->info() = -1;
+  double spacing = 0.0;
+  for (std::size_t i = 0; i < nb; ++i)
+    spacing = std::max(spacing, (c.at(ts[i]) - c.at(ts[(i + 1) % nb])).norm());
+  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, 1.2 * spacing));
+
+  PlanarMesh s;
+  for (std::size_t i = 0; i < nb; ++i) {
+    s.uv.push_back(c.at(ts[i]));
+    s.t.push_back(ts[i]);
+    s.input_vertex.push_back(corner_of[i]);
+  }
+  auto index_of = [&](Cdt::Vertex_handle v) {
+    if (v->info() >= 0) return v->info();
+    const Vec2 p(v->point().x(), v->point().y());
+    double t = kNoT;
+    // On a constraint: the vertex splits the boundary chord i (nearest chord, parameter s).
+    bool on_constraint = false;
+    auto e = cdt.incident_edges(v), end = e;
+    do {
+      if (!cdt.is_infinite(*e) && cdt.is_constrained(*e)) on_constraint = true;
+    } while (++e != end);
+    if (on_constraint) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < nb; ++i) {
+        const Vec2 a = c.at(ts[i]), b = c.at(ts[(i + 1) % nb]);
+        const double len2 = (b - a).squaredNorm();
+        const double f = len2 > 0.0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+        const double d = (a + f * (b - a) - p).norm();
+        if (d < best) {
+          best = d;
+          double arc = ts[(i + 1) % nb] - ts[i];
+          if (arc <= 0.0) arc += c.length;
+          t = std::fmod(ts[i] + f * arc, c.length);
+        }
+      }
+    }
+    v->info() = static_cast<int>(s.uv.size());
+    s.uv.push_back(t == kNoT ? p : c.at(t));
+    s.t.push_back(t);
+    s.input_vertex.push_back(-1);
+    return v->info();
+  };
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) continue;
+    for (int k = 0; k < 3; ++k) s.triangles.push_back(index_of(f->vertex(k)));
+  }
+  return s;
+}
+
+void check_memory(double base_faces, int levels, double limit) {
+  const double faces = base_faces * std::pow(4.0, levels);
+  const double bytes = remesh_memory_estimate(faces);
+  if (bytes > limit)
+    throw InputError("--levels " + std::to_string(levels) + " gives " +
+                     std::to_string(static_cast<long long>(faces)) + " faces, about " +
+                     std::to_string(static_cast<long long>(bytes / 1e9 + 0.5)) +
+                     " GB, more than the " + std::to_string(static_cast<long long>(limit / 1e9)) +
+                     " GB allowed; use fewer levels");
+}
+
+// J with |T0| 4^J nearest to the target on a log scale, or the given levels.
+int choose_levels(const SubdivisionRemeshOptions& o, std::size_t base_faces) {
+  if (o.target_faces <= 0) return o.levels;
+  const double j = std::log(double(o.target_faces) / double(base_faces)) / std::log(4.0);
+  return std::clamp(static_cast<int>(std::lround(j)), 0, 12);
+}
+
+void check_levels(int levels) {
+  if (levels < 0 || levels > 12)
+    throw InputError("levels must be in 0..12, got " + std::to_string(levels));
+}
+
+// J one-to-four splits; new boundary vertices half way along the boundary in t (thesis 3.2.1),
+// new interior vertices at the edge midpoints (the start of the solve).
+void refine(PlanarMesh& s, const BoundaryCurve& c, int levels, SubdivisionRemesh& r) {
+  r.level_vertices.push_back(static_cast<int>(s.uv.size()));
+  r.level_triangles.push_back(s.triangles);
+  for (int j = 0; j < levels; ++j) {
+    Split split = split_one_to_four(static_cast<int>(s.uv.size()), s.triangles);
+    for (std::size_t i = 0; i < split.parents.size(); ++i) {
+      const auto [a, b] = split.parents[i];
+      if (split.on_boundary[i]) {
+        const double t = wrap_mid(s.t[a], s.t[b], c.length);
+        s.uv.push_back(c.at(t));
+        s.t.push_back(t);
+      } else {
+        s.uv.push_back(0.5 * (s.uv[a] + s.uv[b]));
+        s.t.push_back(kNoT);
+      }
+    }
+    s.triangles = std::move(split.triangles);
+    r.level_vertices.push_back(static_cast<int>(s.uv.size()));
+    r.level_triangles.push_back(s.triangles);
+  }
+}
+
+double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const Vec3 a = q - p, b = r - p;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// a_u of eq. 3.2: fan area around u (of the lifted triangles for spatial, of S for planar),
+// times rho_u = 2 pi / (angle sum) at boundary vertices.
+std::vector<double> fan_areas(const std::vector<Vec3>& p, const std::vector<int>& tris,
+                              const std::vector<double>& t) {
+  std::vector<double> area(p.size(), 0.0), angle(p.size(), 0.0);
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f) {
+    const int* v = &tris[3 * f];
+    const double a = triangle_area(p[v[0]], p[v[1]], p[v[2]]);
+    for (int k = 0; k < 3; ++k) {
+      area[v[k]] += a;
+      angle[v[k]] += corner_angle(p[v[k]], p[v[(k + 1) % 3]], p[v[(k + 2) % 3]]);
+    }
+  }
+  for (std::size_t u = 0; u < p.size(); ++u)
+    if (t[u] != kNoT && angle[u] > 0.0) area[u] *= 2.0 * std::numbers::pi / angle[u];
+  return area;
+}
+
+std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc,
+                           const std::vector<Vec2>& uv) {
+  std::vector<Vec3> p(uv.size());
+  for (std::size_t i = 0; i < uv.size(); ++i)
+    p[i] = interpolate(loc.locate(uv[i]), disc.flat.triangles, disc.positions);
+  return p;
+}
+
+// (3.1) with uniform weights once; with area weights (3.2) alternated with the weights until no
+// vertex moves by more than tolerance * diameter.
+std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const TriangleLocator& loc,
+                                 const SubdivisionRemeshOptions& o, SubdivisionRemesh& r) {
+  const int nv = static_cast<int>(s.uv.size());
+  std::vector<int> off, adj;
+  triangle_adjacency(nv, s.triangles, off, adj);
+  std::vector<std::uint8_t> fixed(nv);
+  for (int v = 0; v < nv; ++v) fixed[v] = s.t[v] != kNoT;
+  const auto t_solve = Clock::now();
+  solve_interior(off, adj, std::vector<double>(adj.size(), 1.0), true, fixed, s.uv);
+  r.iterations = 1;
+  r.seconds_solve += seconds_since(t_solve);
+  const auto t_lift = Clock::now();
+  std::vector<Vec3> p = lift_all(loc, disc, s.uv);
+  r.seconds_lift += seconds_since(t_lift);
+  if (o.weights == RemeshWeights::uniform) return p;
+  const double size = diameter(s.uv);
+  r.converged = false;
+  for (int it = 0; it < o.area_iteration.max_iterations; ++it) {
+    report(o, "area weights", double(it) / o.area_iteration.max_iterations);
+    const auto t0 = Clock::now();
+    std::vector<Vec3> where(nv);
+    if (o.space == RemeshSpace::planar)
+      for (int v = 0; v < nv; ++v) where[v] = Vec3(s.uv[v].x(), s.uv[v].y(), 0.0);
+    const std::vector<double> a =
+        fan_areas(o.space == RemeshSpace::planar ? where : p, s.triangles, s.t);
+    std::vector<double> w(adj.size());
+    for (std::size_t k = 0; k < adj.size(); ++k) w[k] = a[adj[k]];
+    std::vector<Vec2> before = s.uv;
+    solve_interior(off, adj, w, false, fixed, s.uv);
+    ++r.iterations;
+    double moved = 0.0;
+    for (int v = 0; v < nv; ++v) moved = std::max(moved, (s.uv[v] - before[v]).norm());
+    r.seconds_solve += seconds_since(t0);
+    const auto t1 = Clock::now();
+    p = lift_all(loc, disc, s.uv);
+    r.seconds_lift += seconds_since(t1);
+    if (moved <= o.area_iteration.tolerance * size) {
+      r.converged = true;
+      break;
+    }
+  }
+  if (!r.converged)
+    r.warnings.push_back("the area weights did not converge in " +
+                         std::to_string(o.area_iteration.max_iterations) +
+                         " iterations; the last positions are used");
+  return p;
+}
+
+SurfaceMesh build_mesh(const std::vector<Vec3>& points, const std::vector<int>& tris) {
+  SurfaceMesh m;
+  m.reserve(points.size(), points.size() + tris.size() / 3, tris.size() / 3);
+  std::vector<Vertex> v(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    v[i] = m.add_vertex(Point3(points[i].x(), points[i].y(), points[i].z()));
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
+    if (m.add_face(v[tris[3 * f]], v[tris[3 * f + 1]], v[tris[3 * f + 2]]) ==
+        SurfaceMesh::null_face())
+      throw SolverError("the remesh is not manifold at triangle " + std::to_string(f) +
+                        "; the base mesh is invalid (try another --base)");
+  return m;
+}
+
+SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o) {
+  const auto start = Clock::now();
+  SubdivisionRemesh r;
+  report(o, "parameterize", 0.0);
+  BoundaryOptions bo;
+  bo.map = o.boundary;
+  const DiscParam disc = parameterize_disc(mesh, o.param, bo);
+  r.seconds_param = disc.seconds;
+  r.warnings = disc.warnings;
+  const auto t_base = Clock::now();
+  const BoundaryCurve curve = boundary_curve(disc, o.space);
+  RemeshBase base = o.base;
+  if (base == RemeshBase::automatic)
+    base = (o.boundary == BoundaryMap::circle || o.boundary == BoundaryMap::circle_uniform) &&
+                   !o.param.mips
+               ? RemeshBase::hexagon
+               : RemeshBase::delaunay;
+  r.base = base;
+  report(o, "base mesh", 0.1);
+  PlanarMesh s = base == RemeshBase::hexagon    ? hexagon_base(curve)
+                 : base == RemeshBase::triangle ? triangle_base(curve)
+                                                : delaunay_base(disc, curve, o);
+  r.base_input_vertex = s.input_vertex;
+  r.seconds_base = seconds_since(t_base);
+  r.levels = choose_levels(o, s.triangles.size() / 3);
+  check_memory(double(s.triangles.size() / 3), r.levels, o.max_memory_bytes);
+  report(o, "refine", 0.2);
+  const auto t_refine = Clock::now();
+  refine(s, curve, r.levels, r);
+  r.seconds_refine = seconds_since(t_refine);
+  report(o, "solve", 0.4);
+  const auto t_loc = Clock::now();
+  const TriangleLocator locator(disc.uv, disc.flat.triangles);
+  r.seconds_lift += seconds_since(t_loc);
+  const std::vector<Vec3> points = place_interior(s, disc, locator, o, r);
+  report(o, "mesh", 0.9);
+  r.mesh = build_mesh(points, s.triangles);
+  r.uv = std::move(s.uv);
+  r.seconds_total = seconds_since(start);
+  report(o, "done", 1.0);
+  return r;
+}
+
+// Per patch: its faces of T' in the coordinates (b1, b2) of the base triangle (affine image of
+// the barycentric coordinates), one point per face corner.
+struct PatchLocators {
+  std::vector<std::vector<Vec2>> uv;
+  std::vector<std::vector<Vec3>> positions;
+  std::vector<std::vector<int>> triangles;
+  std::vector<TriangleLocator> locators;
+};
+
+PatchLocators patch_locators(const Atlas& atlas) {
+  const std::size_t patches = atlas.base.faces.size();
+  PatchLocators pl;
+  pl.uv.resize(patches);
+  pl.positions.resize(patches);
+  pl.triangles.resize(patches);
+  const SurfaceMesh& refined = atlas.paths.refined;
+  std::size_t f = 0;
+  for (Face face : refined.faces()) {
+    const int p = atlas.paths.face_patch[f];
+    int k = 0;
+    for (Vertex v : CGAL::vertices_around_face(refined.halfedge(face), refined)) {
+      const Vec3& b = atlas.corner_barycentric[f][k++];
+      pl.triangles[p].push_back(static_cast<int>(pl.uv[p].size()));
+      pl.uv[p].emplace_back(b[1], b[2]);
+      const Point3& q = refined.point(v);
+      pl.positions[p].emplace_back(q.x(), q.y(), q.z());
+    }
+    ++f;
+  }
+  pl.locators.reserve(patches);
+  for (std::size_t p = 0; p < patches; ++p) pl.locators.emplace_back(pl.uv[p], pl.triangles[p]);
+  return pl;
+}
+
+// Fig. 3.2: every base triangle split J times in barycentric coordinates and lifted through its
+// patch map; vertices on base edges are shared, so the remesh has no cracks.
+SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o) {
+  const auto start = Clock::now();
+  SubdivisionRemesh r;
+  r.base = RemeshBase::atlas;
+  r.levels = choose_levels(o, static_cast<std::size_t>(std::max(1, o.atlas_base_faces)));
+  check_memory(double(o.atlas_base_faces), r.levels, o.max_memory_bytes);
+  AtlasOptions ao;
+  ao.base.target_faces = o.atlas_base_faces;
+  ao.base.seed = o.seed;
+  ao.paths.seed = o.seed;
+  if (o.progress)
+    ao.progress = [&](const std::string& stage, double f) {
+      o.progress("atlas: " + stage, 0.6 * f);
+    };
+  const Atlas atlas = build_atlas(mesh, ao);
+  r.seconds_param = atlas.seconds_total;
+  r.warnings = atlas.warnings;
+  const std::size_t nb = atlas.base.vertices.size();
+  r.levels = choose_levels(o, atlas.base.faces.size());
+  check_memory(double(atlas.base.faces.size()), r.levels, o.max_memory_bytes);
+  const auto t_refine = Clock::now();
+  report(o, "refine", 0.6);
+  std::vector<int> tris;
+  for (const auto& f : atlas.base.faces) tris.insert(tris.end(), f.begin(), f.end());
+  std::vector<int> tri_base(atlas.base.faces.size());
+  std::vector<std::array<Vec3, 3>> tri_bary(atlas.base.faces.size());
+  for (std::size_t f = 0; f < tri_base.size(); ++f) {
+    tri_base[f] = static_cast<int>(f);
+    tri_bary[f] = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  }
+  int nv = static_cast<int>(nb);
+  r.level_vertices.push_back(nv);
+  r.level_triangles.push_back(tris);
+  for (int j = 0; j < r.levels; ++j) {
+    Split split = split_one_to_four(nv, tris);
+    nv += static_cast<int>(split.parents.size());
+    std::vector<int> child_base(4 * tri_base.size());
+    std::vector<std::array<Vec3, 3>> child_bary(4 * tri_base.size());
+    for (std::size_t t = 0; t < tri_base.size(); ++t)
+      for (int c = 0; c < 4; ++c) {
+        child_base[4 * t + c] = tri_base[t];
+        const auto corners = child_corners(c);
+        for (int k = 0; k < 3; ++k) {
+          const auto& w = corners[k];
+          child_bary[4 * t + c][k] =
+              w[0] * tri_bary[t][0] + w[1] * tri_bary[t][1] + w[2] * tri_bary[t][2];
+        }
+      }
+    tris = std::move(split.triangles);
+    tri_base = std::move(child_base);
+    tri_bary = std::move(child_bary);
+    r.level_vertices.push_back(nv);
+    r.level_triangles.push_back(tris);
+  }
+  r.seconds_refine = seconds_since(t_refine);
+  report(o, "lift", 0.8);
+  const auto t_lift = Clock::now();
+  const PatchLocators pl = patch_locators(atlas);
+  std::vector<Vec3> points(nv);
+  std::vector<std::uint8_t> placed(nv, 0);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const Point3& q = atlas.paths.refined.point(Vertex(atlas.base.vertices[i]));
+    points[i] = Vec3(q.x(), q.y(), q.z());
+    placed[i] = 1;
+  }
+  for (std::size_t t = 0; t < tri_base.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int v = tris[3 * t + k];
+      if (placed[v]) continue;
+      const int p = tri_base[t];
+      const Vec3& b = tri_bary[t][k];
+      points[v] =
+          interpolate(pl.locators[p].locate(Vec2(b[1], b[2])), pl.triangles[p], pl.positions[p]);
+      placed[v] = 1;
+    }
+  r.seconds_lift = seconds_since(t_lift);
+  r.base_input_vertex = atlas.base.vertices;
+  r.mesh = build_mesh(points, tris);
+  r.seconds_total = seconds_since(start);
+  report(o, "done", 1.0);
+  return r;
+}
+
+}  // namespace
+
+std::string to_string(RemeshBase b) {
+  switch (b) {
+    case RemeshBase::automatic:
+      return "auto";
+    case RemeshBase::hexagon:
+      return "hexagon";
+    case RemeshBase::triangle:
+      return "triangle";
+    case RemeshBase::delaunay:
+      return "delaunay";
+    case RemeshBase::atlas:
+      return "atlas";
+  }
+  return "auto";
+}
+
+RemeshBase remesh_base_from_string(const std::string& name) {
+  for (RemeshBase b : {RemeshBase::automatic, RemeshBase::hexagon, RemeshBase::triangle,
+                       RemeshBase::delaunay, RemeshBase::atlas})
+    if (to_string(b) == name) return b;
+  throw InputError("unknown base '" + name + "'; use auto, hexagon, triangle, delaunay or atlas");
+}
+
+double remesh_memory_estimate(double faces) {
+  // Per face: the levels' triangle lists (16 B), the SurfaceMesh (~100 B), per vertex (faces / 2)
+  // uv, t, positions, adjacency, the Cholesky factor and the atlas's per-triangle coordinates.
+  return 600.0 * faces + 64e6;
+}
+
+SurfaceMesh SubdivisionRemesh::level_mesh(int k) const {
+  if (k < 0 || k >= static_cast<int>(level_vertices.size()))
+    throw InputError("level " + std::to_string(k) + " is not in 0.." +
+                     std::to_string(level_vertices.size() - 1));
+  std::vector<Vec3> points(level_vertices[k]);
+  for (int i = 0; i < level_vertices[k]; ++i) {
+    const Point3& q = mesh.point(Vertex(i));
+    points[i] = Vec3(q.x(), q.y(), q.z());
+  }
+  return build_mesh(points, level_triangles[k]);
+}
+
+SubdivisionRemesh remesh_subdivision(const SurfaceMesh& mesh,
+                                     const SubdivisionRemeshOptions& options) {
+  check_levels(options.levels);
+  if (mesh.number_of_faces() == 0) throw InputError("the mesh has no faces");
+  const bool disc = is_disc(mesh);
+  if (options.base == RemeshBase::atlas || (!disc && options.base == RemeshBase::automatic))
+    return remesh_atlas(mesh, options);
+  if (!disc)
+    throw InputError("--base " + to_string(options.base) + " needs a disc; this mesh has " +
+                     std::to_string(boundary_loops(mesh).size()) + " boundary loops and genus " +
+                     std::to_string(genus(mesh)) + ": use --base auto (the atlas)");
+  return remesh_disc(mesh, options);
+}
+
+}  // namespace mercator
