@@ -135,6 +135,52 @@ TEST(EdgeSwap, ConvexHullIsNoWorseThanAnyOptimizedScramble) {
   }
 }
 
+//! Seven points on an ellipsoid (semi-axes 1, 1.497, 1.433) and a non-convex closed
+//! triangulation of them, found by searching all triangulations reachable by flips from the hull.
+//! The thesis gives Fig. 2.19 as a picture only; this is a configuration of the same kind.
+SurfaceMesh figure_219_trap() {
+  const double p[7][3] = {{-0.525232, -1.27343, 0.0379218}, {0.0369748, 0.868867, 1.16544},
+                          {0.178621, 1.2133, -0.799365},    {0.724284, -0.961147, -0.360388},
+                          {0.206774, 0.279155, -1.37591},   {-0.876451, 0.172511, -0.669723},
+                          {0.486678, -0.267703, -1.22496}};
+  const int f[10][3] = {{5, 0, 3}, {4, 5, 3}, {6, 2, 3}, {1, 2, 4}, {6, 0, 5},
+                        {3, 0, 6}, {3, 1, 4}, {3, 2, 1}, {6, 4, 2}, {5, 4, 6}};
+  SurfaceMesh m;
+  for (const auto& q : p) m.add_vertex(Point3(q[0], q[1], q[2]));
+  for (const auto& t : f) m.add_face(Vertex(t[0]), Vertex(t[1]), Vertex(t[2]));
+  return m;
+}
+
+TEST(EdgeSwap, Figure219NonConvexTriangulationOfConvexDataIsALocalMinimum) {
+  const SurfaceMesh trap = figure_219_trap();
+  ASSERT_TRUE(trap.is_valid(false));
+  ASSERT_EQ(trap.number_of_faces(), 10u);
+  std::vector<Point3> points(trap.points().begin(), trap.points().end());
+  SurfaceMesh hull;
+  CGAL::convex_hull_3(points.begin(), points.end(), hull);
+  ASSERT_EQ(hull.number_of_vertices(), 7u);  // convex data: every point is a hull vertex
+  for (SmoothnessFunctional f : kAll) {
+    const double at = smoothness_functional(trap, f);
+    // Second row of the figure: the convex triangulation is better ...
+    EXPECT_LT(smoothness_functional(hull, f), at) << to_string(f);
+    // ... but no single flip (CGAL, recomputed from scratch) lowers the functional,
+    int flips = 0;
+    for (Edge e : trap.edges()) {
+      if (!flippable(trap, e)) continue;
+      SurfaceMesh copy = trap;
+      CGAL::Euler::flip_edge(copy.halfedge(e), copy);
+      EXPECT_GT(smoothness_functional(copy, f), at) << to_string(f) << " edge " << e;
+      ++flips;
+    }
+    EXPECT_GT(flips, 0);
+    // ... so the greedy swaps are trapped there and do nothing.
+    SurfaceMesh m = trap;
+    const EdgeSwapResult r = optimize_edge_swaps(m, {.functional = f});
+    EXPECT_EQ(r.swaps, 0u) << to_string(f);
+    EXPECT_DOUBLE_EQ(r.functional_after, r.functional_before);
+  }
+}
+
 TEST(EdgeSwap, RejectsMeshesItCannotSwap) {
   SurfaceMesh quad;
   std::vector<Vertex> v;
