@@ -109,8 +109,8 @@ endif()
 mercator_module(optimize DEPS core numerics metrics LIBS TBB::tbb)
 mercator_module(points DEPS core numerics metrics param optimize LIBS TBB::tbb)
 mercator_module(remesh DEPS core numerics metrics param LIBS TBB::tbb)
-mercator_module(spline DEPS core numerics metrics param remesh
-                LIBS TBB::tbb PkgConfig::CLP TKernel TKMath TKG3d TKGeomBase TKBRep TKTopAlgo
+mercator_module(spline DEPS core numerics metrics param remesh render
+                LIBS TBB::tbb PkgConfig::CLP TKernel TKMath TKG3d TKG2d TKGeomBase TKBRep TKTopAlgo
                      TKShHealing TKXSBase TKSTEP TKIGES)
 if(TARGET mercator_spline)  # OpenCASCADE's headers, for the exporter's .cpp only
   target_include_directories(mercator_spline SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
