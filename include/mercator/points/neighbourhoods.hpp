@@ -4,6 +4,7 @@
 
 #include <mercator/core/surface_mesh.hpp>
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -26,8 +27,8 @@ struct Neighbourhoods {
   std::vector<int> offsets;  //!< size points + 1
   std::vector<int> ids;      //!< neighbours of v: ids[offsets[v] .. offsets[v + 1])
   NeighbourhoodKind kind = NeighbourhoodKind::knn;  //!< what was used (never automatic)
-  int k = 0;                 //!< knn: the k used
-  double radius = 0.0;       //!< ball: the radius used
+  int k = 0;                                        //!< knn: the k used
+  double radius = 0.0;                              //!< ball: the radius used
 
   [[nodiscard]] int size() const { return offsets.empty() ? 0 : int(offsets.size()) - 1; }
   [[nodiscard]] std::span<const int> of(int v) const {
@@ -35,9 +36,37 @@ struct Neighbourhoods {
   }
 };
 
-//! Builds N_v for every point (nanoflann) and symmetrizes it into E.
+//! Builds N_v for every point (nanoflann) and symmetrizes it into E; each row sorted by id.
+//! automatic: the k nearest points (k adapts to the local density, thesis 2.2.1), k = options.k,
+//! raised to 15, 20, 30 while E is disconnected.
 //! \throw InputError on fewer than 4 points, non-finite coordinates, k < 3 or radius <= 0.
 [[nodiscard]] Neighbourhoods build_neighbourhoods(std::span<const Vec3> points,
                                                   const NeighbourhoodOptions& options = {});
+
+//! Connected components of E: component id per point (0, 1, ... by smallest point id).
+[[nodiscard]] std::vector<int> graph_components(const Neighbourhoods& graph, int* count = nullptr);
+
+//! Ordered Delaunay neighbourhoods N'_v (thesis 2.2.1, Fig. 2.3): v and its neighbours in E are
+//! projected into their least-squares plane, and N'_v are the neighbours of v' in the 2D Delaunay
+//! triangulation of the projection, in angular order around v' (the orientation of the plane, so
+//! the sense of the order, is arbitrary per point; the weights do not depend on it).
+struct DelaunayNeighbourhoods {
+  std::vector<int> offsets;  //!< size points + 1
+  std::vector<int> ids;      //!< N'_v: ids[offsets[v] .. offsets[v + 1]), in angular order
+  //! 1 where v' is on the convex hull of its local Delaunay triangulation: a boundary point by
+  //! Floater-Reimers (thesis 2.2.2); its ring starts and ends at the gap.
+  std::vector<std::uint8_t> open;
+
+  [[nodiscard]] int size() const { return offsets.empty() ? 0 : int(offsets.size()) - 1; }
+  [[nodiscard]] std::span<const int> of(int v) const {
+    return {ids.data() + offsets[v], ids.data() + offsets[v + 1]};
+  }
+};
+
+//! N'_v for every point over its neighbours in E. (The 2D Delaunay neighbours of v' are found as
+//! the convex hull of the neighbours inverted about v' together with v' itself: circles through
+//! v' become lines, so an empty circle through v' and w' is a supporting line of the hull.)
+[[nodiscard]] DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
+                                                             const Neighbourhoods& graph);
 
 }  // namespace mercator

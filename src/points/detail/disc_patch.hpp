@@ -2,6 +2,7 @@
 // disc triangulation and the spherical one (2.2.3, each patch is a disc).
 #pragma once
 
+#include <mercator/param/boundary.hpp>
 #include <mercator/param/weights.hpp>
 #include <mercator/points/neighbourhoods.hpp>
 
@@ -18,6 +19,8 @@ struct PatchTriangulation {
   std::vector<std::array<int, 3>> triangles;
   std::vector<Vec2> uv;  //!< parameter point of patch[i] (same order as `patch`)
   std::vector<std::string> warnings;
+  double seconds_parameterize = 0.0;  //!< rings, weights, boundary map and the solve (1.15)
+  double seconds_delaunay = 0.0;      //!< the constrained 2D Delaunay triangulation
 };
 
 //! Triangulates the points `patch` (global ids into `points`) as a disc whose boundary is the
@@ -31,5 +34,13 @@ struct PatchTriangulation {
                                                         std::span<const int> patch,
                                                         std::span<const int> boundary,
                                                         Weights weights);
+
+//! As above with another boundary map of param (thesis 1.2.5): square / rectangle take their
+//! corners by arc length (CornerRule::distance) unless `boundary_map.corners` (global ids) are
+//! given; `project` may give a non-convex boundary: the Delaunay triangulation is then
+//! constrained to the loop, and a parameter point outside it is a TopologyError.
+[[nodiscard]] PatchTriangulation triangulate_disc_patch(
+    std::span<const Vec3> points, const Neighbourhoods& graph, std::span<const int> patch,
+    std::span<const int> boundary, Weights weights, const BoundaryOptions& boundary_map);
 
 }  // namespace mercator::points_detail

@@ -1,0 +1,334 @@
+// The meshless parameterization of one disc-like patch (thesis 2.2.2): boundary map, the sparse
+// system (1.15) over the (Delaunay) neighbourhoods, 2D Delaunay of the parameter points, lifted.
+#include <mercator/error.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/param/linear.hpp>
+
+#include "points/detail/delaunay_ring.hpp"
+#include "points/detail/disc_patch.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Spatial_sort_traits_adapter_2.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace mercator::points_detail {
+namespace {
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+using Fb0 = CGAL::Constrained_triangulation_face_base_2<Kernel>;
+using Fb = CGAL::Triangulation_face_base_with_info_2<int, Kernel, Fb0>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using Cdt =
+    CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
+using Point2 = Kernel::Point_2;
+
+// The patch as a flat mesh over local ids 0..n-1 (positions only; rows filled by the caller).
+struct LocalPatch {
+  std::vector<int> global;    // local -> global id
+  std::vector<int> local_of;  // global -> local id, -1 outside the patch
+  std::vector<std::uint8_t> fixed;
+  FlatMesh mesh;
+};
+
+LocalPatch make_local(std::span<const Vec3> points, std::span<const int> patch,
+                      std::span<const int> boundary) {
+  LocalPatch p;
+  const int n = static_cast<int>(patch.size());
+  p.global.assign(patch.begin(), patch.end());
+  p.local_of.assign(points.size(), -1);
+  for (int i = 0; i < n; ++i) {
+    const int g = patch[i];
+    if (g < 0 || g >= static_cast<int>(points.size()))
+      throw InputError("patch point id " + std::to_string(g) + " is out of range");
+    if (p.local_of[g] >= 0)
+      throw InputError("point " + std::to_string(g) + " appears twice in the patch");
+    p.local_of[g] = i;
+  }
+  p.fixed.assign(n, 0);
+  for (const int g : boundary) {
+    if (g < 0 || g >= static_cast<int>(points.size()) || p.local_of[g] < 0)
+      throw InputError("boundary point " + std::to_string(g) + " is not a point of the patch");
+    if (p.fixed[p.local_of[g]])
+      throw InputError("boundary point " + std::to_string(g) + " appears twice in the loop");
+    p.fixed[p.local_of[g]] = 1;
+  }
+  if (boundary.size() < 3)
+    throw InputError("a patch boundary needs at least 3 points, got " +
+                     std::to_string(boundary.size()));
+  p.mesh.num_vertices = n;
+  p.mesh.positions.resize(3 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) p.mesh.positions[3 * i + c] = points[patch[i]][c];
+  p.mesh.on_boundary.assign(n, 0);
+  return p;
+}
+
+// Rows of E restricted to the patch, as local ids.
+std::vector<std::vector<int>> restricted_rows(const Neighbourhoods& graph, const LocalPatch& p) {
+  std::vector<std::vector<int>> rows(p.global.size());
+  for (std::size_t i = 0; i < p.global.size(); ++i)
+    for (const int w : graph.of(p.global[i]))
+      if (const int l = p.local_of[w]; l >= 0) rows[i].push_back(l);
+  return rows;
+}
+
+void set_rows(FlatMesh& mesh, const std::vector<std::vector<int>>& rows) {
+  mesh.adjacency_offsets.assign(rows.size() + 1, 0);
+  mesh.adjacency.clear();
+  for (std::size_t v = 0; v < rows.size(); ++v) {
+    mesh.adjacency.insert(mesh.adjacency.end(), rows[v].begin(), rows[v].end());
+    mesh.adjacency_offsets[v + 1] = static_cast<int>(mesh.adjacency.size());
+  }
+}
+
+// Every patch point must reach the boundary in E inside the patch (else (1.15) is singular).
+void check_reaches_boundary(const std::vector<std::vector<int>>& rows, const LocalPatch& p) {
+  std::vector<std::uint8_t> seen(p.fixed);
+  std::vector<int> stack;
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    if (seen[i]) stack.push_back(static_cast<int>(i));
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (const int w : rows[v])
+      if (!seen[w]) {
+        seen[w] = 1;
+        stack.push_back(w);
+      }
+  }
+  const auto lost = std::count(seen.begin(), seen.end(), 0);
+  if (lost > 0) {
+    const int first = static_cast<int>(std::find(seen.begin(), seen.end(), 0) - seen.begin());
+    throw TopologyError(std::to_string(lost) + " patch points (e.g. point " +
+                        std::to_string(p.global[first]) +
+                        ") have no path in the connectivity graph to the patch boundary; use "
+                        "larger neighbourhoods (larger k or radius)");
+  }
+}
+
+// Weights over unordered neighbourhoods (uniform, centripetal, chord: eq. 1.7) or over the
+// ordered Delaunay neighbourhoods (harmonic, shape-preserving, mean value; thesis 2.2.1). A free
+// point whose Delaunay ring is open (v' on its local hull) takes normalized chord weights.
+// The rows are returned on `mesh`, its adjacency made symmetric (solve_linear_map reads w(u, v)
+// from u's row) by zero-weight entries.
+WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p,
+                         const std::vector<std::vector<int>>& rows, Weights kind,
+                         std::vector<std::string>& warnings) {
+  FlatMesh& mesh = p.mesh;
+  if (is_symmetric(kind) && kind != Weights::harmonic) {
+    set_rows(mesh, rows);
+    return compute_weights(mesh, kind);
+  }
+  const int n = mesh.num_vertices;
+  std::vector<std::vector<int>> rings(n);
+  std::vector<int> global_candidates, ring;
+  RingScratch scratch;
+  int open_free = 0;
+  for (int v = 0; v < n; ++v) {
+    global_candidates.clear();
+    for (const int w : rows[v]) global_candidates.push_back(p.global[w]);
+    const bool open = delaunay_ring(points, p.global[v], global_candidates, ring, scratch);
+    for (const int g : ring) rings[v].push_back(p.local_of[g]);
+    mesh.on_boundary[v] = open ? 1 : 0;
+    if (open && !p.fixed[v]) ++open_free;
+  }
+  set_rows(mesh, rings);
+  WeightRows w = compute_weights(mesh, kind);
+  for (int v = 0; v < n; ++v) {  // open rings of free points: normalized chord weights
+    if (p.fixed[v] || !mesh.on_boundary[v]) continue;
+    double sum = 0.0;
+    const Vec3 pv = mesh.position(v);
+    for (int k = mesh.adjacency_offsets[v]; k < mesh.adjacency_offsets[v + 1]; ++k)
+      sum += w.values[k] = 1.0 / std::max((mesh.position(mesh.adjacency[k]) - pv).norm(), 1e-300);
+    for (int k = mesh.adjacency_offsets[v]; k < mesh.adjacency_offsets[v + 1]; ++k)
+      w.values[k] /= sum;
+  }
+  if (open_free > 0)
+    warnings.push_back(std::to_string(open_free) +
+                       " interior points lie on the hull of their local Delaunay triangulation "
+                       "and use chord-length weights");
+  // Symmetric adjacency: append the reverse-only entries with weight 0.
+  std::vector<std::vector<int>> extra(n);
+  for (int v = 0; v < n; ++v)
+    for (const int u : rings[v])
+      if (std::find(rings[u].begin(), rings[u].end(), v) == rings[u].end()) extra[u].push_back(v);
+  std::vector<double> values;
+  values.reserve(w.values.size());
+  for (int v = 0; v < n; ++v) {
+    const int b = mesh.adjacency_offsets[v], e = mesh.adjacency_offsets[v + 1];
+    values.insert(values.end(), w.values.begin() + b, w.values.begin() + e);
+    values.insert(values.end(), extra[v].size(), 0.0);
+    rings[v].insert(rings[v].end(), extra[v].begin(), extra[v].end());
+  }
+  set_rows(mesh, rings);
+  w.values = std::move(values);
+  w.symmetric = false;
+  return w;
+}
+
+// Coinciding parameter points (thesis 2.2.2: seen with uniform weights): each later duplicate is
+// moved by 1e-9 of the parameter domain towards the mean of its neighbours' parameter points.
+int separate_coinciding(std::vector<Vec2>& uv, const FlatMesh& mesh,
+                        const std::vector<std::uint8_t>& fixed) {
+  const int n = static_cast<int>(uv.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int a, int b) {
+    return uv[a].x() < uv[b].x() || (uv[a].x() == uv[b].x() && uv[a].y() < uv[b].y());
+  };
+  std::sort(order.begin(), order.end(), less);
+  int moved = 0;
+  for (int i = 1; i < n; ++i) {
+    const int a = order[i - 1], b = order[i];
+    if (uv[a] != uv[b]) continue;
+    const int v = fixed[b] ? a : b;
+    Vec2 mean = Vec2::Zero();
+    int count = 0;
+    for (int k = mesh.adjacency_offsets[v]; k < mesh.adjacency_offsets[v + 1]; ++k)
+      if (uv[mesh.adjacency[k]] != uv[v]) {
+        mean += uv[mesh.adjacency[k]];
+        ++count;
+      }
+    const Vec2 direction = count > 0 ? Vec2(mean / count - uv[v]) : Vec2(1.0, 0.0);
+    uv[v] += 1e-9 * direction.normalized();
+    ++moved;
+  }
+  return moved;
+}
+
+// Constrained Delaunay triangulation of the parameter points with the boundary loop as
+// constraints; the faces inside the loop, counter-clockwise, as local ids.
+std::vector<std::array<int, 3>> delaunay_inside(const std::vector<Vec2>& uv,
+                                                std::span<const int> loop_local, int& unused) {
+  const int n = static_cast<int>(uv.size());
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::vector<Point2> pts(n);
+  for (int i = 0; i < n; ++i) pts[i] = Point2(uv[i].x(), uv[i].y());
+  using PointMap = CGAL::Pointer_property_map<Point2>::type;
+  CGAL::spatial_sort(
+      order.begin(), order.end(),
+      CGAL::Spatial_sort_traits_adapter_2<Kernel, PointMap>(CGAL::make_property_map(pts)));
+  Cdt cdt;
+  std::vector<Cdt::Vertex_handle> handle(n);
+  Cdt::Face_handle hint;
+  for (const std::size_t i : order) {
+    handle[i] = cdt.insert(pts[i], hint);
+    hint = handle[i]->face();
+  }
+  for (int i = 0; i < n; ++i) handle[i]->info() = i;  // a coinciding point keeps the last id
+  const int m = static_cast<int>(loop_local.size());
+  for (int i = 0; i < m; ++i)
+    cdt.insert_constraint(handle[loop_local[i]], handle[loop_local[(i + 1) % m]]);
+  // Inside = reached from an infinite face by crossing an odd number of constraints.
+  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info() = -1;
+  std::vector<Cdt::Face_handle> stack{cdt.infinite_face()};
+  cdt.infinite_face()->info() = 0;
+  std::vector<Cdt::Face_handle> next;
+  int depth = 0;
+  while (!stack.empty()) {
+    while (!stack.empty()) {
+      const auto f = stack.back();
+      stack.pop_back();
+      for (int e = 0; e < 3; ++e) {
+        const auto g = f->neighbor(e);
+        if (g->info() >= 0) continue;
+        if (cdt.is_constrained({f, e})) {
+          next.push_back(g);
+        } else {
+          g->info() = depth;
+          stack.push_back(g);
+        }
+      }
+    }
+    ++depth;
+    for (const auto& g : next)
+      if (g->info() < 0) {
+        g->info() = depth;
+        stack.push_back(g);
+      }
+    next.clear();
+  }
+  std::vector<std::array<int, 3>> faces;
+  std::vector<std::uint8_t> used(n, 0);
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (f->info() % 2 != 1) continue;
+    const std::array<int, 3> t{f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
+    for (const int v : t) used[v] = 1;
+    faces.push_back(t);
+  }
+  unused = static_cast<int>(std::count(used.begin(), used.end(), 0));
+  return faces;
+}
+
+}  // namespace
+
+PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                          std::span<const int> patch, std::span<const int> boundary,
+                                          Weights weights) {
+  return triangulate_disc_patch(points, graph, patch, boundary, weights, BoundaryOptions{});
+}
+
+PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                          std::span<const int> patch, std::span<const int> boundary,
+                                          Weights weights, const BoundaryOptions& boundary_map) {
+  if (graph.size() != static_cast<int>(points.size()))
+    throw InputError("triangulate_disc_patch: the graph has " + std::to_string(graph.size()) +
+                     " points, the cloud " + std::to_string(points.size()));
+  const auto t_start = std::chrono::steady_clock::now();
+  auto seconds_since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  PatchTriangulation result;
+  LocalPatch p = make_local(points, patch, boundary);
+  const auto rows = restricted_rows(graph, p);
+  check_reaches_boundary(rows, p);
+
+  std::vector<int> loop(boundary.size());
+  for (std::size_t i = 0; i < boundary.size(); ++i) loop[i] = p.local_of[boundary[i]];
+  BoundaryOptions bopt = boundary_map;
+  if (bopt.map == BoundaryMap::square || bopt.map == BoundaryMap::rectangle)
+    bopt.corner_rule = CornerRule::distance;  // no faces: corners by arc length
+  std::vector<int> corners_local;
+  for (const int c : bopt.corners) {
+    if (c < 0 || c >= static_cast<int>(points.size()) || p.local_of[c] < 0)
+      throw InputError("corner " + std::to_string(c) + " is not a point of the patch");
+    corners_local.push_back(p.local_of[c]);
+  }
+  bopt.corners = corners_local;
+  const BoundaryParameterization border = map_boundary(p.mesh, loop, bopt);
+
+  const WeightRows rows_w = patch_weights(points, p, rows, weights, result.warnings);
+  for (const auto& w : rows_w.warnings) result.warnings.push_back(w);
+  Parameterization map = solve_linear_map(p.mesh, rows_w, border.vertices, border.uv);
+  for (const auto& w : map.warnings) result.warnings.push_back(w);
+  result.uv = std::move(map.uv);
+  if (const int moved = separate_coinciding(result.uv, p.mesh, p.fixed); moved > 0)
+    result.warnings.push_back(std::to_string(moved) +
+                              " coinciding parameter points were moved apart by 1e-9");
+
+  result.seconds_parameterize = seconds_since(t_start);
+  const auto t_delaunay = std::chrono::steady_clock::now();
+  int unused = 0;
+  auto faces = delaunay_inside(result.uv, border.vertices, unused);
+  if (unused > 0)
+    throw TopologyError(std::to_string(unused) +
+                        " parameter points fall outside the mapped boundary; use the circle or "
+                        "square boundary map (convex) instead of project");
+  result.triangles.reserve(faces.size());
+  for (const auto& t : faces)
+    result.triangles.push_back({p.global[t[0]], p.global[t[1]], p.global[t[2]]});
+  result.seconds_delaunay = seconds_since(t_delaunay);
+  return result;
+}
+
+}  // namespace mercator::points_detail

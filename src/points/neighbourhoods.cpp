@@ -1,0 +1,245 @@
+// Neighbourhoods of a point cloud, the connectivity graph E and the ordered Delaunay
+// neighbourhoods (thesis 2.2.1).
+#include <mercator/error.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include "core/parallel.hpp"
+#include "points/detail/delaunay_ring.hpp"
+#include "points/detail/kd_tree.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+namespace mercator {
+namespace {
+
+void check_points(std::span<const Vec3> points) {
+  if (points.size() < 4)
+    throw InputError("a point cloud needs at least 4 points, got " + std::to_string(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite())
+      throw InputError("point " + std::to_string(i) +
+                       " has a non-finite coordinate; remove it from the cloud");
+}
+
+// Directed neighbourhoods N_v (kNN or ball), one row per point.
+std::vector<std::vector<int>> directed_neighbourhoods(std::span<const Vec3> points,
+                                                      const points_detail::KdTree& tree,
+                                                      NeighbourhoodKind kind, int k,
+                                                      double radius) {
+  const int n = static_cast<int>(points.size());
+  std::vector<std::vector<int>> rows(n);
+  struct Buffers {
+    std::vector<std::uint32_t> ids;
+    std::vector<double> d2;
+    std::vector<std::pair<std::uint32_t, double>> hits;
+  };
+  tbb::enumerable_thread_specific<Buffers> buffers;
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    Buffers& b = buffers.local();
+    for (int v = range.begin(); v < range.end(); ++v) {
+      auto& row = rows[v];
+      if (kind == NeighbourhoodKind::knn) {
+        tree.nearest(points[v], std::min(k + 1, n), b.ids, b.d2);
+        for (const std::uint32_t w : b.ids)
+          if (static_cast<int>(w) != v && static_cast<int>(row.size()) < k)
+            row.push_back(static_cast<int>(w));
+      } else {
+        tree.within(points[v], radius * radius, b.hits);
+        for (const auto& [w, d2] : b.hits)
+          if (static_cast<int>(w) != v) row.push_back(static_cast<int>(w));
+      }
+    }
+  });
+  return rows;
+}
+
+// E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id.
+void symmetrize(const std::vector<std::vector<int>>& rows, Neighbourhoods& graph) {
+  const int n = static_cast<int>(rows.size());
+  std::vector<int> degree(n, 0);
+  for (int v = 0; v < n; ++v)
+    for (const int w : rows[v]) {
+      ++degree[v];
+      ++degree[w];
+    }
+  graph.offsets.assign(n + 1, 0);
+  for (int v = 0; v < n; ++v) graph.offsets[v + 1] = graph.offsets[v] + degree[v];
+  std::vector<int> fill(graph.offsets.begin(), graph.offsets.end() - 1);
+  std::vector<int> ids(graph.offsets[n]);
+  for (int v = 0; v < n; ++v)
+    for (const int w : rows[v]) {
+      ids[fill[v]++] = w;
+      ids[fill[w]++] = v;
+    }
+  // Sort and drop the duplicates (w in N_v and v in N_w), compacting in place.
+  graph.ids.clear();
+  graph.ids.reserve(ids.size());
+  std::vector<int> offsets(n + 1, 0);
+  for (int v = 0; v < n; ++v) {
+    auto first = ids.begin() + graph.offsets[v], last = ids.begin() + graph.offsets[v + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    graph.ids.insert(graph.ids.end(), first, last);
+    offsets[v + 1] = static_cast<int>(graph.ids.size());
+  }
+  graph.offsets = std::move(offsets);
+}
+
+Neighbourhoods build(std::span<const Vec3> points, const points_detail::KdTree& tree,
+                     NeighbourhoodKind kind, int k, double radius) {
+  Neighbourhoods graph;
+  graph.kind = kind;
+  graph.k = kind == NeighbourhoodKind::knn ? k : 0;
+  graph.radius = kind == NeighbourhoodKind::ball ? radius : 0.0;
+  symmetrize(directed_neighbourhoods(points, tree, kind, k, radius), graph);
+  return graph;
+}
+
+}  // namespace
+
+std::vector<int> graph_components(const Neighbourhoods& graph, int* count) {
+  const int n = graph.size();
+  std::vector<int> component(n, -1), stack;
+  int next = 0;
+  for (int s = 0; s < n; ++s) {
+    if (component[s] >= 0) continue;
+    component[s] = next;
+    stack.assign(1, s);
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (const int w : graph.of(v))
+        if (component[w] < 0) {
+          component[w] = next;
+          stack.push_back(w);
+        }
+    }
+    ++next;
+  }
+  if (count) *count = next;
+  return component;
+}
+
+Neighbourhoods build_neighbourhoods(std::span<const Vec3> points,
+                                    const NeighbourhoodOptions& options) {
+  check_points(points);
+  if (options.kind != NeighbourhoodKind::ball && options.k < 3)
+    throw InputError("k = " + std::to_string(options.k) +
+                     " nearest neighbours is too few; use k >= 3 (thesis: k = 10)");
+  if (options.kind == NeighbourhoodKind::ball && !(options.radius > 0.0))
+    throw InputError("the ball radius must be positive, got " + std::to_string(options.radius));
+  const points_detail::KdTree tree(points);
+  if (options.kind != NeighbourhoodKind::automatic)
+    return build(points, tree, options.kind, options.k, options.radius);
+  // automatic: kNN adapts to the local density; raise k while E falls apart.
+  Neighbourhoods graph;
+  for (const int k :
+       {options.k, std::max(options.k, 15), std::max(options.k, 20), std::max(options.k, 30)}) {
+    if (k != graph.k || graph.offsets.empty())
+      graph = build(points, tree, NeighbourhoodKind::knn, k, 0.0);
+    int components = 0;
+    (void)graph_components(graph, &components);
+    if (components == 1) break;
+  }
+  return graph;
+}
+
+namespace points_detail {
+namespace {
+
+double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Andrew's monotone chain: the strictly convex hull of pts, counter-clockwise, as indices.
+void convex_hull(const std::vector<Vec2>& pts, std::vector<int>& order, std::vector<int>& hull) {
+  const int n = static_cast<int>(pts.size());
+  order.resize(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return pts[a].x() < pts[b].x() || (pts[a].x() == pts[b].x() && pts[a].y() < pts[b].y());
+  });
+  hull.assign(2 * n, 0);
+  int h = 0;
+  for (int i = 0; i < n; ++i) {  // lower chain
+    while (h >= 2 && cross2(pts[hull[h - 2]], pts[hull[h - 1]], pts[order[i]]) <= 0.0) --h;
+    hull[h++] = order[i];
+  }
+  for (int i = n - 2, lower = h + 1; i >= 0; --i) {  // upper chain
+    while (h >= lower && cross2(pts[hull[h - 2]], pts[hull[h - 1]], pts[order[i]]) <= 0.0) --h;
+    hull[h++] = order[i];
+  }
+  hull.resize(n > 1 ? h - 1 : n);
+}
+
+}  // namespace
+
+bool delaunay_ring(std::span<const Vec3> points, int v, std::span<const int> candidates,
+                   std::vector<int>& ring, RingScratch& s) {
+  ring.clear();
+  if (candidates.empty()) return true;
+  // Least-squares plane of v and its neighbours (Prop. 1.3), Fig. 2.3 left.
+  s.local.assign(1, points[v]);
+  for (const int w : candidates) s.local.push_back(points[w]);
+  const LeastSquaresPlane plane = fit_plane(s.local);
+  const Vec2 centre = plane.project(points[v]);
+  double scale = 0.0;
+  for (const int w : candidates)
+    scale = std::max(scale, (plane.project(points[w]) - centre).norm());
+  // Inversion about v': the empty circles through v' are the supporting lines of the hull of
+  // the inverted points and v' (index 0 below); a neighbour projecting onto v' is left out.
+  s.inverted.assign(1, Vec2::Zero());
+  std::vector<int>& candidate_of = s.candidate_of;  // inverted index -> candidate index
+  candidate_of.assign(1, -1);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Vec2 d = plane.project(points[candidates[i]]) - centre;
+    const double d2 = d.squaredNorm();
+    if (!(d2 > 1e-24 * scale * scale)) continue;
+    s.inverted.push_back(d / d2);
+    candidate_of.push_back(static_cast<int>(i));
+  }
+  if (s.inverted.size() < 3) {  // one neighbour or all on one line through v': an open ring
+    for (std::size_t i = 1; i < s.inverted.size(); ++i) ring.push_back(candidates[candidate_of[i]]);
+    return true;
+  }
+  convex_hull(s.inverted, s.order, s.hull);
+  const auto origin = std::find(s.hull.begin(), s.hull.end(), 0);
+  const bool open = origin != s.hull.end();
+  if (open) std::rotate(s.hull.begin(), origin + 1, s.hull.end());  // start after the gap
+  for (const int h : s.hull)
+    if (h != 0) ring.push_back(candidates[candidate_of[h]]);
+  return open;
+}
+
+}  // namespace points_detail
+
+DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
+                                               const Neighbourhoods& graph) {
+  const int n = graph.size();
+  if (static_cast<int>(points.size()) != n)
+    throw InputError("delaunay_neighbourhoods: " + std::to_string(points.size()) +
+                     " points but a graph of " + std::to_string(n) + "; build it on these points");
+  std::vector<std::vector<int>> rings(n);
+  DelaunayNeighbourhoods result;
+  result.open.assign(n, 0);
+  tbb::enumerable_thread_specific<points_detail::RingScratch> scratch;
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    auto& s = scratch.local();
+    for (int v = range.begin(); v < range.end(); ++v)
+      result.open[v] = points_detail::delaunay_ring(points, v, graph.of(v), rings[v], s) ? 1 : 0;
+  });
+  result.offsets.assign(n + 1, 0);
+  for (int v = 0; v < n; ++v)
+    result.offsets[v + 1] = result.offsets[v] + static_cast<int>(rings[v].size());
+  result.ids.reserve(result.offsets[n]);
+  for (const auto& r : rings) result.ids.insert(result.ids.end(), r.begin(), r.end());
+  return result;
+}
+
+}  // namespace mercator

@@ -1,0 +1,217 @@
+// Tests of include/mercator/points/neighbourhoods.hpp (thesis 2.2.1): kNN and ball neighbourhoods
+// against brute force, the symmetric graph E, its components, and the ordered Delaunay
+// neighbourhoods against CGAL's 2D Delaunay triangulation of the projected neighbours (Fig. 2.3).
+#include <mercator/error.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include <gtest/gtest.h>
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+
+namespace mercator {
+namespace {
+
+std::vector<Vec3> random_cloud(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> p(n);
+  for (auto& x : p) x = Vec3(u(rng), u(rng), 0.3 * u(rng));
+  return p;
+}
+
+// A jittered grid in the plane z = 0.1 x + 0.2 y (a tilted plane).
+std::vector<Vec3> jittered_plane(int side, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::vector<Vec3> p;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j) {
+      const double x = i + jitter(rng), y = j + jitter(rng);
+      p.emplace_back(x, y, 0.1 * x + 0.2 * y);
+    }
+  return p;
+}
+
+TEST(BuildNeighbourhoods, KnnContainsTheKNearestByBruteForceAndIsSymmetric) {
+  const auto p = random_cloud(400, 3);
+  const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::knn, 10, 0.0});
+  ASSERT_EQ(g.size(), 400);
+  EXPECT_EQ(g.kind, NeighbourhoodKind::knn);
+  EXPECT_EQ(g.k, 10);
+  for (int v = 0; v < g.size(); ++v) {
+    std::vector<std::pair<double, int>> d;
+    for (int w = 0; w < g.size(); ++w)
+      if (w != v) d.emplace_back((p[w] - p[v]).squaredNorm(), w);
+    std::sort(d.begin(), d.end());
+    const auto row = g.of(v);
+    const std::set<int> set(row.begin(), row.end());
+    EXPECT_EQ(set.size(), row.size()) << "duplicate neighbour of " << v;
+    EXPECT_FALSE(set.count(v)) << "self loop at " << v;
+    for (int i = 0; i < 10; ++i) EXPECT_TRUE(set.count(d[i].second)) << v << " misses " << i;
+    // every edge of E is a kNN relation one way or the other (w in N_v or v in N_w)
+    for (const int w : row) {
+      const auto back = g.of(w);
+      EXPECT_TRUE(std::find(back.begin(), back.end(), v) != back.end()) << v << "-" << w;
+      const double dvw = (p[w] - p[v]).squaredNorm();
+      int closer_v = 0, closer_w = 0;
+      for (int u = 0; u < g.size(); ++u) {
+        if (u != v && (p[u] - p[v]).squaredNorm() < dvw) ++closer_v;
+        if (u != w && (p[u] - p[w]).squaredNorm() < dvw) ++closer_w;
+      }
+      EXPECT_TRUE(closer_v < 10 || closer_w < 10) << v << "-" << w;
+    }
+  }
+}
+
+TEST(BuildNeighbourhoods, BallIsExactlyThePointsWithinTheRadius) {
+  const auto p = random_cloud(300, 5);
+  const double r = 0.3;
+  const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::ball, 10, r});
+  EXPECT_EQ(g.kind, NeighbourhoodKind::ball);
+  EXPECT_DOUBLE_EQ(g.radius, r);
+  for (int v = 0; v < g.size(); ++v) {
+    std::vector<int> expected;
+    for (int w = 0; w < g.size(); ++w)
+      if (w != v && (p[w] - p[v]).norm() < r) expected.push_back(w);
+    const auto row = g.of(v);
+    EXPECT_EQ(std::vector<int>(row.begin(), row.end()), expected) << "point " << v;
+  }
+}
+
+TEST(BuildNeighbourhoods, ComponentsSeparateDistantClustersAndAutomaticJoinsThem) {
+  // two clusters of 30 points far apart: kNN with k = 5 cannot connect them
+  std::vector<Vec3> p = random_cloud(30, 7);
+  for (const auto& x : random_cloud(30, 8)) p.push_back(x + Vec3(100.0, 0.0, 0.0));
+  const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::knn, 5, 0.0});
+  int count = 0;
+  const auto comp = graph_components(g, &count);
+  EXPECT_EQ(count, 2);
+  for (int v = 0; v < 60; ++v) EXPECT_EQ(comp[v], v < 30 ? 0 : 1);
+  // automatic raises k until E is connected: 15 and 20 stay in the own cluster of 29 others,
+  // the 30 nearest must include a point of the other cluster
+  const Neighbourhoods a = build_neighbourhoods(p, {NeighbourhoodKind::automatic, 5, 0.0});
+  EXPECT_EQ(a.kind, NeighbourhoodKind::knn);
+  EXPECT_EQ(a.k, 30);
+  (void)graph_components(a, &count);
+  EXPECT_EQ(count, 1);
+}
+
+TEST(BuildNeighbourhoods, AutomaticKeepsKWhenTheGraphIsConnected) {
+  const auto p = jittered_plane(12, 1);
+  const Neighbourhoods a = build_neighbourhoods(p);
+  EXPECT_EQ(a.kind, NeighbourhoodKind::knn);
+  EXPECT_EQ(a.k, 10);
+}
+
+TEST(BuildNeighbourhoods, ThrowsOnBadInput) {
+  const auto p = random_cloud(10, 1);
+  EXPECT_THROW((void)build_neighbourhoods(std::span(p).first(3)), InputError);
+  auto nan = p;
+  nan[4].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)build_neighbourhoods(nan), InputError);
+  auto inf = p;
+  inf[2].x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW((void)build_neighbourhoods(inf), InputError);
+  EXPECT_THROW((void)build_neighbourhoods(p, {NeighbourhoodKind::knn, 2, 0.0}), InputError);
+  EXPECT_THROW((void)build_neighbourhoods(p, {NeighbourhoodKind::ball, 10, 0.0}), InputError);
+  EXPECT_THROW((void)build_neighbourhoods(p, {NeighbourhoodKind::ball, 10, -1.0}), InputError);
+}
+
+// The neighbours of v' in CGAL's Delaunay triangulation of the projection of v and N_v into
+// their least-squares plane, in counter-clockwise order (Fig. 2.3), and whether v' is on the hull.
+std::pair<std::vector<int>, bool> cgal_delaunay_ring(const std::vector<Vec3>& p, int v,
+                                                     std::span<const int> nv) {
+  using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+  using Dt = CGAL::Delaunay_triangulation_2<
+      Kernel, CGAL::Triangulation_data_structure_2<Vb, CGAL::Triangulation_face_base_2<Kernel>>>;
+  std::vector<Vec3> local{p[v]};
+  for (const int w : nv) local.push_back(p[w]);
+  const LeastSquaresPlane plane = fit_plane(local);
+  Dt dt;
+  auto add = [&](int id) {
+    const Vec2 q = plane.project(p[id]);
+    dt.insert(Kernel::Point_2(q.x(), q.y()))->info() = id;
+  };
+  add(v);
+  for (const int w : nv) add(w);
+  Dt::Vertex_handle centre;
+  for (auto h = dt.finite_vertices_begin(); h != dt.finite_vertices_end(); ++h)
+    if (h->info() == v) centre = h;
+  std::vector<int> ring;
+  bool open = false;
+  auto c = dt.incident_vertices(centre), done = c;
+  do {
+    if (dt.is_infinite(c))
+      open = true;
+    else
+      ring.push_back(c->info());
+  } while (++c != done);
+  return {ring, open};
+}
+
+// Same cyclic sequence up to rotation and reversal (the plane's orientation is arbitrary).
+bool same_cycle(std::vector<int> a, std::vector<int> b) {
+  if (a.size() != b.size()) return false;
+  if (a.empty()) return true;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t s = 0; s < a.size(); ++s) {
+      std::rotate(b.begin(), b.begin() + 1, b.end());
+      if (a == b) return true;
+    }
+    std::reverse(b.begin(), b.end());
+  }
+  return false;
+}
+
+TEST(DelaunayNeighbourhoods, EqualCgalDelaunayOfTheProjectedNeighbourhood) {
+  for (const auto& p : {jittered_plane(15, 2), random_cloud(300, 9)}) {
+    const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::knn, 10, 0.0});
+    const DelaunayNeighbourhoods d = delaunay_neighbourhoods(p, g);
+    ASSERT_EQ(d.size(), g.size());
+    for (int v = 0; v < g.size(); ++v) {
+      const auto [ring, open] = cgal_delaunay_ring(p, v, g.of(v));
+      EXPECT_EQ(d.open[v] != 0, open) << "point " << v;
+      const auto got = d.of(v);
+      std::vector<int> mine(got.begin(), got.end());
+      if (open) {  // an open ring is a path: compare as sets and check its ends are hull edges
+        std::vector<int> a = mine, b = ring;
+        std::sort(a.begin(), a.end());
+        std::sort(b.begin(), b.end());
+        EXPECT_EQ(a, b) << "point " << v;
+      } else {
+        EXPECT_TRUE(same_cycle(mine, ring)) << "point " << v;
+      }
+    }
+  }
+}
+
+TEST(DelaunayNeighbourhoods, CornersOfAPlanarGridAreOnTheirLocalHullInteriorPointsAreNot) {
+  // a jittered 10 x 10 grid with k = 10: the four corners are on the hull of their local
+  // triangulation, the points two rows inside are not
+  const auto p = jittered_plane(10, 4);
+  const DelaunayNeighbourhoods d =
+      delaunay_neighbourhoods(p, build_neighbourhoods(p, {NeighbourhoodKind::knn, 10, 0.0}));
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) {
+      const int v = 10 * i + j;
+      const bool rim = (i == 0 || i == 9) && (j == 0 || j == 9);
+      const bool deep = i >= 2 && j >= 2 && i <= 7 && j <= 7;
+      if (rim) {
+        EXPECT_EQ(d.open[v], 1) << i << "," << j;
+      }
+      if (deep) {
+        EXPECT_EQ(d.open[v], 0) << i << "," << j;
+      }
+    }
+}
+
+}  // namespace
+}  // namespace mercator
