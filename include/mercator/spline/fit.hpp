@@ -1,0 +1,128 @@
+//! \file fit.hpp
+//! Fitting a uniform bicubic B-spline surface to scattered data {P_i, p_i} (thesis 4.3): least
+//! squares with a smoothness functional (4.3.2, 4.3.3), the smoothing weight chosen automatically,
+//! smooth interpolation by Lagrange multipliers, parameter correction (4.3.1), Chebyshev fits by
+//! linear programming (4.3.5) and iteratively reweighted least squares (4.3.6).
+#pragma once
+
+#include <mercator/spline/bspline.hpp>
+
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mercator {
+
+//! A quadratic smoothness functional J(F) (thesis 4.3.3), all terms integrated over the domain:
+//!   a11 F_u^2 + a12 F_u.F_v + a22 F_v^2 + b11 F_uu^2 + b12 F_uv^2 + b22 F_vv^2
+//!   + c30 F_uuu^2 + c21 F_uuv^2 + c12 F_uvv^2 + c03 F_vvv^2.
+//! The default is the simplified thin-plate energy (4.8): b11 = 1, b12 = 2, b22 = 1.
+struct SmoothnessFunctional {
+  double a11 = 0, a12 = 0, a22 = 0;           //!< first order
+  double b11 = 1, b12 = 2, b22 = 1;           //!< second order
+  double c30 = 0, c21 = 0, c12 = 0, c03 = 0;  //!< third order (thesis 4.3.3: alpha..delta)
+
+  //! (4.8) F_uu^2 + 2 F_uv^2 + F_vv^2.
+  [[nodiscard]] static SmoothnessFunctional thin_plate() { return {}; }
+  //! The general second-order functional of 4.3.3.
+  [[nodiscard]] static SmoothnessFunctional order2(double a11, double a12, double a22, double b11,
+                                                   double b12, double b22);
+  //! (4.8) plus alpha F_uuu^2 + beta F_uuv^2 + gamma F_uvv^2 + delta F_vvv^2 (thesis 4.3.3,
+  //! Fig. 4.11.d-f uses 20, 5, 5, 500).
+  [[nodiscard]] static SmoothnessFunctional order3(double alpha, double beta, double gamma,
+                                                   double delta);
+};
+
+//! How the approximation error is measured.
+enum class FitNorm {
+  l2,    //!< least squares (4.3)-(4.6)
+  linf,  //!< Chebyshev: min max_i |F(p_i) - P_i| per coordinate, a sparse LP (4.3.5)
+  irls,  //!< Lawson's iteratively reweighted least squares (4.3.6)
+};
+
+//! Progress of a fit: a stage name and a fraction in [0, 1].
+using FitProgress = std::function<void(const std::string& stage, double fraction)>;
+
+struct FitOptions {
+  int size_u = 10;  //!< M: control points in u (>= 4); the domain is the parameters' bounding box
+  int size_v = 10;  //!< N: control points in v (>= 4)
+  SmoothnessFunctional functional{};  //!< thin plate (4.8)
+  //! The smoothing weight mu of (4.5); empty: automatic, mu* = ||B^T B||_F / ||A||_F (Floater),
+  //! then divided by 10 until `tolerance` holds (thesis 4.3.2). l2 and irls only; linf ignores
+  //! it (an unsmoothed Chebyshev fit).
+  std::optional<double> smoothing{};
+  //! Maximum error |F(p_i) - P_i| wanted, in data units; empty: none. 0 asks for smooth
+  //! interpolation by Lagrange multipliers (4.2) with the functional.
+  std::optional<double> tolerance{};
+  FitNorm norm = FitNorm::l2;
+  int irls_iterations = 4;  //!< K of --norm irls:K (thesis Table 4.6 uses 4)
+  //! A weight below this fraction of the largest weight is set to zero (thesis 4.3.6, tau).
+  double irls_zero_threshold = 1e-10;
+  int corrections = 0;   //!< parameter correction rounds (4.3.1), each followed by a new fit
+  int newton_steps = 5;  //!< Newton steps per point and correction round
+  FitProgress progress{};
+};
+
+//! One smoothing weight tried by the automatic choice and the errors it gave.
+struct SmoothingTrial {
+  double mu = 0;
+  double max_error = 0;
+  double rms_error = 0;
+};
+
+//! One IRLS iteration (thesis Fig. 4.19): its max error and how many weights are zero.
+struct IrlsIteration {
+  double max_error = 0;
+  double rms_error = 0;
+  int zero_weights = 0;
+};
+
+//! Errors |F(p_i) - P_i| of a fit, absolute and relative to the data's bounding-box diagonal.
+struct FitErrors {
+  double max = 0, rms = 0;
+  double max_relative = 0, rms_relative = 0;
+};
+
+struct FitResult {
+  BSplineSurface surface;
+  std::vector<Vec2> parameters;  //!< the parameter values used last (corrected when asked)
+  FitErrors errors;
+  double mu_star = 0;                           //!< Floater's ||B^T B||_F / ||A||_F
+  double mu = 0;                                //!< the smoothing weight of the returned surface
+  std::vector<SmoothingTrial> smoothing_tried;  //!< every mu of the automatic choice, in order
+  std::vector<IrlsIteration> irls;              //!< iteration 0 is the least-squares fit
+  std::vector<FitErrors> corrections;           //!< errors after each correction round's fit
+  bool interpolated = false;                    //!< solved (4.2) (tolerance 0)
+  bool tolerance_met = true;
+  double seconds = 0;
+  std::vector<std::string> warnings;
+};
+
+//! Fits F to the points P_i at parameters p_i (same length).
+//! \throw InputError if the lengths differ, there are fewer than 16 points, a value is NaN/Inf,
+//!        the parameters' bounding box is degenerate, a grid size is below 4, an option is out
+//!        of range (negative smoothing, tolerance, corrections, irls iterations).
+//! \throw SolverError if the normal equations are singular (pure least squares with too few
+//!        points for the grid: use smoothing or a coarser grid), interpolation is impossible, or
+//!        the LP solver fails.
+[[nodiscard]] FitResult fit_surface(std::span<const Vec3> points, std::span<const Vec2> parameters,
+                                    const FitOptions& options = {});
+
+//! J(F) for a surface of the fit's space (the quadratic form c^T A c summed over x, y, z).
+[[nodiscard]] double smoothness_energy(const BSplineSurface& surface,
+                                       const SmoothnessFunctional& functional);
+
+//! The error of F at the points: |F(p_i) - P_i|.
+[[nodiscard]] FitErrors fit_errors(const BSplineSurface& surface, std::span<const Vec3> points,
+                                   std::span<const Vec2> parameters);
+
+//! The closest point parameters by Newton steps on |F(p) - P|^2 from the given ones (thesis
+//! 4.3.1), clamped to the domain; a step that does not reduce the distance is not taken.
+[[nodiscard]] std::vector<Vec2> correct_parameters(const BSplineSurface& surface,
+                                                   std::span<const Vec3> points,
+                                                   std::span<const Vec2> parameters,
+                                                   int newton_steps = 5);
+
+}  // namespace mercator
