@@ -7,3 +7,7 @@ add_executable(bench_mips mips_bench.cpp)
 target_link_libraries(bench_mips PRIVATE mercator)
 add_executable(bench_atlas atlas_bench.cpp)
 target_link_libraries(bench_atlas PRIVATE mercator)
+add_executable(bench_fit fit_bench.cpp)  # reads the CAD files back through spline/detail
+target_include_directories(bench_fit PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(bench_fit SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(bench_fit PRIVATE mercator TKGeomAlgo TKG3d TKMath TKernel)

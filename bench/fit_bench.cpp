@@ -1,0 +1,188 @@
+// Indirect approximation (thesis 4.4) and CAD export, next to OpenCASCADE in the same run:
+// Franke's function (4.10) sampled on (m+1) x (m+1) grids of [0,1]^2, interpolated at the knots
+// by interpolate_grid and by GeomAPI_PointsToBSplineSurface::Interpolate (height-field form, the
+// same grid), errors |F - f| on a 401 x 401 grid of points between the samples; then write_step /
+// write_iges of the 129 x 129 interpolant (untrimmed and trimmed to a disc), read back with
+// OpenCASCADE and compared. Times are medians of in-process repetitions inside one forked child
+// per row (its peak memory). The STEP/IGES files stay in OUT for bench/fit_check.tcl (DRAW).
+// Usage: bench_fit [out-dir=bench-out] [repetitions=21]
+#include "bench_util.hpp"
+
+#include "spline/detail/cad_export_readback.hpp"
+
+#include <mercator/spline/bspline.hpp>
+#include <mercator/spline/cad_export.hpp>
+#include <mercator/spline/indirect.hpp>
+#include <mercator/spline/surface_output.hpp>
+
+#include <GeomAPI_PointsToBSplineSurface.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <TColStd_Array2OfReal.hxx>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace mercator;
+
+namespace {
+
+//! Franke's function, thesis eq. 4.10.
+double franke(double x, double y) {
+  const double a = 9 * x, b = 9 * y;
+  return 0.75 * std::exp(-((a - 2) * (a - 2) + (b - 2) * (b - 2)) / 4) +
+         0.75 * std::exp(-(a + 1) * (a + 1) / 49 - (b + 1) / 10) +
+         0.5 * std::exp(-((a - 7) * (a - 7) + (b - 3) * (b - 3)) / 4) -
+         0.2 * std::exp(-(a - 4) * (a - 4) - (b - 7) * (b - 7));
+}
+
+std::vector<Vec3> franke_grid(int m) {
+  std::vector<Vec3> grid;
+  grid.reserve(static_cast<std::size_t>(m + 1) * (m + 1));
+  for (int r = 0; r <= m; ++r)
+    for (int s = 0; s <= m; ++s) {
+      const double x = static_cast<double>(r) / m, y = static_cast<double>(s) / m;
+      grid.emplace_back(x, y, franke(x, y));
+    }
+  return grid;
+}
+
+struct Errors {
+  double max = 0.0, rms = 0.0;
+};
+
+//! |surface(x, y) - (x, y, f(x, y))| over a 401 x 401 grid of [0,1]^2; `at` maps (x, y) to the
+//! surface point of that (x, y).
+template <class At>
+Errors errors_against_franke(At&& at) {
+  const int k = 400;
+  Errors e;
+  double sum = 0.0;
+  for (int a = 0; a <= k; ++a)
+    for (int b = 0; b <= k; ++b) {
+      const double x = static_cast<double>(a) / k, y = static_cast<double>(b) / k;
+      const double d = (at(x, y) - Vec3(x, y, franke(x, y))).norm();
+      e.max = std::max(e.max, d);
+      sum += d * d;
+    }
+  e.rms = std::sqrt(sum / ((k + 1.0) * (k + 1.0)));
+  return e;
+}
+
+template <class Work>
+double median_seconds(int repetitions, Work&& work) {
+  std::vector<double> t;
+  for (int i = 0; i < repetitions; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    work();
+    t.push_back(bench::seconds_since(start));
+  }
+  return bench::median(t);
+}
+
+Handle(Geom_BSplineSurface) occt_interpolate(int m, const std::vector<Vec3>& grid) {
+  TColStd_Array2OfReal z(1, m + 1, 1, m + 1);
+  for (int r = 0; r <= m; ++r)
+    for (int s = 0; s <= m; ++s) z.SetValue(r + 1, s + 1, grid[r * (m + 1) + s].z());
+  GeomAPI_PointsToBSplineSurface api;
+  api.Interpolate(z, 0.0, 1.0 / m, 0.0, 1.0 / m);
+  return api.Surface();
+}
+
+void indirect_rows(int repetitions) {
+  std::printf(
+      "| grid points | method | control points | median time (ms) | peak RSS (MB) | "
+      "max error | RMS error |\n|---|---|---|---|---|---|---|\n");
+  for (const int m : {32, 64, 128}) {
+    const auto grid = franke_grid(m);
+    const auto ours = bench::run_values_in_child(4, [&] {
+      const double t = median_seconds(repetitions, [&] { (void)interpolate_grid(m, m, grid); });
+      const auto s = interpolate_grid(m, m, grid);
+      const Errors e = errors_against_franke([&](double x, double y) {
+        return evaluate(s, x * m, y * m);  // F(u, v) = (u/m, v/m, .) by linear precision
+      });
+      return std::vector<double>{t, e.max, e.rms, double(s.size_u * s.size_v)};
+    });
+    std::printf("| %d x %d | mercator interpolate_grid | %.0f | %.3f | %.1f | %.3g | %.3g |\n",
+                m + 1, m + 1, ours.values[3], 1e3 * ours.values[0], ours.peak_rss_mb,
+                ours.values[1], ours.values[2]);
+    const auto occt = bench::run_values_in_child(4, [&] {
+      const double t = median_seconds(repetitions, [&] { (void)occt_interpolate(m, grid); });
+      const auto s = occt_interpolate(m, grid);
+      const Errors e = errors_against_franke([&](double x, double y) {
+        const gp_Pnt p = s->Value(x, y);
+        return Vec3(p.X(), p.Y(), p.Z());
+      });
+      return std::vector<double>{t, e.max, e.rms, double(s->NbUPoles() * s->NbVPoles())};
+    });
+    std::printf(
+        "| %d x %d | OpenCASCADE PointsToBSplineSurface::Interpolate | %.0f | %.3f | "
+        "%.1f | %.3g | %.3g |\n",
+        m + 1, m + 1, occt.values[3], 1e3 * occt.values[0], occt.peak_rss_mb, occt.values[1],
+        occt.values[2]);
+  }
+}
+
+std::vector<Vec2> disc_loop(const BSplineSurface& s, int sides) {
+  const Vec2 centre(0.5 * (s.u_min() + s.u_max()), 0.5 * (s.v_min() + s.v_max()));
+  const double radius = 0.45 * (s.u_max() - s.u_min());
+  std::vector<Vec2> loop;
+  for (int k = 0; k < sides; ++k) {
+    const double angle = 2.0 * std::numbers::pi * k / sides;
+    loop.push_back(centre + radius * Vec2(std::cos(angle), std::sin(angle)));
+  }
+  return loop;
+}
+
+void export_rows(const fs::path& out, int repetitions) {
+  const int m = 128;
+  const auto surface = interpolate_grid(m, m, franke_grid(m));
+  const auto loop = disc_loop(surface, 256);
+  std::printf(
+      "\n| 131 x 131 surface | median time (ms) | file size (kB) | OCCT read-back: faces, "
+      "valid, max deviation |\n|---|---|---|---|\n");
+  struct Case {
+    const char* name;
+    const char* file;
+    bool step;
+    bool trimmed;
+  };
+  for (const Case c : {Case{"write_step", "franke.step", true, false},
+                       Case{"write_iges", "franke.igs", false, false},
+                       Case{"write_step, trimmed (256-gon)", "franke_trimmed.step", true, true},
+                       Case{"write_iges, trimmed (256-gon)", "franke_trimmed.igs", false, true}}) {
+    const fs::path file = out / c.file;
+    const CadExportOptions options{c.trimmed ? loop : std::vector<Vec2>{}};
+    const auto r = bench::run_values_in_child(1, [&] {
+      return std::vector<double>{median_seconds(std::max(1, repetitions / 4), [&] {
+        c.step ? write_step(file, surface, options) : write_iges(file, surface, options);
+      })};
+    });
+    std::vector<Vec2> uv;
+    for (int a = 0; a <= 50; ++a)
+      for (int b = 0; b <= 50; ++b) uv.emplace_back(m * a / 50.0, m * b / 50.0);
+    const auto back = spline_detail::read_cad_back(file, uv);
+    double deviation = 0.0;
+    for (std::size_t k = 0; k < uv.size(); ++k)
+      deviation =
+          std::max(deviation, (back.points[k] - evaluate(surface, uv[k].x(), uv[k].y())).norm());
+    std::printf("| %s | %.1f | %.0f | %d, %s, %.2g |\n", c.name, 1e3 * r.values[0],
+                static_cast<double>(fs::file_size(file)) / 1024.0, back.faces,
+                back.valid ? "valid" : "INVALID", deviation);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path out = argc > 1 ? argv[1] : "bench-out";
+  const int repetitions = argc > 2 ? std::atoi(argv[2]) : 21;
+  fs::create_directories(out);
+  std::printf("Machine: %s\n\n", bench::machine_description().c_str());
+  indirect_rows(repetitions);
+  export_rows(out, repetitions);
+  return 0;
+}
