@@ -8,6 +8,8 @@
 #include "remesh/detail/disc.hpp"
 #include "remesh/detail/locator.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -141,6 +143,8 @@ QuadRemesh remesh_quad(const SurfaceMesh& mesh, const QuadRemeshOptions& o) {
   lift();
   q.seconds_lift = seconds_since(t_lift);
   if (o.weights == RemeshWeights::area) {
+    if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
+      throw InputError("the area-weight relaxation must be in (0, 1]");
     q.converged = false;
     const double size = diameter(q.uv);
     for (int it = 0; it < o.area_iteration.max_iterations && !q.converged; ++it) {
@@ -156,8 +160,10 @@ QuadRemesh remesh_quad(const SurfaceMesh& mesh, const QuadRemeshOptions& o) {
       solve_interior(off, adj, w, false, fixed, q.uv);
       ++q.iterations;
       double moved = 0.0;
-      for (std::size_t i = 0; i < q.uv.size(); ++i)
+      for (std::size_t i = 0; i < q.uv.size(); ++i) {
+        q.uv[i] = before[i] + o.area_iteration.relaxation * (q.uv[i] - before[i]);
         moved = std::max(moved, (q.uv[i] - before[i]).norm());
+      }
       q.seconds_solve += seconds_since(t0);
       const auto t1 = Clock::now();
       lift();

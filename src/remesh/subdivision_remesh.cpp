@@ -17,6 +17,8 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -116,15 +118,15 @@ PlanarMesh delaunay_base(const DiscParam& disc, const BoundaryCurve& c,
   for (std::size_t i = 0; i < nb; ++i) {
     const Vec2 p = c.at(ts[i]);
     handles[i] = cdt.insert(Kernel::Point_2(p.x(), p.y()));
-    handles[i]->info() = static_cast<int>(i);
   }
   for (std::size_t i = 0; i < nb; ++i) cdt.insert_constraint(handles[i], handles[(i + 1) % nb]);
-  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-    if (v->info() < 0 || v->info() >= static_cast<int>(nb)) v->info() = -1;
   double spacing = 0.0;
   for (std::size_t i = 0; i < nb; ++i)
     spacing = std::max(spacing, (c.at(ts[i]) - c.at(ts[(i + 1) % nb])).norm());
   CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, 1.2 * spacing));
+  // info: the index in S0 once known; the mesher's Steiner points start unnumbered.
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) v->info() = -1;
+  for (std::size_t i = 0; i < nb; ++i) handles[i]->info() = static_cast<int>(i);
 
   PlanarMesh s;
   for (std::size_t i = 0; i < nb; ++i) {
@@ -268,6 +270,8 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
   std::vector<Vec3> p = lift_all(loc, disc, s.uv);
   r.seconds_lift += seconds_since(t_lift);
   if (o.weights == RemeshWeights::uniform) return p;
+  if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
+    throw InputError("the area-weight relaxation must be in (0, 1]");
   const double size = diameter(s.uv);
   r.converged = false;
   for (int it = 0; it < o.area_iteration.max_iterations; ++it) {
@@ -280,11 +284,14 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
         fan_areas(o.space == RemeshSpace::planar ? where : p, s.triangles, s.t);
     std::vector<double> w(adj.size());
     for (std::size_t k = 0; k < adj.size(); ++k) w[k] = a[adj[k]];
-    std::vector<Vec2> before = s.uv;
+    const std::vector<Vec2> before = s.uv;
     solve_interior(off, adj, w, false, fixed, s.uv);
     ++r.iterations;
     double moved = 0.0;
-    for (int v = 0; v < nv; ++v) moved = std::max(moved, (s.uv[v] - before[v]).norm());
+    for (int v = 0; v < nv; ++v) {
+      s.uv[v] = before[v] + o.area_iteration.relaxation * (s.uv[v] - before[v]);
+      moved = std::max(moved, (s.uv[v] - before[v]).norm());
+    }
     r.seconds_solve += seconds_since(t0);
     const auto t1 = Clock::now();
     p = lift_all(loc, disc, s.uv);

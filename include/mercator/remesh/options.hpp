@@ -36,10 +36,15 @@ struct RemeshParamOptions {
 };
 
 //! Iteration of the area weights (3.2): alternate weights and solves until no interior vertex
-//! moves by more than tolerance times the parameter domain's diameter.
+//! moves by more than tolerance times the parameter domain's diameter. Each step moves the
+//! vertices by `relaxation` times the way to the solve's positions: the plain alternation
+//! (relaxation 1) amplifies smooth errors by up to 2 per step (linearized on a uniform grid, the
+//! mode of frequency k is multiplied by -(1 + cos k)) and diverges; 1/2 keeps every mode's factor
+//! within [-1/2, 1/2] there. The fixed point, (3.1) with the weights (3.2), is the same.
 struct AreaIterationOptions {
   double tolerance = 1e-6;
-  int max_iterations = 30;
+  int max_iterations = 100;
+  double relaxation = 0.5;  //!< in (0, 1]
 };
 
 }  // namespace mercator
