@@ -17,10 +17,25 @@ struct SphereOptions {
   //! empty: chosen automatically (farthest points in E, seeded).
   std::vector<int> base_ids;
   //! A base mesh over point ids (closed, any genus the implementation supports); empty: the
-  //! tetrahedron on base_ids.
+  //! tetrahedron on base_ids. Supported: closed, consistently oriented, manifold, genus 0.
   std::vector<std::array<int, 3>> base_triangles;
   Weights weights = Weights::shape_preserving;
   std::uint64_t seed = 1;
+  //! Fig. 2.14: a base vertex with three paths whose first segments coincide moves to the point
+  //! where they diverge.
+  bool move_coincident_base_vertices = true;
+  //! Fig. 2.9: the paths are grown by up to this many rings of E until E' falls apart into one
+  //! component per base triangle.
+  int max_band_rings = 4;
+};
+
+//! Seconds per stage of triangulate_sphere.
+struct SphereStageSeconds {
+  double base = 0.0;       //!< base vertices (farthest points) and the Fig. 2.14 moves
+  double paths = 0.0;      //!< Dijkstra paths for the base edges
+  double partition = 0.0;  //!< growing the paths, components of E', regrowing
+  double patches = 0.0;    //!< triangulate_disc_patch of every patch
+  double merge = 0.0;      //!< merging along the paths, repairs, checks, orientation
 };
 
 struct SphereTriangulation {
@@ -28,13 +43,56 @@ struct SphereTriangulation {
   std::vector<int> base_ids;                  //!< the base vertices used
   int patches = 0;
   std::vector<std::string> warnings;
+  int band_rings = 0;    //!< rings the paths were grown by (Fig. 2.9)
+  int moved_base = 0;    //!< base vertices moved to where their paths diverge (Fig. 2.14)
+  int chord_flips = 0;   //!< edges two patches both had between points of their common path,
+                         //!< flipped inside one patch
+  bool flipped = false;  //!< the patches' orientation was reversed to face outwards
+  SphereStageSeconds seconds;
 };
 
 //! Paths between base vertices by Dijkstra in E, the partition by growing the paths and
 //! regrowing (Fig. 2.9, 2.10, 2.14), each patch by triangulate_disc_patch, merged along the paths.
-//! \throw TopologyError / InputError naming the problem and the fix.
+//! The result faces outwards (positive enclosed volume).
+//! \throw InputError for a graph of other size than the points, bad base ids, a disconnected E;
+//!        TopologyError for a base mesh that is not a closed oriented genus-0 manifold;
+//!        SolverError when no valid paths or partition were found (the message names the fix).
 [[nodiscard]] SphereTriangulation triangulate_sphere(std::span<const Vec3> points,
                                                      const Neighbourhoods& graph,
                                                      const SphereOptions& options);
+
+// ------------------------------------------------------------------ the steps, for tests
+
+//! The partition of the points into one patch per base triangle (thesis 2.2.3, Fig. 2.7-2.10).
+struct SpherePartition {
+  std::vector<int> base_ids;                       //!< base vertices (point ids) after Fig. 2.14
+  std::vector<std::array<int, 3>> base_triangles;  //!< over point ids, oriented
+  std::vector<std::array<int, 2>> base_edges;      //!< point ids, first < second
+  //! paths[e]: point ids from base_edges[e][0] to base_edges[e][1], consecutive ones adjacent in
+  //! E; no two paths share a point other than a common end.
+  std::vector<std::vector<int>> paths;
+  //! Per point: the base triangle whose interior V_I^i holds it, -1 for a point on a path.
+  std::vector<int> patch_of;
+  //! Per base triangle (a, b, c): the closed loop path(a->b), path(b->c), path(c->a), each
+  //! without its last point.
+  std::vector<std::vector<int>> boundaries;
+  int band_rings = 0;
+  int moved_base = 0;
+  SphereStageSeconds seconds;  //!< base, paths, partition
+  std::vector<std::string> warnings;
+};
+
+//! `count` base vertices by farthest-point sampling with graph distances (Dijkstra, Euclidean
+//! edge lengths) in E, from a start point drawn with `seed`.
+//! \throw InputError if E is disconnected or has fewer than `count` points.
+[[nodiscard]] std::vector<int> farthest_point_base(std::span<const Vec3> points,
+                                                   const Neighbourhoods& graph, int count,
+                                                   std::uint64_t seed);
+
+//! Base mesh, paths and partition: the first three stages of triangulate_sphere.
+//! \throw as triangulate_sphere.
+[[nodiscard]] SpherePartition partition_sphere(std::span<const Vec3> points,
+                                               const Neighbourhoods& graph,
+                                               const SphereOptions& options);
 
 }  // namespace mercator::points_detail

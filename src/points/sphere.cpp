@@ -1,0 +1,199 @@
+// Spherical topology (thesis 2.2.3): each patch of the partition triangulated as a disc over its
+// ordered path loop, the patches merged along the shared paths into one closed manifold.
+#include "points/detail/sphere.hpp"
+#include "points/detail/disc_patch.hpp"
+
+#include <mercator/error.hpp>
+
+#include <Eigen/Geometry>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <unordered_set>
+#include <utility>
+
+namespace mercator::points_detail {
+namespace {
+
+using Triangle = std::array<int, 3>;
+
+//! Patches run in parallel from this many points (TBB's start-up costs more on small clouds).
+constexpr int kParallelPoints = 20000;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+//! (undirected edge, face) for every corner, sorted by edge.
+std::vector<std::pair<std::uint64_t, int>> edge_incidences(const std::vector<Triangle>& tris) {
+  std::vector<std::pair<std::uint64_t, int>> inc;
+  inc.reserve(3 * tris.size());
+  for (int f = 0; f < int(tris.size()); ++f)
+    for (int k = 0; k < 3; ++k) inc.emplace_back(edge_key(tris[f][k], tris[f][(k + 1) % 3]), f);
+  std::sort(inc.begin(), inc.end());
+  return inc;
+}
+
+//! The corner of t after a, cyclically (t must contain a).
+int after(const Triangle& t, int a) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a) return t[(k + 1) % 3];
+  return -1;
+}
+
+//! Two patches that both put an edge between points of their common path give that edge four
+//! triangles. Flips it inside one patch (to the other diagonal of its two triangles there, if
+//! that is no edge yet); returns the flips made.
+int flip_shared_chords(std::vector<Triangle>& tris, const std::vector<int>& face_patch) {
+  int flips = 0;
+  for (int round = 0; round < 16; ++round) {
+    const auto inc = edge_incidences(tris);
+    std::unordered_set<std::uint64_t> edges;
+    for (const auto& [key, f] : inc) edges.insert(key);
+    std::vector<char> touched(tris.size(), 0);
+    int round_flips = 0;
+    bool bad = false;
+    for (std::size_t i = 0; i < inc.size();) {
+      std::size_t j = i;
+      while (j < inc.size() && inc[j].first == inc[i].first) ++j;
+      if (j - i > 2) {
+        bad = true;
+        const int x = int(inc[i].first >> 32), y = int(inc[i].first & 0xffffffffu);
+        bool flipped = false;
+        for (std::size_t a = i; a < j && !flipped; ++a)
+          for (std::size_t b = i; b < j && !flipped; ++b) {
+            const int f1 = inc[a].second, f2 = inc[b].second;
+            if (f1 == f2 || face_patch[f1] != face_patch[f2] || touched[f1] || touched[f2])
+              continue;
+            if (after(tris[f1], x) != y || after(tris[f2], y) != x) continue;
+            const int p = after(tris[f1], y), q = after(tris[f2], x);
+            if (p == q || edges.count(edge_key(p, q))) continue;
+            tris[f1] = {x, q, p};  // (x, y, p) + (y, x, q) -> (x, q, p) + (q, y, p)
+            tris[f2] = {q, y, p};
+            edges.insert(edge_key(p, q));
+            touched[f1] = touched[f2] = 1;
+            ++round_flips;
+            flipped = true;
+          }
+      }
+      i = j;
+    }
+    flips += round_flips;
+    if (!bad || round_flips == 0) break;
+  }
+  return flips;
+}
+
+struct ManifoldCheck {
+  int bad_edges = 0;     //!< not exactly two faces, or both in the same direction
+  int bad_vertices = 0;  //!< faces around the point are not one closed fan
+  int unused = 0;        //!< points in no triangle
+};
+
+ManifoldCheck check_closed_manifold(const std::vector<Triangle>& tris, int n) {
+  ManifoldCheck check;
+  const auto inc = edge_incidences(tris);
+  for (std::size_t i = 0; i < inc.size();) {
+    std::size_t j = i;
+    while (j < inc.size() && inc[j].first == inc[i].first) ++j;
+    const int a = int(inc[i].first >> 32), b = int(inc[i].first & 0xffffffffu);
+    if (j - i != 2 || a == b || after(tris[inc[i].second], a) == after(tris[inc[i + 1].second], a))
+      ++check.bad_edges;
+    i = j;
+  }
+  std::vector<std::vector<std::pair<int, int>>> link(n);  // v -> (a, b) of each face (v, a, b)
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) link[t[k]].emplace_back(t[(k + 1) % 3], t[(k + 2) % 3]);
+  for (int v = 0; v < n; ++v) {
+    const auto& l = link[v];
+    if (l.empty()) {
+      ++check.unused;
+      continue;
+    }
+    int u = l.front().first, steps = 0;
+    do {
+      const auto it = std::find_if(l.begin(), l.end(), [u](const auto& e) { return e.first == u; });
+      if (it == l.end()) break;
+      u = it->second;
+      ++steps;
+    } while (u != l.front().first && steps <= int(l.size()));
+    if (u != l.front().first || steps != int(l.size())) ++check.bad_vertices;
+  }
+  return check;
+}
+
+double signed_volume(std::span<const Vec3> points, const std::vector<Triangle>& tris) {
+  double volume = 0.0;
+  for (const auto& t : tris) volume += points[t[0]].dot(points[t[1]].cross(points[t[2]]));
+  return volume / 6.0;
+}
+
+std::vector<std::vector<int>> patch_members(const SpherePartition& part) {
+  std::vector<std::vector<int>> members(part.boundaries.begin(), part.boundaries.end());
+  for (int v = 0; v < int(part.patch_of.size()); ++v)
+    if (part.patch_of[v] >= 0) members[part.patch_of[v]].push_back(v);
+  return members;
+}
+
+}  // namespace
+
+SphereTriangulation triangulate_sphere(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                       const SphereOptions& options) {
+  const SpherePartition part = partition_sphere(points, graph, options);
+  SphereTriangulation out;
+  out.base_ids = part.base_ids;
+  out.patches = int(part.base_triangles.size());
+  out.band_rings = part.band_rings;
+  out.moved_base = part.moved_base;
+  out.warnings = part.warnings;
+  out.seconds = part.seconds;
+
+  auto clock = std::chrono::steady_clock::now();
+  const auto members = patch_members(part);
+  std::vector<PatchTriangulation> patches(members.size());
+  const auto triangulate = [&](int f) {
+    patches[f] =
+        triangulate_disc_patch(points, graph, members[f], part.boundaries[f], options.weights);
+  };
+  if (int(points.size()) >= kParallelPoints)
+    tbb::parallel_for(0, out.patches, triangulate);
+  else
+    for (int f = 0; f < out.patches; ++f) triangulate(f);
+  out.seconds.patches = seconds_since(clock);
+
+  clock = std::chrono::steady_clock::now();
+  std::vector<int> face_patch;
+  for (int f = 0; f < out.patches; ++f) {
+    out.triangles.insert(out.triangles.end(), patches[f].triangles.begin(),
+                         patches[f].triangles.end());
+    face_patch.resize(out.triangles.size(), f);
+    for (const auto& w : patches[f].warnings)
+      out.warnings.push_back("patch " + std::to_string(f) + ": " + w);
+  }
+  out.chord_flips = flip_shared_chords(out.triangles, face_patch);
+  if (out.chord_flips > 0)
+    out.warnings.push_back(std::to_string(out.chord_flips) +
+                           " edges two patches shared across their common path were flipped");
+  const ManifoldCheck check = check_closed_manifold(out.triangles, int(points.size()));
+  if (check.bad_edges + check.bad_vertices + check.unused > 0)
+    throw SolverError("sphere triangulation: the merged patches have " +
+                      std::to_string(check.bad_edges) + " non-manifold edges, " +
+                      std::to_string(check.bad_vertices) + " non-manifold points and " +
+                      std::to_string(check.unused) +
+                      " unused points; choose other base points or neighbourhoods");
+  if (signed_volume(points, out.triangles) < 0.0) {
+    out.flipped = true;
+    for (auto& t : out.triangles) std::swap(t[1], t[2]);
+  }
+  out.seconds.merge = seconds_since(clock);
+  return out;
+}
+
+}  // namespace mercator::points_detail

@@ -1,0 +1,333 @@
+// Tests of spherical topology (src/points/detail/sphere.hpp, thesis 2.2.3):
+// farthest-point base vertices, Dijkstra paths that share only their ends, the partition of the
+// points by growing the paths and regrowing (Fig. 2.9, 2.10): every point exactly once, every
+// patch connected and bounded by its paths; and the base meshes that are refused.
+#include <mercator/error.hpp>
+#include <mercator/io/mesh_io.hpp>
+#include <mercator/io/point_cloud_io.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include <Eigen/Geometry>
+
+#include <gtest/gtest.h>
+#include <test_data.hpp>
+
+#include "points/detail/sphere.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+
+namespace mercator::points_detail {
+namespace {
+
+std::vector<Vec3> cloud(const std::string& name) {
+  std::vector<Vec3> out;
+  if (name.ends_with(".off")) {
+    const SurfaceMesh mesh = read_mesh(testing::mesh_path(name)).mesh;
+    for (const Vertex v : mesh.vertices()) {
+      const Point3& p = mesh.point(v);
+      out.emplace_back(p.x(), p.y(), p.z());
+    }
+  } else {
+    for (const Point3& p : read_point_cloud(testing::points_path(name)).points)
+      out.emplace_back(p.x(), p.y(), p.z());
+  }
+  return out;
+}
+
+struct Cloud {
+  std::vector<Vec3> points;
+  Neighbourhoods graph;
+};
+
+const Cloud& shared_cloud(const std::string& name) {
+  static std::map<std::string, Cloud> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    Cloud c{cloud(name), {}};
+    c.graph = build_neighbourhoods(c.points);
+    it = cache.emplace(name, std::move(c)).first;
+  }
+  return it->second;
+}
+
+bool adjacent(const Neighbourhoods& g, int a, int b) {
+  const auto row = g.of(a);
+  return std::find(row.begin(), row.end(), b) != row.end();
+}
+
+//! Every invariant of a partition into patches over a base mesh.
+void expect_valid_partition(const Cloud& c, const SpherePartition& part) {
+  const int n = int(c.points.size());
+  ASSERT_EQ(int(part.patch_of.size()), n);
+  const int faces = int(part.base_triangles.size());
+  EXPECT_EQ(int(part.boundaries.size()), faces);
+  EXPECT_EQ(int(part.base_edges.size()) * 2, 3 * faces);  // closed: every edge in two triangles
+  ASSERT_EQ(part.paths.size(), part.base_edges.size());
+
+  // paths: from one end to the other along E; interior points on exactly one path, no base ones
+  std::vector<int> on_paths(n, 0);
+  std::set<int> base(part.base_ids.begin(), part.base_ids.end());
+  for (std::size_t e = 0; e < part.paths.size(); ++e) {
+    const auto& path = part.paths[e];
+    ASSERT_GE(path.size(), 2u);
+    EXPECT_EQ(path.front(), part.base_edges[e][0]);
+    EXPECT_EQ(path.back(), part.base_edges[e][1]);
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      EXPECT_TRUE(adjacent(c.graph, path[i], path[i + 1])) << "path " << e << " step " << i;
+    for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+      EXPECT_FALSE(base.count(path[i])) << "path " << e << " runs through a base point";
+      ++on_paths[path[i]];
+    }
+  }
+  // every point exactly once: a base point, on one path, or in one patch
+  for (int v = 0; v < n; ++v) {
+    const int places = int(base.count(v)) + on_paths[v] + (part.patch_of[v] >= 0 ? 1 : 0);
+    ASSERT_EQ(places, 1) << "point " << v;
+    EXPECT_LT(part.patch_of[v], faces);
+  }
+
+  std::vector<int> in_patch(n, -1);
+  int cross_patch_edges = 0, edges = 0, away_from_paths = 0;
+  for (int f = 0; f < faces; ++f) {
+    // the loop: the three paths of the triangle, consecutive points adjacent, no repeats
+    const auto& loop = part.boundaries[f];
+    std::set<int> loop_set(loop.begin(), loop.end());
+    EXPECT_EQ(loop_set.size(), loop.size()) << "patch " << f << " loop repeats a point";
+    for (std::size_t i = 0; i < loop.size(); ++i)
+      EXPECT_TRUE(adjacent(c.graph, loop[i], loop[(i + 1) % loop.size()]));
+    std::size_t expected = 0;
+    for (int k = 0; k < 3; ++k) {
+      const int a = part.base_triangles[f][k], b = part.base_triangles[f][(k + 1) % 3];
+      EXPECT_TRUE(loop_set.count(a));
+      const auto it = std::find(part.base_edges.begin(), part.base_edges.end(),
+                                std::array<int, 2>{std::min(a, b), std::max(a, b)});
+      ASSERT_NE(it, part.base_edges.end());
+      expected += part.paths[it - part.base_edges.begin()].size() - 1;
+    }
+    EXPECT_EQ(loop.size(), expected);
+
+    // connected in E restricted to the patch, from its boundary
+    std::vector<int> stack(loop.begin(), loop.end());
+    for (int v : loop) in_patch[v] = f;
+    std::size_t reached = loop.size(), interior = 0;
+    for (int v = 0; v < n; ++v) interior += part.patch_of[v] == f;
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      for (int w : c.graph.of(u))
+        if (part.patch_of[w] == f && in_patch[w] != f) {
+          in_patch[w] = f;
+          ++reached;
+          stack.push_back(w);
+        }
+    }
+    EXPECT_EQ(reached, loop.size() + interior) << "patch " << f << " is not connected";
+  }
+  // bounded by its paths: an E-edge between the interiors of two patches only jumps over a
+  // path the two patches share (it passes by a point of both loops)
+  std::vector<std::vector<int>> loops_of(n);
+  for (int f = 0; f < faces; ++f)
+    for (int v : part.boundaries[f]) loops_of[v].push_back(f);
+  const auto on_both = [&](int u, int f, int g) {
+    const auto& l = loops_of[u];
+    return std::count(l.begin(), l.end(), f) && std::count(l.begin(), l.end(), g);
+  };
+  for (int v = 0; v < n; ++v)
+    for (int w : c.graph.of(v)) {
+      const int f = part.patch_of[v], g = part.patch_of[w];
+      if (w < v || f < 0 || g < 0 || f == g) continue;
+      ++cross_patch_edges;
+      bool by_path = false;
+      for (int x : {v, w})
+        for (int u : c.graph.of(x)) by_path = by_path || on_both(u, f, g);
+      away_from_paths += !by_path;
+    }
+  for (int v = 0; v < n; ++v) edges += int(c.graph.of(v).size());
+  edges /= 2;
+  EXPECT_LT(cross_patch_edges, edges / 20);
+  // ... apart from a few (long edges of E reach around the zigzag of a path)
+  EXPECT_LT(away_from_paths, edges / 100) << away_from_paths << " of " << edges << " edges";
+}
+
+double signed_volume(const std::vector<Vec3>& p, const std::vector<std::array<int, 3>>& tris) {
+  double volume = 0.0;
+  for (const auto& t : tris) volume += p[t[0]].dot(p[t[1]].cross(p[t[2]]));
+  return volume / 6.0;
+}
+
+class SpherePartitionOnCloud : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SpherePartitionOnCloud, CoversEveryPointOnceWithConnectedPatchesBoundedByPaths) {
+  const Cloud& c = shared_cloud(GetParam());
+  const SpherePartition part = partition_sphere(c.points, c.graph, {});
+  EXPECT_EQ(part.base_ids.size(), 4u);
+  EXPECT_EQ(part.base_triangles.size(), 4u);
+  EXPECT_GE(part.band_rings, 1);
+  expect_valid_partition(c, part);
+  // the tetrahedron faces outwards around its own volume
+  EXPECT_GT(signed_volume(c.points, part.base_triangles), 0.0);
+}
+
+TEST_P(SpherePartitionOnCloud, SameSeedSamePartitionAndShuffledOrderValid) {
+  const Cloud& c = shared_cloud(GetParam());
+  const SpherePartition a = partition_sphere(c.points, c.graph, {});
+  const SpherePartition b = partition_sphere(c.points, c.graph, {});
+  EXPECT_EQ(a.base_ids, b.base_ids);
+  EXPECT_EQ(a.paths, b.paths);
+  EXPECT_EQ(a.patch_of, b.patch_of);
+
+  std::vector<int> order(c.points.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 rng(7);
+  std::shuffle(order.begin(), order.end(), rng);
+  Cloud shuffled;
+  for (int i : order) shuffled.points.push_back(c.points[i]);
+  shuffled.graph = build_neighbourhoods(shuffled.points);
+  expect_valid_partition(shuffled, partition_sphere(shuffled.points, shuffled.graph, {}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Clouds, SpherePartitionOnCloud,
+                         ::testing::Values("sphere_20k.xyz", "fandisk.off"),
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
+                           return name.substr(0, name.find('.'));
+                         });
+
+// kitten.xyz is sampled from a genus-1 surface (CGAL's advancing front gives a closed mesh with
+// Euler characteristic 0 on it): no four paths cut it into four discs.
+TEST(SpherePartition, RefusesTheGenusOneKitten) {
+  const Cloud& c = shared_cloud("kitten.xyz");
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, {}), SolverError);
+}
+
+TEST(FarthestPointBase, SpreadsOverTheUnitSphere) {
+  const Cloud& c = shared_cloud("sphere_20k.xyz");
+  const std::vector<int> base = farthest_point_base(c.points, c.graph, 4, 1);
+  ASSERT_EQ(base.size(), 4u);
+  // the second point is (nearly) antipodal to the first; a regular tetrahedron in the unit
+  // sphere has edges 1.63, random points would come much closer
+  EXPECT_GT((c.points[base[0]] - c.points[base[1]]).norm(), 1.9);
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) EXPECT_GT((c.points[base[i]] - c.points[base[j]]).norm(), 1.2);
+  EXPECT_EQ(base, farthest_point_base(c.points, c.graph, 4, 1));
+  EXPECT_NE(base, farthest_point_base(c.points, c.graph, 4, 2));
+}
+
+//! The points nearest to +-x, +-y, +-z and the outward octahedron over them.
+SphereOptions octahedron_base(const std::vector<Vec3>& p) {
+  std::array<int, 6> pole{};  // +x, -x, +y, -y, +z, -z
+  for (int k = 0; k < 6; ++k) {
+    Vec3 dir = Vec3::Zero();
+    dir[k / 2] = k % 2 ? -1.0 : 1.0;
+    pole[k] = int(
+        std::max_element(p.begin(), p.end(),
+                         [&](const Vec3& a, const Vec3& b) { return a.dot(dir) < b.dot(dir); }) -
+        p.begin());
+  }
+  SphereOptions options;
+  for (int sx : {0, 1})
+    for (int sy : {0, 1})
+      for (int sz : {0, 1}) {
+        std::array<int, 3> t{pole[sx], pole[2 + sy], pole[4 + sz]};
+        if ((sx + sy + sz) % 2) std::swap(t[1], t[2]);  // an odd number of minus signs
+        options.base_triangles.push_back(t);
+      }
+  return options;
+}
+
+TEST(SpherePartition, OctahedronBaseGivesEightPatches) {
+  const Cloud& c = shared_cloud("sphere_20k.xyz");
+  const SphereOptions options = octahedron_base(c.points);
+  const SpherePartition part = partition_sphere(c.points, c.graph, options);
+  EXPECT_EQ(part.base_triangles.size(), 8u);
+  EXPECT_EQ(part.base_edges.size(), 12u);
+  expect_valid_partition(c, part);
+  // each patch lies in its spherical triangle: inside the three great-circle planes through its
+  // base points, up to the noise of the shell (radius 1 +- 0.04) and the zigzag of the paths
+  for (std::size_t f = 0; f < part.base_triangles.size(); ++f) {
+    const auto& t = part.base_triangles[f];
+    int total = 0, inside = 0;
+    for (int v = 0; v < int(c.points.size()); ++v) {
+      if (part.patch_of[v] != int(f)) continue;
+      ++total;
+      bool in = true;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 plane = c.points[t[k]].cross(c.points[t[(k + 1) % 3]]).normalized();
+        in = in && plane.dot(c.points[v]) > -0.1;
+      }
+      inside += in;
+    }
+    EXPECT_GT(total, 1000);
+    EXPECT_GE(inside, 0.95 * total) << "patch " << f << ": " << inside << " of " << total;
+  }
+}
+
+TEST(SpherePartition, UserTetrahedronKeptOrMovedWhereItsPathsDiverge) {
+  const Cloud& c = shared_cloud("sphere_20k.xyz");
+  SphereOptions options;
+  options.base_ids = farthest_point_base(c.points, c.graph, 4, 3);
+  std::vector<int> sorted = options.base_ids;
+  std::sort(sorted.begin(), sorted.end());
+  options.move_coincident_base_vertices = false;
+  const SpherePartition kept = partition_sphere(c.points, c.graph, options);
+  expect_valid_partition(c, kept);
+  EXPECT_EQ(kept.base_ids, sorted);
+  EXPECT_EQ(kept.moved_base, 0);
+
+  options.move_coincident_base_vertices = true;
+  const SpherePartition moved = partition_sphere(c.points, c.graph, options);
+  expect_valid_partition(c, moved);
+  int changed = 0;
+  for (int v : moved.base_ids) changed += !std::binary_search(sorted.begin(), sorted.end(), v);
+  EXPECT_EQ(changed, moved.moved_base);
+}
+
+TEST(SpherePartition, RefusesBadBases) {
+  const Cloud& c = shared_cloud("kitten.xyz");
+  SphereOptions three;
+  three.base_ids = {0, 1, 2};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, three), InputError);
+  SphereOptions repeated;
+  repeated.base_ids = {0, 1, 2, 2};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, repeated), InputError);
+  SphereOptions outside;
+  outside.base_ids = {0, 1, 2, int(c.points.size())};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, outside), InputError);
+
+  SphereOptions open;  // two triangles: a disc, not closed
+  open.base_triangles = {{0, 1, 2}, {0, 2, 3}};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), TopologyError);
+  SphereOptions torus;  // the 3x3 torus grid: closed but genus 1
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const auto id = [](int a, int b) { return 3 * (a % 3) + b % 3; };
+      torus.base_triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      torus.base_triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, torus), TopologyError);
+  SphereOptions twisted;  // a tetrahedron with one face the wrong way round
+  twisted.base_triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 3, 2}};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, twisted), TopologyError);
+}
+
+TEST(SpherePartition, RefusesDisconnectedGraphAndMismatchedSizes) {
+  std::vector<Vec3> points;
+  for (int i = 0; i < 8; ++i) points.emplace_back(i < 4 ? 0.0 : 100.0, i % 2, (i / 2) % 2);
+  Neighbourhoods graph;  // two complete graphs of four points
+  graph.offsets = {0};
+  for (int v = 0; v < 8; ++v) {
+    for (int w = 0; w < 8; ++w)
+      if (w != v && (w < 4) == (v < 4)) graph.ids.push_back(w);
+    graph.offsets.push_back(int(graph.ids.size()));
+  }
+  EXPECT_THROW((void)partition_sphere(points, graph, {}), InputError);
+  const Cloud& c = shared_cloud("kitten.xyz");
+  EXPECT_THROW((void)partition_sphere(points, c.graph, {}), InputError);
+}
+
+}  // namespace
+}  // namespace mercator::points_detail
