@@ -5,13 +5,17 @@
 // write_iges of the 129 x 129 interpolant (untrimmed and trimmed to a disc), read back with
 // OpenCASCADE and compared. Times are medians of in-process repetitions inside one forked child
 // per row (its peak memory). The STEP/IGES files stay in OUT for bench/fit_check.tcl (DRAW).
-// Usage: bench_fit [out-dir=bench-out] [repetitions=21]
+// Scattered data: Franke at 400 / 1000 / 1e5 seeded random points (--param xy), fit_surface's l2
+// (mu = 0 and automatic), Chebyshev and IRLS fits next to scipy's FITPACK (bench/fit_peers.py:
+// LSQBivariateSpline on the same knots, SmoothBivariateSpline) on the same points.
+// Usage: bench_fit [out-dir=bench-out] [repetitions=21] [peers=bench/fit_peers.py]
 #include "bench_util.hpp"
 
 #include "spline/detail/cad_export_readback.hpp"
 
 #include <mercator/spline/bspline.hpp>
 #include <mercator/spline/cad_export.hpp>
+#include <mercator/spline/fit.hpp>
 #include <mercator/spline/indirect.hpp>
 #include <mercator/spline/surface_output.hpp>
 
@@ -21,8 +25,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <optional>
+#include <random>
+#include <string>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -175,14 +184,96 @@ void export_rows(const fs::path& out, int repetitions) {
   }
 }
 
+//! n seeded uniform random points of [0,1]^2 with their Franke values.
+std::vector<Vec3> franke_scattered(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vec3> points;
+  for (int k = 0; k < n; ++k) {
+    const double x = unit(rng), y = unit(rng);
+    points.emplace_back(x, y, franke(x, y));
+  }
+  return points;
+}
+
+//! max and RMS of |F(p_i).z - z_i| (x and y are reproduced: they are linear in (u, v)).
+Errors height_errors(const BSplineSurface& s, const std::vector<Vec3>& points) {
+  Errors e;
+  double sum = 0.0;
+  for (const Vec3& p : points) {
+    const double d = std::abs(evaluate(s, p.x(), p.y()).z() - p.z());
+    e.max = std::max(e.max, d);
+    sum += d * d;
+  }
+  e.rms = std::sqrt(sum / static_cast<double>(points.size()));
+  return e;
+}
+
+//! mercator's fits of Franke samples with --param xy, then the FITPACK peers on the same file.
+void scattered_rows(const fs::path& out, const std::string& peers, int repetitions) {
+  std::printf(
+      "\n| points | grid | method | control points | median time (ms) | peak RSS (MB) | "
+      "max error | RMS error |\n|---|---|---|---|---|---|---|---|\n");
+  struct Case {
+    int points, size;
+  };
+  for (const Case c : {Case{400, 6}, Case{400, 10}, Case{1000, 10}, Case{100000, 30}}) {
+    const auto points = franke_scattered(c.points, 4);
+    std::vector<Vec2> uv;
+    for (const Vec3& p : points) uv.emplace_back(p.x(), p.y());
+    const int runs = c.points > 10000 ? std::max(1, repetitions / 7) : std::max(1, repetitions / 4);
+    struct Method {
+      const char* name;
+      FitNorm norm;
+      std::optional<double> mu;
+    };
+    double auto_rms = 0.0;
+    for (const Method method : {Method{"mercator l2, mu = 0", FitNorm::l2, 0.0},
+                                Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
+                                Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
+                                Method{"mercator irls:4", FitNorm::irls, {}}}) {
+      if (method.norm != FitNorm::l2 && c.points > 10000) continue;  // LP rows: bench them small
+      FitOptions options;
+      options.size_u = options.size_v = c.size;
+      options.norm = method.norm;
+      options.smoothing = method.mu;
+      const auto r = bench::run_values_in_child(3, [&] {
+        FitResult fit;
+        const double t = median_seconds(runs, [&] { fit = fit_surface(points, uv, options); });
+        const Errors e = height_errors(fit.surface, points);
+        return std::vector<double>{t, e.max, e.rms};
+      });
+      if (method.norm == FitNorm::l2 && !method.mu) auto_rms = r.values[2];
+      std::printf("| %d | %d x %d | %s | %d | %.1f | %.1f | %.4g | %.4g |\n", c.points, c.size,
+                  c.size, method.name, c.size * c.size, 1e3 * r.values[0], r.peak_rss_mb,
+                  r.values[1], r.values[2]);
+    }
+    std::fflush(stdout);
+    const fs::path file = out / ("franke_" + std::to_string(c.points) + ".txt");
+    {
+      std::ofstream text(file);
+      text.precision(17);
+      for (const Vec3& p : points) text << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+    }
+    const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
+                                std::to_string(c.size) + " " + std::to_string(auto_rms) + " " +
+                                std::to_string(runs);
+    if (std::system(command.c_str()) != 0)
+      std::printf("| %d | %d x %d | scipy peers failed (%s) | | | | | |\n", c.points, c.size,
+                  c.size, command.c_str());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const fs::path out = argc > 1 ? argv[1] : "bench-out";
   const int repetitions = argc > 2 ? std::atoi(argv[2]) : 21;
+  const std::string peers = argc > 3 ? argv[3] : "bench/fit_peers.py";
   fs::create_directories(out);
   std::printf("Machine: %s\n\n", bench::machine_description().c_str());
   indirect_rows(repetitions);
   export_rows(out, repetitions);
+  scattered_rows(out, peers, repetitions);
   return 0;
 }

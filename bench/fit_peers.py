@@ -1,0 +1,61 @@
+#!/usr/bin/python3
+"""FITPACK peers of bench_fit (scipy): LSQBivariateSpline on the uniform knots of a size x size
+bicubic grid over the data's bounding box (the same spline space as mercator's fit), and
+SmoothBivariateSpline asked for the residual sum N * rms^2 of mercator's automatic fit (it picks
+its own knots). Errors |s(x_i, y_i) - z_i| at the data points; time is the median of `runs`;
+peak memory is this interpreter's (numpy and scipy loaded).
+Usage: fit_peers.py POINTS.txt SIZE TARGET_RMS [runs=5]  (POINTS: one `x y z` per line)"""
+import resource
+import statistics
+import sys
+import time
+import warnings
+
+import numpy as np
+from scipy.interpolate import LSQBivariateSpline, SmoothBivariateSpline
+
+
+def errors(spline, x, y, z):
+    e = np.abs(spline.ev(x, y) - z)
+    return e.max(), np.sqrt(np.mean(e * e))
+
+
+def timed(runs, make):
+    times, result = [], None
+    for _ in range(runs):
+        start = time.perf_counter()
+        result = make()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
+
+
+def main():
+    path, size, target_rms = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+    runs = int(sys.argv[4]) if len(sys.argv) > 4 else 5
+    x, y, z = np.loadtxt(path, unpack=True)
+    n = len(x)
+    box = [x.min(), x.max(), y.min(), y.max()]
+    inner = np.arange(1, size - 3) / (size - 3)
+    tx = box[0] + (box[1] - box[0]) * inner
+    ty = box[2] + (box[3] - box[2]) * inner
+    label = f"| {n} | {size} x {size}"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t, s = timed(runs, lambda: LSQBivariateSpline(x, y, z, tx, ty, bbox=box, kx=3, ky=3))
+        mx, rms = errors(s, x, y, z)
+        coefficients = len(s.get_coeffs())
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(f"{label} | scipy LSQBivariateSpline (same knots) | {coefficients} | {1e3 * t:.1f} |"
+              f" {peak:.0f} | {mx:.4g} | {rms:.4g} |")
+        t, s = timed(runs, lambda: SmoothBivariateSpline(x, y, z, bbox=box, kx=3, ky=3,
+                                                         s=n * target_rms ** 2))
+        mx, rms = errors(s, x, y, z)
+        coefficients = len(s.get_coeffs())
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(f"{label} | scipy SmoothBivariateSpline (s = N rms^2) | {coefficients} |"
+              f" {1e3 * t:.1f} | {peak:.0f} | {mx:.4g} | {rms:.4g} |")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
