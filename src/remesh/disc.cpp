@@ -7,6 +7,8 @@
 #include <mercator/param/mips.hpp>
 #include <mercator/param/weights.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>

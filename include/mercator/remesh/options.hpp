@@ -39,12 +39,13 @@ struct RemeshParamOptions {
 //! moves by more than tolerance times the parameter domain's diameter. Each step moves the
 //! vertices by `relaxation` times the way to the solve's positions: the plain alternation
 //! (relaxation 1) amplifies smooth errors by up to 2 per step (linearized on a uniform grid, the
-//! mode of frequency k is multiplied by -(1 + cos k)) and diverges; 1/2 keeps every mode's factor
-//! within [-1/2, 1/2] there. The fixed point, (3.1) with the weights (3.2), is the same.
+//! mode of frequency k is multiplied by -(1 + cos k)) and diverges; with relaxation w the factor
+//! is 1 - w (2 + cos k), in [0.1, 0.7] for w = 0.3 (0.5 still oscillated on lion-head). The fixed
+//! point, (3.1) with the weights (3.2), is the same.
 struct AreaIterationOptions {
-  double tolerance = 1e-6;
+  double tolerance = 1e-4;
   int max_iterations = 100;
-  double relaxation = 0.5;  //!< in (0, 1]
+  double relaxation = 0.3;  //!< in (0, 1]
 };
 
 }  // namespace mercator

@@ -1,0 +1,134 @@
+// remesh_quad (thesis 3.3): dimension (m0 2^J, n0 2^J), valence 4 inside, corners at the chosen
+// vertices, every grid vertex on the input surface and the boundary ones on the input boundary,
+// (3.1) with weights 1/4 solved exactly, area weights converge and even out the quad sizes,
+// and the documented throws.
+#include <mercator/error.hpp>
+#include <mercator/remesh/quad.hpp>
+
+#include "remesh/remesh_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace mercator::testing {
+namespace {
+
+std::vector<int> loop_ids(const SurfaceMesh& m) {
+  std::vector<int> ids;
+  const std::vector<BoundaryLoop> loops = boundary_loops(m);
+  for (Vertex v : loops[0].vertices) ids.push_back(static_cast<int>(v.idx()));
+  return ids;
+}
+
+TEST(RemeshQuad, DimensionValenceAndCorners) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  const std::vector<int> loop = loop_ids(input);
+  const std::size_t n = loop.size();
+  QuadRemeshOptions o;
+  o.base_u = 2;
+  o.base_v = 1;
+  o.levels = 3;
+  o.corners = {loop[0], loop[n / 4], loop[n / 2], loop[3 * n / 4]};
+  const QuadRemesh q = remesh_quad(input, o);
+  EXPECT_EQ(q.m, 16);
+  EXPECT_EQ(q.n, 8);
+  ASSERT_EQ(q.points.size(), 17u * 9u);
+  ASSERT_EQ(q.uv.size(), q.points.size());
+  EXPECT_EQ(std::set<int>(q.corners.begin(), q.corners.end()),
+            std::set<int>(o.corners.begin(), o.corners.end()));
+  const int grid_corner[4] = {0, q.m * (q.n + 1), q.m * (q.n + 1) + q.n, q.n};
+  for (int k = 0; k < 4; ++k) {
+    const Point3& c = input.point(Vertex(q.corners[k]));
+    EXPECT_EQ(q.points[grid_corner[k]], Vec3(c.x(), c.y(), c.z())) << "corner " << k;
+  }
+  const SurfaceMesh quads = q.mesh();
+  EXPECT_EQ(quads.number_of_faces(), 16u * 8u);
+  for (Face f : quads.faces()) EXPECT_EQ(quads.degree(f), 4u);
+  std::size_t interior = 0;
+  for (Vertex v : quads.vertices())
+    if (!quads.is_border(v)) {
+      EXPECT_EQ(quads.degree(v), 4u);
+      ++interior;
+    }
+  EXPECT_EQ(interior, 15u * 7u);
+  EXPECT_EQ(genus(quads), 0);
+  EXPECT_EQ(boundary_loops(quads).size(), 1u);
+}
+
+TEST(RemeshQuad, VerticesLieOnTheSurfaceAndTheBoundaryOnItsBoundary) {
+  for (const char* name : {"nefertiti.off", "three_peaks.off"}) {
+    SCOPED_TRACE(name);
+    const SurfaceMesh input = load_mesh(name);
+    QuadRemeshOptions o;
+    o.levels = 4;
+    const QuadRemesh q = remesh_quad(input, o);
+    EXPECT_LE(max_distance_to_surface(input, q.points), 1e-9 * diagonal(input));
+    std::vector<Vec3> boundary;
+    for (int r = 0; r <= q.m; ++r)
+      for (int s = 0; s <= q.n; ++s)
+        if (r == 0 || s == 0 || r == q.m || s == q.n)
+          boundary.push_back(q.points[r * (q.n + 1) + s]);
+    EXPECT_LE(max_distance_to_boundary(input, boundary), 1e-9 * diagonal(input));
+  }
+}
+
+TEST(RemeshQuad, UniformWeightsSolveTheFourNeighbourSystem) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  QuadRemeshOptions o;
+  o.levels = 3;
+  const QuadRemesh q = remesh_quad(input, o);
+  auto uv = [&](int r, int s) { return q.uv[r * (q.n + 1) + s]; };
+  for (int r = 1; r < q.m; ++r)
+    for (int s = 1; s < q.n; ++s)
+      EXPECT_LE(
+          (uv(r, s) - 0.25 * (uv(r - 1, s) + uv(r + 1, s) + uv(r, s - 1) + uv(r, s + 1))).norm(),
+          1e-10);
+}
+
+double quad_area_spread(const QuadRemesh& q) {
+  std::vector<double> area;
+  for (int r = 0; r < q.m; ++r)
+    for (int s = 0; s < q.n; ++s) {
+      const Vec3 &a = q.points[r * (q.n + 1) + s], &b = q.points[(r + 1) * (q.n + 1) + s],
+                 &c = q.points[(r + 1) * (q.n + 1) + s + 1], &d = q.points[r * (q.n + 1) + s + 1];
+      area.push_back(0.5 * ((b - a).cross(c - a).norm() + (c - a).cross(d - a).norm()));
+    }
+  double mean = 0.0, sd = 0.0;
+  for (double x : area) mean += std::log(x) / area.size();
+  for (double x : area) sd += (std::log(x) - mean) * (std::log(x) - mean) / area.size();
+  return std::sqrt(sd);
+}
+
+TEST(RemeshQuad, AreaWeightsConvergeAndEvenOutQuadSizes) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  QuadRemeshOptions o;
+  o.levels = 4;
+  const QuadRemesh uniform = remesh_quad(input, o);
+  o.weights = RemeshWeights::area;
+  const QuadRemesh area = remesh_quad(input, o);
+  EXPECT_TRUE(area.converged);
+  EXPECT_GT(area.iterations, 1);
+  EXPECT_LT(quad_area_spread(area), quad_area_spread(uniform));
+  EXPECT_LE(max_distance_to_surface(input, area.points), 1e-9 * diagonal(input));
+}
+
+TEST(RemeshQuad, Throws) {
+  const SurfaceMesh disc = load_mesh("nefertiti.off");
+  QuadRemeshOptions o;
+  EXPECT_THROW((void)remesh_quad(load_mesh("sphere966.off"), o), TopologyError);
+  o.base_u = 0;
+  EXPECT_THROW((void)remesh_quad(disc, o), InputError);
+  o.base_u = 1;
+  o.levels = 13;
+  EXPECT_THROW((void)remesh_quad(disc, o), InputError);
+  o.levels = 11;  // 4^11 = 4M quads
+  o.max_memory_bytes = 1e8;
+  EXPECT_THROW((void)remesh_quad(disc, o), InputError);
+  o = {};
+  o.corners = {0, 1, 2};
+  EXPECT_THROW((void)remesh_quad(disc, o), InputError);
+}
+
+}  // namespace
+}  // namespace mercator::testing

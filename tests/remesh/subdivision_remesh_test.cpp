@@ -1,0 +1,283 @@
+// remesh_subdivision (thesis 3.2): face counts |T0| 4^J, valence 6 off the base and the boundary,
+// nested levels, every vertex on the input surface (checked with CGAL's AABB tree) and every
+// boundary vertex on the input boundary, the input's topology for discs and through the atlas for
+// closed, higher-genus and holed meshes, the thesis's histogram finding (Fig. 3.14 / 3.15), planar
+// == spatial for a planar mesh mapped by projection, and the documented throws.
+#include <mercator/error.hpp>
+#include <mercator/remesh/quality.hpp>
+#include <mercator/remesh/subdivision_remesh.hpp>
+
+#include "param/param_test_meshes.hpp"
+#include "remesh/remesh_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+namespace mercator::testing {
+namespace {
+
+void expect_on_surface(const SurfaceMesh& input, const SurfaceMesh& remesh) {
+  EXPECT_LE(max_distance_to_surface(input, vertex_points(remesh)), 1e-9 * diagonal(input));
+}
+
+void expect_boundary_on_input_boundary(const SurfaceMesh& input, const SurfaceMesh& remesh) {
+  std::vector<Vec3> boundary;
+  for (Vertex v : boundary_vertices(remesh))
+    boundary.emplace_back(remesh.point(v).x(), remesh.point(v).y(), remesh.point(v).z());
+  ASSERT_FALSE(boundary.empty());
+  EXPECT_LE(max_distance_to_boundary(input, boundary), 1e-9 * diagonal(input));
+}
+
+void expect_same_topology(const SurfaceMesh& input, const SurfaceMesh& remesh) {
+  EXPECT_TRUE(remesh.is_valid(false));
+  EXPECT_EQ(connected_components(remesh), 1);
+  EXPECT_EQ(genus(remesh), genus(input));
+  EXPECT_EQ(boundary_loops(remesh).size(), boundary_loops(input).size());
+}
+
+// Faces |T0| 4^k per level; vertices born at a level >= 1 have valence 6 unless on the boundary.
+void expect_subdivision_connectivity(const SubdivisionRemesh& r) {
+  const std::size_t f0 = r.level_triangles[0].size() / 3;
+  for (std::size_t k = 0; k < r.level_triangles.size(); ++k)
+    EXPECT_EQ(r.level_triangles[k].size() / 3, f0 << (2 * k)) << "level " << k;
+  EXPECT_EQ(r.mesh.number_of_faces(), f0 << (2 * (r.level_triangles.size() - 1)));
+  int checked = 0;
+  for (Vertex v : r.mesh.vertices()) {
+    if (static_cast<int>(v.idx()) < r.level_vertices[0] || r.mesh.is_border(v)) continue;
+    EXPECT_EQ(r.mesh.degree(v), 6u) << "vertex " << v.idx();
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+// T^k is nested in T^k+1: every edge (a, b) of T^k is split by one new vertex m of T^k+1 with
+// edges (a, m), (m, b); T^k has the first level_vertices[k] vertices of T^J at the same places.
+void expect_nested_levels(const SubdivisionRemesh& r) {
+  for (std::size_t k = 0; k + 1 < r.level_triangles.size(); ++k) {
+    std::map<std::pair<int, int>, std::set<int>> fine;  // vertex -> neighbours in T^k+1
+    std::map<int, std::set<int>> nbr;
+    const auto& t1 = r.level_triangles[k + 1];
+    for (std::size_t f = 0; f < t1.size(); f += 3)
+      for (int e = 0; e < 3; ++e) {
+        nbr[t1[f + e]].insert(t1[f + (e + 1) % 3]);
+        nbr[t1[f + (e + 1) % 3]].insert(t1[f + e]);
+      }
+    const auto& t0 = r.level_triangles[k];
+    for (std::size_t f = 0; f < t0.size(); f += 3)
+      for (int e = 0; e < 3; ++e) {
+        const int a = t0[f + e], b = t0[f + (e + 1) % 3];
+        ASSERT_LT(a, r.level_vertices[k]);
+        int mids = 0;
+        for (int m : nbr[a])
+          if (m >= r.level_vertices[k] && m < r.level_vertices[k + 1] && nbr[b].count(m)) ++mids;
+        EXPECT_GE(mids, 1) << "level " << k << " edge " << a << "-" << b;
+        EXPECT_EQ(nbr[a].count(b), 0u) << "the coarse edge survived the split";
+      }
+    const SurfaceMesh coarse = r.level_mesh(static_cast<int>(k));
+    ASSERT_EQ(coarse.number_of_vertices(), static_cast<std::size_t>(r.level_vertices[k]));
+    for (Vertex v : coarse.vertices()) EXPECT_EQ(coarse.point(v), r.mesh.point(v));
+  }
+}
+
+TEST(RemeshSubdivision, HexagonOnNefertitiHasSubdivisionConnectivityOnTheSurface) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 3;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  EXPECT_EQ(r.base, RemeshBase::hexagon);
+  EXPECT_EQ(r.level_triangles[0].size(), 18u);  // Fig. 3.7 d: six triangles
+  expect_subdivision_connectivity(r);
+  expect_nested_levels(r);
+  expect_same_topology(input, r.mesh);
+  expect_on_surface(input, r.mesh);
+  expect_boundary_on_input_boundary(input, r.mesh);
+  EXPECT_EQ(r.uv.size(), r.mesh.number_of_vertices());
+}
+
+TEST(RemeshSubdivision, UniformWeightsPutEachInteriorVertexAtItsNeighboursBarycentre) {
+  // (3.1) with lambda = 1 / |N_v| in the parameter domain.
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 3;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  for (Vertex v : r.mesh.vertices()) {
+    if (r.mesh.is_border(v)) continue;
+    Vec2 sum = Vec2::Zero();
+    int n = 0;
+    for (Vertex w : CGAL::vertices_around_target(r.mesh.halfedge(v), r.mesh)) {
+      sum += r.uv[w.idx()];
+      ++n;
+    }
+    EXPECT_LE((sum / n - r.uv[v.idx()]).norm(), 1e-9) << "vertex " << v.idx();
+  }
+}
+
+// Arc-length position along the input's loop of the point of the loop nearest to p.
+double arc_position(const BoundaryLoop& loop, const SurfaceMesh& m, const Vec3& p) {
+  double best = std::numeric_limits<double>::infinity(), at = 0.0, run = 0.0;
+  for (std::size_t i = 0; i < loop.vertices.size(); ++i) {
+    const Point3& qa = m.point(loop.vertices[i]);
+    const Point3& qb = m.point(loop.vertices[(i + 1) % loop.vertices.size()]);
+    const Vec3 a(qa.x(), qa.y(), qa.z()), b(qb.x(), qb.y(), qb.z());
+    const double len = (b - a).norm();
+    const double s = std::clamp((p - a).dot(b - a) / std::max(len * len, 1e-300), 0.0, 1.0);
+    const double d = (a + s * (b - a) - p).norm();
+    if (d < best) {
+      best = d;
+      at = run + s * len;
+    }
+    run += len;
+  }
+  return at;
+}
+
+TEST(RemeshSubdivision, NewBoundaryVerticesAreHalfWayAlongTheBoundary) {
+  // Spatial: the six hexagon vertices are evenly spaced along dT and every boundary edge is
+  // halved J times along dT, so consecutive boundary vertices of T^J are L / (6 2^J) apart in arc
+  // length of the input's boundary.
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 2;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  const auto loops = boundary_loops(r.mesh);
+  ASSERT_EQ(loops.size(), 1u);
+  ASSERT_EQ(loops[0].vertices.size(), 24u);
+  const BoundaryLoop in = boundary_loops(input)[0];
+  for (std::size_t i = 0; i < 24; ++i) {
+    const Point3& a = r.mesh.point(loops[0].vertices[i]);
+    const Point3& b = r.mesh.point(loops[0].vertices[(i + 1) % 24]);
+    double d = arc_position(in, input, Vec3(b.x(), b.y(), b.z())) -
+               arc_position(in, input, Vec3(a.x(), a.y(), a.z()));
+    if (d < 0.0) d += in.length;
+    EXPECT_NEAR(d, in.length / 24.0, 1e-9 * in.length) << "edge " << i;
+  }
+}
+
+TEST(RemeshSubdivision, DelaunayBaseOnEveryDiscMesh) {
+  for (const char* name : {"lion-head.off", "mushroom.off", "three_peaks.off"}) {
+    SCOPED_TRACE(name);
+    const SurfaceMesh input = load_mesh(name);
+    SubdivisionRemeshOptions o;
+    o.levels = 2;
+    o.boundary = BoundaryMap::square;
+    const SubdivisionRemesh r = remesh_subdivision(input, o);
+    EXPECT_EQ(r.base, RemeshBase::delaunay);
+    int corners = 0;
+    for (int v : r.base_input_vertex) corners += v >= 0;
+    EXPECT_EQ(corners, o.corners);
+    expect_subdivision_connectivity(r);
+    expect_same_topology(input, r.mesh);
+    expect_on_surface(input, r.mesh);
+    expect_boundary_on_input_boundary(input, r.mesh);
+  }
+}
+
+TEST(RemeshSubdivision, SingleTriangleBaseGivesFourToTheJFaces) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 3;
+  o.base = RemeshBase::triangle;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  EXPECT_EQ(r.mesh.number_of_faces(), 64u);
+  expect_subdivision_connectivity(r);
+  expect_on_surface(input, r.mesh);
+}
+
+TEST(RemeshSubdivision, AreaWeightsConvergeAndEvenOutTheTriangleSizes) {
+  // The thesis's finding (Fig. 3.14 / 3.15): area weights give a narrower relative-size
+  // histogram (log-size standard deviation), uniform weights a narrower shape histogram (mean E_2;
+  // on nefertiti the standard deviation of E_2 is the smaller one with area weights).
+  for (const char* name : {"nefertiti.off", "lion-head.off"}) {
+    SCOPED_TRACE(name);
+    const SurfaceMesh input = load_mesh(name);
+    SubdivisionRemeshOptions o;
+    o.levels = 4;
+    const SubdivisionRemesh uniform = remesh_subdivision(input, o);
+    o.weights = RemeshWeights::area;
+    const SubdivisionRemesh area = remesh_subdivision(input, o);
+    EXPECT_TRUE(area.converged);
+    EXPECT_GT(area.iterations, 1);
+    const RemeshQuality qu = measure_remesh_quality(input, uniform.mesh);
+    const RemeshQuality qa = measure_remesh_quality(input, area.mesh);
+    EXPECT_LT(qa.relative_size_spread, qu.relative_size_spread);
+    // The shape histogram starts at E_2 = 2 (equilateral); its width is the mean excess over 2.
+    EXPECT_LT(qu.shape_mean, qa.shape_mean);
+    expect_on_surface(input, area.mesh);
+  }
+}
+
+TEST(RemeshSubdivision, PlanarEqualsSpatialForAPlanarMeshMappedByProjection) {
+  // With phi a rigid motion (project boundary, shape-preserving weights reproduce a planar mesh,
+  // Thm. 1.7) lengths, angles and areas agree in S and T, so both variants give the same remesh.
+  const PlanarMesh grid = jittered_square(12, 7);
+  const SurfaceMesh input = make_mesh(rotated_into_3d(grid.points), grid.triangles);
+  SubdivisionRemeshOptions o;
+  o.levels = 3;
+  o.boundary = BoundaryMap::project;
+  o.base = RemeshBase::hexagon;  // the Delaunay mesher's Steiner points on a square's
+                                 // cocircular corners depend on the last bit of the input
+  o.weights = RemeshWeights::area;
+  o.space = RemeshSpace::planar;
+  const SubdivisionRemesh planar = remesh_subdivision(input, o);
+  o.space = RemeshSpace::spatial;
+  const SubdivisionRemesh spatial = remesh_subdivision(input, o);
+  ASSERT_EQ(planar.mesh.number_of_vertices(), spatial.mesh.number_of_vertices());
+  double worst = 0.0;
+  for (Vertex v : planar.mesh.vertices())
+    worst = std::max(
+        worst, std::sqrt(CGAL::squared_distance(planar.mesh.point(v), spatial.mesh.point(v))));
+  EXPECT_LE(worst, 1e-8 * diagonal(input));
+  expect_on_surface(input, spatial.mesh);
+}
+
+TEST(RemeshSubdivision, ClosedAndHigherGenusMeshesGoThroughTheAtlas) {
+  for (const char* name : {"eight.off", "sphere966.off", "head.off"}) {
+    SCOPED_TRACE(name);
+    const SurfaceMesh input = load_mesh(name);
+    SubdivisionRemeshOptions o;
+    o.levels = 2;
+    o.atlas_base_faces = 60;
+    const SubdivisionRemesh r = remesh_subdivision(input, o);
+    EXPECT_EQ(r.base, RemeshBase::atlas);
+    EXPECT_TRUE(r.uv.empty());
+    expect_subdivision_connectivity(r);
+    expect_nested_levels(r);
+    expect_same_topology(input, r.mesh);  // one manifold: no cracks along the base edges
+    expect_on_surface(input, r.mesh);
+    for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
+      EXPECT_EQ(r.mesh.point(Vertex(i)), input.point(Vertex(r.base_input_vertex[i])));
+  }
+}
+
+TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {
+  const SurfaceMesh input = load_mesh("nefertiti.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 12;  // 6 * 4^12 = 100M faces
+  o.max_memory_bytes = 4e9;
+  EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
+  o.levels = 13;
+  EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
+  o.levels = -1;
+  EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
+  EXPECT_GT(remesh_memory_estimate(1e8), 4e9);
+}
+
+TEST(RemeshSubdivision, DiscBasesNeedADisc) {
+  const SurfaceMesh closed = load_mesh("sphere966.off");
+  SubdivisionRemeshOptions o;
+  o.base = RemeshBase::hexagon;
+  EXPECT_THROW((void)remesh_subdivision(closed, o), InputError);
+  EXPECT_THROW((void)remesh_subdivision(SurfaceMesh{}, {}), InputError);
+}
+
+TEST(RemeshSubdivision, NamesRoundTrip) {
+  for (RemeshBase b : {RemeshBase::automatic, RemeshBase::hexagon, RemeshBase::triangle,
+                       RemeshBase::delaunay, RemeshBase::atlas})
+    EXPECT_EQ(remesh_base_from_string(to_string(b)), b);
+  EXPECT_THROW((void)remesh_base_from_string("square"), InputError);
+}
+
+}  // namespace
+}  // namespace mercator::testing
