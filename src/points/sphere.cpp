@@ -7,8 +7,6 @@
 
 #include <Eigen/Geometry>
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <unordered_set>
@@ -18,9 +16,6 @@ namespace mercator::points_detail {
 namespace {
 
 using Triangle = std::array<int, 3>;
-
-//! Patches run in parallel from this many points (TBB's start-up costs more on small clouds).
-constexpr int kParallelPoints = 20000;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -159,13 +154,20 @@ SphereTriangulation triangulate_sphere(std::span<const Vec3> points, const Neigh
   const auto members = patch_members(part);
   std::vector<PatchTriangulation> patches(members.size());
   const auto triangulate = [&](int f) {
-    patches[f] =
-        triangulate_disc_patch(points, graph, members[f], part.boundaries[f], options.weights);
+    try {
+      patches[f] =
+          triangulate_disc_patch(points, graph, members[f], part.boundaries[f], options.weights);
+    } catch (const Error& e) {  // e.g. shape-preserving rows on a noisy shell: chord is convex
+      if (options.weights == Weights::chord) throw;
+      patches[f] =
+          triangulate_disc_patch(points, graph, members[f], part.boundaries[f], Weights::chord);
+      out.warnings.push_back("patch " + std::to_string(f) + ": " + e.what() +
+                             "; triangulated with chord weights instead");
+    }
   };
-  if (int(points.size()) >= kParallelPoints)
-    tbb::parallel_for(0, out.patches, triangulate);
-  else
-    for (int f = 0; f < out.patches; ++f) triangulate(f);
+  // one patch after the other: the direct solver is parallel inside, and its supernodal LU is
+  // not safe to run on several threads at once (it crashed on sphere_20k)
+  for (int f = 0; f < out.patches; ++f) triangulate(f);
   out.seconds.patches = seconds_since(clock);
 
   clock = std::chrono::steady_clock::now();

@@ -2,11 +2,16 @@
 // farthest-point base vertices, Dijkstra paths that share only their ends, the partition of the
 // points by growing the paths and regrowing (Fig. 2.9, 2.10): every point exactly once, every
 // patch connected and bounded by its paths; and the base meshes that are refused.
+#include <mercator/core/polygon_soup.hpp>
+#include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/io/point_cloud_io.hpp>
 #include <mercator/points/neighbourhoods.hpp>
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 #include <Eigen/Geometry>
 
 #include <gtest/gtest.h>
@@ -327,6 +332,106 @@ TEST(SpherePartition, RefusesDisconnectedGraphAndMismatchedSizes) {
   EXPECT_THROW((void)partition_sphere(points, graph, {}), InputError);
   const Cloud& c = shared_cloud("kitten.xyz");
   EXPECT_THROW((void)partition_sphere(points, c.graph, {}), InputError);
+}
+
+// ------------------------------------------------------------------ triangulate_sphere
+
+SurfaceMesh as_mesh(const std::vector<Vec3>& points, const std::vector<std::array<int, 3>>& tris) {
+  SurfaceMesh mesh;
+  for (const Vec3& p : points) mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
+  for (const auto& t : tris) mesh.add_face(Vertex(t[0]), Vertex(t[1]), Vertex(t[2]));
+  return mesh;
+}
+
+//! Closed, consistently oriented (outwards), manifold, genus 0, every point used exactly once.
+void expect_closed_sphere(const std::vector<Vec3>& points, const SphereTriangulation& result) {
+  const int n = int(points.size());
+  EXPECT_EQ(int(result.triangles.size()), 2 * n - 4);  // Euler: genus 0, closed
+  PolygonSoup soup;
+  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
+  soup.triangles = result.triangles;
+  const ValidationReport report = validate(soup);
+  EXPECT_EQ(report.non_manifold_edges.count, 0u);
+  EXPECT_EQ(report.non_manifold_vertices.count, 0u);
+  EXPECT_EQ(report.inconsistent_orientation.count, 0u);
+  EXPECT_EQ(report.isolated_vertices.count, 0u);  // every point in a triangle
+  EXPECT_EQ(report.out_of_range_indices.count, 0u);
+  const SurfaceMesh mesh = as_mesh(points, result.triangles);
+  EXPECT_EQ(int(mesh.number_of_faces()), int(result.triangles.size()));  // CGAL took every face
+  EXPECT_TRUE(boundary_loops(mesh).empty());
+  EXPECT_EQ(connected_components(mesh), 1);
+  EXPECT_EQ(genus(mesh), 0);
+  EXPECT_GT(signed_volume(points, result.triangles), 0.0);  // faces outwards
+}
+
+using Tree = CGAL::AABB_tree<
+    CGAL::AABB_traits<Kernel, CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>>>;
+
+//! Largest distance from points sampled on `from` (corners, edge midpoints, centroids) to `to`.
+double one_sided_hausdorff(const SurfaceMesh& from, const SurfaceMesh& to) {
+  Tree tree(faces(to).first, faces(to).second, to);
+  tree.accelerate_distance_queries();
+  double worst = 0.0;
+  for (const Face f : from.faces()) {
+    std::vector<Point3> c;
+    for (const Vertex v : vertices_around_face(from.halfedge(f), from)) c.push_back(from.point(v));
+    const Point3 samples[] = {CGAL::midpoint(c[0], c[1]), CGAL::midpoint(c[1], c[2]),
+                              CGAL::midpoint(c[2], c[0]), CGAL::centroid(c[0], c[1], c[2])};
+    for (const Point3& p : samples)
+      worst = std::max(worst, std::sqrt(CGAL::to_double(tree.squared_distance(p))));
+  }
+  return worst;
+}
+
+class SphereTriangulationOnCloud : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SphereTriangulationOnCloud, ClosedGenusZeroManifoldUsingEveryPointOnce) {
+  const Cloud& c = shared_cloud(GetParam());
+  const SphereTriangulation result = triangulate_sphere(c.points, c.graph, {});
+  EXPECT_EQ(result.patches, 4);
+  EXPECT_EQ(result.base_ids.size(), 4u);
+  expect_closed_sphere(c.points, result);
+}
+
+TEST_P(SphereTriangulationOnCloud, SameSeedSameTrianglesShuffledOrderValid) {
+  const Cloud& c = shared_cloud(GetParam());
+  EXPECT_EQ(triangulate_sphere(c.points, c.graph, {}).triangles,
+            triangulate_sphere(c.points, c.graph, {}).triangles);
+  std::vector<int> order(c.points.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 rng(11);
+  std::shuffle(order.begin(), order.end(), rng);
+  Cloud shuffled;
+  for (int i : order) shuffled.points.push_back(c.points[i]);
+  shuffled.graph = build_neighbourhoods(shuffled.points);
+  expect_closed_sphere(shuffled.points, triangulate_sphere(shuffled.points, shuffled.graph, {}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Clouds, SphereTriangulationOnCloud,
+                         ::testing::Values("sphere_20k.xyz", "fandisk.off"),
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
+                           return name.substr(0, name.find('.'));
+                         });
+
+TEST(SphereTriangulation, FandiskWithinOnePercentOfTheOriginalMesh) {
+  const Cloud& c = shared_cloud("fandisk.off");
+  const SphereTriangulation result = triangulate_sphere(c.points, c.graph, {});
+  EXPECT_EQ(result.triangles.size(), 12946u);  // the thesis's count (Fig. 2.13) = 2V - 4
+  const SurfaceMesh truth = read_mesh(testing::mesh_path("fandisk.off")).mesh;
+  const SurfaceMesh ours = as_mesh(c.points, result.triangles);
+  const double diagonal = bounding_box(truth).diagonal();
+  const double hausdorff =
+      std::max(one_sided_hausdorff(ours, truth), one_sided_hausdorff(truth, ours));
+  EXPECT_LT(hausdorff, 0.01 * diagonal) << hausdorff / diagonal << " of the diagonal";
+}
+
+TEST(SphereTriangulation, OctahedronBaseGivesEightPatchesOfOneSphere) {
+  const Cloud& c = shared_cloud("sphere_20k.xyz");
+  const SphereTriangulation result =
+      triangulate_sphere(c.points, c.graph, octahedron_base(c.points));
+  EXPECT_EQ(result.patches, 8);
+  expect_closed_sphere(c.points, result);
 }
 
 }  // namespace
