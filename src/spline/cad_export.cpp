@@ -17,6 +17,8 @@
 #include <Geom_BSplineSurface.hxx>
 #include <IFSelect_ReturnStatus.hxx>
 #include <IGESControl_Writer.hxx>
+#include <IGESData_IGESWriter.hxx>
+#include <IGESSelect_WorkLibrary.hxx>
 #include <Interface_Static.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
@@ -33,6 +35,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -210,8 +214,10 @@ std::filesystem::path temporary_beside(const std::filesystem::path& path) {
                   " does not exist");
   if (std::filesystem::is_directory(path))
     throw IOError("cannot write " + path.string() + ": it is a folder");
-  return folder / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                   std::to_string(counter++) + path.extension().string());
+  std::ostringstream name;
+  name << '.' << path.filename().string() << ".tmp-" << ::getpid() << '-' << counter++
+       << path.extension().string();
+  return folder / name.str();
 }
 
 //! Runs write(temporary) and renames the temporary over path; removes it on any failure.
@@ -272,8 +278,14 @@ void write_iges(const std::filesystem::path& path, const BSplineSurface& s,
       throw InputError("write_iges: OpenCASCADE could not translate the face to IGES");
     }
     writer.ComputeModel();
+    // IGESControl_Writer::Write with 17 significant digits instead of its default 9 (which
+    // moves a coordinate of 100 by up to 5e-8): the same IGESData_IGESWriter steps it takes
+    IGESData_IGESWriter iges(writer.Model());
+    iges.FloatWriter().SetFormat("%.17G");
+    iges.SendModel(IGESSelect_WorkLibrary::DefineProtocol());
     write_via_temporary(path, [&](const std::filesystem::path& temporary) {
-      return writer.Write(temporary.string().c_str());
+      std::ofstream out(temporary, std::ios::binary);
+      return out && iges.Print(out) && out.flush();
     });
   });
 }

@@ -94,6 +94,20 @@ TEST_P(CadRoundTrip, OpenCascadeReadsBackTheSameSurface) {
   fs::remove_all(dir);
 }
 
+TEST_P(CadRoundTrip, LargeCoordinatesKeepTheirDigits) {
+  // coordinates near 5000: 9 significant digits (IGES's default) would move them by ~5e-6
+  const auto dir = testing::scratch_dir(std::string("cad-digits-") + GetParam().name);
+  auto s = random_surface(9);
+  for (Vec3& c : s.control_points) c = 1000.0 * c + Vec3(5000.0, -5000.0, 5000.0);
+  const fs::path file = dir / (std::string("big") + GetParam().extension);
+  GetParam().write(file, s, {});
+  const auto uv = random_parameters(s, 50, 10);
+  const auto back = read_cad_back(file, uv);
+  for (std::size_t k = 0; k < uv.size(); ++k)
+    EXPECT_LT((back.points[k] - evaluate(s, uv[k].x(), uv[k].y())).norm(), 1e-9) << k;
+  fs::remove_all(dir);
+}
+
 TEST_P(CadRoundTrip, TrimmedFaceIsValidAndBoundedByTheLoop) {
   const auto dir = testing::scratch_dir(std::string("cad-trim-") + GetParam().name);
   const auto s = random_surface(3);
