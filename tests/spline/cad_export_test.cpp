@@ -145,6 +145,23 @@ TEST_P(CadRoundTrip, TrimmedFaceIsValidAndBoundedByTheLoop) {
   fs::remove_all(dir);
 }
 
+TEST_P(CadRoundTrip, LoopTouchingTheDomainBoxIsValid) {
+  // a fit's domain is the bounding box of its parameters, so the boundary's image touches it
+  const auto dir = testing::scratch_dir(std::string("cad-touch-") + GetParam().name);
+  const auto s = random_surface(11);
+  const double u0 = s.u_min(), u1 = s.u_max(), v0 = s.v_min(), v1 = s.v_max();
+  const double um = 0.5 * (u0 + u1), vm = 0.5 * (v0 + v1);
+  const std::vector<Vec2> diamond = {{um, v0}, {u1, vm}, {um, v1}, {u0, vm}, {u0, v0 + 0.1}};
+  EXPECT_TRUE(spline_detail::exported_face_is_valid(s, diamond));
+  const fs::path file = dir / (std::string("touch") + GetParam().extension);
+  GetParam().write(file, s, {diamond});
+  const std::vector<Vec2> uv = {{um, vm}, {u1 - 0.05, v1 - 0.05}};
+  const auto back = read_cad_back(file, uv);
+  EXPECT_TRUE(back.valid);
+  EXPECT_EQ(back.inside, (std::vector<int>{1, 0}));
+  fs::remove_all(dir);
+}
+
 TEST_P(CadRoundTrip, WritesNothingToStandardOutput) {
   const auto dir = testing::scratch_dir(std::string("cad-quiet-") + GetParam().name);
   ::testing::internal::CaptureStdout();
