@@ -208,7 +208,8 @@ int separate_coinciding(std::vector<Vec2>& uv, const FlatMesh& mesh,
 // Constrained Delaunay triangulation of the parameter points with the boundary loop as
 // constraints; the faces inside the loop, counter-clockwise, as local ids.
 std::vector<std::array<int, 3>> delaunay_inside(const std::vector<Vec2>& uv,
-                                                std::span<const int> loop_local, int& unused) {
+                                                std::span<const int> loop_local,
+                                                std::vector<int>& unused) {
   const int n = static_cast<int>(uv.size());
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -266,7 +267,9 @@ std::vector<std::array<int, 3>> delaunay_inside(const std::vector<Vec2>& uv,
     for (const int v : t) used[v] = 1;
     faces.push_back(t);
   }
-  unused = static_cast<int>(std::count(used.begin(), used.end(), 0));
+  unused.clear();
+  for (int v = 0; v < n; ++v)
+    if (!used[v]) unused.push_back(v);
   return faces;
 }
 
@@ -318,12 +321,32 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
 
   result.seconds_parameterize = seconds_since(t_start);
   const auto t_delaunay = std::chrono::steady_clock::now();
-  int unused = 0;
+  // A point left out of the constrained triangulation (outside the loop, or on another point):
+  // moved to the mean of its neighbours' parameter points, 1e-3 of the way to the domain's
+  // centre, at most three times; then reported.
+  Vec2 centre = Vec2::Zero();
+  for (const Vec2& q : border.uv) centre += q / static_cast<double>(border.uv.size());
+  std::vector<int> unused;
   auto faces = delaunay_inside(result.uv, border.vertices, unused);
-  if (unused > 0)
-    throw TopologyError(std::to_string(unused) +
-                        " parameter points fall outside the mapped boundary; use the circle or "
-                        "square boundary map (convex) instead of project");
+  int repaired = 0;
+  for (int attempt = 0; attempt < 3 && !unused.empty(); ++attempt) {
+    for (const int v : unused) {
+      Vec2 mean = Vec2::Zero();
+      for (const int w : rows[v]) mean += result.uv[w] / static_cast<double>(rows[v].size());
+      result.uv[v] = (1.0 - 1e-3) * mean + 1e-3 * centre;
+    }
+    repaired += static_cast<int>(unused.size());
+    faces = delaunay_inside(result.uv, border.vertices, unused);
+  }
+  if (!unused.empty())
+    throw TopologyError(std::to_string(unused.size()) + " parameter points (e.g. point " +
+                        std::to_string(p.global[unused[0]]) +
+                        ") fall outside the mapped boundary; use convex weights (chord, "
+                        "shape-preserving) and a convex boundary map (circle, square)");
+  if (repaired > 0)
+    result.warnings.push_back(std::to_string(repaired) +
+                              " parameter points outside the boundary or on another point were "
+                              "moved to their neighbours' mean");
   result.triangles.reserve(faces.size());
   for (const auto& t : faces)
     result.triangles.push_back({p.global[t[0]], p.global[t[1]], p.global[t[2]]});

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <string>
 
@@ -240,6 +241,46 @@ DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
   result.ids.reserve(result.offsets[n]);
   for (const auto& r : rings) result.ids.insert(result.ids.end(), r.begin(), r.end());
   return result;
+}
+
+std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                          double min_gap) {
+  const int n = graph.size();
+  if (static_cast<int>(points.size()) != n)
+    throw InputError("boundary_points: " + std::to_string(points.size()) +
+                     " points but a graph of " + std::to_string(n) + "; build it on these points");
+  std::vector<std::uint8_t> boundary(n, 0);
+  struct Scratch {
+    std::vector<Vec3> local;
+    std::vector<double> angles;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    auto& s = scratch.local();
+    for (int v = range.begin(); v < range.end(); ++v) {
+      const auto nv = graph.of(v);
+      if (nv.size() < 3) {
+        boundary[v] = 1;
+        continue;
+      }
+      s.local.assign(1, points[v]);
+      for (const int w : nv) s.local.push_back(points[w]);
+      const LeastSquaresPlane plane = fit_plane(s.local);
+      const Vec2 centre = plane.project(points[v]);
+      s.angles.clear();
+      for (const int w : nv) {
+        const Vec2 d = plane.project(points[w]) - centre;
+        if (d.squaredNorm() > 0.0) s.angles.push_back(std::atan2(d.y(), d.x()));
+      }
+      std::sort(s.angles.begin(), s.angles.end());
+      double gap = s.angles.empty() ? 2.0 * std::numbers::pi
+                                    : s.angles.front() + 2.0 * std::numbers::pi - s.angles.back();
+      for (std::size_t i = 1; i < s.angles.size(); ++i)
+        gap = std::max(gap, s.angles[i] - s.angles[i - 1]);
+      boundary[v] = gap >= min_gap ? 1 : 0;
+    }
+  });
+  return boundary;
 }
 
 }  // namespace mercator

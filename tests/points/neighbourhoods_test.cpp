@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -211,6 +212,32 @@ TEST(DelaunayNeighbourhoods, CornersOfAPlanarGridAreOnTheirLocalHullInteriorPoin
         EXPECT_EQ(d.open[v], 0) << i << "," << j;
       }
     }
+}
+
+TEST(BoundaryPoints, TheRimOfAJitteredGridAndNothingInside) {
+  // jitter of 0.3 spacing pushes rim points inside their neighbours' hull; the 0.7 pi gap
+  // still finds nearly every rim point (more than the hull test), and no point two rows inside
+  const auto p = jittered_plane(12, 6);
+  const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::knn, 10, 0.0});
+  const auto b = boundary_points(p, g);
+  const auto hull_only = boundary_points(p, g, std::numbers::pi);
+  int found = 0, found_by_hull = 0;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j) {
+      const int v = 12 * i + j;
+      const bool rim = i == 0 || j == 0 || i == 11 || j == 11;
+      const bool deep = i >= 2 && j >= 2 && i <= 9 && j <= 9;
+      if (rim) {
+        found += b[v];
+        found_by_hull += hull_only[v];
+      }
+      if (deep) {
+        EXPECT_EQ(b[v], 0) << i << "," << j;
+      }
+      EXPECT_LE(hull_only[v], b[v]);
+    }
+  EXPECT_GE(found, 40);  // of 44 rim points
+  EXPECT_LT(found_by_hull, found);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <mercator/core/surface_mesh.hpp>
 
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -68,5 +69,15 @@ struct DelaunayNeighbourhoods {
 //! v' become lines, so an empty circle through v' and w' is a supporting line of the hull.)
 [[nodiscard]] DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
                                                              const Neighbourhoods& graph);
+
+//! Boundary points by Floater-Reimers (thesis 2.2.2): v is a boundary point when v' lies on the
+//! hull of its projected neighbourhood, i.e. the largest angle between consecutive neighbours
+//! around v' is pi or more. Sampling jitter pushes many true boundary points slightly inside
+//! their neighbours' hull, so the test here takes the largest angular gap of all neighbours in E
+//! around v' (in their least-squares plane) against `min_gap` (default 0.7 pi; pi is the plain
+//! hull test).
+[[nodiscard]] std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points,
+                                                        const Neighbourhoods& graph,
+                                                        double min_gap = 0.7 * std::numbers::pi);
 
 }  // namespace mercator

@@ -1,0 +1,100 @@
+//! \file triangulate.hpp
+//! Triangulating an unorganized point cloud by meshless parameterization (thesis 2.2): a
+//! triangulation whose vertices are exactly the (merged) input points.
+#pragma once
+
+#include <mercator/core/surface_mesh.hpp>
+#include <mercator/optimize/edge_swap.hpp>
+#include <mercator/param/boundary.hpp>
+#include <mercator/param/weights.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mercator {
+
+enum class CloudTopology {
+  automatic,  //!< disc if Floater-Reimers boundary points form a loop, else sphere
+  disc,       //!< thesis 2.2.2: one boundary loop
+  sphere,     //!< thesis 2.2.3: closed, genus 0
+};
+
+[[nodiscard]] std::string to_string(CloudTopology t);
+//! \throw InputError listing the valid names.
+[[nodiscard]] CloudTopology cloud_topology_from_string(const std::string& name);
+
+struct TriangulateOptions {
+  NeighbourhoodOptions neighbourhoods{};  //!< default: automatic (k = 10 nearest)
+  CloudTopology topology = CloudTopology::automatic;
+  //! Weights of (1.15) over the neighbourhoods: uniform / centripetal / chord over E, harmonic /
+  //! shape_preserving / mean_value over the ordered Delaunay neighbourhoods (thesis 2.2.2).
+  Weights weights = Weights::shape_preserving;
+  //! disc: the boundary map of param (circle, circle_uniform, square, rectangle: corners by arc
+  //! length; project: the boundary's least-squares plane, non-convex boundaries allowed).
+  BoundaryMap boundary = BoundaryMap::circle;
+  //! sphere: base vertices as input point ids (four: a tetrahedron), empty: automatic.
+  std::vector<int> base_ids{};
+  //! sphere: a closed base mesh over input point ids; empty: the tetrahedron on base_ids.
+  std::vector<std::array<int, 3>> base_triangles{};
+  //! Edge swaps after the triangulation (thesis 2.3, optimize_edge_swaps); nullopt: none.
+  std::optional<SmoothnessFunctional> optimize = SmoothnessFunctional::mean_curvature_l1;
+  std::uint64_t seed = 1;  //!< for the automatic base vertices
+  //! Optional progress: stage name and the fraction of the work done (0..1).
+  std::function<void(const std::string& stage, double fraction)> progress{};
+};
+
+struct TriangulateSeconds {
+  double merge = 0.0;           //!< duplicate points
+  double neighbourhoods = 0.0;  //!< kNN / ball and E
+  double boundary = 0.0;        //!< Floater-Reimers boundary points and their order
+  double parameterize = 0.0;    //!< weights and the sparse solve (1.15)
+  double delaunay = 0.0;        //!< 2D Delaunay of the parameter points, lifted
+  double sphere = 0.0;          //!< sphere: paths, partition and patches (all of it)
+  double mesh = 0.0;            //!< building the SurfaceMesh
+  double optimize = 0.0;        //!< edge swaps (thesis 2.3)
+  double total = 0.0;
+};
+
+struct PointTriangulation {
+  //! Vertex i is merged point i (first occurrence order); every one is used, manifold,
+  //! consistently oriented.
+  SurfaceMesh mesh;
+  CloudTopology topology = CloudTopology::disc;  //!< what was used (never automatic)
+  NeighbourhoodKind neighbourhood_kind = NeighbourhoodKind::knn;  //!< what was used
+  int k = 0;                                                      //!< knn: the k used
+  double radius = 0.0;                                            //!< ball: the radius used
+  int input_points = 0;
+  int merged_points = 0;             //!< input points merged into an earlier duplicate
+  std::vector<int> vertex_of_point;  //!< input point id -> mesh vertex id
+  std::vector<Vec2> uv;         //!< disc: the parameter point of each mesh vertex; sphere: empty
+  int boundary_points = 0;      //!< disc: points on the ordered boundary loop
+  int boundary_candidates = 0;  //!< Floater-Reimers boundary points found
+  int patches = 1;
+  std::vector<int> base_ids;  //!< sphere: the base vertices used (mesh vertex ids)
+  EdgeSwapResult swaps;       //!< the optimization's functional before / after and swaps (if run)
+  TriangulateSeconds seconds;
+  std::vector<std::string> warnings;
+};
+
+//! Triangulates the points (thesis 2.2): duplicates within 1e-12 of the bounding box diagonal
+//! merged (a warning gives the count), neighbourhoods and E (2.2.1), then
+//! - disc (2.2.2): boundary points by Floater-Reimers (v' on the hull of its local Delaunay
+//!   triangulation), their largest connected set in E ordered by a dividing plane and the
+//!   univariate meshless parameterization of each half, mapped by `boundary`; the interior by
+//!   (1.15) with `weights`; the constrained 2D Delaunay triangulation of the parameter points,
+//!   lifted to the points;
+//! - sphere (2.2.3): the partition over a base mesh, each patch as a disc (points_detail).
+//! \throw InputError on fewer than 4 points, non-finite coordinates, bad options, or a
+//!        disconnected connectivity graph (the message gives the number of components and the
+//!        fix: larger k or radius); TopologyError when the boundary cannot be found or ordered;
+//!        SolverError when the sparse system fails.
+[[nodiscard]] PointTriangulation triangulate_points(std::span<const Vec3> points,
+                                                    const TriangulateOptions& options = {});
+
+}  // namespace mercator

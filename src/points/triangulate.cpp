@@ -1,0 +1,402 @@
+// Triangulating point clouds by meshless parameterization (thesis 2.2): duplicates, E, the
+// disc's boundary (Floater-Reimers, dividing plane, univariate parameterization), the patch.
+#include <mercator/error.hpp>
+#include <mercator/numerics/linear_solver.hpp>
+#include <mercator/points/triangulate.hpp>
+
+#include "points/detail/disc_patch.hpp"
+#include "points/detail/kd_tree.hpp"
+#include "points/detail/sphere.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+namespace mercator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct Merged {
+  std::vector<Vec3> points;
+  std::vector<int> vertex_of_point;
+  int merged = 0;
+};
+
+// Points within 1e-12 of the bounding box diagonal of an earlier point join it.
+Merged merge_duplicates(std::span<const Vec3> input) {
+  Merged m;
+  Vec3 lo = input[0], hi = input[0];
+  for (const Vec3& p : input) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double tolerance = 1e-12 * (hi - lo).norm();
+  const points_detail::KdTree tree(input);
+  m.vertex_of_point.assign(input.size(), -1);
+  std::vector<std::pair<std::uint32_t, double>> hits;
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    if (m.vertex_of_point[i] >= 0) continue;
+    const int id = static_cast<int>(m.points.size());
+    m.vertex_of_point[i] = id;
+    m.points.push_back(input[i]);
+    tree.within(input[i], tolerance * tolerance, hits);
+    for (const auto& [j, d2] : hits)
+      if (m.vertex_of_point[j] < 0) {
+        m.vertex_of_point[j] = id;
+        ++m.merged;
+      }
+  }
+  return m;
+}
+
+// The largest set of Floater-Reimers boundary points that is connected in E.
+std::vector<int> largest_boundary_set(const Neighbourhoods& graph,
+                                      const std::vector<std::uint8_t>& open) {
+  const int n = graph.size();
+  std::vector<int> component(n, -1), best, current, stack;
+  for (int s = 0; s < n; ++s) {
+    if (!open[s] || component[s] >= 0) continue;
+    current.clear();
+    stack.assign(1, s);
+    component[s] = s;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      current.push_back(v);
+      for (const int w : graph.of(v))
+        if (open[w] && component[w] < 0) {
+          component[w] = s;
+          stack.push_back(w);
+        }
+    }
+    if (current.size() > best.size()) best = current;
+  }
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
+// Univariate meshless parameterization (thesis 2.2.2) of the points `half` between its ends a
+// (lambda 0) and b (lambda 1): chord-length weights over E restricted to the half. The points
+// without a path in that graph to a or b are left out. Returns the half's points by lambda.
+std::vector<int> order_half(std::span<const Vec3> points, const Neighbourhoods& graph,
+                            const std::vector<int>& half, int a, int b) {
+  std::vector<int> local_of_sorted(half.size());
+  auto local = [&](int g) {
+    const auto it = std::lower_bound(half.begin(), half.end(), g);
+    return it != half.end() && *it == g ? static_cast<int>(it - half.begin()) : -1;
+  };
+  const int n = static_cast<int>(half.size());
+  std::vector<std::uint8_t> reached(n, 0);
+  std::vector<int> stack{local(a), local(b)};
+  reached[stack[0]] = reached[stack[1]] = 1;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (const int w : graph.of(half[v]))
+      if (const int l = local(w); l >= 0 && !reached[l]) {
+        reached[l] = 1;
+        stack.push_back(l);
+      }
+  }
+  std::vector<int> free_index(n, -1), free_ids;
+  for (int v = 0; v < n; ++v)
+    if (reached[v] && half[v] != a && half[v] != b) {
+      free_index[v] = static_cast<int>(free_ids.size());
+      free_ids.push_back(v);
+    }
+  const int m = static_cast<int>(free_ids.size());
+  std::vector<double> lambda(n, 0.0);
+  lambda[local(b)] = 1.0;
+  if (m > 0) {
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 1);
+    for (int r = 0; r < m; ++r) {
+      const int v = free_ids[r];
+      double diag = 0.0;
+      for (const int w : graph.of(half[v])) {
+        const int l = local(w);
+        if (l < 0 || !reached[l]) continue;
+        const double c = 1.0 / std::max((points[w] - points[half[v]]).norm(), 1e-300);
+        diag += c;
+        if (free_index[l] >= 0)
+          entries.emplace_back(r, free_index[l], -c);
+        else
+          rhs(r, 0) += c * lambda[l];
+      }
+      entries.emplace_back(r, r, diag);
+    }
+    SparseMatrix A(m, m);
+    A.setFromTriplets(entries.begin(), entries.end());
+    SolverOptions solver;
+    solver.symmetric = true;
+    const LinearSolveResult x = solve_linear(A, rhs, solver);
+    for (int r = 0; r < m; ++r) lambda[free_ids[r]] = x.x(r, 0);
+  }
+  std::vector<int> order;
+  for (int v = 0; v < n; ++v)
+    if (reached[v] && half[v] != a && half[v] != b) order.push_back(v);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return lambda[x] < lambda[y]; });
+  for (int& v : order) v = half[v];
+  return order;
+}
+
+// Orders the boundary points: the dividing plane through their centroid, spanned by the normal
+// and the minor axis of their least-squares plane, splits them into two halves; the ends a and b
+// (in both halves) are where the plane meets the boundary: of the points within `band` of the
+// plane, the extremes along the major axis (the nearest points to the plane if none is that
+// close). Each half is ordered by the univariate parameterization; the loop runs a, the first
+// half, b, the second half backwards.
+std::vector<int> order_boundary(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                const std::vector<int>& boundary) {
+  std::vector<Vec3> pts;
+  for (const int v : boundary) pts.push_back(points[v]);
+  const LeastSquaresPlane plane = fit_plane(pts);
+  double band = 0.0;  // twice the mean distance to the nearest boundary neighbour in E
+  for (const int v : boundary) {
+    double nearest = 0.0;
+    for (const int w : graph.of(v)) {
+      const double d = (points[w] - points[v]).norm();
+      if (nearest == 0.0 || d < nearest) nearest = d;
+    }
+    band += 2.0 * nearest / static_cast<double>(boundary.size());
+  }
+  auto end_point = [&](double side) {
+    int best = -1, nearest = -1;
+    double best_s = 0.0, nearest_t = 1e300;
+    for (const int v : boundary) {
+      const Vec2 st = plane.project(points[v]);
+      if (side * st.x() <= 0.0) continue;
+      if (std::abs(st.y()) < nearest_t) nearest_t = std::abs(st.y()), nearest = v;
+      if (std::abs(st.y()) <= band && (best < 0 || side * st.x() > best_s))
+        best_s = side * st.x(), best = v;
+    }
+    return best >= 0 ? best : nearest;
+  };
+  const int a = end_point(-1.0), b = end_point(1.0);
+  if (a < 0 || b < 0 || a == b)
+    throw TopologyError(
+        "the boundary points cannot be split by a dividing plane; give "
+        "--topology sphere or larger --neighbours");
+  std::vector<int> upper, lower;
+  for (const int v : boundary) {
+    const double t = plane.project(points[v]).y();
+    if (v == a || v == b || t >= 0.0) upper.push_back(v);
+    if (v == a || v == b || t < 0.0) lower.push_back(v);
+  }
+  std::vector<int> loop{a};
+  for (const int v : order_half(points, graph, upper, a, b)) loop.push_back(v);
+  loop.push_back(b);
+  const auto back = order_half(points, graph, lower, a, b);
+  loop.insert(loop.end(), back.rbegin(), back.rend());
+  return loop;
+}
+
+// The boundary set makes a disc when it has at least max(8, sqrt(n) / 4) points and a quarter of
+// them (at least 4) pass the strict Floater-Reimers test (v' on its local hull): a closed cloud
+// has only small sets, or rings of unevenly sampled points that are inside their local hull
+// (measured: sphere966 34 points, none on the hull; lion-head 41, 24 on the hull).
+bool looks_like_disc(std::span<const Vec3> points, const Neighbourhoods& graph,
+                     const std::vector<int>& set) {
+  const double n = static_cast<double>(points.size());
+  if (static_cast<double>(set.size()) < std::max(8.0, 0.25 * std::sqrt(n))) return false;
+  const std::vector<std::uint8_t> hull = boundary_points(points, graph, std::numbers::pi);
+  std::size_t on_hull = 0;
+  for (const int v : set) on_hull += hull[v];
+  return on_hull >= std::max<std::size_t>(4, set.size() / 4);
+}
+
+int folded_edges(const SurfaceMesh& mesh) {
+  int folds = 0;
+  auto normal = [&](Face f) {
+    const Halfedge h = mesh.halfedge(f);
+    const Point3& p0 = mesh.point(mesh.source(h));
+    const Point3& p1 = mesh.point(mesh.target(h));
+    const Point3& p2 = mesh.point(mesh.target(mesh.next(h)));
+    const Vec3 a(p1.x() - p0.x(), p1.y() - p0.y(), p1.z() - p0.z());
+    const Vec3 b(p2.x() - p0.x(), p2.y() - p0.y(), p2.z() - p0.z());
+    return a.cross(b).normalized();
+  };
+  for (const Edge e : mesh.edges()) {
+    if (mesh.is_border(e)) continue;
+    const Halfedge h = mesh.halfedge(e);
+    if (normal(mesh.face(h)).dot(normal(mesh.face(mesh.opposite(h)))) < -0.5) ++folds;
+  }
+  return folds;
+}
+
+// Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points.
+std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
+                                               const Neighbourhoods& graph,
+                                               const std::vector<int>& boundary,
+                                               const TriangulateOptions& options,
+                                               PointTriangulation& result) {
+  const auto t = Clock::now();
+  if (boundary.size() < 3)
+    throw TopologyError("found " + std::to_string(boundary.size()) +
+                        " boundary points (Floater-Reimers); the cloud looks closed: use "
+                        "--topology sphere");
+  const std::vector<int> loop = order_boundary(points, graph, boundary);
+  result.boundary_points = static_cast<int>(loop.size());
+  if (loop.size() < boundary.size())
+    result.warnings.push_back(std::to_string(boundary.size() - loop.size()) +
+                              " boundary candidates off the ordered loop were kept as interior "
+                              "points");
+  result.seconds.boundary += seconds_since(t);
+
+  std::vector<int> all(points.size());
+  std::iota(all.begin(), all.end(), 0);
+  BoundaryOptions boundary_map;
+  boundary_map.map = options.boundary;
+  const points_detail::PatchTriangulation patch = points_detail::triangulate_disc_patch(
+      points, graph, all, loop, options.weights, boundary_map);
+  result.seconds.parameterize = patch.seconds_parameterize;
+  result.seconds.delaunay = patch.seconds_delaunay;
+  for (const auto& w : patch.warnings) result.warnings.push_back(w);
+  result.uv = patch.uv;  // patch = all points in order
+  return patch.triangles;
+}
+
+// Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere).
+std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
+                                                 const Neighbourhoods& graph,
+                                                 const TriangulateOptions& options,
+                                                 PointTriangulation& result) {
+  const auto t = Clock::now();
+  points_detail::SphereOptions o;
+  auto merged_id = [&](int input_id) {
+    if (input_id < 0 || input_id >= result.input_points)
+      throw InputError("base point id " + std::to_string(input_id) + " is out of range (0.." +
+                       std::to_string(result.input_points - 1) + ")");
+    return result.vertex_of_point[input_id];
+  };
+  for (const int id : options.base_ids) o.base_ids.push_back(merged_id(id));
+  for (const auto& f : options.base_triangles)
+    o.base_triangles.push_back({merged_id(f[0]), merged_id(f[1]), merged_id(f[2])});
+  o.weights = options.weights;
+  o.seed = options.seed;
+  points_detail::SphereTriangulation sphere = points_detail::triangulate_sphere(points, graph, o);
+  result.base_ids = sphere.base_ids;
+  result.patches = sphere.patches;
+  for (const auto& w : sphere.warnings) result.warnings.push_back(w);
+  result.seconds.sphere = seconds_since(t);
+  return std::move(sphere.triangles);
+}
+
+}  // namespace
+
+std::string to_string(CloudTopology t) {
+  switch (t) {
+    case CloudTopology::automatic:
+      return "auto";
+    case CloudTopology::disc:
+      return "disc";
+    case CloudTopology::sphere:
+      return "sphere";
+  }
+  return "auto";
+}
+
+CloudTopology cloud_topology_from_string(const std::string& name) {
+  for (const auto t : {CloudTopology::automatic, CloudTopology::disc, CloudTopology::sphere})
+    if (name == to_string(t)) return t;
+  throw InputError("unknown topology '" + name + "'; use disc, sphere or auto");
+}
+
+PointTriangulation triangulate_points(std::span<const Vec3> input,
+                                      const TriangulateOptions& options) {
+  const auto t_start = Clock::now();
+  auto report = [&](const std::string& stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  if (input.size() < 4)
+    throw InputError("a point cloud needs at least 4 points, got " + std::to_string(input.size()));
+  for (std::size_t i = 0; i < input.size(); ++i)
+    if (!input[i].allFinite())
+      throw InputError("point " + std::to_string(i) +
+                       " has a non-finite coordinate; remove it from the cloud");
+  PointTriangulation result;
+  result.input_points = static_cast<int>(input.size());
+
+  auto t = Clock::now();
+  Merged merged = merge_duplicates(input);
+  result.merged_points = merged.merged;
+  result.vertex_of_point = std::move(merged.vertex_of_point);
+  if (merged.merged > 0)
+    result.warnings.push_back(std::to_string(merged.merged) +
+                              " duplicate points (within 1e-12 of the bounding box diagonal) "
+                              "were merged");
+  const std::span<const Vec3> points(merged.points);
+  if (points.size() < 4)
+    throw InputError("the cloud has " + std::to_string(points.size()) +
+                     " distinct points; at least 4 are needed");
+  result.seconds.merge = seconds_since(t);
+  report("neighbourhoods", 0.05);
+
+  t = Clock::now();
+  const Neighbourhoods graph = build_neighbourhoods(points, options.neighbourhoods);
+  result.neighbourhood_kind = graph.kind;
+  result.k = graph.k;
+  result.radius = graph.radius;
+  int components = 0;
+  (void)graph_components(graph, &components);
+  if (components > 1)
+    throw InputError("the connectivity graph of the points has " + std::to_string(components) +
+                     " components; use larger neighbourhoods (a larger k or radius)");
+  result.seconds.neighbourhoods = seconds_since(t);
+  report("boundary", 0.2);
+
+  t = Clock::now();
+  const std::vector<std::uint8_t> candidates = boundary_points(points, graph);
+  const std::vector<int> boundary = largest_boundary_set(graph, candidates);
+  result.boundary_candidates =
+      static_cast<int>(std::count(candidates.begin(), candidates.end(), 1));
+  CloudTopology topology = options.topology;
+  if (topology == CloudTopology::automatic)
+    topology =
+        looks_like_disc(points, graph, boundary) ? CloudTopology::disc : CloudTopology::sphere;
+  result.topology = topology;
+  result.seconds.boundary = seconds_since(t);
+  const std::vector<std::array<int, 3>> triangles =
+      topology == CloudTopology::sphere ? sphere_triangles(points, graph, options, result)
+                                        : disc_triangles(points, graph, boundary, options, result);
+  report("mesh", 0.9);
+
+  t = Clock::now();
+  SurfaceMesh& mesh = result.mesh;
+  mesh.reserve(static_cast<SurfaceMesh::size_type>(points.size()),
+               static_cast<SurfaceMesh::size_type>(3 * triangles.size() / 2 + points.size()),
+               static_cast<SurfaceMesh::size_type>(triangles.size()));
+  for (const Vec3& p : points) mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
+  for (const auto& f : triangles)
+    if (mesh.add_face(Vertex(f[0]), Vertex(f[1]), Vertex(f[2])) == SurfaceMesh::null_face())
+      throw TopologyError("triangle (" + std::to_string(f[0]) + ", " + std::to_string(f[1]) + ", " +
+                          std::to_string(f[2]) +
+                          ") would make the mesh non-manifold; please report this cloud");
+  result.seconds.mesh = seconds_since(t);
+  if (options.optimize) {
+    report("optimize", 0.95);
+    t = Clock::now();
+    EdgeSwapOptions swap_options;
+    swap_options.functional = *options.optimize;
+    result.swaps = optimize_edge_swaps(mesh, swap_options);
+    for (const auto& w : result.swaps.warnings) result.warnings.push_back(w);
+    result.seconds.optimize = seconds_since(t);
+  }
+  if (const int folds = folded_edges(mesh); folds > 0)
+    result.warnings.push_back(std::to_string(folds) +
+                              " edges fold by more than 120 degrees between their triangles; "
+                              "try larger neighbourhoods");
+  result.seconds.total = seconds_since(t_start);
+  report("done", 1.0);
+  return result;
+}
+
+}  // namespace mercator
