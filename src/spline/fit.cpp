@@ -141,13 +141,16 @@ BSplineSurface fit_irls(const FitProblem& f, double mu, const FitOptions& o, Fit
   FitErrors best_errors = summarize(e, f.diagonal);
   result.irls.push_back({best_errors.max, best_errors.rms, 0});
   for (int r = 1; r <= o.irls_iterations; ++r) {
-    double w_max = 0;
-    for (std::size_t i = 0; i < w.size(); ++i) w[i] *= e[i], w_max = std::max(w_max, w[i]);
+    double w_max = 0, w_sum = 0;
+    for (std::size_t i = 0; i < w.size(); ++i)
+      w[i] *= e[i], w_max = std::max(w_max, w[i]), w_sum += w[i];
     if (w_max == 0) break;  // every error zero: interpolated
     int zeros = 0;
+    // mean 1: keeps w from underflowing and the data term's weight against mu J as in iteration 0
+    const double scale = static_cast<double>(w.size()) / w_sum;
     for (double& x : w) {
-      x /= w_max;  // scaling leaves the weighted fit unchanged and keeps w from underflowing
-      if (x < o.irls_zero_threshold) x = 0;
+      if (x < o.irls_zero_threshold * w_max) x = 0;
+      x *= scale;
       zeros += x == 0;
     }
     BSplineSurface s;

@@ -58,7 +58,8 @@ struct FitOptions {
   std::optional<double> tolerance{};
   FitNorm norm = FitNorm::l2;
   int irls_iterations = 4;  //!< K of --norm irls:K (thesis Table 4.6 uses 4)
-  //! A weight below this fraction of the largest weight is set to zero (thesis 4.3.6, tau).
+  //! A weight below this fraction of the largest weight is set to zero (thesis 4.3.6, tau); the
+  //! weights are rescaled to mean 1 each iteration (the balance against mu J of the first fit).
   double irls_zero_threshold = 1e-10;
   int corrections = 0;   //!< parameter correction rounds (4.3.1), each followed by a new fit
   int newton_steps = 5;  //!< Newton steps per point and correction round
