@@ -85,20 +85,23 @@ TEST(EdgeSwap, NeverIncreasesAndKeepsAManifoldWithItsBoundary) {
 TEST(EdgeSwap, EndsInALocalMinimumThatEveryCgalFlipConfirms) {
   // Independent: flip each flippable edge with CGAL and recompute the functional from scratch.
   for (SmoothnessFunctional f : kAll) {
-    SurfaceMesh m = shared_mesh("nefertiti.off");
-    scramble(m, 200, 3);
-    const EdgeSwapResult r = optimize_edge_swaps(m, {.functional = f});
-    EXPECT_GT(r.swaps, 0u);
-    const double at = smoothness_functional(m, f);
-    int checked = 0;
-    for (Edge e : m.edges()) {
-      if (!flippable(m, e)) continue;
-      SurfaceMesh copy = m;
-      CGAL::Euler::flip_edge(copy.halfedge(e), copy);
-      EXPECT_GE(smoothness_functional(copy, f), at - 1e-9 * at) << to_string(f) << " edge " << e;
-      ++checked;
+    for (const char* name : {"nefertiti.off", "eight.off"}) {  // a disc, a closed genus-2 mesh
+      SurfaceMesh m = shared_mesh(name);
+      scramble(m, 200, 3);
+      const EdgeSwapResult r = optimize_edge_swaps(m, {.functional = f});
+      EXPECT_GT(r.swaps, 0u);
+      const double at = smoothness_functional(m, f);
+      int checked = 0;
+      for (Edge e : m.edges()) {
+        if (!flippable(m, e)) continue;
+        SurfaceMesh copy = m;
+        CGAL::Euler::flip_edge(copy.halfedge(e), copy);
+        EXPECT_GE(smoothness_functional(copy, f), at - 1e-9 * at)
+            << name << " " << to_string(f) << " edge " << e;
+        ++checked;
+      }
+      EXPECT_GT(checked, 300) << name;
     }
-    EXPECT_GT(checked, 300);
   }
 }
 
