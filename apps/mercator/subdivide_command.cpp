@@ -22,10 +22,12 @@ struct SubdivideArgs {
   bool force = false;
 };
 
-// Measured on the shared meshes (docs/CLI.md): peak memory of the process per output face
-// (the mesh, its 1-to-4 copy and the writer's buffers) and bytes per face of the ascii files.
-constexpr double kBytesPerFaceInMemory = 260.0;
-constexpr double kBytesPerFaceInFile = 110.0;  // OFF / OBJ / PLY / STL ascii (STL: 250)
+// Measured (hand.off, 2390 faces, levels 4 and 5: 107 MB and 334 MB peak resident for 0.61M and
+// 2.45M faces; 52 and 54 bytes per face in OFF and PLY ascii), with a margin.
+constexpr double kBytesPerFaceInMemory = 150.0;
+constexpr double kBytesPerFaceInFile = 60.0;      // OFF / OBJ / PLY ascii
+constexpr double kBytesPerFaceInStlFile = 250.0;  // ascii STL: a facet of five lines per face
+constexpr double kLargeFile = 1e9;                // say the size before writing more than this
 
 std::string gigabytes(double bytes) {
   char text[32];
@@ -38,8 +40,8 @@ std::string gigabytes(double bytes) {
 void check_size(const SubdivideArgs& a, std::size_t faces) {
   const double out_faces = static_cast<double>(faces) * std::pow(4.0, a.levels);
   const double memory = out_faces * kBytesPerFaceInMemory;
-  const double file =
-      out_faces * (lower_extension(a.output) == ".stl" ? 250.0 : kBytesPerFaceInFile);
+  const double file = out_faces * (lower_extension(a.output) == ".stl" ? kBytesPerFaceInStlFile
+                                                                       : kBytesPerFaceInFile);
   const double physical =
       static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   std::error_code ec;
@@ -53,7 +55,12 @@ void check_size(const SubdivideArgs& a, std::size_t faces) {
   else if (file > free_disk)
     what = "a file of about " + gigabytes(file) + " (the folder has " + gigabytes(free_disk) +
            " free)";
-  if (what.empty() || a.force) return;
+  if (what.empty() || a.force) {
+    if (file > kLargeFile || memory > kLargeFile)
+      warn("--levels " + std::to_string(a.levels) + ": about " + gigabytes(memory) +
+           " of memory and a file of about " + gigabytes(file));
+    return;
+  }
   char count[32];
   std::snprintf(count, sizeof count, "%.3g", out_faces);
   throw ExitError{kBadInput, "--levels " + std::to_string(a.levels) + " makes " + count +

@@ -3,6 +3,8 @@
 // file and that the input is byte for byte unchanged.
 #include "cli/cli_runner.hpp"
 
+#include <mercator/io/mesh_io.hpp>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
