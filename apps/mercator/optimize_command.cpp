@@ -18,7 +18,7 @@ struct OptimizeArgs {
   std::string mesh;
   std::string output;
   std::string functional = "F2";
-  std::size_t max_swaps = 0;
+  long long max_swaps = 0;  // signed, so that a negative count is rejected, not wrapped
   std::string report;
   bool json = false;
 };
@@ -32,7 +32,11 @@ int run_optimize(const OptimizeArgs& a) {
   } catch (const InputError& e) {
     throw ExitError{kBadInput, std::string("--functional: ") + e.what()};
   }
-  options.max_swaps = a.max_swaps;
+  if (a.max_swaps < 0)
+    throw ExitError{kBadInput, "--max-swaps: " + std::to_string(a.max_swaps) +
+                                   " is negative; give a swap count (0: until no swap lowers the "
+                                   "functional)"};
+  options.max_swaps = static_cast<std::size_t>(a.max_swaps);
   const auto io_start = std::chrono::steady_clock::now();
   ReadMeshResult read = load_mesh(a.mesh);
   const double seconds_read = seconds_since(io_start);
