@@ -7,6 +7,8 @@ add_executable(bench_mips mips_bench.cpp)
 target_link_libraries(bench_mips PRIVATE mercator)
 add_executable(bench_atlas atlas_bench.cpp)
 target_link_libraries(bench_atlas PRIVATE mercator)
+add_executable(bench_optimize optimize_bench.cpp)
+target_link_libraries(bench_optimize PRIVATE mercator)
 add_executable(bench_fit fit_bench.cpp)  # reads the CAD files back through spline/detail
 target_include_directories(bench_fit PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(bench_fit SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
