@@ -187,15 +187,17 @@ int main(int argc, char** argv) {
         runs.push_back(c.values);
         peak.push_back(c.peak_rss_mb);
       }
-      std::vector<double> seconds, rate;
+      std::vector<double> seconds, cpu, rate;
       for (const auto& v : runs) {
         seconds.push_back(v[0]);
-        rate.push_back(v[1] / v[0]);
+        cpu.push_back(v[5]);
+        rate.push_back(v[1] / v[5]);
       }
-      std::printf("| %s | %zu | mercator %s | %.6g | %.6g | %.0f | %.0f | %.4f | %.3g | %.0f |\n",
-                  in.name.c_str(), static_cast<std::size_t>(in.mesh.number_of_faces()),
-                  to_string(fn).c_str(), runs[0][3], runs[0][4], runs[0][2], runs[0][1],
-                  bench::median(seconds), bench::median(rate), bench::median(peak));
+      std::printf(
+          "| %s | %zu | mercator %s | %.6g | %.6g | %.0f | %.0f | %.4f | %.4f | %.3g | %.0f |\n",
+          in.name.c_str(), static_cast<std::size_t>(in.mesh.number_of_faces()),
+          to_string(fn).c_str(), runs[0][3], runs[0][4], runs[0][2], runs[0][1],
+          bench::median(seconds), bench::median(cpu), bench::median(rate), bench::median(peak));
     }
     std::vector<double> seconds, cpu, rate, peak;
     std::vector<double> last;
