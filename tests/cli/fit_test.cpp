@@ -1,0 +1,187 @@
+// `mercator fit` through the real binary (thesis ch. 4): the surface file and the report agree
+// with an independent evaluation of the written control points; meshes, x y z [u v] text, IRLS
+// plots and STEP output; every bad input exits 2 with one line and writes nothing.
+#include "cli/cli_runner.hpp"
+
+#include <mercator/spline/bspline.hpp>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+namespace mercator::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+double franke(double x, double y) {  // thesis (4.10)
+  return 0.75 * std::exp(-(std::pow(9 * x - 2, 2) + std::pow(9 * y - 2, 2)) / 4) +
+         0.75 * std::exp(-std::pow(9 * x + 1, 2) / 49 - (9 * y + 1) / 10) +
+         0.5 * std::exp(-(std::pow(9 * x - 7, 2) + std::pow(9 * y - 3, 2)) / 4) -
+         0.2 * std::exp(-std::pow(9 * x - 4, 2) - std::pow(9 * y - 7, 2));
+}
+
+//! n Franke samples as "x y z" (or "x y z u v" with u = x, v = y) lines.
+std::vector<Vec3> write_franke(const fs::path& path, int n, bool uv) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(0, 1);
+  std::ofstream out(path);
+  out.precision(17);
+  std::vector<Vec3> points;
+  for (int i = 0; i < n; ++i) {
+    const double x = d(rng), y = d(rng);
+    points.emplace_back(x, y, franke(x, y));
+    out << x << ' ' << y << ' ' << franke(x, y);
+    if (uv) out << ' ' << x << ' ' << y;
+    out << '\n';
+  }
+  return points;
+}
+
+BSplineSurface surface_from_json(const nlohmann::json& j) {
+  const int m = j["grid"][0], n = j["grid"][1];
+  const std::vector<double> ku = j["knots_u"], kv = j["knots_v"];
+  BSplineSurface s = make_uniform_bspline(m, n, ku.at(3), ku.at(m), kv.at(3), kv.at(n));
+  for (int i = 0; i < m * n; ++i)
+    s.control_points[i] =
+        Vec3(j["control_points"][i][0], j["control_points"][i][1], j["control_points"][i][2]);
+  return s;
+}
+
+TEST(CliFit, HeightFieldToJsonAgreesWithTheReport) {
+  const fs::path dir = scratch_dir("fit-json");
+  const std::vector<Vec3> points = write_franke(dir / "franke.xyz", 300, false);
+  const fs::path out = dir / "s.json", report = dir / "r.json";
+  const CliRun r = run_cli({"fit", (dir / "franke.xyz").string(), "-o", out.string(), "--grid",
+                            "9x8", "--param", "xy", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto surface = nlohmann::json::parse(slurp(out));
+  EXPECT_EQ(surface["degree"], 3);
+  EXPECT_EQ(surface["grid"], nlohmann::json({9, 8}));
+  const BSplineSurface s = surface_from_json(surface);
+  double max_error = 0;
+  for (const Vec3& p : points)
+    max_error = std::max(max_error, (evaluate(s, p.x(), p.y()) - p).norm());
+
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_NEAR(j["errors"]["max"].get<double>(), max_error, 1e-9);
+  for (const char* k : {"rms", "max_relative", "rms_relative"})
+    EXPECT_TRUE(j["errors"].contains(k));
+  EXPECT_EQ(j["control_points"], 72);
+  EXPECT_TRUE(j["smoothing"]["automatic"].get<bool>());
+  EXPECT_EQ(j["smoothing"]["mu"], j["smoothing"]["mu_star"]);  // no tolerance: mu*
+  EXPECT_EQ(j["input"]["points"], 300);
+  for (const char* k : {"gaussian", "mean"})
+    for (const char* q : {"min", "max", "mean"}) EXPECT_TRUE(j["curvature"][k].contains(q));
+  EXPECT_TRUE(j["seconds"].contains("total"));
+}
+
+TEST(CliFit, ToleranceDrivesTheSmoothingAndZeroInterpolates) {
+  const fs::path dir = scratch_dir("fit-tol");
+  write_franke(dir / "franke.txt", 60, true);  // x y z u v
+  const fs::path report = dir / "r.json";
+  CliRun r = run_cli({"fit", (dir / "franke.txt").string(), "-o", (dir / "s.json").string(),
+                      "--grid", "10x10", "--tolerance", "0.02", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_TRUE(j["tolerance_met"].get<bool>());
+  EXPECT_LE(j["errors"]["max"].get<double>(), 0.02);
+  ASSERT_GE(j["smoothing"]["tried"].size(), 1u);
+  EXPECT_EQ(j["smoothing"]["tried"].back()["mu"], j["smoothing"]["mu"]);
+
+  r = run_cli({"fit", (dir / "franke.txt").string(), "-o", (dir / "i.json").string(), "--grid",
+               "10x10", "--tolerance", "0", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(slurp(report));
+  EXPECT_TRUE(j["interpolated"].get<bool>());
+  EXPECT_LT(j["errors"]["max"].get<double>(), 1e-9);
+}
+
+TEST(CliFit, MeshWithIrlsWritesStepAndTheIterationPlot) {
+  const fs::path dir = scratch_dir("fit-mesh");
+  const fs::path out = dir / "s.step", report = dir / "r.json";
+  const CliRun r =
+      run_cli({"fit", mesh_path("nefertiti.off").string(), "-o", out.string(), "--grid", "8x8",
+               "--norm", "irls:3", "--plots", dir.string(), "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(out).rfind("ISO-10303-21", 0), 0u);
+  const auto j = nlohmann::json::parse(slurp(report));
+  ASSERT_EQ(j["irls"].size(), 4u);
+  double least = INFINITY;
+  for (const auto& it : j["irls"]) least = std::min(least, it["max"].get<double>());
+  EXPECT_DOUBLE_EQ(j["errors"]["max"].get<double>(), least);  // the best iterate is kept
+  EXPECT_LT(least, j["irls"][0]["max"].get<double>());        // below least squares
+  EXPECT_EQ(j["input"]["vertices"], 299);
+  const std::string csv = slurp(dir / "irls.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  EXPECT_GT(fs::file_size(dir / "irls.png"), 1000u);
+}
+
+struct BadCase {
+  std::vector<std::string> args;
+  std::string says;  // a word the message must contain
+};
+
+TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
+  const fs::path dir = scratch_dir("fit-bad");
+  write_franke(dir / "ok.xyz", 40, false);
+  std::ofstream(dir / "empty.xyz").close();
+  std::ofstream(dir / "nan.xyz") << "0 0 0\n1 0 nan\n0 1 1\n";
+  {
+    std::ofstream few(dir / "few.xyz");
+    for (int i = 0; i < 10; ++i) few << i << ' ' << i * i % 7 << " 1\n";
+  }
+  {
+    std::ofstream line(dir / "line.xyz");
+    for (int i = 0; i < 40; ++i) line << i << " 2 " << i % 3 << '\n';
+  }
+  std::ofstream(dir / "mixed.xyz") << "0 0 0\n1 0 0 1 1\n";
+  const std::string ok = (dir / "ok.xyz").string();
+  const std::string out = (dir / "out.json").string();
+  const std::vector<BadCase> cases = {
+      {{"fit", (dir / "missing.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"},
+       "missing"},
+      {{"fit", (dir / "empty.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"},
+       "no points"},
+      {{"fit", (dir / "nan.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"}, "NaN"},
+      {{"fit", (dir / "few.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"}, "16"},
+      {{"fit", (dir / "line.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"},
+       "degenerate"},
+      {{"fit", (dir / "mixed.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"},
+       "columns"},
+      {{"fit", ok, "-o", out, "--grid", "6x6"}, "--param xy"},
+      {{"fit", ok, "-o", (dir / "out.stl").string(), "--grid", "6x6", "--param", "xy"}, ".stl"},
+      {{"fit", ok, "-o", out, "--grid", "3x6", "--param", "xy"}, "--grid"},
+      {{"fit", ok, "-o", out, "--grid", "six", "--param", "xy"}, "--grid"},
+      {{"fit", ok, "-o", out, "--param", "xy"}, "--grid"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--norm", "l3"}, "--norm"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--norm", "irls:0"}, "irls"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--functional", "order3:1,2"},
+       "--functional"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--smoothing", "-1"},
+       "--smoothing"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--tolerance", "-1"},
+       "--tolerance"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "bogus"}, "--param"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--trim"}, "--trim"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "2"},
+       "--hierarchical"},
+      {{"fit", mesh_path("sphere966.off").string(), "-o", out, "--grid", "6x6"}, "sphere966"},
+  };
+  for (const BadCase& c : cases) {
+    const CliRun r = run_cli(c.args);
+    const std::string what = c.args[1] + " " + (c.args.size() > 6 ? c.args[6] : "");
+    EXPECT_EQ(r.exit_code, 2) << what << "\n" << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1u) << what << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("mercator: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << what << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << what;
+    EXPECT_FALSE(fs::exists(dir / "out.stl")) << what;
+  }
+}
+
+}  // namespace
+}  // namespace mercator::testing
