@@ -20,7 +20,7 @@ constexpr const char* kPointCloudAdvice =
     "use read_point_cloud (`mercator triangulate`) to mesh it";
 
 //! `mercator triangulate` meshes point clouds once it exists (apps/mercator/triangulate_command).
-constexpr bool kTriangulateAvailable = false;
+constexpr bool kTriangulateAvailable = true;
 
 std::string point_cloud_advice() {
   return kTriangulateAvailable ? "mesh it with `mercator triangulate` first"
