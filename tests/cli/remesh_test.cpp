@@ -1,0 +1,159 @@
+// `mercator remesh` through the real binary: a disc remesh with subdivision connectivity, its
+// hierarchy, histograms and report; a quad remesh of the given dimension; a closed genus-3 mesh
+// through the atlas; bad input (missing / empty / unknown format file, NaN, closed mesh for
+// quads, bad options, too many levels for memory) -> exit 2, one line, no output.
+#include "cli/cli_runner.hpp"
+
+#include <mercator/core/topology.hpp>
+#include <mercator/io/mesh_io.hpp>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace mercator::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CliRemesh, DiscSubdivisionWithHierarchyHistogramsAndReport) {
+  const fs::path dir = scratch_dir("remesh-disc");
+  const fs::path out = dir / "r.obj", report = dir / "r.json";
+  const CliRun r =
+      run_cli({"remesh", mesh_path("nefertiti.off").string(), "-o", out.string(), "--levels", "3",
+               "--hierarchy", (dir / "h").string(), "--histograms", (dir / "hist").string(),
+               "--layout", (dir / "l.png").string(), "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const SurfaceMesh m = read_mesh(out).mesh;
+  EXPECT_EQ(m.number_of_faces(), 6u * 64u);
+  EXPECT_TRUE(is_disc(m));
+  for (int k = 0; k <= 3; ++k) {
+    const SurfaceMesh level = read_mesh(dir / "h" / ("level" + std::to_string(k) + ".obj")).mesh;
+    EXPECT_EQ(level.number_of_faces(), 6u << (2 * k));
+  }
+  EXPECT_GT(fs::file_size(dir / "hist" / "relative_size.png"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "hist" / "shape_deformation.png"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "l.png"), 1000u);
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["input"]["faces"], 562);
+  EXPECT_EQ(j["type"], "subdivision");
+  EXPECT_EQ(j["levels"], 3);
+  EXPECT_EQ(j["base"]["kind"], "hexagon");
+  EXPECT_EQ(j["chosen"]["base"], "hexagon");
+  ASSERT_EQ(j["faces_per_level"].size(), 4u);
+  EXPECT_EQ(j["faces_per_level"][3]["faces"], 384);
+  for (const char* k :
+       {"hausdorff_remesh_to_input", "hausdorff_input_to_remesh", "min_angle_degrees",
+        "relative_size_spread", "shape_spread", "valence6_share"})
+    EXPECT_TRUE(j["quality"].contains(k)) << k;
+  // Samples at edge midpoints and centroids: the chord error of 384 faces, a few % of the diagonal.
+  for (const char* k : {"hausdorff_remesh_to_input", "hausdorff_input_to_remesh"}) {
+    EXPECT_GT(j["quality"][k].get<double>(), 0.0) << k;
+    EXPECT_LT(j["quality"][k].get<double>(), 0.1) << k;
+  }
+  for (const char* k : {"total", "param", "refine", "solve", "lift", "io"})
+    EXPECT_TRUE(j["seconds"].contains(k)) << k;
+  fs::remove_all(dir);
+}
+
+TEST(CliRemesh, FacesChoosesTheLevels) {
+  const fs::path dir = scratch_dir("remesh-faces");
+  const fs::path out = dir / "r.off", report = dir / "r.json";
+  const CliRun r = run_cli({"remesh", mesh_path("nefertiti.off").string(), "-o", out.string(),
+                            "--faces", "1500", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["chosen"]["levels"], 4);  // 6 * 4^4 = 1536
+  EXPECT_EQ(read_mesh(out).mesh.number_of_faces(), 1536u);
+  fs::remove_all(dir);
+}
+
+TEST(CliRemesh, QuadGridOfTheGivenDimension) {
+  const fs::path dir = scratch_dir("remesh-quad");
+  const fs::path out = dir / "q.obj";
+  const CliRun r = run_cli({"remesh", mesh_path("nefertiti.off").string(), "-o", out.string(),
+                            "--type", "quad", "--base-grid", "3x2", "--levels", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(out);
+  std::size_t quads = 0, vertices = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("v ", 0) == 0) ++vertices;
+    if (line.rfind("f ", 0) == 0) {
+      std::istringstream f(line.substr(2));
+      int corners = 0;
+      for (std::string c; f >> c;) ++corners;
+      EXPECT_EQ(corners, 4) << line;
+      ++quads;
+    }
+  }
+  EXPECT_EQ(quads, 12u * 8u);
+  EXPECT_EQ(vertices, 13u * 9u);
+  fs::remove_all(dir);
+}
+
+TEST(CliRemesh, ClosedGenusThreeMeshThroughTheAtlas) {
+  const fs::path dir = scratch_dir("remesh-closed");
+  const fs::path out = dir / "r.ply", report = dir / "r.json";
+  const CliRun r = run_cli({"remesh", mesh_path("elephant.off").string(), "-o", out.string(),
+                            "--levels", "2", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const SurfaceMesh m = read_mesh(out).mesh;
+  EXPECT_EQ(genus(m), 3);
+  EXPECT_EQ(boundary_loops(m).size(), 0u);
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["base"]["kind"], "atlas");
+  EXPECT_EQ(m.number_of_faces(), 16u * j["base"]["faces"].get<std::size_t>());
+  fs::remove_all(dir);
+}
+
+void expect_bad_input(const std::vector<std::string>& args, const fs::path& out) {
+  const CliRun r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+  EXPECT_EQ(r.err_lines()[0].rfind("mercator: error: ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliRemesh, BadInputsExitTwoWithOneLineAndNoOutput) {
+  const fs::path dir = scratch_dir("remesh-bad");
+  const fs::path out = dir / "r.obj";
+  const std::string disc = mesh_path("nefertiti.off").string();
+  {
+    std::ofstream(dir / "empty.off");
+    std::ofstream(dir / "x.xyz") << "0 0 0\n";
+    std::ofstream(dir / "nan.off") << "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n";
+    // two triangles sharing only vertex 0 (a non-manifold bowtie)
+    std::ofstream(dir / "bowtie.off")
+        << "OFF\n5 2 0\n0 0 0\n1 0 0\n0 1 0\n-1 0 0\n0 -1 0\n3 0 1 2\n3 0 3 4\n";
+  }
+  expect_bad_input({"remesh", (dir / "missing.off").string(), "-o", out.string()}, out);
+  expect_bad_input({"remesh", (dir / "empty.off").string(), "-o", out.string()}, out);
+  expect_bad_input({"remesh", (dir / "x.xyz").string(), "-o", out.string()}, out);
+  expect_bad_input({"remesh", (dir / "nan.off").string(), "-o", out.string()}, out);
+  {  // the reader repairs the bowtie with a warning line; the two components are then refused
+    const CliRun r = run_cli({"remesh", (dir / "bowtie.off").string(), "-o", out.string()});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    ASSERT_FALSE(r.err_lines().empty());
+    EXPECT_EQ(r.err_lines().back().rfind("mercator: error: ", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  expect_bad_input({"remesh", disc, "-o", (dir / "r.stl2").string()}, dir / "r.stl2");
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "hex"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--levels", "2", "--faces", "100"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--weights", "cotan"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--base-grid", "0x2"},
+                   out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--corners", "1,2"}, out);
+  expect_bad_input(
+      {"remesh", mesh_path("sphere966.off").string(), "-o", out.string(), "--type", "quad"}, out);
+  expect_bad_input(
+      {"remesh", mesh_path("sphere966.off").string(), "-o", out.string(), "--base", "hexagon"},
+      out);
+  // 6 * 4^12 = 100M faces: refused by the memory estimate before anything is allocated.
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--levels", "12"}, out);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mercator::testing
