@@ -1,0 +1,96 @@
+// `mercator triangulate` through the real binary: a disc from the lion-head vertices with the
+// report's fields, and every bad input refused with exit 2, one line, no output file.
+#include "cli/cli_runner.hpp"
+
+#include <mercator/core/topology.hpp>
+#include <mercator/io/mesh_io.hpp>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace mercator::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CliTriangulate, LionHeadVerticesGiveADiscAndAReport) {
+  const fs::path dir = scratch_dir("triangulate-ok");
+  const fs::path out = dir / "t.off", report = dir / "r.json";
+  const CliRun r = run_cli({"triangulate", mesh_path("lion-head.off").string(), "-o", out.string(),
+                            "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ReadMeshResult back = read_mesh(out);
+  EXPECT_EQ(back.mesh.number_of_vertices(), 8356u);
+  EXPECT_TRUE(is_disc(back.mesh));
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["points"], 8356);
+  EXPECT_EQ(j["points_used"], 8356);
+  EXPECT_EQ(j["faces"], back.mesh.number_of_faces());
+  EXPECT_EQ(j["boundary_loops"], 1);
+  EXPECT_EQ(j["genus"], 0);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["non_manifold_edges"], 0);
+  EXPECT_EQ(j["non_manifold_vertices"], 0);
+  EXPECT_EQ(j["topology"], "disc");
+  EXPECT_EQ(j["topology_chosen"], "automatically");
+  EXPECT_EQ(j["neighbourhoods"]["kind"], "knn");
+  EXPECT_EQ(j["neighbourhoods"]["k"], 10);
+  for (const char* k : {"neighbourhoods", "boundary", "parameterize", "delaunay", "total", "io"})
+    EXPECT_TRUE(j["seconds"].contains(k)) << k;
+  fs::remove_all(dir);
+}
+
+void expect_refused(const std::vector<std::string>& args, const fs::path& out) {
+  const CliRun r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+  EXPECT_EQ(r.err_lines()[0].rfind("mercator: error: ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << r.err;
+}
+
+TEST(CliTriangulate, BadInputIsExitTwoWithOneLineAndNoOutput) {
+  const fs::path dir = scratch_dir("triangulate-bad");
+  const fs::path out = dir / "t.off";
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string points = mesh_path("three_peaks.off").string();
+  expect_refused({"triangulate", (dir / "missing.xyz").string(), "-o", out.string()}, out);
+  expect_refused({"triangulate", write("empty.xyz", ""), "-o", out.string()}, out);
+  expect_refused({"triangulate", write("three.xyz", "0 0 0\n1 0 0\n0 1 0\n"), "-o", out.string()},
+                 out);
+  expect_refused({"triangulate", write("nan.xyz", "0 0 0\n1 0 0\n0 1 0\nnan 1 1\n1 1 1\n"), "-o",
+                  out.string()},
+                 out);
+  expect_refused({"triangulate", write("cloud.abc", "0 0 0\n"), "-o", out.string()}, out);
+  expect_refused({"triangulate", points, "-o", (dir / "t.xyz").string()}, dir / "t.xyz");
+  expect_refused({"triangulate", points, "-o", out.string(), "--neighbours", "knn:2"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--neighbours", "ball:-1"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--neighbours", "many"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--topology", "torus"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--weights", "magic"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--optimize", "F9"}, out);
+  expect_refused({"triangulate", points, "-o", out.string(), "--base", "1,2,3"}, out);
+  // two far copies of a cloud: E has two components
+  std::string twice;
+  {
+    const ReadMeshResult read = read_mesh(mesh_path("three_peaks.off"));
+    for (const Vertex v : read.mesh.vertices()) {
+      const Point3& p = read.mesh.point(v);
+      twice += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) +
+               "\n" + std::to_string(p.x() + 1000.0) + " " + std::to_string(p.y()) + " " +
+               std::to_string(p.z()) + "\n";
+    }
+  }
+  const CliRun r = run_cli({"triangulate", write("two.xyz", twice), "-o", out.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("2 components"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mercator::testing
