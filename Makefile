@@ -31,6 +31,7 @@ $(ASAN)/build.ninja:
 test-asan: deps $(ASAN)/build.ninja
 	cmake --build $(ASAN) -j $(JOBS)
 	cd $(ASAN) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
 	  MERCATOR_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
 test: test-release test-asan

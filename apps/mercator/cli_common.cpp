@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <iostream>
 #include <new>
+#include <sstream>
 
 namespace mercator::cli {
 
@@ -184,6 +185,28 @@ std::string for_cli_user(std::string message,
       message.replace(at, from.size(), to);
   }
   return message;
+}
+
+std::vector<int> parse_vertex_ids(const std::string& text, const std::string& option,
+                                  std::size_t count) {
+  std::string example;
+  for (std::size_t i = 0; i < count; ++i) example += (i ? "," : "") + std::to_string(10 * i);
+  const std::string usage = "give " + std::to_string(count) + " comma-separated vertex ids, e.g. " +
+                            option + " " + example;
+  std::vector<int> ids;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    try {
+      std::size_t used = 0;
+      ids.push_back(std::stoi(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw ExitError{kBadInput, option + ": '" + item + "' is not a vertex id; " + usage};
+    }
+  }
+  if (ids.size() != count)
+    throw ExitError{kBadInput, option + " got " + std::to_string(ids.size()) + " ids; " + usage};
+  return ids;
 }
 
 void warn(const std::string& message) {

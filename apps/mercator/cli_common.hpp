@@ -108,6 +108,11 @@ class OutputSet {
 [[nodiscard]] std::string for_cli_user(
     std::string message, const std::vector<std::pair<std::string, std::string>>& replacements = {});
 
+//! Parses `count` comma-separated vertex ids given to `option` ("--corners 0,10,20,30");
+//! anything else is ExitError{kBadInput} naming the option and an example.
+std::vector<int> parse_vertex_ids(const std::string& text, const std::string& option,
+                                  std::size_t count);
+
 //! "mercator: warning: ..." on stderr.
 void warn(const std::string& message);
 

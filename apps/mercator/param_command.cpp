@@ -66,32 +66,12 @@ bool is_polygon(const std::string& boundary) {
   return boundary == "square" || boundary == "rectangle";
 }
 
-std::vector<int> parse_corners(const std::string& text) {
-  std::vector<int> ids;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    try {
-      std::size_t used = 0;
-      ids.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw ExitError{kBadInput, "--corners: '" + item +
-                                     "' is not a vertex id; give four ids, "
-                                     "e.g. --corners 0,10,20,30"};
-    }
-  }
-  if (ids.size() != 4)
-    throw ExitError{kBadInput, "--corners needs four comma-separated boundary vertex ids, got " +
-                                   std::to_string(ids.size())};
-  return ids;
-}
-
 LinearParamOptions linear_options(const ParamArgs& a) {
   LinearParamOptions o;
   o.weights = weights_from_string(a.method == "mips" ? a.init : a.method);
   o.boundary = boundary_map_from_string(a.boundary);
   o.corner_rule = corner_rule_from_string(a.corner_rule);
-  if (!a.corners.empty()) o.corners = parse_corners(a.corners);
+  if (!a.corners.empty()) o.corners = parse_vertex_ids(a.corners, "--corners", 4);
   o.solver.kind = solver_kind_from_string(a.solver);
   o.solver.omega = a.omega;
   if (a.tolerance && a.method != "mips") o.solver.tolerance = *a.tolerance;

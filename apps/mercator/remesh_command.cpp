@@ -46,25 +46,6 @@ struct RemeshArgs {
   bool json = false;
 };
 
-std::vector<int> parse_corner_ids(const std::string& text) {
-  std::vector<int> ids;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    try {
-      std::size_t used = 0;
-      ids.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw ExitError{kBadInput, "--corners: '" + item +
-                                     "' is not a vertex id; give auto or four ids, e.g. "
-                                     "--corners 0,10,20,30"};
-    }
-  }
-  if (ids.size() != 4)
-    throw ExitError{kBadInput, "--corners needs auto or four comma-separated boundary vertex ids"};
-  return ids;
-}
-
 std::pair<int, int> parse_grid(const std::string& text) {
   int m = 0, n = 0;
   char x = 0, extra = 0;
@@ -240,7 +221,7 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
     const double j = std::log(double(*a.faces) / (double(m0) * n0)) / std::log(4.0);
     o.levels = std::clamp(static_cast<int>(std::lround(j)), 0, 12);
   }
-  if (a.corners != "auto") o.corners = parse_corner_ids(a.corners);
+  if (a.corners != "auto") o.corners = parse_vertex_ids(a.corners, "--corners", 4);
   o.weights = remesh_weights_from_string(a.weights);
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);

@@ -125,20 +125,7 @@ void parse_base(const TriangulateArgs& a, const std::vector<Vec3>& points, Trian
     o.base_ids = id_of;
     return;
   }
-  std::stringstream in(a.base);
-  for (std::string item; std::getline(in, item, ',');) {
-    try {
-      std::size_t used = 0;
-      o.base_ids.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw ExitError{kBadInput, "--base: '" + item +
-                                     "' is not a point id; give i,j,k,l, a base mesh file or auto"};
-    }
-  }
-  if (o.base_ids.size() != 4)
-    throw ExitError{kBadInput, "--base needs four comma-separated point ids (a tetrahedron), got " +
-                                   std::to_string(o.base_ids.size())};
+  o.base_ids = parse_vertex_ids(a.base, "--base", 4);  // a tetrahedron of point ids
   for (const int id : o.base_ids)
     if (id < 0 || id >= static_cast<int>(points.size()))
       throw ExitError{kBadInput, "--base: point id " + std::to_string(id) + " is out of range 0.." +

@@ -274,17 +274,3 @@ void draw_tick_label(cairo_t* cr, double x, double y, const Tick& tick, double a
 }
 
 }  // namespace mercator::render_detail
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define MERCATOR_RENDER_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(MERCATOR_RENDER_ASAN)
-// fontconfig (reached through cairo's text API) keeps its font configuration and pattern caches
-// for the life of the process in a form LeakSanitizer reports as leaks. Sanitizer builds only;
-// weak, so a program's own suppression list takes precedence.
-extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() {
-  return "leak:libfontconfig.so\n";
-}
-#endif

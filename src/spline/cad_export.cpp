@@ -41,18 +41,6 @@
 #include <system_error>
 #include <utility>
 
-#if defined(__SANITIZE_ADDRESS__)
-// OpenCASCADE 7.6's STEP/IGES translators leave a few allocations unreachable at exit (static
-// IFSelect editors, GeomToStep_MakeDirection's arrays); LeakSanitizer would fail every sanitized
-// program that exports. Only stacks through OCCT's own libraries are suppressed. This strong
-// definition replaces render's weak one (src/render/drawing.cpp), so it repeats its fontconfig
-// line.
-extern "C" const char* __lsan_default_suppressions() {
-  return "leak:libfontconfig.so\nleak:libTKernel.so\nleak:libTKXSBase.so\nleak:libTKSTEP.so\n"
-         "leak:libTKIGES.so\n";
-}
-#endif
-
 namespace mercator {
 namespace spline_detail {
 

@@ -14,11 +14,11 @@ namespace mercator {
 //! domain is [t_3, t_{size_u}] x [s_3, s_{size_v}] (thesis 4.2; degree 3 in both directions).
 struct BSplineSurface {
   static constexpr int degree = 3;
-  int size_u = 0;                   //!< M: control points in u
-  int size_v = 0;                   //!< N: control points in v
-  std::vector<double> knots_u;      //!< size_u + 4 uniform knots
-  std::vector<double> knots_v;      //!< size_v + 4 uniform knots
-  std::vector<Vec3> control_points; //!< u index outer: c_ij = control_points[i * size_v + j]
+  int size_u = 0;                    //!< M: control points in u
+  int size_v = 0;                    //!< N: control points in v
+  std::vector<double> knots_u;       //!< size_u + 4 uniform knots
+  std::vector<double> knots_v;       //!< size_v + 4 uniform knots
+  std::vector<Vec3> control_points;  //!< u index outer: c_ij = control_points[i * size_v + j]
 
   [[nodiscard]] const Vec3& control(int i, int j) const { return control_points[i * size_v + j]; }
   [[nodiscard]] double u_min() const { return knots_u[3]; }
