@@ -191,20 +191,27 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
   return solve_weighted(f, mu, {});
 }
 
-//! mu* and then mu* / 10^j until the tolerance holds (thesis 4.3.2).
+//! mu* and then mu* / 10^j until the tolerance holds (thesis 4.3.2). Without a tolerance, until
+//! a tenth of mu no longer lowers the max error by kKneeGain: the smoothest mu whose error is
+//! within that of the unsmoothed fit's plateau (mu* alone smooths away ~10% of the diagonal).
 double choose_mu(const FitProblem& f, const FitOptions& o, FitResult& result) {
+  constexpr double kKneeGain = 0.05;
   const double norm_a = spline_detail::frobenius_norm(f.a);
   result.mu_star = norm_a > 0 ? spline_detail::frobenius_norm(f.btb) / norm_a : 0.0;
   if (o.smoothing) return *o.smoothing;
   if (o.norm == FitNorm::linf || result.interpolated) return 0.0;
-  if (!o.tolerance) return result.mu_star;
   for (double mu = result.mu_star; mu >= result.mu_star * kMuRange; mu /= 10) {
     const BSplineSurface s = solve_weighted(f, mu, {});
     const FitErrors e = summarize(point_errors(s, f.points, f.params), f.diagonal);
+    if (!o.tolerance && !result.smoothing_tried.empty() &&
+        e.max > (1 - kKneeGain) * result.smoothing_tried.back().max_error) {
+      result.smoothing_tried.push_back({mu, e.max, e.rms});
+      return result.smoothing_tried[result.smoothing_tried.size() - 2].mu;
+    }
     result.smoothing_tried.push_back({mu, e.max, e.rms});
     if (o.progress)
       o.progress("smoothing", std::log10(result.mu_star / mu) / -std::log10(kMuRange));
-    if (e.max <= *o.tolerance) return mu;
+    if (o.tolerance && e.max <= *o.tolerance) return mu;
   }
   const auto best = std::min_element(
       result.smoothing_tried.begin(), result.smoothing_tried.end(),

@@ -72,7 +72,11 @@ TEST(CliFit, HeightFieldToJsonAgreesWithTheReport) {
     EXPECT_TRUE(j["errors"].contains(k));
   EXPECT_EQ(j["control_points"], 72);
   EXPECT_TRUE(j["smoothing"]["automatic"].get<bool>());
-  EXPECT_EQ(j["smoothing"]["mu"], j["smoothing"]["mu_star"]);  // no tolerance: mu*
+  // No tolerance: mu* divided by 10 until the error levels off; the chosen mu is one tried.
+  EXPECT_LE(j["smoothing"]["mu"].get<double>(), j["smoothing"]["mu_star"].get<double>());
+  bool chosen_was_tried = false;
+  for (const auto& t : j["smoothing"]["tried"]) chosen_was_tried |= t["mu"] == j["smoothing"]["mu"];
+  EXPECT_TRUE(chosen_was_tried);
   EXPECT_EQ(j["input"]["points"], 300);
   for (const char* k : {"gaussian", "mean"})
     for (const char* q : {"min", "max", "mean"}) EXPECT_TRUE(j["curvature"][k].contains(q));

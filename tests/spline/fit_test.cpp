@@ -229,7 +229,6 @@ TEST(Fit, ErrorIncreasesAndSmoothnessDecreasesWithMu) {
   FitOptions o = grid(10, 10);
   const FitResult star = fit_surface(s.points, s.params, o);
   EXPECT_GT(star.mu_star, 0);
-  EXPECT_EQ(star.mu, star.mu_star);  // no tolerance: mu*
   double last_e2 = -1, last_j = INFINITY;
   for (int e = -6; e <= 2; ++e) {
     o.smoothing = star.mu_star * std::pow(10.0, e);
@@ -240,6 +239,26 @@ TEST(Fit, ErrorIncreasesAndSmoothnessDecreasesWithMu) {
     EXPECT_LT(j, last_j) << "mu = " << *o.smoothing;
     last_e2 = e2, last_j = j;
   }
+}
+
+TEST(Fit, AutomaticSmoothingWithoutToleranceStopsWhereTheErrorLevelsOff) {
+  const Samples s = franke_samples(400, 11);
+  const FitResult r = fit_surface(s.points, s.params, grid(10, 10));
+  ASSERT_GE(r.smoothing_tried.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.smoothing_tried.front().mu, r.mu_star);
+  const auto& tried = r.smoothing_tried;
+  const std::size_t last = tried.size() - 1;
+  // Every tenth of mu before the chosen one lowered the max error by 5% or more; the next did not.
+  for (std::size_t i = 0; i + 1 < last; ++i)
+    EXPECT_LE(tried[i + 1].max_error, 0.95 * tried[i].max_error) << "mu = " << tried[i + 1].mu;
+  EXPECT_GT(tried[last].max_error, 0.95 * tried[last - 1].max_error);
+  EXPECT_DOUBLE_EQ(r.mu, tried[last - 1].mu);
+  EXPECT_NEAR(r.errors.max, tried[last - 1].max_error, 1e-15);
+  // Far closer to the data than mu* alone, and within 10% of the unsmoothed least squares.
+  EXPECT_LT(r.errors.max, 0.5 * tried.front().max_error);
+  FitOptions plain = grid(10, 10);
+  plain.smoothing = 0.0;
+  EXPECT_LT(r.errors.max, 1.1 * fit_surface(s.points, s.params, plain).errors.max);
 }
 
 TEST(Fit, AutomaticSmoothingDecreasesMuUntilTheToleranceHolds) {

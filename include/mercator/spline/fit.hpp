@@ -50,8 +50,9 @@ struct FitOptions {
   int size_v = 10;  //!< N: control points in v (>= 4)
   SmoothnessFunctional functional{};  //!< thin plate (4.8)
   //! The smoothing weight mu of (4.5); empty: automatic, mu* = ||B^T B||_F / ||A||_F (Floater),
-  //! then divided by 10 until `tolerance` holds (thesis 4.3.2). l2 and irls only; linf ignores
-  //! it (an unsmoothed Chebyshev fit).
+  //! then divided by 10 until `tolerance` holds (thesis 4.3.2); without a tolerance, until a
+  //! tenth of mu lowers the max error by less than 5% (the largest mu on the error plateau).
+  //! l2 and irls only; linf ignores it (an unsmoothed Chebyshev fit).
   std::optional<double> smoothing{};
   //! Maximum error |F(p_i) - P_i| wanted, in data units; empty: none. 0 asks for smooth
   //! interpolation by Lagrange multipliers (4.2) with the functional.
