@@ -88,13 +88,6 @@ NeighbourhoodOptions parse_neighbours(const std::string& text) {
                                  "': give knn:K (K >= 3, e.g. knn:10), ball:R (R > 0) or auto"};
 }
 
-std::string weights_name(const std::string& cli) {
-  std::string s = cli;
-  for (char& c : s)
-    if (c == '-') c = '_';
-  return s;
-}
-
 //! --base i,j,k,l (a tetrahedron over point ids) or BASE.off (a mesh whose vertices are input
 //! points: each base vertex is the input point at its position) or auto.
 void parse_base(const TriangulateArgs& a, const std::vector<Vec3>& points, TriangulateOptions& o) {
