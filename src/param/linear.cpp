@@ -305,6 +305,29 @@ bool disc_boundary(const SurfaceMesh& mesh, const FlatMesh& flat, std::vector<in
                       "; use `mercator atlas` for closed or higher-genus meshes");
 }
 
+//! The flat arrays of a disc mesh and its boundary loop mapped by `options` (thesis 1.2.5).
+struct MappedDisc {
+  FlatMesh flat;
+  BoundaryParameterization border;
+};
+MappedDisc map_disc_boundary(const SurfaceMesh& mesh, const LinearParamOptions& options) {
+  MappedDisc d;
+  try {
+    d.flat = flatten(mesh);
+  } catch (const InputError&) {
+    if (!is_disc(mesh)) throw_not_disc(mesh);  // the topology error comes first
+    throw;
+  }
+  std::vector<int> loop;
+  if (!disc_boundary(mesh, d.flat, loop)) throw_not_disc(mesh);
+  BoundaryOptions boundary;
+  boundary.map = options.boundary;
+  boundary.corner_rule = options.corner_rule;
+  boundary.corners = options.corners;
+  d.border = map_boundary(d.flat, loop, boundary);
+  return d;
+}
+
 }  // namespace
 
 Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamOptions& options) {
@@ -317,21 +340,9 @@ Parameterization parameterize_linear(const SurfaceMesh& mesh, const LinearParamO
                      " weights give a non-symmetric system: use bicgstab, bicg or direct");
   }
 
-  FlatMesh flat;
-  try {
-    flat = flatten(mesh);
-  } catch (const InputError&) {
-    if (!is_disc(mesh)) throw_not_disc(mesh);  // the topology error comes first
-    throw;
-  }
-  std::vector<int> loop;
-  if (!disc_boundary(mesh, flat, loop)) throw_not_disc(mesh);
-
-  BoundaryOptions boundary;
-  boundary.map = options.boundary;
-  boundary.corner_rule = options.corner_rule;
-  boundary.corners = options.corners;
-  const BoundaryParameterization border = map_boundary(flat, loop, boundary);
+  const MappedDisc disc = map_disc_boundary(mesh, options);
+  const FlatMesh& flat = disc.flat;
+  const BoundaryParameterization& border = disc.border;
   const std::vector<std::array<int, 2>> chords = straight_side_chords(flat, border);
   const double seconds_setup = seconds_since(t_start);
 
@@ -361,20 +372,9 @@ ChordSplit split_straight_side_chords(SurfaceMesh& mesh, const LinearParamOption
   ChordSplit out;
   if (options.boundary != BoundaryMap::square && options.boundary != BoundaryMap::rectangle)
     return out;
-  FlatMesh flat;
-  try {
-    flat = flatten(mesh);
-  } catch (const InputError&) {
-    if (!is_disc(mesh)) throw_not_disc(mesh);
-    throw;
-  }
-  std::vector<int> loop;
-  if (!disc_boundary(mesh, flat, loop)) throw_not_disc(mesh);
-  BoundaryOptions boundary;
-  boundary.map = options.boundary;
-  boundary.corner_rule = options.corner_rule;
-  boundary.corners = options.corners;
-  const BoundaryParameterization border = map_boundary(flat, loop, boundary);
+  const MappedDisc disc = map_disc_boundary(mesh, options);
+  const FlatMesh& flat = disc.flat;
+  const BoundaryParameterization& border = disc.border;
   for (int c : border.corners) out.corners.push_back(border.vertices[c]);
   for (const auto& [a, b] : straight_side_chords(flat, border)) {
     const Halfedge h = mesh.halfedge(Vertex(a), Vertex(b));
