@@ -108,14 +108,16 @@ if(TARGET test_render)  # the render tests decode PNGs with cairo
 endif()
 mercator_module(optimize DEPS core numerics metrics LIBS TBB::tbb)
 mercator_module(points DEPS core numerics metrics param optimize LIBS TBB::tbb)
-mercator_module(remesh DEPS core numerics metrics param LIBS TBB::tbb)
+mercator_module(atlas DEPS core numerics metrics param LIBS TBB::tbb)    # thesis 1.4
+mercator_module(remesh DEPS core numerics metrics param atlas LIBS TBB::tbb)
+mercator_module(unwrap DEPS core numerics metrics param atlas render LIBS TBB::tbb)
 mercator_module(spline DEPS core numerics metrics param remesh render
                 LIBS TBB::tbb PkgConfig::CLP TKernel TKMath TKG3d TKG2d TKGeomBase TKBRep TKTopAlgo
                      TKShHealing TKXSBase TKSTEP TKIGES)
 if(TARGET mercator_spline)  # OpenCASCADE's headers, for the exporter's .cpp only
   target_include_directories(mercator_spline SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 endif()
-foreach(m IN ITEMS param optimize points remesh spline)  # these tests read the shared meshes
+foreach(m IN ITEMS param atlas optimize points remesh spline unwrap)  # these tests read the shared meshes
   if(TARGET test_${m})
     target_link_libraries(test_${m} PRIVATE mercator_io)
   endif()

@@ -7,8 +7,8 @@
 // Usage: bench_atlas [data-dir] [repetitions=3] [meshes=fandisk.off,bunny00.off]
 #include "bench_util.hpp"
 
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/io/mesh_io.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>

@@ -4,9 +4,9 @@
 #include "commands.hpp"
 #include "outputs.hpp"
 
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/atomic_file.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 #include <mercator/render/texture.hpp>
 #include <mercator/render/uv_layout.hpp>
 

@@ -22,10 +22,11 @@ int main(int argc, char** argv) {
       "Run `mercator help SUBCOMMAND` for the options of one subcommand. Exit codes: "
       "0 success, 1 the algorithm failed, 2 bad usage or input, 3 I/O error.");
 
-  std::vector<Command> commands = {
-      add_info_command(app),      add_param_command(app),  add_metrics_command(app),
-      add_subdivide_command(app), add_atlas_command(app),  add_triangulate_command(app),
-      add_optimize_command(app),  add_remesh_command(app), add_fit_command(app)};
+  std::vector<Command> commands = {add_info_command(app),     add_param_command(app),
+                                   add_metrics_command(app),  add_subdivide_command(app),
+                                   add_atlas_command(app),    add_triangulate_command(app),
+                                   add_optimize_command(app), add_remesh_command(app),
+                                   add_fit_command(app),      add_unwrap_command(app)};
 
   std::string help_topic;
   CLI::App* help = app.add_subcommand("help", "Show the help of a subcommand");

@@ -2,9 +2,9 @@
 // one-to-four splits (Fig. 3.5), boundary vertices half way along the boundary, interior vertices
 // by (3.1) with uniform or area weights (3.2), lifting with phi; other topologies through the
 // atlas's base mesh and patch maps (thesis 1.4, Fig. 3.2).
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 #include <mercator/remesh/subdivision_remesh.hpp>
 
 #include "remesh/detail/disc.hpp"

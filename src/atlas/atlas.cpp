@@ -2,11 +2,11 @@
 // surface edges over the base edges (1.2.1), the shape-preserving map of each surface triangle's
 // interior over its base triangle (1.2.4, eq. 1.17; bijective by Cor. 1.3), and the charts packed
 // into the unit square.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/metrics/distortion.hpp>
-#include <mercator/param/atlas.hpp>
 #include <mercator/param/linear.hpp>
 #include <mercator/param/weights.hpp>
 

@@ -2,9 +2,9 @@
 // independently: edge and vertex-link manifoldness, Euler characteristic, boundary loops), uses
 // input vertices only, never makes a degenerate or inside-out face, and its regions are connected
 // corridors; base_mesh_from_mesh matches a given base to the mesh.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,14 +1,14 @@
-// Tests of trace_surface_paths (include/mercator/param/atlas.hpp, thesis 1.4, Fig. 1.38-1.39):
+// Tests of trace_surface_paths (include/mercator/atlas/atlas.hpp, thesis 1.4, Fig. 1.38-1.39):
 // the paths are disjoint, leave every base vertex in the base's cyclic order, cut the refined mesh
 // into one disc per base face bounded by that face's three paths, are close to geodesics, and the
 // refinement keeps the input's vertices and surface.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include <gtest/gtest.h>
 
-#include "param_test_meshes.hpp"
+#include "param/param_test_meshes.hpp"
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>

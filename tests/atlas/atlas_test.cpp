@@ -1,14 +1,14 @@
-// Tests of build_atlas / build_atlas_from_paths (include/mercator/param/atlas.hpp, thesis 1.4):
+// Tests of build_atlas / build_atlas_from_paths (include/mercator/atlas/atlas.hpp, thesis 1.4):
 // the patch maps over the base triangles are bijective (Cor. 1.3), continuous across the paths
 // (both sides name the same point of the base edge, and lift to the same surface point),
 // reproduce every vertex when their barycentric coordinates are lifted back, reproduce planar
 // patches exactly (Thm. 1.7), and the charts are disjoint, inside the unit square and sized by
 // surface area. First on hand-made paths (subdivided octahedra), then end to end on the shared
 // meshes.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/io/mesh_io.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include <Eigen/Geometry>
 

@@ -2,10 +2,10 @@
 // (Fig. 1.33), so that V0 is a subset of V and T0 has the input's genus and boundary loops, in an
 // order that keeps the base triangles compact and well spread; or a user-given base matched to
 // the mesh's vertices.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include "param/mips_detail.hpp"  // Rng (SplitMix64)
 

@@ -6,7 +6,7 @@
 // equator: base edges on the mesh boundary).
 #pragma once
 
-#include <mercator/param/atlas.hpp>
+#include <mercator/atlas/atlas.hpp>
 
 #include <array>
 #include <cmath>

@@ -24,9 +24,9 @@
 //  - The result is verified independently (regions = base faces, each a disc bounded by its three
 //    paths with the right orientation); on failure the tracing is repeated with the failed edges
 //    first, then on a 1-to-3 refined mesh (Fig. 1.38 b), before a SolverError.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
-#include <mercator/param/atlas.hpp>
 
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <Eigen/Geometry>
