@@ -1,0 +1,381 @@
+// Charts of unwrap(): the face graph, growth from seeds along the normal field, disc checks,
+// splits and merges. Charts are sets of input faces; seams run along existing edges only.
+#include "unwrap/detail/unwrap_detail.hpp"
+
+#include <mercator/core/flat_mesh.hpp>
+
+#include <Eigen/Geometry>
+#include <mercator/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+
+namespace mercator::unwrap_detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+         static_cast<std::uint32_t>(b);
+}
+
+void compute_face_geometry(FaceGraph& g) {
+  g.normal.assign(g.num_faces, Vec3::Zero());
+  g.centroid.assign(g.num_faces, Vec3::Zero());
+  g.area.assign(g.num_faces, 0.0);
+  for (int f = 0; f < g.num_faces; ++f) {
+    const Vec3 a = g.point(g.tri[3 * f]), b = g.point(g.tri[3 * f + 1]),
+               c = g.point(g.tri[3 * f + 2]);
+    const Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    g.area[f] = 0.5 * len;
+    if (len > 0.0) g.normal[f] = n / len;
+    g.centroid[f] = (a + b + c) / 3.0;
+  }
+}
+
+void find_neighbours(const SurfaceMesh& mesh, FaceGraph& g) {
+  g.across.assign(3 * static_cast<std::size_t>(g.num_faces), -1);
+  for (const Face f : mesh.faces()) {
+    Halfedge h = mesh.halfedge(f);
+    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+      const Face o = mesh.face(mesh.opposite(h));
+      g.across[3 * f.idx() + k] = o == mesh.null_face() ? -1 : static_cast<int>(o.idx());
+    }
+  }
+}
+
+void block_edges(FaceGraph& g, const UnwrapOptions& options) {
+  g.blocked.assign(3 * static_cast<std::size_t>(g.num_faces), 0);
+  std::unordered_set<std::uint64_t> seams;
+  if (!options.seams.empty()) {
+    std::unordered_set<std::uint64_t> edges;
+    for (int c = 0; c < 3 * g.num_faces; ++c)
+      edges.insert(edge_key(g.tri[c], g.tri[c - c % 3 + (c % 3 + 1) % 3]));
+    for (const auto& s : options.seams) {
+      if (s[0] < 0 || s[1] < 0 || s[0] >= g.num_vertices || s[1] >= g.num_vertices ||
+          edges.count(edge_key(s[0], s[1])) == 0)
+        throw InputError("unwrap: seam " + std::to_string(s[0]) + " " + std::to_string(s[1]) +
+                         " is no edge of the mesh; give pairs of vertex ids joined by an edge");
+      seams.insert(edge_key(s[0], s[1]));
+    }
+  }
+  const double crease_cos = std::cos(options.crease_angle * kPi / 180.0);
+  for (int f = 0; f < g.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o < 0) {
+        g.blocked[3 * f + k] = 1;
+        continue;
+      }
+      const bool crease = g.normal[f].dot(g.normal[o]) < crease_cos;
+      const bool seam =
+          !seams.empty() && seams.count(edge_key(g.tri[3 * f + k], g.tri[3 * f + (k + 1) % 3]));
+      if (crease || seam) g.blocked[3 * f + k] = 1;
+      if (crease && f < o) ++g.crease_edges;
+    }
+}
+
+//! Multi-source Dijkstra over unblocked edges inside `member` (label[f] == -2 marks a face that
+//! may be taken); the cost of a step is the centroid distance times (2 - n_f . n_seed).
+void grow_from_seeds(const FaceGraph& g, const std::vector<int>& seeds, std::vector<int>& label,
+                     int first_label) {
+  using Item = std::pair<double, int>;
+  constexpr double kUnreached = std::numeric_limits<double>::infinity();
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  std::unordered_map<int, double> dist;  // faces reached in this call
+  auto distance = [&](int f) {
+    const auto it = dist.find(f);
+    return it == dist.end() ? kUnreached : it->second;
+  };
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    label[seeds[i]] = first_label + static_cast<int>(i);
+    dist[seeds[i]] = 0.0;
+    queue.emplace(0.0, seeds[i]);
+  }
+  while (!queue.empty()) {
+    const auto [d, f] = queue.top();
+    queue.pop();
+    if (d > distance(f)) continue;
+    const int l = label[f];
+    const Vec3& seed_normal = g.normal[seeds[l - first_label]];
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o < 0 || g.blocked[3 * f + k]) continue;
+      const double old = distance(o);
+      if (label[o] != -2 && old == kUnreached) continue;  // not ours to take
+      const double next =
+          d + (g.centroid[o] - g.centroid[f]).norm() * (2.0 - g.normal[o].dot(seed_normal));
+      if (next < old) {
+        label[o] = l;
+        dist[o] = next;
+        queue.emplace(next, o);
+      }
+    }
+  }
+}
+
+//! The face of `faces` farthest (hops over unblocked edges, then index) from `from`.
+int farthest_face(const FaceGraph& g, const std::vector<int>& faces, int from,
+                  std::vector<int>& mark, int tag) {
+  for (int f : faces) mark[f] = tag;
+  std::vector<int> frontier{from}, next;
+  mark[from] = tag + 1;
+  int last = from;
+  while (!frontier.empty()) {
+    last = *std::min_element(frontier.begin(), frontier.end());
+    next.clear();
+    for (int f : frontier)
+      for (int k = 0; k < 3; ++k) {
+        const int o = g.across[3 * f + k];
+        if (o >= 0 && mark[o] == tag) {
+          mark[o] = tag + 1;
+          next.push_back(o);
+        }
+      }
+    frontier.swap(next);
+  }
+  return last;
+}
+
+//! Sequential growth: a chart takes the cheapest neighbouring face while its normal stays within
+//! max_normal_angle of the chart's area-weighted mean normal; then the next seed starts.
+void grow_by_normal_cone(const FaceGraph& g, const UnwrapOptions& options, std::vector<int>& chart,
+                         int& count) {
+  const double cone_cos = std::cos(options.max_normal_angle * kPi / 180.0);
+  using Item = std::pair<double, int>;
+  std::vector<int> in_queue(g.num_faces, -1);
+  for (int seed = 0; seed < g.num_faces; ++seed) {
+    if (chart[seed] != -1) continue;
+    const int c = count++;
+    Vec3 sum = g.normal[seed] * std::max(g.area[seed], 1e-300);
+    chart[seed] = c;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    auto push_neighbours = [&](int f) {
+      for (int k = 0; k < 3; ++k) {
+        const int o = g.across[3 * f + k];
+        if (o < 0 || g.blocked[3 * f + k] || chart[o] != -1 || in_queue[o] == c) continue;
+        in_queue[o] = c;
+        queue.emplace(1.0 - g.normal[o].dot(sum.normalized()), o);
+      }
+    };
+    push_neighbours(seed);
+    while (!queue.empty()) {
+      const auto [cost, f] = queue.top();
+      queue.pop();
+      if (chart[f] != -1) continue;
+      const Vec3 mean = sum.normalized();
+      const double now = 1.0 - g.normal[f].dot(mean);
+      if (now > cost + 1e-12) {  // the mean normal moved: re-queue with the current cost
+        queue.emplace(now, f);
+        continue;
+      }
+      if (g.normal[f].dot(mean) < cone_cos) continue;
+      chart[f] = c;
+      sum += g.normal[f] * g.area[f];
+      push_neighbours(f);
+    }
+  }
+}
+
+//! charts = N: N seeds by farthest-point sampling over the dual graph (hops), grown together.
+void grow_from_n_seeds(const FaceGraph& g, int n, std::vector<int>& chart, int& count) {
+  std::vector<int> seeds;
+  std::vector<int> hops(g.num_faces, -1);
+  auto bfs_from = [&](int s) {
+    std::vector<int> frontier{s}, next;
+    hops[s] = 0;
+    for (int d = 1; !frontier.empty(); ++d) {
+      next.clear();
+      for (int f : frontier)
+        for (int k = 0; k < 3; ++k) {
+          const int o = g.across[3 * f + k];
+          if (o >= 0 && !g.blocked[3 * f + k] && (hops[o] < 0 || hops[o] > d)) {
+            hops[o] = d;
+            next.push_back(o);
+          }
+        }
+      frontier.swap(next);
+    }
+  };
+  while (static_cast<int>(seeds.size()) < n) {
+    int pick = -1;
+    for (int f = 0; f < g.num_faces; ++f) {
+      if (hops[f] < 0) {  // unreached (another component): take it at once
+        pick = f;
+        break;
+      }
+      if (pick < 0 || hops[f] > hops[pick]) pick = f;
+    }
+    if (pick < 0 || hops[pick] == 0) break;
+    seeds.push_back(pick);
+    bfs_from(pick);
+  }
+  std::fill(chart.begin(), chart.end(), -2);
+  grow_from_seeds(g, seeds, chart, 0);
+  count = static_cast<int>(seeds.size());
+  for (int f = 0; f < g.num_faces; ++f)  // faces cut off by creases: charts of their own
+    if (chart[f] == -2) {
+      std::vector<int> one{f};
+      grow_from_seeds(g, one, chart, count++);
+    }
+}
+
+}  // namespace
+
+FaceGraph build_face_graph(const SurfaceMesh& mesh, const UnwrapOptions& options) {
+  FlatMesh flat;
+  try {
+    flat = flatten(mesh);
+  } catch (const InputError& e) {
+    throw TopologyError(std::string("unwrap: ") + e.what() +
+                        "; the unwrapper needs a manifold triangle mesh: repair it first");
+  }
+  FaceGraph g;
+  g.num_vertices = flat.num_vertices;
+  g.num_faces = flat.num_faces;
+  g.positions = std::move(flat.positions);
+  g.tri = std::move(flat.triangles);
+  for (double x : g.positions)
+    if (!std::isfinite(x))
+      throw InputError("unwrap: a vertex has a non-finite coordinate; fix or remove it");
+  compute_face_geometry(g);
+  find_neighbours(mesh, g);
+  block_edges(g, options);
+  return g;
+}
+
+std::vector<int> grow_charts(const FaceGraph& g, const UnwrapOptions& options) {
+  std::vector<int> chart(g.num_faces, -1);
+  int count = 0;
+  if (options.charts > 0)
+    grow_from_n_seeds(g, options.charts, chart, count);
+  else
+    grow_by_normal_cone(g, options, chart, count);
+  return chart;
+}
+
+std::vector<std::vector<int>> charts_as_lists(const std::vector<int>& chart_of_face, int count) {
+  std::vector<std::vector<int>> lists(count);
+  for (int f = 0; f < static_cast<int>(chart_of_face.size()); ++f)
+    lists[chart_of_face[f]].push_back(f);
+  return lists;
+}
+
+int merge_tiny_charts(const FaceGraph& g, std::vector<int>& chart, int min_faces) {
+  int count = 0;
+  for (int c : chart) count = std::max(count, c + 1);
+  std::vector<int> size(count, 0);
+  for (int c : chart) ++size[c];
+  std::vector<int> target(count);
+  std::iota(target.begin(), target.end(), 0);
+  const auto lists = charts_as_lists(chart, count);
+  int merges = 0;
+  for (int c = 0; c < count; ++c) {
+    if (size[c] >= min_faces) continue;
+    std::unordered_map<int, double> shared;
+    for (int f : lists[c])
+      for (int k = 0; k < 3; ++k) {
+        const int o = g.across[3 * f + k];
+        if (o < 0 || g.blocked[3 * f + k]) continue;
+        int t = target[chart[o]];
+        while (target[t] != t) t = target[t];
+        if (t == c) continue;
+        shared[t] += (g.point(g.tri[3 * f + k]) - g.point(g.tri[3 * f + (k + 1) % 3])).norm();
+      }
+    int best = -1;
+    for (const auto& [t, len] : shared)
+      if (best < 0 || len > shared[best] || (len == shared[best] && t < best)) best = t;
+    if (best < 0) continue;
+    target[c] = best;
+    size[best] += size[c];
+    ++merges;
+  }
+  std::vector<int> renumber(count, -1);
+  int next = 0;
+  for (int f = 0; f < g.num_faces; ++f) {
+    int t = chart[f];
+    while (target[t] != t) t = target[t];
+    if (renumber[t] < 0) renumber[t] = next++;
+    chart[f] = renumber[t];
+  }
+  return merges;
+}
+
+bool is_disc(const FaceGraph& g, const std::vector<int>& faces) {
+  if (faces.empty()) return false;
+  std::unordered_set<int> in(faces.begin(), faces.end());
+  // Edge-connected.
+  std::vector<int> stack{faces[0]};
+  std::unordered_set<int> seen{faces[0]};
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && in.count(o) && seen.insert(o).second) stack.push_back(o);
+    }
+  }
+  if (seen.size() != faces.size()) return false;
+  // Boundary edges (directed along the faces) and the vertex conditions.
+  std::unordered_map<int, int> next_on_boundary;
+  std::unordered_set<int> vertices;
+  std::size_t interior_edge_sides = 0;
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = g.tri[3 * f + k], b = g.tri[3 * f + (k + 1) % 3];
+      vertices.insert(a);
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && in.count(o)) {
+        ++interior_edge_sides;
+      } else if (!next_on_boundary.emplace(a, b).second) {
+        return false;  // two boundary edges leave a: a pinched vertex
+      }
+    }
+  const long edges = static_cast<long>(interior_edge_sides / 2 + next_on_boundary.size());
+  const long chi = static_cast<long>(vertices.size()) - edges + static_cast<long>(faces.size());
+  if (chi != 1 || next_on_boundary.empty()) return false;
+  // One loop: walk from any boundary vertex.
+  const int start = next_on_boundary.begin()->first;
+  std::size_t steps = 0;
+  int v = start;
+  do {
+    const auto it = next_on_boundary.find(v);
+    if (it == next_on_boundary.end()) return false;
+    v = it->second;
+    ++steps;
+  } while (v != start && steps <= next_on_boundary.size());
+  return v == start && steps == next_on_boundary.size();
+}
+
+std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vector<int>& faces) {
+  std::vector<int> mark(g.num_faces, 0);
+  const int a = farthest_face(g, faces, faces[0], mark, 10);
+  const int b = farthest_face(g, faces, a, mark, 20);
+  std::vector<int> label(g.num_faces, -1);
+  for (int f : faces) label[f] = -2;
+  std::vector<int> seeds{a, b};
+  if (a == b) seeds = {faces.front(), faces.back()};
+  grow_from_seeds(g, seeds, label, 0);
+  std::array<std::vector<int>, 2> halves;
+  for (int f : faces) {
+    // A face reached by neither seed (only across blocked edges, not expected): the first half.
+    halves[label[f] == 1 ? 1 : 0].push_back(f);
+  }
+  if (halves[1].empty() || halves[0].empty()) {  // degenerate: split by index
+    halves = {};
+    for (std::size_t i = 0; i < faces.size(); ++i)
+      halves[2 * i < faces.size() ? 0 : 1].push_back(faces[i]);
+  }
+  return halves;
+}
+
+}  // namespace mercator::unwrap_detail

@@ -1,0 +1,87 @@
+// Internal steps of unwrap(): the face graph, chart growth and disc checks, chart flattening,
+// packing. Flat arrays indexed by face id (mesh.faces() order) and corner 3 f + k.
+#pragma once
+
+#include <mercator/unwrap/unwrap.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mercator::unwrap_detail {
+
+//! Dual graph of a triangle mesh: per face its three corners (FlatMesh order), the face across
+//! each edge (edge k joins corner k and k + 1) and whether a chart may cross that edge.
+struct FaceGraph {
+  int num_vertices = 0;
+  int num_faces = 0;
+  std::vector<double> positions;      //!< 3 per vertex
+  std::vector<int> tri;               //!< 3 per face
+  std::vector<int> across;            //!< 3 per face: neighbour face, -1 on the boundary
+  std::vector<std::uint8_t> blocked;  //!< 3 per face: 1 for border, crease or user seam
+  std::vector<Vec3> normal;           //!< unit normal (zero for a degenerate face)
+  std::vector<Vec3> centroid;
+  std::vector<double> area;
+  int crease_edges = 0;
+  [[nodiscard]] Vec3 point(int v) const {
+    return {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
+  }
+};
+
+//! \throw InputError / TopologyError as unwrap() documents.
+[[nodiscard]] FaceGraph build_face_graph(const SurfaceMesh& mesh, const UnwrapOptions& options);
+
+//! Chart id per face (0 .. count - 1), each chart connected across unblocked edges.
+[[nodiscard]] std::vector<int> grow_charts(const FaceGraph& graph, const UnwrapOptions& options);
+
+//! Faces of each chart, ascending.
+[[nodiscard]] std::vector<std::vector<int>> charts_as_lists(const std::vector<int>& chart_of_face,
+                                                            int count);
+
+//! Merges charts of fewer than min_faces faces into the neighbour sharing the longest unblocked
+//! edge length; returns the number of merges. chart_of_face is renumbered 0 .. count - 1.
+int merge_tiny_charts(const FaceGraph& graph, std::vector<int>& chart_of_face, int min_faces);
+
+//! True when the faces form a topological disc: edge-connected, no pinched vertex (every vertex
+//! has zero or two chart-boundary edges), one boundary loop and Euler characteristic 1.
+[[nodiscard]] bool is_disc(const FaceGraph& graph, const std::vector<int>& faces);
+
+//! Two edge-connected halves grown from two far-apart faces of the chart (at least two faces).
+[[nodiscard]] std::array<std::vector<int>, 2> split_in_two(const FaceGraph& graph,
+                                                           const std::vector<int>& faces);
+
+//! A flattened chart: uv per corner of its faces (faces[i] has corners uv[i]), counter-clockwise,
+//! scaled so that its uv area equals its 3D area.
+struct FlatChart {
+  std::vector<int> faces;
+  std::vector<std::array<Vec2, 3>> uv;
+  bool ok = false;
+  std::string failure;  //!< why not ok: "disc", "flip", "overlap", "distortion"
+  double mips_mean = 0.0, mips_max = 0.0;
+  double area = 0.0;  //!< 3D area (= uv area)
+  int boundary_edges = 0;
+};
+
+//! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
+//! boundary self-overlap (exact segment tests) and the mean E_2 against max_distortion.
+[[nodiscard]] FlatChart flatten_chart(const FaceGraph& graph, std::vector<int> faces,
+                                      const UnwrapOptions& options);
+
+//! True when two boundary segments of the polygon soup cross or overlap (shared endpoints of
+//! adjacent segments allowed). segments: pairs of point ids into points.
+[[nodiscard]] bool boundary_overlaps(const std::vector<Vec2>& points,
+                                     const std::vector<std::array<int, 2>>& segments);
+
+//! Packs the charts (uv area = 3D area) at one scale into [0,1]^2; writes corner_uv and
+//! chart_info rotations. Returns the texel density (uv area per 3D area).
+struct PackResult {
+  double texel_density = 0.0;
+  double coverage = 0.0;
+  std::vector<double> rotation;  //!< per chart
+};
+[[nodiscard]] PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution,
+                                     double padding_texels,
+                                     std::vector<std::array<Vec2, 3>>& corner_uv);
+
+}  // namespace mercator::unwrap_detail

@@ -1,0 +1,204 @@
+// Flattening one chart of unwrap(): the shape-preserving map onto a circle (thesis eq. 1.17,
+// Thm. 1.1: one-to-one on a disc) as the start, free-boundary MIPS (thesis 1.3.2-1.3.3), then
+// exact checks: no flipped face and a simple boundary, which together make the map one-to-one.
+#include "unwrap/detail/unwrap_detail.hpp"
+
+#include <mercator/error.hpp>
+#include <mercator/param/linear.hpp>
+#include <mercator/param/mips.hpp>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace mercator::unwrap_detail {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using P2 = K::Point_2;
+
+struct LocalMesh {
+  SurfaceMesh mesh;
+  std::vector<int> global;                  //!< local vertex -> mesh vertex
+  std::vector<std::array<int, 3>> corners;  //!< per chart face, local vertex ids
+  bool ok = true;
+};
+
+//! Faces are added in breadth-first order so that every new face touches the ones before.
+LocalMesh build_local_mesh(const FaceGraph& g, const std::vector<int>& faces) {
+  LocalMesh local;
+  std::unordered_map<int, int> id;
+  std::unordered_map<int, int> position;  // face -> index in faces
+  for (std::size_t i = 0; i < faces.size(); ++i) position[faces[i]] = static_cast<int>(i);
+  local.corners.resize(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int v = g.tri[3 * faces[i] + k];
+      auto [it, inserted] = id.emplace(v, static_cast<int>(local.global.size()));
+      if (inserted) {
+        local.global.push_back(v);
+        const Vec3 p = g.point(v);
+        local.mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
+      }
+      local.corners[i][k] = it->second;
+    }
+  std::vector<char> added(faces.size(), 0);
+  std::vector<int> queue{0};
+  added[0] = 1;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q];
+    const auto& c = local.corners[i];
+    if (local.mesh.add_face(Vertex(c[0]), Vertex(c[1]), Vertex(c[2])) == local.mesh.null_face()) {
+      local.ok = false;
+      return local;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * faces[i] + k];
+      const auto it = o < 0 ? position.end() : position.find(o);
+      if (it != position.end() && !added[it->second]) {
+        added[it->second] = 1;
+        queue.push_back(it->second);
+      }
+    }
+  }
+  if (queue.size() != faces.size()) local.ok = false;
+  return local;
+}
+
+bool any_flipped(const LocalMesh& local, const std::vector<Vec2>& uv) {
+  for (const auto& c : local.corners) {
+    const P2 a(uv[c[0]].x(), uv[c[0]].y()), b(uv[c[1]].x(), uv[c[1]].y()),
+        d(uv[c[2]].x(), uv[c[2]].y());
+    if (CGAL::orientation(a, b, d) != CGAL::LEFT_TURN) return true;
+  }
+  return false;
+}
+
+std::vector<std::array<int, 2>> boundary_segments(const FaceGraph& g, const std::vector<int>& faces,
+                                                  const LocalMesh& local) {
+  std::unordered_map<int, int> in;
+  for (std::size_t i = 0; i < faces.size(); ++i) in[faces[i]] = static_cast<int>(i);
+  std::vector<std::array<int, 2>> segments;
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * faces[i] + k];
+      if (o < 0 || !in.count(o))
+        segments.push_back({local.corners[i][k], local.corners[i][(k + 1) % 3]});
+    }
+  return segments;
+}
+
+}  // namespace
+
+bool boundary_overlaps(const std::vector<Vec2>& points,
+                       const std::vector<std::array<int, 2>>& segments) {
+  struct Box {
+    double x0, x1, y0, y1;
+    int s;
+  };
+  std::vector<Box> boxes;
+  boxes.reserve(segments.size());
+  for (int s = 0; s < static_cast<int>(segments.size()); ++s) {
+    const Vec2& a = points[segments[s][0]];
+    const Vec2& b = points[segments[s][1]];
+    boxes.push_back({std::min(a.x(), b.x()), std::max(a.x(), b.x()), std::min(a.y(), b.y()),
+                     std::max(a.y(), b.y()), s});
+  }
+  std::sort(boxes.begin(), boxes.end(),
+            [](const Box& a, const Box& b) { return a.x0 < b.x0 || (a.x0 == b.x0 && a.s < b.s); });
+  auto point = [&](int id) { return P2(points[id].x(), points[id].y()); };
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size() && boxes[j].x0 <= boxes[i].x1; ++j) {
+      if (boxes[j].y0 > boxes[i].y1 || boxes[j].y1 < boxes[i].y0) continue;
+      const auto& s = segments[boxes[i].s];
+      const auto& t = segments[boxes[j].s];
+      int shared = -1, other_s = -1, other_t = -1;
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          if (s[a] == t[b]) {
+            shared = s[a];
+            other_s = s[1 - a];
+            other_t = t[1 - b];
+          }
+      if (shared >= 0) {
+        // Adjacent segments overlap only when they fold back onto each other.
+        if (other_s == other_t) return true;  // the same edge twice
+        if (CGAL::collinear(point(other_s), point(shared), point(other_t)) &&
+            CGAL::angle(point(other_s), point(shared), point(other_t)) == CGAL::ACUTE)
+          return true;
+        continue;
+      }
+      if (CGAL::do_intersect(K::Segment_2(point(s[0]), point(s[1])),
+                             K::Segment_2(point(t[0]), point(t[1]))))
+        return true;
+    }
+  return false;
+}
+
+FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const UnwrapOptions& options) {
+  FlatChart chart;
+  chart.faces = std::move(faces);
+  for (int f : chart.faces) chart.area += g.area[f];
+  if (!is_disc(g, chart.faces)) {
+    chart.failure = "disc";
+    return chart;
+  }
+  LocalMesh local = build_local_mesh(g, chart.faces);
+  if (!local.ok) {
+    chart.failure = "disc";
+    return chart;
+  }
+  std::vector<Vec2> uv;
+  try {
+    uv = parameterize_linear(local.mesh).uv;  // shape-preserving onto a circle (eq. 1.17)
+    MipsOptions mips;
+    mips.seed = options.seed;
+    mips.tolerance = options.mips_tolerance;
+    mips.free_boundary = true;
+    if (!any_flipped(local, uv)) uv = optimize_mips(local.mesh, uv, mips).uv;
+  } catch (const Error&) {
+    chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
+    return chart;
+  }
+  if (any_flipped(local, uv)) {
+    chart.failure = "flip";
+    return chart;
+  }
+  const auto segments = boundary_segments(g, chart.faces, local);
+  chart.boundary_edges = static_cast<int>(segments.size());
+  if (boundary_overlaps(uv, segments)) {
+    chart.failure = "overlap";
+    return chart;
+  }
+  // Energies and the scale that makes the uv area equal the 3D area.
+  double uv_area = 0.0, weighted = 0.0, weight = 0.0;
+  for (std::size_t i = 0; i < chart.faces.size(); ++i) {
+    const auto& c = local.corners[i];
+    const Vec2 e1 = uv[c[1]] - uv[c[0]], e2 = uv[c[2]] - uv[c[0]];
+    uv_area += 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+    const int f = chart.faces[i];
+    if (g.area[f] <= 0.0) continue;
+    const double e = mips_triangle_energy(g.point(g.tri[3 * f]), g.point(g.tri[3 * f + 1]),
+                                          g.point(g.tri[3 * f + 2]), uv[c[0]], uv[c[1]], uv[c[2]]);
+    weighted += e * g.area[f];
+    weight += g.area[f];
+    chart.mips_max = std::max(chart.mips_max, e);
+  }
+  chart.mips_mean = weight > 0.0 ? weighted / weight : 2.0;
+  if (chart.mips_mean > options.max_distortion && chart.faces.size() > 1) {
+    chart.failure = "distortion";
+    return chart;
+  }
+  const double scale = uv_area > 0.0 && chart.area > 0.0 ? std::sqrt(chart.area / uv_area) : 1.0;
+  chart.uv.resize(chart.faces.size());
+  for (std::size_t i = 0; i < chart.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) chart.uv[i][k] = uv[local.corners[i][k]] * scale;
+  chart.ok = true;
+  return chart;
+}
+
+}  // namespace mercator::unwrap_detail
