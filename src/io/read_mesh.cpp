@@ -48,6 +48,36 @@ std::vector<Vec2> map_uv(const std::vector<Point3>& soup_points, const std::vect
   return uv;
 }
 
+// The soup's per-corner UVs moved to the mesh faces. Face j is the j-th soup triangle with three
+// distinct corners; its corners are matched to the triangle's by vertex id, or by position for
+// copies made by the repair (reoriented faces list their corners in another order).
+std::vector<std::array<Vec2, 3>> map_corner_uv(const std::vector<std::array<int, 3>>& triangles,
+                                               const std::vector<Point3>& soup_points,
+                                               const std::vector<std::array<Vec2, 3>>& corner_uv,
+                                               const SurfaceMesh& mesh) {
+  std::vector<std::array<Vec2, 3>> out;
+  out.reserve(mesh.number_of_faces());
+  auto face = mesh.faces().begin();
+  for (std::size_t t = 0; t < triangles.size() && face != mesh.faces().end(); ++t) {
+    const auto& tri = triangles[t];
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) continue;  // dropped
+    std::array<Vec2, 3> uv{};
+    Halfedge h = mesh.halfedge(*face);
+    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+      const Vertex v = mesh.source(h);
+      int match = -1;
+      for (int i = 0; i < 3 && match < 0; ++i)
+        if (static_cast<std::size_t>(tri[i]) == v.idx()) match = i;
+      for (int i = 0; i < 3 && match < 0; ++i)
+        if (soup_points[tri[i]] == mesh.point(v)) match = i;
+      uv[k] = corner_uv[t][match < 0 ? k : match];
+    }
+    out.push_back(uv);
+    ++face;
+  }
+  return out;
+}
+
 }  // namespace
 
 ReadMeshResult read_mesh(const std::filesystem::path& path) {
@@ -64,7 +94,9 @@ ReadMeshResult read_mesh(const std::filesystem::path& path) {
   BuildMeshOptions options;
   options.merge_coincident_vertices = format == MeshFormat::stl;
   std::vector<Point3> soup_points;
-  if (!content.uv.empty()) soup_points = content.soup.points;
+  if (!content.uv.empty() || !content.corner_uv.empty()) soup_points = content.soup.points;
+  std::vector<std::array<int, 3>> soup_triangles;
+  if (!content.corner_uv.empty()) soup_triangles = content.soup.triangles;
   BuiltMesh built;
   try {
     built = build_mesh(std::move(content.soup), options);
@@ -73,6 +105,10 @@ ReadMeshResult read_mesh(const std::filesystem::path& path) {
   }
   if (!content.uv.empty()) {
     result.uv = map_uv(soup_points, content.uv, built.mesh, built.repairs);
+  }
+  if (!content.corner_uv.empty()) {
+    result.corner_uv = map_corner_uv(soup_triangles, soup_points, content.corner_uv, built.mesh);
+    if (result.corner_uv.size() != built.mesh.number_of_faces()) result.corner_uv.clear();
   }
   result.mesh = std::move(built.mesh);
   result.repairs = std::move(built.repairs);

@@ -2,6 +2,7 @@
 #include "io/detail/readers.hpp"
 #include "io/detail/text.hpp"
 
+#include <algorithm>
 #include <climits>
 
 namespace mercator::io_detail {
@@ -19,6 +20,55 @@ bool parse_index_field(std::string_view field, long long& out) {
     return true;
   }
   return parse_int(field, out);
+}
+
+// The first texture coordinate each vertex is used with; `conflicts` counts the vertices used
+// with several different ones (UV seams).
+std::vector<Vec2> first_uv_of_vertices(std::size_t vertices, const PolygonList& polygons,
+                                       const std::vector<int>& corner_texcoords,
+                                       const std::vector<Vec2>& texcoords, std::size_t& conflicts) {
+  std::vector<int> first(vertices, -1);
+  std::vector<char> conflict(vertices, 0);
+  for (std::size_t k = 0; k < polygons.corners.size(); ++k) {
+    const int v = polygons.corners[k], t = corner_texcoords[k];
+    if (first[v] < 0) {
+      first[v] = t;
+    } else if (first[v] != t && texcoords[first[v]] != texcoords[t]) {
+      conflict[v] = 1;
+    }
+  }
+  std::vector<Vec2> uv(vertices, Vec2::Zero());
+  conflicts = 0;
+  for (std::size_t v = 0; v < vertices; ++v) {
+    if (first[v] >= 0) uv[v] = texcoords[first[v]];
+    conflicts += conflict[v];
+  }
+  return uv;
+}
+
+// triangulate_all, keeping each triangle corner's texture coordinate (the polygon corner with
+// the same vertex; the first one if a polygon repeats a vertex).
+void triangulate_with_corner_uv(const PolygonList& polygons,
+                                const std::vector<int>& corner_texcoords,
+                                const std::vector<Vec2>& texcoords, MeshFileContent& content) {
+  auto& triangles = content.soup.triangles;
+  triangles.reserve(triangles.size() + polygons.corners.size() / 3);
+  content.corner_uv.reserve(triangles.capacity());
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const std::size_t begin = polygons.offsets[f], end = polygons.offsets[f + 1];
+    const std::span<const int> corners(polygons.corners.data() + begin, end - begin);
+    if (corners.size() > 3) ++content.polygons_triangulated;
+    const std::size_t first_new = triangles.size();
+    triangulate_polygon(corners, content.soup.points, triangles);
+    for (std::size_t t = first_new; t < triangles.size(); ++t) {
+      std::array<Vec2, 3> uv{};
+      for (int k = 0; k < 3; ++k) {
+        const auto at = std::find(corners.begin(), corners.end(), triangles[t][k]);
+        uv[k] = texcoords[corner_texcoords[begin + std::size_t(at - corners.begin())]];
+      }
+      content.corner_uv.push_back(uv);
+    }
+  }
 }
 
 }  // namespace
@@ -136,39 +186,24 @@ MeshFileContent parse_obj(std::string_view data, const std::string& name) {
     }
   }
 
-  // Per-vertex UVs: the first vt each vertex is used with.
+  // Per-vertex UVs: the first vt each vertex is used with; per-corner UVs too when they differ.
   std::size_t with_vt = 0;
   for (int t : corner_texcoords) with_vt += t >= 0 ? 1 : 0;
+  std::size_t conflicts = 0;
   if (with_vt > 0) {
     if (with_vt < corner_texcoords.size()) {
       content.warnings.push_back(name + ": " + std::to_string(corner_texcoords.size() - with_vt) +
                                  " face corners have no texture coordinate; UVs ignored");
     } else {
-      std::vector<int> first(points.size(), -1);
-      std::vector<char> conflict(points.size(), 0);
-      for (std::size_t k = 0; k < polygons.corners.size(); ++k) {
-        const int v = polygons.corners[k], t = corner_texcoords[k];
-        if (first[v] < 0) {
-          first[v] = t;
-        } else if (first[v] != t && texcoords[first[v]] != texcoords[t]) {
-          conflict[v] = 1;
-        }
-      }
-      content.uv.assign(points.size(), Vec2::Zero());
-      std::size_t conflicts = 0;
-      for (std::size_t v = 0; v < points.size(); ++v) {
-        if (first[v] >= 0) content.uv[v] = texcoords[first[v]];
-        conflicts += conflict[v];
-      }
-      if (conflicts > 0) {
-        content.warnings.push_back(
-            name + ": " + std::to_string(conflicts) +
-            " vertices have several different texture coordinates (UV seams); kept the first of "
-            "each");
-      }
+      content.uv =
+          first_uv_of_vertices(points.size(), polygons, corner_texcoords, texcoords, conflicts);
     }
   }
-  triangulate_all(polygons, content);
+  if (conflicts == 0) {
+    triangulate_all(polygons, content);
+  } else {
+    triangulate_with_corner_uv(polygons, corner_texcoords, texcoords, content);
+  }
   return content;
 }
 

@@ -198,16 +198,35 @@ TEST_F(MeshIo, ObjFaceFormsNegativeIndicesAndUvs) {
   EXPECT_NEAR(area(q.soup), 1.0, 1e-15);
 }
 
-TEST_F(MeshIo, ObjSeveralUvsPerVertexWarnsAndKeepsTheFirst) {
+TEST_F(MeshIo, ObjSeamsKeepEveryCornerUvAndTheFirstPerVertex) {
   const auto c = read_mesh_file(file("seam.obj",
                                      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
                                      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
                                      "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n"));
   ASSERT_EQ(c.uv.size(), 4u);
-  EXPECT_EQ(c.uv[0], Vec2(0, 0));  // the first, not (0.5, 0.5)
-  ASSERT_EQ(c.warnings.size(), 1u);
-  EXPECT_NE(c.warnings[0].find("1 vertices"), std::string::npos) << c.warnings[0];
-  EXPECT_NE(c.warnings[0].find("seam.obj"), std::string::npos);
+  EXPECT_EQ(c.uv[0], Vec2(0, 0));   // the first, not (0.5, 0.5)
+  EXPECT_TRUE(c.warnings.empty());  // nothing is lost: corner_uv has them all
+  using T = std::array<Vec2, 3>;
+  ASSERT_EQ(c.corner_uv.size(), 2u);
+  EXPECT_EQ(c.corner_uv[0], (T{Vec2(0, 0), Vec2(1, 0), Vec2(1, 1)}));
+  EXPECT_EQ(c.corner_uv[1], (T{Vec2(0.5, 0.5), Vec2(1, 1), Vec2(0, 1)}));
+  // Without seams there are no corner UVs (per-vertex uv as before).
+  const auto plain = read_mesh_file(file("plain.obj",
+                                         "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n"
+                                         "f 1/1 2/2 3/3\n"));
+  EXPECT_TRUE(plain.corner_uv.empty());
+  EXPECT_EQ(plain.uv.size(), 3u);
+  // A quad with a seam vertex is triangulated; each triangle corner keeps its own vt.
+  const auto quad = read_mesh_file(file("quad.obj",
+                                        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\n"
+                                        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 9 9\n"
+                                        "f 1/1 2/2 3/3 4/4\nf 2/5 5/2 3/3\n"));
+  ASSERT_EQ(quad.soup.triangles.size(), 3u);
+  ASSERT_EQ(quad.corner_uv.size(), 3u);
+  const std::vector<Vec2> quad_vt = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  for (std::size_t t = 0; t < 2; ++t)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(quad.corner_uv[t][k], quad_vt[quad.soup.triangles[t][k]]);
+  EXPECT_EQ(quad.corner_uv[2], (T{Vec2(9, 9), Vec2(1, 0), Vec2(1, 1)}));
 
   const auto partial = read_mesh_file(file("partial.obj",
                                            "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\n"
@@ -672,11 +691,12 @@ TEST_F(MeshIo, PerCornerUvsRoundTripThroughObj) {
   EXPECT_EQ(vt.size(), distinct.size());
   EXPECT_GT(vt.size(), mesh.number_of_vertices());
   EXPECT_NE(read_bytes(dir_ / "atlas.mtl").find("map_Kd atlas.png"), std::string::npos);
-  // The reader gets the same mesh back (and keeps the first UV of each seam vertex).
+  // The reader gets the same mesh back with every corner's UV (and per vertex the first).
   const auto back = read_mesh(dir_ / "atlas.obj");
   expect_same_mesh(mesh, back.mesh, 1e-12);
   EXPECT_EQ(back.uv.size(), mesh.number_of_vertices());
-  EXPECT_FALSE(back.warnings.empty());
+  EXPECT_EQ(back.corner_uv, corner_uv);
+  EXPECT_TRUE(back.warnings.empty());
 
   // Misuse: other formats, wrong count, both kinds of UVs, non-finite values.
   expect_error<InputError>([&] { write_mesh(dir_ / "atlas.ply", mesh, options); }, {"OBJ"});
@@ -694,6 +714,34 @@ TEST_F(MeshIo, PerCornerUvsRoundTripThroughObj) {
   bad.corner_uv = &nan_uv;
   expect_error<InputError>([&] { write_mesh(dir_ / "x.obj", mesh, bad); }, {"face 5"});
   EXPECT_FALSE(fs::exists(dir_ / "x.obj"));
+}
+
+TEST_F(MeshIo, CornerUvsFollowTheirVerticesThroughRepairs) {
+  // Face 2 is listed clockwise (read_mesh reorients it) and face 0 repeats a corner (dropped):
+  // every kept corner still carries the vt the file gave that vertex in that face.
+  const auto r = read_mesh(file("repair.obj",
+                                "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 1 0\n"
+                                "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 5 5\nvt 6 6\nvt 7 7\n"
+                                "f 1/1 1/1 2/2\nf 1/1 2/2 3/3\nf 1/1 4/4 3/3\nf 2/5 5/6 3/7\n"));
+  ASSERT_EQ(r.mesh.number_of_faces(), 3u);
+  EXPECT_EQ(r.repairs.removed_faces, 1u);
+  EXPECT_EQ(r.repairs.reoriented_faces, 1u);
+  ASSERT_EQ(r.corner_uv.size(), 3u);
+  // The vt of vertex v in file face j (j = 1, 2, 3 are mesh faces 0, 1, 2).
+  const std::vector<std::vector<std::pair<int, Vec2>>> given = {
+      {{0, Vec2(0, 0)}, {1, Vec2(1, 0)}, {2, Vec2(1, 1)}},
+      {{0, Vec2(0, 0)}, {3, Vec2(0, 1)}, {2, Vec2(1, 1)}},
+      {{1, Vec2(5, 5)}, {4, Vec2(6, 6)}, {2, Vec2(7, 7)}}};
+  for (const Face f : r.mesh.faces()) {
+    Halfedge h = r.mesh.halfedge(f);
+    for (int k = 0; k < 3; ++k, h = r.mesh.next(h)) {
+      const int v = int(r.mesh.source(h).idx());
+      const auto& list = given[f.idx()];
+      const auto it = std::find_if(list.begin(), list.end(), [&](auto& e) { return e.first == v; });
+      ASSERT_NE(it, list.end()) << "face " << f.idx() << " vertex " << v;
+      EXPECT_EQ(r.corner_uv[f.idx()][k], it->second) << "face " << f.idx() << " corner " << k;
+    }
+  }
 }
 
 TEST_F(MeshIo, StlWritersAsciiAndBinaryMergeBackToTheSameMesh) {

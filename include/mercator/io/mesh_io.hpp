@@ -24,6 +24,9 @@ enum class MeshFormat { off, obj, ply, stl };
 struct MeshFileContent {
   PolygonSoup soup;
   std::vector<Vec2> uv;  //!< per soup point when the file has them (OBJ vt, PLY u v)
+  //! OBJ with UV seams (a vertex used with different `vt`): one UV per corner of each soup
+  //! triangle, in the triangle's corner order; empty otherwise.
+  std::vector<std::array<Vec2, 3>> corner_uv;
   std::size_t polygons_triangulated = 0;  //!< faces with more than three corners
   std::vector<std::string> warnings;
 };
@@ -31,7 +34,8 @@ struct MeshFileContent {
 //! Parses a file without repairing anything. Polygons with more than three corners are
 //! triangulated by ear clipping in their best-fit plane (fanned beyond 512 corners). OBJ `vt`
 //! become per-vertex UVs when every face corner has one (a vertex used with several different
-//! `vt` keeps the first, with a warning). STL corners are one point per facet corner, unmerged.
+//! `vt` keeps the first); with such UV seams corner_uv keeps every corner's `vt` as well. STL
+//! corners are one point per facet corner, unmerged.
 //! A file without faces is returned as it is (read_mesh rejects it).
 //! \throw IOError if the file is missing, a directory, or unreadable;
 //!        InputError (message names the file and the problem) if it is empty, truncated,
@@ -46,7 +50,11 @@ struct MeshFileContent {
 
 struct ReadMeshResult {
   SurfaceMesh mesh;
-  std::vector<Vec2> uv;               //!< per mesh vertex, empty if the file had none
+  std::vector<Vec2> uv;  //!< per mesh vertex, empty if the file had none; with
+                         //!< UV seams the first `vt` of each vertex
+  //! OBJ with UV seams only (else empty): one UV per face corner, indexed like mesh.faces(),
+  //! corner k of face f the k-th vertex from source(halfedge(f)), as WriteMeshOptions::corner_uv.
+  std::vector<std::array<Vec2, 3>> corner_uv;
   ValidationReport validation;        //!< problems of the file content before repair
   RepairReport repairs;               //!< what was changed to make it a manifold mesh
   std::vector<std::string> warnings;  //!< reader warnings + repair warnings
