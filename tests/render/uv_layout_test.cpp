@@ -1,3 +1,4 @@
+#include <mercator/core/flat_mesh.hpp>
 #include <mercator/error.hpp>
 #include <mercator/render/uv_layout.hpp>
 
@@ -123,6 +124,94 @@ TEST(UvLayout, FacesHaveTheirColormapColourAndOutsideIsBackground) {
   EXPECT_TRUE(testing::is_white(image.at(box.px(0.5), box.py(-0.02))));
   EXPECT_TRUE(testing::is_white(image.at(3, 3)));
   if (!HasFailure()) fs::remove_all(dir);  // kept for a look when a check failed
+}
+
+// Per-corner UVs (corner k = k-th vertex of FlatMesh::triangles) taken from one UV per vertex.
+std::vector<std::array<Vec2, 3>> corners_from_vertices(const SurfaceMesh& mesh,
+                                                       const std::vector<Vec2>& uv) {
+  const FlatMesh flat = flatten(mesh);
+  std::vector<std::array<Vec2, 3>> corner_uv(mesh.number_of_faces());
+  for (std::size_t f = 0; f < corner_uv.size(); ++f) {
+    for (int k = 0; k < 3; ++k) corner_uv[f][k] = uv[flat.triangles[3 * f + k]];
+  }
+  return corner_uv;
+}
+
+TEST(UvLayout, PerCornerUvsWithoutSeamsDrawTheSamePictureAsPerVertexUvs) {
+  const fs::path dir = testing::scratch_dir("render-layout-corners");
+  const auto grid = make_grid(3);
+  LayoutOptions options;
+  options.per_face_values.resize(grid.mesh.number_of_faces());
+  for (std::size_t f = 0; f < options.per_face_values.size(); ++f) {
+    options.per_face_values[f] = static_cast<double>(f);
+  }
+  options.title = "corners";
+  options.path = dir / "vertex.png";
+  const LayoutResult by_vertex = draw_uv_layout(grid.mesh, grid.uv, options);
+  options.path = dir / "corner.png";
+  const LayoutResult by_corner =
+      draw_uv_layout(grid.mesh, corners_from_vertices(grid.mesh, grid.uv), options);
+  EXPECT_EQ(by_vertex.boundary_edges, 12u);
+  EXPECT_EQ(by_corner.boundary_edges, 12u);  // no seam inside
+  EXPECT_EQ(by_corner.edges_drawn, by_vertex.edges_drawn);
+  const PngImage a(dir / "vertex.png"), b(dir / "corner.png");
+  ASSERT_EQ(a.width(), b.width());
+  int differing = 0;
+  for (int y = 0; y < a.height(); ++y) {
+    for (int x = 0; x < a.width(); ++x) differing += testing::distance(a.at(x, y), b.at(x, y)) > 3;
+  }
+  // The thin edges and boundary are the same segments; only antialiasing at joins may differ.
+  EXPECT_LT(differing, a.width() * a.height() / 2000);
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+TEST(UvLayout, SeamBetweenTwoChartsIsDrawnOnBothSidesWithBackgroundBetween) {
+  const fs::path dir = testing::scratch_dir("render-layout-seam");
+  const auto grid = make_grid(1);  // face 0 below the diagonal, face 1 above
+  auto corner_uv = corners_from_vertices(grid.mesh, grid.uv);
+  for (Vec2& p : corner_uv[1]) p += Vec2(-0.5, 0.5);  // face 1 moved away across the diagonal
+  LayoutOptions options;
+  options.path = dir / "seam.png";
+  options.draw_edges = false;
+  const LayoutResult result = draw_uv_layout(grid.mesh, corner_uv, options);
+  EXPECT_EQ(result.boundary_edges, 6u);  // 4 border edges + the diagonal on each side
+  const PngImage image(options.path);
+  // uv box [-0.5, 1] x [0, 1.5]: the point (0.25, 0.75) lies between the two triangles.
+  const double scale_px = (image.width() - 2 * 0.035 * 1024) / 1.5;
+  const auto px = [&](double u) {
+    return static_cast<int>(0.5 * image.width() + (u - 0.25) * scale_px);
+  };
+  const auto py = [&](double v) {
+    return static_cast<int>(0.5 * image.height() - (v - 0.75) * scale_px);
+  };
+  EXPECT_TRUE(testing::is_white(image.at(px(0.25), py(0.75))));
+  EXPECT_FALSE(testing::is_white(image.at(px(2.0 / 3), py(1.0 / 3))));              // face 0
+  EXPECT_FALSE(testing::is_white(image.at(px(1.0 / 3 - 0.5), py(2.0 / 3 + 0.5))));  // face 1
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+TEST(UvLayout, LongTitleShrinksToFitThePicture) {
+  const fs::path dir = testing::scratch_dir("render-layout-title");
+  const auto grid = make_grid(1);
+  LayoutOptions options;
+  options.path = dir / "title.png";
+  options.size_px = 256;
+  options.title = "a title much wider than a small picture can hold at its normal font size";
+  (void)draw_uv_layout(grid.mesh, grid.uv, options);
+  const PngImage image(options.path);
+  // The title row: dark pixels, but none in the outer margin columns (nothing cut at the edges).
+  const int row_top = static_cast<int>(0.035 * 256), row_bottom = row_top + 12;
+  int inked = 0, at_edges = 0;
+  for (int y = row_top; y < row_bottom; ++y) {
+    for (int x = 0; x < image.width(); ++x) {
+      if (testing::is_white(image.at(x, y))) continue;
+      ++inked;
+      at_edges += x < 4 || x >= image.width() - 4;
+    }
+  }
+  EXPECT_GT(inked, 50);
+  EXPECT_EQ(at_edges, 0);
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 TEST(UvLayout, ColourBarRunsFromLowAtTheBottomToHighAtTheTopRightOfTheLayout) {

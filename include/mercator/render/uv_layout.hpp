@@ -6,6 +6,7 @@
 #include <mercator/core/surface_mesh.hpp>
 #include <mercator/render/colormap.hpp>
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -50,10 +51,10 @@ struct LayoutResult {
   double value_min = 0.0;  //!< value_range used (auto or given); 0..0 without values
   double value_max = 0.0;
   bool edges_drawn = false;
-  std::size_t boundary_edges = 0;
-  std::size_t values_below = 0;  //!< finite values below value_min (drawn in the lowest colour)
-  std::size_t values_above = 0;  //!< values above value_max, +inf included
-  std::size_t values_nan = 0;    //!< NaN values (drawn grey)
+  std::size_t boundary_edges = 0;  //!< thick segments drawn: boundary edges, and seam sides
+  std::size_t values_below = 0;    //!< finite values below value_min (drawn in the lowest colour)
+  std::size_t values_above = 0;    //!< values above value_max, +inf included
+  std::size_t values_nan = 0;      //!< NaN values (drawn grey)
 };
 
 //! Draws the parameter triangulation (mesh connectivity at positions uv) fitted into the picture
@@ -68,6 +69,14 @@ struct LayoutResult {
 //! \throw IOError if the file cannot be written (missing folder, not writable); the old file is
 //!        then untouched and no temporary file stays behind.
 [[nodiscard]] LayoutResult draw_uv_layout(const SurfaceMesh& mesh, const std::vector<Vec2>& uv,
+                                          const LayoutOptions& options);
+
+//! The same for a texture atlas with seams: one UV per face corner (corner k of face f is the
+//! k-th vertex of FlatMesh::triangles, as WriteMeshOptions::corner_uv). Edges whose two faces
+//! give a vertex different UVs are seams and are drawn as boundary, once on each side.
+//! \throw InputError as above, and if corner_uv.size() != faces or a corner UV is not finite.
+[[nodiscard]] LayoutResult draw_uv_layout(const SurfaceMesh& mesh,
+                                          const std::vector<std::array<Vec2, 3>>& corner_uv,
                                           const LayoutOptions& options);
 
 }  // namespace mercator
