@@ -356,10 +356,26 @@ bool is_disc(const FaceGraph& g, const std::vector<int>& faces) {
   return v == start && steps == next_on_boundary.size();
 }
 
+std::array<int, 2> blocked_edge_inside(const FaceGraph& g, const std::vector<int>& faces) {
+  std::unordered_set<int> in(faces.begin(), faces.end());
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && g.blocked[3 * f + k] && in.count(o)) return {f, o};
+    }
+  return {-1, -1};
+}
+
 std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vector<int>& faces) {
   std::vector<int> mark(g.num_faces, 0);
-  const int a = farthest_face(g, faces, faces[0], mark, 10);
-  const int b = farthest_face(g, faces, a, mark, 20);
+  int a = -1, b = -1;
+  if (const auto inside = blocked_edge_inside(g, faces); inside[0] >= 0) {
+    a = inside[0];
+    b = inside[1];
+  } else {
+    a = farthest_face(g, faces, faces[0], mark, 10);
+    b = farthest_face(g, faces, a, mark, 20);
+  }
   std::vector<int> label(g.num_faces, -1);
   for (int f : faces) label[f] = -2;
   std::vector<int> seeds{a, b};

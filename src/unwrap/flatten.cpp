@@ -92,6 +92,17 @@ std::vector<std::array<int, 2>> boundary_segments(const FaceGraph& g, const std:
   return segments;
 }
 
+double hull_area(const std::vector<Vec2>& uv) {
+  const std::vector<Vec2> hull = convex_hull(uv);
+  double area = 0.0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Vec2& a = hull[i];
+    const Vec2& b = hull[(i + 1) % hull.size()];
+    area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+  }
+  return area;
+}
+
 }  // namespace
 
 bool boundary_overlaps(const std::vector<Vec2>& points,
@@ -147,6 +158,10 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
     chart.failure = "disc";
     return chart;
   }
+  if (blocked_edge_inside(g, chart.faces)[0] >= 0) {
+    chart.failure = "seam";  // the chart went around the end of a crease or user seam
+    return chart;
+  }
   LocalMesh local = build_local_mesh(g, chart.faces);
   if (!local.ok) {
     chart.failure = "disc";
@@ -191,6 +206,10 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   chart.mips_mean = weight > 0.0 ? weighted / weight : 2.0;
   if (chart.mips_mean > options.max_distortion && chart.faces.size() > 1) {
     chart.failure = "distortion";
+    return chart;
+  }
+  if (chart.faces.size() > 1 && uv_area < options.min_hull_fill * hull_area(uv)) {
+    chart.failure = "shape";  // a banana or a star packs badly: two halves pack better
     return chart;
   }
   const double scale = uv_area > 0.0 && chart.area > 0.0 ? std::sqrt(chart.area / uv_area) : 1.0;

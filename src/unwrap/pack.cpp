@@ -1,12 +1,17 @@
 // Packing of unwrap(): all charts at one texel density, each turned to its minimum-area bounding
-// box (four quarter turns tried), placed largest first on a skyline of their rasterized
-// footprints (the texels within half the padding of the chart), so that charts nest by shape.
+// box (four quarter turns tried), placed largest first by bottom-left fill of their rasterized
+// footprints (per texel column the span of texels within half the padding of the chart) into
+// the free texels, holes under earlier charts included, so that charts nest by shape.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 
@@ -14,6 +19,8 @@ namespace mercator::unwrap_detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
 
 std::vector<Vec2> convex_hull(std::vector<Vec2> p) {  // Andrew's monotone chain
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
@@ -36,6 +43,8 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> p) {  // Andrew's monotone chain
   hull.resize(k - 1);
   return hull;
 }
+
+namespace {
 
 //! Angle that turns the hull's minimum-area bounding box axis-aligned (rotating calipers: the
 //! box has a side on a hull edge), wider than tall.
@@ -130,26 +139,89 @@ Footprint rasterize(const FlatChart& chart, double scale, double angle, double d
 struct Placement {
   int x = -1, y = -1;
   long top = std::numeric_limits<long>::max();
-  long waste = std::numeric_limits<long>::max();
 };
 
-//! Lowest top, then least space left under the chart.
-Placement place_on_skyline(const std::vector<int>& sky, const Footprint& fp) {
+//! Occupied cells of the texture: one bit per cell, column by column.
+class Occupancy {
+ public:
+  Occupancy(int width, int height)
+      : width_(width),
+        words_((height + 64) / 64),
+        bits_(std::size_t(width) * words_, 0),
+        first_free_(width, 0) {}
+  [[nodiscard]] int width() const { return width_; }
+  //! The lowest free cell of column x.
+  [[nodiscard]] int first_free(int x) const { return first_free_[x]; }
+  //! The last cell of the first occupied run that meets [lo, hi] in column x, or -1.
+  [[nodiscard]] int conflict(int x, int lo, int hi) const {
+    const std::uint64_t* col = &bits_[std::size_t(x) * words_];
+    for (int w = lo >> 6; w <= (hi >> 6); ++w) {
+      std::uint64_t word = col[w];
+      if (w == (lo >> 6)) word &= ~std::uint64_t(0) << (lo & 63);
+      if (w == (hi >> 6) && (hi & 63) != 63) word &= (std::uint64_t(1) << ((hi & 63) + 1)) - 1;
+      if (word == 0) continue;
+      const int first = w * 64 + std::countr_zero(word);
+      // The run goes on to the next free cell.
+      int v = first >> 6;
+      std::uint64_t free = ~col[v] & (~std::uint64_t(0) << (first & 63));
+      while (free == 0 && ++v < words_) free = ~col[v];
+      return free == 0 ? words_ * 64 - 1 : v * 64 + std::countr_zero(free) - 1;
+    }
+    return -1;
+  }
+  void fill(int x, int lo, int hi) {
+    std::uint64_t* col = &bits_[std::size_t(x) * words_];
+    for (int c = lo; c <= hi; ++c) col[c >> 6] |= std::uint64_t(1) << (c & 63);
+    if (lo <= first_free_[x]) {
+      const int end = conflict(x, first_free_[x], first_free_[x]);
+      if (end >= 0) first_free_[x] = end + 1;
+    }
+  }
+
+ private:
+  int width_;
+  int words_;
+  std::vector<std::uint64_t> bits_;
+  std::vector<int> first_free_;
+};
+
+//! Bottom-left fill: for every column offset the lowest height where the footprint's column
+//! spans meet no occupied cell (holes under earlier charts included); the lowest top wins.
+Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height) {
   Placement best;
-  const int width = static_cast<int>(sky.size());
   int fp_top = 0;
   for (int i = 0; i < fp.width; ++i) fp_top = std::max(fp_top, fp.top[i]);
-  for (int x = 0; x + fp.width <= width; ++x) {
-    int y = 0;
+  const int last_x = occupied.width() - fp.width;
+  auto try_at = [&](int x) {
+    int y = 0;  // column x + i needs y + bottom[i] at or above its lowest free cell
     for (int i = 0; i < fp.width; ++i)
-      if (fp.top[i] >= 0) y = std::max(y, sky[x + i] - fp.bottom[i]);
+      if (fp.top[i] >= 0) y = std::max(y, occupied.first_free(x + i) - fp.bottom[i]);
+    bool moved = true;
+    auto hopeless = [&] {
+      const long top = static_cast<long>(y) + fp_top + 1;
+      return top > height || top > best.top;
+    };
+    while (moved && !hopeless()) {
+      moved = false;
+      for (int i = 0; i < fp.width; ++i) {
+        if (fp.top[i] < 0) continue;
+        const int end = occupied.conflict(x + i, y + fp.bottom[i], y + fp.top[i]);
+        if (end >= 0) {
+          y = end + 1 - fp.bottom[i];
+          moved = true;
+          if (hopeless()) break;
+        }
+      }
+    }
     const long top = static_cast<long>(y) + fp_top + 1;
-    if (top > best.top) continue;
-    long waste = 0;
-    for (int i = 0; i < fp.width; ++i)
-      if (fp.top[i] >= 0) waste += y + fp.bottom[i] - sky[x + i];
-    if (top < best.top || waste < best.waste) best = {x, y, top, waste};
-  }
+    if (!moved && top <= height && (top < best.top || (top == best.top && x < best.x)))
+      best = {x, y, top};
+  };
+  // A coarse pass finds a low top early, so that the full pass stops climbing sooner.
+  constexpr int kStride = 8;
+  for (int x = 0; x <= last_x; x += kStride) try_at(x);
+  for (int x = 0; x <= last_x; ++x)
+    if (x % kStride != 0) try_at(x);
   return best;
 }
 
@@ -164,22 +236,26 @@ Packed try_pack(const std::vector<FlatChart>& charts, const std::vector<int>& or
   Packed packed;
   packed.footprints.resize(charts.size());
   packed.placements.resize(charts.size());
-  std::vector<int> sky(usable, 0);
+  Occupancy occupied(usable, usable);
   for (int c : order) {
+    std::array<Footprint, 4> turned;
+    std::array<Placement, 4> placed;
+    tbb::parallel_for(0, 4, [&](int turn) {
+      turned[turn] = rasterize(charts[c], scale, box_angle[c] + turn * kPi / 2, dilation);
+      if (turned[turn].width <= usable && turned[turn].height <= usable)
+        placed[turn] = place_lowest(occupied, turned[turn], usable);
+    });
     Placement best;
     Footprint chosen;
-    for (int turn = 0; turn < 4; ++turn) {
-      Footprint fp = rasterize(charts[c], scale, box_angle[c] + turn * kPi / 2, dilation);
-      if (fp.width > usable || fp.height > usable) continue;
-      const Placement p = place_on_skyline(sky, fp);
-      if (p.x >= 0 && (p.top < best.top || (p.top == best.top && p.waste < best.waste))) {
-        best = p;
-        chosen = std::move(fp);
+    for (int turn = 0; turn < 4; ++turn)
+      if (placed[turn].x >= 0 && placed[turn].top < best.top) {
+        best = placed[turn];
+        chosen = std::move(turned[turn]);
       }
-    }
     if (best.x < 0 || best.top > usable) return packed;
     for (int i = 0; i < chosen.width; ++i)
-      if (chosen.top[i] >= 0) sky[best.x + i] = best.y + chosen.top[i] + 1;
+      if (chosen.top[i] >= 0)
+        occupied.fill(best.x + i, best.y + chosen.bottom[i], best.y + chosen.top[i]);
     packed.footprints[c] = std::move(chosen);
     packed.placements[c] = best;
   }
@@ -213,7 +289,7 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
   // Largest scale that fits: shrink from the full-square scale until it fits, then bisect.
   double hi = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
-  double lo = hi * 0.85;
+  double lo = hi * 0.8;
   Packed best = try_pack(charts, order, box_angle, lo, usable, dilation);
   for (int i = 0; !best.fits && i < 60; ++i) {
     hi = lo;
@@ -224,7 +300,7 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
         "resolution or lower the padding");
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < 4; ++i) {
     const double mid = 0.5 * (lo + hi);
     Packed p = try_pack(charts, order, box_angle, mid, usable, dilation);
     if (p.fits) {

@@ -28,14 +28,17 @@ namespace mercator {
 struct UnwrapOptions {
   int resolution = 1024;        //!< texels per side of the texture the atlas is packed for
   double padding_texels = 2.0;  //!< gap between charts and to the square's edges, texels (>= 0)
-  //! A chart whose area-weighted mean E_2 (eq. 1.21, 2 = conformal... isometric up to scale)
+  //! A chart whose area-weighted mean E_2 (eq. 1.21; 2 for a similarity)
   //! after MIPS is above this is split in two (> 2).
   double max_distortion = 2.02;
   //! Largest angle (degrees) between a face normal and its chart's mean normal while growing.
-  double max_normal_angle = 50.0;
+  double max_normal_angle = 75.0;
   //! Dihedral angle (degrees, between the two face normals) from which an edge is a sharp crease
   //! that no chart crosses.
   double crease_angle = 75.0;
+  //! A chart whose uv area is below this share of its convex hull's area is split in two (it
+  //! would pack badly); 0 keeps every shape.
+  double min_hull_fill = 0.7;
   int charts = 0;  //!< 0: automatic (grown until the normal cone is full); N: N seeds
   //! User seams: mesh edges given by their two vertex ids; charts never cross them.
   std::vector<std::array<int, 2>> seams{};

@@ -47,9 +47,15 @@ int merge_tiny_charts(const FaceGraph& graph, std::vector<int>& chart_of_face, i
 //! has zero or two chart-boundary edges), one boundary loop and Euler characteristic 1.
 [[nodiscard]] bool is_disc(const FaceGraph& graph, const std::vector<int>& faces);
 
-//! Two edge-connected halves grown from two far-apart faces of the chart (at least two faces).
+//! Two halves grown from two far-apart faces of the chart (at least two faces), or from the two
+//! faces of a blocked edge inside it when it has one (a crease or user seam the chart went
+//! around), so that the halves meet there.
 [[nodiscard]] std::array<std::vector<int>, 2> split_in_two(const FaceGraph& graph,
                                                            const std::vector<int>& faces);
+
+//! A blocked edge with both faces in the chart: {face, other face}, or {-1, -1}.
+[[nodiscard]] std::array<int, 2> blocked_edge_inside(const FaceGraph& graph,
+                                                     const std::vector<int>& faces);
 
 //! A flattened chart: uv per corner of its faces (faces[i] has corners uv[i]), counter-clockwise,
 //! scaled so that its uv area equals its 3D area.
@@ -57,7 +63,7 @@ struct FlatChart {
   std::vector<int> faces;
   std::vector<std::array<Vec2, 3>> uv;
   bool ok = false;
-  std::string failure;  //!< why not ok: "disc", "flip", "overlap", "distortion"
+  std::string failure;  //!< why not ok: "disc", "flip", "overlap", "distortion", "shape", "seam"
   double mips_mean = 0.0, mips_max = 0.0;
   double area = 0.0;  //!< 3D area (= uv area)
   int boundary_edges = 0;
@@ -72,6 +78,9 @@ struct FlatChart {
 //! adjacent segments allowed). segments: pairs of point ids into points.
 [[nodiscard]] bool boundary_overlaps(const std::vector<Vec2>& points,
                                      const std::vector<std::array<int, 2>>& segments);
+
+//! Convex hull (counter-clockwise, no collinear points) of a point set.
+[[nodiscard]] std::vector<Vec2> convex_hull(std::vector<Vec2> points);
 
 //! Packs the charts (uv area = 3D area) at one scale into [0,1]^2; writes corner_uv and
 //! chart_info rotations. Returns the texel density (uv area per 3D area).
