@@ -26,7 +26,35 @@ void check_interval(const char* name, double a, double b) {
                      "] is empty or not finite; give finite bounds with min < max");
 }
 
+//! One direction of refine_uniform on `count` rows of `stride`-spaced values: fine d_j = sum_i
+//! c_i w_{j - 2i + 3} with the mask w = (1, 4, 6, 4, 1) / 8 (N_i = sum_k w_k N~_{2i-3+k}).
+std::vector<Vec3> refine_direction(const std::vector<Vec3>& c, int size, int other, bool outer) {
+  static constexpr double w[5] = {1.0 / 8, 4.0 / 8, 6.0 / 8, 4.0 / 8, 1.0 / 8};
+  const int fine = 2 * (size - 3) + 3;
+  std::vector<Vec3> d(static_cast<std::size_t>(fine) * other, Vec3::Zero());
+  const auto at = [&](int i, int o) { return outer ? i * other + o : o * size + i; };
+  const auto fine_at = [&](int j, int o) { return outer ? j * other + o : o * fine + j; };
+  for (int j = 0; j < fine; ++j)
+    for (int i = (j - 1) / 2; i <= (j + 3) / 2; ++i) {
+      const int k = j - 2 * i + 3;
+      if (i < 0 || i >= size || k < 0 || k > 4) continue;
+      for (int o = 0; o < other; ++o) d[fine_at(j, o)] += w[k] * c[at(i, o)];
+    }
+  return d;
+}
+
 }  // namespace
+
+BSplineSurface refine_uniform(const BSplineSurface& surface) {
+  BSplineSurface fine =
+      make_uniform_bspline(2 * (surface.size_u - 3) + 3, 2 * (surface.size_v - 3) + 3,
+                           surface.u_min(), surface.u_max(), surface.v_min(), surface.v_max());
+  // u index outer: refine u (rows of size_v values), then v within each of the fine rows
+  const std::vector<Vec3> in_u =
+      refine_direction(surface.control_points, surface.size_u, surface.size_v, true);
+  fine.control_points = refine_direction(in_u, surface.size_v, fine.size_u, false);
+  return fine;
+}
 
 BSplineSurface make_uniform_bspline(int size_u, int size_v, double u0, double u1, double v0,
                                     double v1) {

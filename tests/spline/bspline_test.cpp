@@ -118,6 +118,25 @@ TEST(BSpline, OutsideTheDomainIsClamped) {
   EXPECT_NEAR((evaluate(s, 9.0, 9.0) - evaluate(s, s.u_max(), s.v_max())).norm(), 0.0, 1e-15);
 }
 
+TEST(BSpline, RefinementHalvesTheSpansAndKeepsTheSurface) {
+  const BSplineSurface s = random_surface(7, 5, 11);
+  const BSplineSurface f = refine_uniform(s);
+  ASSERT_EQ(f.size_u, 2 * (7 - 3) + 3);
+  ASSERT_EQ(f.size_v, 2 * (5 - 3) + 3);
+  EXPECT_DOUBLE_EQ(f.u_min(), s.u_min());
+  EXPECT_DOUBLE_EQ(f.v_max(), s.v_max());
+  EXPECT_NEAR(f.knots_u[1] - f.knots_u[0], 0.5 * (s.knots_u[1] - s.knots_u[0]), 1e-14);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> du(s.u_min(), s.u_max()), dv(s.v_min(), s.v_max());
+  for (int k = 0; k < 300; ++k) {  // knot insertion is exact: the same surface, derivatives too
+    const double u = du(rng), v = dv(rng);
+    const SurfacePoint a = evaluate_derivatives(s, u, v), b = evaluate_derivatives(f, u, v);
+    EXPECT_LT((a.f - b.f).norm(), 1e-12);
+    EXPECT_LT((a.f_uv - b.f_uv).norm(), 1e-9);
+  }
+  EXPECT_LT((evaluate(s, s.u_max(), s.v_min()) - evaluate(f, f.u_max(), f.v_min())).norm(), 1e-12);
+}
+
 TEST(BSpline, BadGridOrDomainThrows) {
   EXPECT_THROW((void)make_uniform_bspline(3, 5, 0, 1, 0, 1), InputError);
   EXPECT_THROW((void)make_uniform_bspline(5, 2, 0, 1, 0, 1), InputError);

@@ -44,4 +44,11 @@ struct SurfacePoint {
 //! F, F_u, F_v, F_uu, F_uv, F_vv at (u, v), clamped to the domain like evaluate().
 [[nodiscard]] SurfacePoint evaluate_derivatives(const BSplineSurface& surface, double u, double v);
 
+//! The same surface on the knot vectors with every knot span halved (knot insertion at the span
+//! midpoints; 2(size_u - 3) + 3 x 2(size_v - 3) + 3 control points, the same domain): uniform
+//! cubic subdivision, c_i -> (c_{i-1} + 6 c_i + c_{i+1}) / 8 and (c_i + c_{i+1}) / 2 per
+//! direction. Exact: the refined surface evaluates to the same points (the nested spaces of the
+//! hierarchical fit, thesis 4.3.4).
+[[nodiscard]] BSplineSurface refine_uniform(const BSplineSurface& surface);
+
 }  // namespace mercator
