@@ -100,6 +100,8 @@ endfunction()
 mercator_module(core LIBS TBB::tbb)
 mercator_module(io DEPS core)
 mercator_module(numerics DEPS core LIBS SuiteSparse::SuiteSparse TBB::tbb)
+include(SerialCholmod)  # CHOLMOD's factorization without OpenMP, for our calls only
+mercator_serial_cholmod(mercator_numerics)
 mercator_module(metrics DEPS core numerics LIBS TBB::tbb)
 mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
 mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)

@@ -6,10 +6,22 @@
 #include <mercator/error.hpp>
 #include <mercator/numerics/linear_solver.hpp>
 
+#include "numerics/solver_detail.hpp"
+
 #include <cholmod.h>
 #include <Eigen/Core>
 
 #include <string>
+
+//! CHOLMOD's cholmod_factorize_p from a private copy whose supernodal numeric factorization runs
+//! its OpenMP regions serially on the calling thread (cmake/SerialCholmod.cmake): CHOLMOD forks
+//! 4 threads per supernode for copies and scatters, which on two cores waited more than they
+//! worked (534k-unknown lion-head Laplacian: 3.0-3.4 s with them, 1.95-2.2 s serial), and even
+//! a serial region through libgomp costs a team set-up and a futex wake (33k unknowns, 3,791
+//! supernodes: 0.14-0.16 s against 0.06-0.08 s). The process's OpenMP runtime is untouched.
+extern "C" int mercator_serial_cholmod_factorize_p(cholmod_sparse* a, double beta[2], int* fset,
+                                                   size_t fsize, cholmod_factor* l,
+                                                   cholmod_common* common);
 
 namespace mercator::numerics_detail {
 
@@ -45,13 +57,24 @@ struct CholmodFactor {
 
   //! Numeric factorization of a + beta I; false if that is not positive definite.
   bool factorize(cholmod_sparse& a, double beta) {
-    prepare_sparse_direct_runtime();
+    if (factor->xtype == CHOLMOD_PATTERN && factor->is_super) allocate_values();
     double shift[2] = {beta, 0.0};
-    const int ok = cholmod_factorize_p(&a, shift, nullptr, 0, factor, &common);
+    const int ok = mercator_serial_cholmod_factorize_p(&a, shift, nullptr, 0, factor, &common);
     if (!ok || common.status < CHOLMOD_OK)
       throw SolverError("CHOLMOD factorization failed (status " + std::to_string(common.status) +
                         ", out of memory?)");
     return factor->minor == factor->n;
+  }
+
+  //! A supernodal L's values allocated by CHOLMOD (as its factorization would) and advised onto
+  //! huge pages before the factorization first touches them: on the benchmark machines the page
+  //! faults of filling L took ~40% of the numeric factorization; 2M pages take 512 times fewer.
+  void allocate_values() {
+    if (!cholmod_change_factor(CHOLMOD_REAL, true, true, true, true, factor, &common))
+      throw SolverError("CHOLMOD could not allocate the factor of the " +
+                        std::to_string(factor->n) + "-row matrix (status " +
+                        std::to_string(common.status) + ", out of memory?)");
+    advise_huge_pages(factor->x, factor->xsize * sizeof(double));
   }
 
   //! CHOLMOD's solve of `system` for the columns of rhs.

@@ -7,17 +7,15 @@
 #include "numerics/solver_detail.hpp"
 #include "numerics/sparse_lu.hpp"
 
-#include <SuiteSparse_config.h>
 #include <cholmod.h>
 #include <sys/mman.h>
 #include <umfpack.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
-#include <mutex>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -28,17 +26,21 @@ namespace mercator::numerics_detail {
 //! Size of a transparent huge page (x86-64, aarch64 with 4k pages).
 constexpr size_t kHugePage = size_t{2} << 20;
 
-// Also SuiteSparse's malloc for the large blocks (the factor L, UMFPACK's LU and fronts). On the
-// virtual machines the benchmarks run on, the page faults of filling L took ~40% of CHOLMOD's
-// numeric factorization; 2M pages take 512 times fewer. The block is an ordinary heap block:
-// SuiteSparse's free and realloc (the C library's) accept it.
+void advise_huge_pages(void* p, size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  const auto begin = (reinterpret_cast<uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
+  const auto end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHugePage - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#endif
+}
+
+// The large blocks of our own factors (SupernodalLu's panels), aligned to huge pages so that the
+// advice covers the whole block. An ordinary heap block: std::free releases it.
 void* huge_page_malloc(size_t size) {
   if (size < kHugePage) return std::malloc(size);
   void* p = nullptr;
   if (posix_memalign(&p, kHugePage, size) != 0) return nullptr;
-#ifdef MADV_HUGEPAGE
-  madvise(p, size & ~(kHugePage - 1), MADV_HUGEPAGE);  // advice only; failure is harmless
-#endif
+  advise_huge_pages(p, size);
   return p;
 }
 
@@ -53,15 +55,6 @@ constexpr double kDirectResidual = 1e-8;
 //! to working precision (a pivot of rounding-error size that the factorization did not catch).
 //! Regular mesh Laplacians give residuals near 1e-15.
 constexpr double kSingularResidual = 1e-6;
-
-void* huge_page_calloc(size_t count, size_t size) {
-  if (size != 0 && count > std::numeric_limits<size_t>::max() / size) return nullptr;
-  const size_t bytes = count * size;
-  if (bytes < kHugePage) return std::calloc(count, size);
-  void* p = huge_page_malloc(bytes);
-  if (p) std::memset(p, 0, bytes);
-  return p;
-}
 
 //! Systems from this many unknowns on are ordered by our nested dissection, smaller ones by
 //! AMD. On the lion-head Laplacians (bench/solver_bench.cpp `order` mode, nnz(L) / flops):
@@ -290,7 +283,6 @@ void solve_sparselu(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolve
 
 LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
                                const SolverOptions& options) {
-  prepare_sparse_direct_runtime();
   LinearSolveResult result;
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {
@@ -321,31 +313,3 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
 }
 
 }  // namespace mercator::numerics_detail
-
-namespace mercator {
-
-void prepare_sparse_direct_runtime() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    SuiteSparse_config.malloc_func = numerics_detail::huge_page_malloc;
-    SuiteSparse_config.calloc_func = numerics_detail::huge_page_calloc;
-  });
-}
-
-}  // namespace mercator
-
-//! The OpenMP runtime's entry for `#pragma omp parallel`, the only one CHOLMOD calls (with
-//! omp_get_num_threads and omp_get_thread_num): defined here, it takes precedence over libgomp's
-//! for the whole process (the executable comes first in the dynamic linker's search), and every
-//! region runs on the calling thread as a team of one. CHOLMOD forks CHOLMOD_OMP_NUM_THREADS (4)
-//! threads per supernode for copies and scatters; on two cores those threads waited on futexes
-//! more than they worked (the numeric factorization of the 534k-unknown lion-head Laplacian:
-//! 3.0-3.4 s with them, 1.95-2.2 s serial). Serial through libgomp (omp_set_max_active_levels(0)),
-//! each region still costs a team set-up and a futex wake system call, about 9 per supernode: the
-//! numeric factorization of the 33k-unknown lion-head-loop1 Laplacian (3,791 supernodes) took
-//! 0.14-0.16 s that way and 0.06-0.08 s with this definition. Nothing else in the process uses
-//! OpenMP (TBB runs our threads, OpenBLAS its own pthreads).
-extern "C" void GOMP_parallel(void (*region)(void*), void* data, unsigned /*num_threads*/,
-                              unsigned /*flags*/) {
-  region(data);
-}

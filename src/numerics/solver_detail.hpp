@@ -22,9 +22,13 @@ struct CsrView {
 
 using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-//! malloc for large blocks (the factors of the direct solvers): from 2 MB on aligned to huge
-//! pages and advised to use them (the first touch of each 4k page costs a trap on the virtual
-//! machines the benchmarks run on). Released by std::free.
+//! Advises the kernel to back the 2 MB-aligned part of [p, p + bytes) with transparent huge
+//! pages (the first touch of each 4k page costs a trap on the virtual machines the benchmarks
+//! run on). Advice only: failure is harmless.
+void advise_huge_pages(void* p, size_t bytes);
+
+//! malloc for large blocks (our own factors): from 2 MB on aligned to huge pages and advised to
+//! use them. Released by std::free.
 void* huge_page_malloc(size_t size);
 
 //! Seconds since `start`.

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -289,37 +290,52 @@ SparseMatrix neumann_laplacian(int m) {
   return A;
 }
 
-extern "C" void GOMP_parallel(void (*region)(void*), void* data, unsigned num_threads,
-                              unsigned flags);
+extern "C" void mercator_serial_omp_parallel(void (*region)(void*), void* data,
+                                             unsigned num_threads, unsigned flags);
+extern "C" int mercator_serial_omp_get_num_threads();
+extern "C" int mercator_serial_omp_get_thread_num();
 
-// CHOLMOD's OpenMP regions (`#pragma omp parallel`) run serially on the calling thread: the
-// dynamic linker resolves GOMP_parallel, for CHOLMOD too, to the library's definition and not
-// libgomp's (whose serial regions still cost a futex system call each).
-TEST(Direct, CholmodOpenMpRegionsRunOnTheCallingThread) {
-  EXPECT_EQ(dlsym(RTLD_DEFAULT, "GOMP_parallel"), reinterpret_cast<void*>(&GOMP_parallel));
+// CHOLMOD's OpenMP regions (`#pragma omp parallel`) run serially on the calling thread through
+// the stand-ins its private copy calls (cmake/SerialCholmod.cmake), while the process's
+// GOMP_parallel stays the OpenMP runtime's: the library overrides nothing.
+TEST(Direct, CholmodOpenMpRegionsRunOnTheCallingThreadWithoutOverridingOpenMp) {
+  if (void* gomp = dlsym(RTLD_DEFAULT, "GOMP_parallel")) {  // libcholmod loads libgomp
+    Dl_info info{};
+    ASSERT_NE(dladdr(gomp, &info), 0);
+    EXPECT_NE(std::string(info.dli_fname).find("libgomp"), std::string::npos) << info.dli_fname;
+  }
   struct Region {
     int calls = 0;
+    int team = 0;
+    int rank = -1;
     std::thread::id thread;
   } region;
-  GOMP_parallel(
+  mercator_serial_omp_parallel(
       [](void* data) {
         auto& r = *static_cast<Region*>(data);
         ++r.calls;
+        r.team = mercator_serial_omp_get_num_threads();
+        r.rank = mercator_serial_omp_get_thread_num();
         r.thread = std::this_thread::get_id();
       },
       &region, 4, 0);
   EXPECT_EQ(region.calls, 1);
+  EXPECT_EQ(region.team, 1);
+  EXPECT_EQ(region.rank, 0);
   EXPECT_EQ(region.thread, std::this_thread::get_id());
-  // A factorization still gives the exact answer of a 2 x 2 system afterwards.
+  // CHOLMOD's factorization through the private copy gives the exact answer of a 2 x 2 system.
   SparseMatrix A(2, 2);
   A.insert(0, 0) = 4.0;
   A.insert(0, 1) = 1.0;
   A.insert(1, 0) = 1.0;
   A.insert(1, 1) = 3.0;
   A.makeCompressed();
+  SolverOptions o;
+  o.symmetric = true;
   Eigen::MatrixXd B(2, 1);
   B << 1.0, 2.0;
-  const auto r = mercator::solve_linear(A, B);
+  const auto r = mercator::solve_linear(A, B, o);
+  EXPECT_EQ(r.stats.method, "cholmod-supernodal");
   EXPECT_NEAR(r.x(0, 0), 1.0 / 11.0, 1e-15);
   EXPECT_NEAR(r.x(1, 0), 7.0 / 11.0, 1e-15);
 }

@@ -89,11 +89,4 @@ struct LinearSolveResult {
                                              const SolverOptions& options = {},
                                              const Eigen::MatrixXd* x0 = nullptr);
 
-//! Sets up SuiteSparse for fast factorizations: its large blocks (the factor L, UMFPACK's fronts)
-//! on transparent huge pages (process-wide, once). solve_linear and SparseCholesky call it; code
-//! that calls CHOLMOD directly calls it before its first factorization (later calls return at
-//! once). (CHOLMOD's internal OpenMP loops are always serial: the library defines the runtime's
-//! GOMP_parallel.)
-void prepare_sparse_direct_runtime();
-
 }  // namespace mercator
