@@ -114,8 +114,8 @@ void check_input(std::span<const Vec3> points, const Neighbourhoods& graph) {
 
 std::string base_error(const std::string& what) {
   return "sphere triangulation: the base mesh " + what +
-         "; give a closed, consistently oriented genus-0 triangle mesh over point ids (or four "
-         "point ids for a tetrahedron)";
+         "; give a closed, connected, consistently oriented genus-0 triangle mesh over point ids "
+         "(or four point ids for a tetrahedron)";
 }
 
 //! The tetrahedron on four points, oriented so that its normals point outwards (thesis Fig. 2.8).
@@ -123,6 +123,29 @@ std::vector<std::array<int, 3>> tetrahedron(std::span<const Vec3> points, std::a
   const Vec3 &a = points[v[0]], &b = points[v[1]], &c = points[v[2]], &d = points[v[3]];
   if ((b - a).cross(c - a).dot(d - a) < 0.0) std::swap(v[2], v[3]);
   return {{v[0], v[2], v[1]}, {v[0], v[1], v[3]}, {v[0], v[3], v[2]}, {v[1], v[2], v[3]}};
+}
+
+//! Connected components of a base mesh given by its vertex links.
+int base_components(const std::map<int, std::vector<std::pair<int, int>>>& links) {
+  std::map<int, int> seen;
+  int parts = 0;
+  for (const auto& [start, link] : links) {
+    if (seen.count(start)) continue;
+    ++parts;
+    std::vector<int> stack{start};
+    seen[start] = parts;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (const auto& [b, c] : links.at(v))
+        for (const int w : {b, c})
+          if (!seen.count(w)) {
+            seen[w] = parts;
+            stack.push_back(w);
+          }
+    }
+  }
+  return parts;
 }
 
 //! Checks that `triangles` (over point ids) is a closed, oriented, connected genus-0 manifold.
@@ -157,10 +180,13 @@ void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point
       throw TopologyError(base_error("is not manifold at vertex " + std::to_string(v)));
   }
   const int vertices = int(links.size()), edges = int(directed.size()) / 2;
+  if (const int parts = base_components(links); parts != 1)
+    throw TopologyError(base_error("has " + std::to_string(parts) + " components"));
   const int chi = vertices - edges + int(triangles.size());
   if (chi != 2)
-    throw TopologyError(base_error("has Euler characteristic " + std::to_string(chi) +
-                                   " (genus 0 and one component need 2)"));
+    throw TopologyError(base_error("has Euler characteristic " + std::to_string(chi) + " (genus " +
+                                   std::to_string((2 - chi) / 2) +
+                                   "; genus 0 needs 2, higher genus is not supported)"));
 }
 
 std::vector<std::array<int, 3>> base_from_options(std::span<const Vec3> points,

@@ -1,5 +1,7 @@
 // Triangulating point clouds by meshless parameterization (thesis 2.2): duplicates, E, the
 // disc's boundary (Floater-Reimers, dividing plane, univariate parameterization), the patch.
+#include <mercator/core/polygon_soup.hpp>
+#include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/points/triangulate.hpp>
@@ -8,6 +10,8 @@
 #include "points/detail/kd_tree.hpp"
 #include "points/detail/sphere.hpp"
 
+#include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -232,6 +236,132 @@ int folded_edges(const SurfaceMesh& mesh) {
   return folds;
 }
 
+Vec3 position(const SurfaceMesh& mesh, Vertex v) {
+  const Point3& p = mesh.point(v);
+  return {p.x(), p.y(), p.z()};
+}
+double angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
+  const Vec3 a = p - apex, b = q - apex;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// The lifted triangulation made locally Delaunay in 3D by edge flips: an edge whose two opposite
+// angles (in the lifted triangles) sum to more than pi is flipped when the flip lowers that sum,
+// keeps both new triangles on the side of the old pair's normal (no fold) and creates no
+// existing edge. The parameter-domain Delaunay triangulation is Delaunay in the plane only;
+// where the map compresses (steep peaks, creases) it joins points that are far apart in 3D, and
+// these flips bring such long edges down to short ones before the edge swaps of 2.3. At most
+// 10 flips per edge. Returns the flips done.
+std::size_t delaunay_flips_3d(SurfaceMesh& mesh) {
+  std::vector<Edge> stack(mesh.edges().begin(), mesh.edges().end());
+  std::vector<std::uint8_t> queued(mesh.number_of_edges(), 1);
+  const std::size_t cap = 10 * mesh.number_of_edges();
+  std::size_t flips = 0;
+  while (!stack.empty() && flips < cap) {
+    const Edge e = stack.back();
+    stack.pop_back();
+    queued[e.idx()] = 0;
+    if (mesh.is_border(e)) continue;
+    const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
+    const Vertex va = mesh.source(h), vb = mesh.target(h);
+    const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
+    if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) continue;
+    const Vec3 a = position(mesh, va), b = position(mesh, vb), c = position(mesh, vc),
+               d = position(mesh, vd);
+    const double before = angle_at(c, a, b) + angle_at(d, a, b);
+    if (before <= std::numbers::pi + 1e-12) continue;
+    if (angle_at(a, c, d) + angle_at(b, c, d) >= before) continue;
+    const Vec3 old_normal = (b - a).cross(c - a).normalized() + (a - b).cross(d - b).normalized();
+    const Vec3 n1 = (a - c).cross(d - c), n2 = (d - c).cross(b - c);  // (c, a, d), (c, d, b)
+    if (n1.dot(old_normal) <= 0.0 || n2.dot(old_normal) <= 0.0 || n1.dot(n2) <= 0.0) continue;
+    if (CGAL::halfedge(vc, vd, mesh).second) continue;
+    CGAL::Euler::flip_edge(h, mesh);
+    ++flips;
+    for (const Halfedge k : {mesh.next(h), mesh.prev(h), mesh.next(g), mesh.prev(g)})
+      if (const Edge f = mesh.edge(k); !queued[f.idx()]) {
+        queued[f.idx()] = 1;
+        stack.push_back(f);
+      }
+  }
+  return flips;
+}
+
+Vec3 face_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = (b - a).cross(c - a);
+  const double l = n.norm();
+  return l > 0.0 ? Vec3(n / l) : Vec3(Vec3::Zero());
+}
+Vec3 face_normal(const SurfaceMesh& mesh, Halfedge h) {
+  return face_normal(position(mesh, mesh.source(h)), position(mesh, mesh.target(h)),
+                     position(mesh, mesh.target(mesh.next(h))));
+}
+// Two unit normals of neighbouring triangles fold when they differ by more than 120 degrees.
+bool folds(const Vec3& n1, const Vec3& n2) {
+  return n1.dot(n2) < -0.5;
+}
+
+// Fold repair by edge flips: the edge ab of triangles (a, b, c), (b, a, d) is flipped to cd when
+// that lowers the number of folded edges among ab and the quad's four sides (so the count of
+// folds in the mesh falls with every flip and the loop ends), creating no existing edge, no
+// vertex of valence below 3 and no zero-area triangle. Candidates: the folded edges and the
+// sides of their quads, again after every flip. Returns the flips done.
+std::size_t repair_folds(SurfaceMesh& mesh) {
+  auto outer_normal = [&](Halfedge k) {  // normal of the face across k, zero on the border
+    const Halfedge o = mesh.opposite(k);
+    return mesh.is_border(o) ? Vec3(Vec3::Zero()) : face_normal(mesh, o);
+  };
+  auto folded_edge = [&](Edge e) {
+    if (mesh.is_border(e)) return false;
+    const Halfedge h = mesh.halfedge(e);
+    return folds(face_normal(mesh, h), face_normal(mesh, mesh.opposite(h)));
+  };
+  std::vector<Edge> stack;
+  std::vector<std::uint8_t> queued(mesh.number_of_edges(), 0);
+  auto push_quad = [&](Edge e) {
+    const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
+    for (const Halfedge k : {h, mesh.next(h), mesh.prev(h), g, mesh.next(g), mesh.prev(g)})
+      if (const Edge f = mesh.edge(k); !queued[f.idx()]) {
+        queued[f.idx()] = 1;
+        stack.push_back(f);
+      }
+  };
+  for (const Edge e : mesh.edges())
+    if (folded_edge(e)) push_quad(e);
+  std::size_t flips = 0;
+  while (!stack.empty()) {
+    const Edge e = stack.back();
+    stack.pop_back();
+    queued[e.idx()] = 0;
+    if (mesh.is_border(e)) continue;
+    const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
+    const Vertex va = mesh.source(h), vb = mesh.target(h);
+    const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
+    if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) continue;
+    const Vec3 a = position(mesh, va), b = position(mesh, vb), c = position(mesh, vc),
+               d = position(mesh, vd);
+    const Vec3 n_abc = face_normal(a, b, c), n_bad = face_normal(b, a, d);
+    const Vec3 n_adc = face_normal(a, d, c), n_dbc = face_normal(d, b, c);
+    if (n_adc.isZero() || n_dbc.isZero()) continue;
+    // the quad's sides: (b, c) and (c, a) of face abc, (a, d) and (d, b) of face bad
+    const std::array<Vec3, 4> side{outer_normal(mesh.next(h)), outer_normal(mesh.prev(h)),
+                                   outer_normal(mesh.next(g)), outer_normal(mesh.prev(g))};
+    auto count = [&](const Vec3& t1, const Vec3& t2, const Vec3& bc, const Vec3& ca, const Vec3& ad,
+                     const Vec3& db) {
+      int n = folds(t1, t2);
+      const Vec3* inner[4] = {&bc, &ca, &ad, &db};
+      for (int k = 0; k < 4; ++k) n += folds(side[k], *inner[k]);  // zero normal: no fold
+      return n;
+    };
+    const int before = count(n_abc, n_bad, n_abc, n_abc, n_bad, n_bad);
+    const int after = count(n_adc, n_dbc, n_dbc, n_adc, n_adc, n_dbc);
+    if (after >= before || CGAL::halfedge(vc, vd, mesh).second) continue;
+    CGAL::Euler::flip_edge(h, mesh);
+    ++flips;
+    push_quad(e);
+  }
+  return flips;
+}
+
 // Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points.
 std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
                                                const Neighbourhoods& graph,
@@ -264,6 +394,23 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
   return patch.triangles;
 }
 
+// The genus of the cloud's surface when CGAL's advancing front makes one closed manifold of its
+// points, else -1 (used only to explain why no tetrahedron partitions a cloud).
+int advancing_front_genus(std::span<const Vec3> points) {
+  PolygonSoup soup;
+  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::array<std::size_t, 3>> facets;
+  CGAL::advancing_front_surface_reconstruction(soup.points.begin(), soup.points.end(),
+                                               std::back_inserter(facets));
+  if (facets.empty()) return -1;
+  for (const auto& f : facets) soup.triangles.push_back({int(f[0]), int(f[1]), int(f[2])});
+  const BuiltMesh rough = build_mesh(std::move(soup), {.remove_isolated_vertices = true});
+  if (rough.repairs.duplicated_vertices > 0 || !boundary_loops(rough.mesh).empty() ||
+      connected_components(rough.mesh) != 1)
+    return -1;
+  return genus(rough.mesh);
+}
+
 // Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere).
 std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
                                                  const Neighbourhoods& graph,
@@ -282,7 +429,18 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
     o.base_triangles.push_back({merged_id(f[0]), merged_id(f[1]), merged_id(f[2])});
   o.weights = options.weights;
   o.seed = options.seed;
-  points_detail::SphereTriangulation sphere = points_detail::triangulate_sphere(points, graph, o);
+  points_detail::SphereTriangulation sphere;
+  try {
+    sphere = points_detail::triangulate_sphere(points, graph, o);
+  } catch (const SolverError& e) {
+    if (!o.base_ids.empty() || !o.base_triangles.empty()) throw;
+    if (const int g = advancing_front_genus(points); g >= 1)
+      throw TopologyError("the cloud is a closed surface of genus " + std::to_string(g) +
+                          " (CGAL's advancing front of its points), and no tetrahedron "
+                          "partitions it; only genus 0 is supported (a tetrahedron of "
+                          "--base i,j,k,l or a genus-0 --base FILE)");
+    throw;
+  }
   result.base_ids = sphere.base_ids;
   result.patches = sphere.patches;
   for (const auto& w : sphere.warnings) result.warnings.push_back(w);
@@ -380,6 +538,8 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
       throw TopologyError("triangle (" + std::to_string(f[0]) + ", " + std::to_string(f[1]) + ", " +
                           std::to_string(f[2]) +
                           ") would make the mesh non-manifold; please report this cloud");
+  if (options.delaunay_flips) result.delaunay_flips = delaunay_flips_3d(mesh);
+  if (options.repair_folds) result.fold_flips = repair_folds(mesh);
   result.seconds.mesh = seconds_since(t);
   if (options.optimize) {
     report("optimize", 0.95);
@@ -390,7 +550,9 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
     for (const auto& w : result.swaps.warnings) result.warnings.push_back(w);
     result.seconds.optimize = seconds_since(t);
   }
-  if (const int folds = folded_edges(mesh); folds > 0)
+  if (options.repair_folds && options.optimize) result.fold_flips += repair_folds(mesh);
+  result.folded_edges = folded_edges(mesh);
+  if (const int folds = result.folded_edges; folds > 0)
     result.warnings.push_back(std::to_string(folds) +
                               " edges fold by more than 120 degrees between their triangles; "
                               "try larger neighbourhoods");

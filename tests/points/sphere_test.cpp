@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <set>
@@ -306,14 +307,23 @@ TEST(SpherePartition, RefusesBadBases) {
   SphereOptions open;  // two triangles: a disc, not closed
   open.base_triangles = {{0, 1, 2}, {0, 2, 3}};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), TopologyError);
-  SphereOptions torus;  // the 3x3 torus grid: closed but genus 1
+  SphereOptions torus;  // the 3x3 torus grid: closed but genus 1 (not supported)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       const auto id = [](int a, int b) { return 3 * (a % 3) + b % 3; };
       torus.base_triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       torus.base_triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
-  EXPECT_THROW((void)partition_sphere(c.points, c.graph, torus), TopologyError);
+  try {
+    (void)partition_sphere(c.points, c.graph, torus);
+    ADD_FAILURE() << "no throw";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
+  }
+  SphereOptions two;  // a tetrahedron and the torus: closed, chi 2, but two components
+  two.base_triangles = {{100, 102, 101}, {100, 101, 103}, {100, 103, 102}, {101, 102, 103}};
+  for (const auto& t : torus.base_triangles) two.base_triangles.push_back(t);
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, two), TopologyError);
   SphereOptions twisted;  // a tetrahedron with one face the wrong way round
   twisted.base_triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 3, 2}};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, twisted), TopologyError);

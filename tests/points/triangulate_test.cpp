@@ -76,8 +76,8 @@ void expect_disc_over(const PointTriangulation& r, std::span<const Vec3> points)
 
 // The mesh and the bound on the two-sided distance as a fraction of the bounding box diagonal:
 // 1% (the target) for lion-head; three_peaks' three sharp peaks are sampled coarsely and
-// our triangulation of its points leaves its mesh by 2.3% (0.69 of a 30-unit diagonal, at edges
-// across the peaks); it is held to 2.5%.
+// our triangulation of its points leaves its mesh by 2.0% (at the top of a peak, where its mesh
+// and ours take other diagonals; 2.3% before the 3D Delaunay flips); it is held to 2.5%.
 struct DiscCase {
   const char* name;
   double bound;
@@ -178,6 +178,67 @@ TEST(TriangulatePoints, ShuffledNoisyAndUnevenLionHeadsStayDiscsThatUseEveryPoin
     SCOPED_TRACE("uneven");
     expect_disc_over(triangulate_points(uneven), uneven);
   }
+}
+
+std::vector<Vec3> kitten() {
+  std::vector<Vec3> points;
+  for (const Point3& p : read_point_cloud(testing::points_path("kitten.xyz")).points)
+    points.emplace_back(p.x(), p.y(), p.z());
+  return points;
+}
+
+// kitten.xyz is sampled from a genus-1 surface (the data README calls it a sphere): no
+// tetrahedron partitions it, and the refusal names the genus (from CGAL's advancing front, an
+// independent reconstruction) and the supported base meshes.
+TEST(TriangulatePoints, GenusOneKittenIsRefusedNamingItsGenusAndTheBaseOption) {
+  try {
+    (void)triangulate_points(kitten());
+    FAIL() << "no throw";
+  } catch (const TopologyError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("genus 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("--base FILE"), std::string::npos) << m;
+  }
+}
+
+// Edges whose two triangles are more than 120 degrees apart, counted here independently.
+int count_folds(const SurfaceMesh& m) {
+  auto normal = [&](Halfedge h) {
+    const Point3 &a = m.point(m.source(h)), &b = m.point(m.target(h)),
+                 &c = m.point(m.target(m.next(h)));
+    const Vector3 n = CGAL::cross_product(b - a, c - a);
+    return n / std::sqrt(CGAL::to_double(n.squared_length()));
+  };
+  int folds = 0;
+  for (const Edge e : m.edges())
+    if (!m.is_border(e) && normal(m.halfedge(e)) * normal(m.opposite(m.halfedge(e))) < -0.5)
+      ++folds;
+  return folds;
+}
+
+// The lifted parameter-domain Delaunay triangulation folds (lion-head: hundreds of edges whose
+// triangles are more than 120 degrees apart, its mesh has 5); the 3D Delaunay flips and the fold
+// repair remove most of them, the rest are counted in a warning and in folded_edges.
+TEST(TriangulatePoints, FoldsAreRepairedAndTheRestReported) {
+  const auto points = vertices_of("lion-head.off");
+  TriangulateOptions raw;
+  raw.delaunay_flips = false;
+  raw.repair_folds = false;
+  raw.optimize.reset();
+  const PointTriangulation unrepaired = triangulate_points(points, raw);
+  const PointTriangulation r = triangulate_points(points);
+  const int before = count_folds(unrepaired.mesh), after = count_folds(r.mesh);
+  EXPECT_EQ(unrepaired.folded_edges, before);
+  EXPECT_EQ(r.folded_edges, after);
+  EXPECT_GT(before, 100);
+  EXPECT_LT(after, before / 4) << before << " -> " << after;
+  EXPECT_GT(r.fold_flips, 0u);
+  EXPECT_GT(r.delaunay_flips, 0u);
+  if (after > 0)
+    EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [&](const std::string& w) {
+      return w.find(std::to_string(after) + " edges fold") != std::string::npos;
+    }));
+  expect_disc_over(r, points);
 }
 
 TEST(TriangulatePoints, DuplicatesAreMergedWithAWarning) {

@@ -40,9 +40,16 @@ struct TriangulateOptions {
   BoundaryMap boundary = BoundaryMap::circle;
   //! sphere: base vertices as input point ids (four: a tetrahedron), empty: automatic.
   std::vector<int> base_ids{};
-  //! sphere: a closed base mesh over input point ids; empty: the tetrahedron on base_ids.
+  //! sphere: a closed, connected, oriented genus-0 base mesh over input point ids; empty: the
+  //! tetrahedron on base_ids (automatic: farthest points).
   std::vector<std::array<int, 3>> base_triangles{};
   //! Edge swaps after the triangulation (thesis 2.3, optimize_edge_swaps); nullopt: none.
+  //! Before the swaps: flip edges of the lifted triangulation whose opposite angles in 3D sum to
+  //! more than pi (a 3D Delaunay criterion; never a flip that folds).
+  bool delaunay_flips = true;
+  //! Before and after the swaps: flip edges where that lowers the number of folded edges (two
+  //! triangles more than 120 degrees apart) around them; folds left are counted in a warning.
+  bool repair_folds = true;
   std::optional<SmoothnessFunctional> optimize = SmoothnessFunctional::mean_curvature_l1;
   std::uint64_t seed = 1;  //!< for the automatic base vertices
   //! Optional progress: stage name and the fraction of the work done (0..1).
@@ -76,8 +83,11 @@ struct PointTriangulation {
   int boundary_points = 0;      //!< disc: points on the ordered boundary loop
   int boundary_candidates = 0;  //!< Floater-Reimers boundary points found
   int patches = 1;
-  std::vector<int> base_ids;  //!< sphere: the base vertices used (mesh vertex ids)
-  EdgeSwapResult swaps;       //!< the optimization's functional before / after and swaps (if run)
+  std::vector<int> base_ids;       //!< sphere: the base vertices used (mesh vertex ids)
+  std::size_t delaunay_flips = 0;  //!< 3D Delaunay flips done before the swaps
+  std::size_t fold_flips = 0;      //!< flips of the fold repair
+  int folded_edges = 0;  //!< edges whose two triangles fold by more than 120 degrees (reported)
+  EdgeSwapResult swaps;  //!< the optimization's functional before / after and swaps (if run)
   TriangulateSeconds seconds;
   std::vector<std::string> warnings;
 };
@@ -89,10 +99,13 @@ struct PointTriangulation {
 //!   univariate meshless parameterization of each half, mapped by `boundary`; the interior by
 //!   (1.15) with `weights`; the constrained 2D Delaunay triangulation of the parameter points,
 //!   lifted to the points;
-//! - sphere (2.2.3): the partition over a base mesh, each patch as a disc (points_detail).
+//! - sphere (2.2.3): the partition over a genus-0 base mesh, each patch as a disc
+//!   (points_detail). A closed cloud of higher genus is refused: when no automatic tetrahedron
+//!   partitions it, CGAL's advancing front of the points gives its genus for the message.
 //! \throw InputError on fewer than 4 points, non-finite coordinates, bad options, or a
 //!        disconnected connectivity graph (the message gives the number of components and the
-//!        fix: larger k or radius); TopologyError when the boundary cannot be found or ordered;
+//!        fix: larger k or radius); TopologyError when the boundary cannot be found or ordered,
+//!        or a closed cloud has genus >= 1 (the message gives it);
 //!        SolverError when the sparse system fails.
 [[nodiscard]] PointTriangulation triangulate_points(std::span<const Vec3> points,
                                                     const TriangulateOptions& options = {});
