@@ -179,9 +179,14 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
                         spline_detail::to_sparse(f.a, 1.0, nullptr, 0), f.b, f.points));
     return s;
   }
-  if (o.norm == FitNorm::linf) {
+  if (o.norm == FitNorm::linf) {  // the LP, or with mu > 0 the smooth Chebyshev QP (4.3.5)
     BSplineSurface s = f.space;
-    set_controls(s, spline_detail::solve_chebyshev(f.b, f.points));
+    const spline_detail::Sparse a = spline_detail::to_sparse(f.a, 1.0, nullptr, 0);
+    const BSplineSurface l2 = solve_weighted(f, std::max(mu, 1e-3 * result.mu_star), {});
+    Eigen::MatrixXd start(f.b.unknowns, 3);
+    for (int r = 0; r < f.b.unknowns; ++r) start.row(r) = l2.control_points[r].transpose();
+    set_controls(s, spline_detail::solve_chebyshev(f.b, f.points, start, mu > 0 ? &a : nullptr, mu,
+                                                   result.chebyshev));
     return s;
   }
   if (o.norm == FitNorm::irls) {
@@ -231,9 +236,6 @@ FitResult fit_surface(std::span<const Vec3> points, std::span<const Vec2> parame
   result.interpolated = options.tolerance && *options.tolerance == 0;
   if (result.interpolated && options.norm != FitNorm::l2)
     add_warning(result.warnings, "tolerance 0 asks for interpolation; the norm is not used");
-  if (options.norm == FitNorm::linf && options.smoothing && *options.smoothing > 0)
-    add_warning(result.warnings,
-                "the Chebyshev fit is not smoothed; the smoothing weight is ignored");
 
   FitProblem problem =
       make_problem(space, points, {parameters.begin(), parameters.end()}, a, bbox_diagonal(points));

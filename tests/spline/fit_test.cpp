@@ -338,6 +338,74 @@ TEST(Fit, ChebyshevOptimumMatchesAnIndependentDenseDualSolve) {
   EXPECT_NEAR(lp, dual, 1e-9);
 }
 
+TEST(Fit, ChebyshevActiveSetReachesTheFullLpOptimumWithADualCertificate) {
+  // 3000 points, 8x8: the LP runs on a subset; its result is optimal for all points when the
+  // extremal points carry lambda >= 0, sum lambda = 1, sum lambda_i s_i B_i = 0 (LP duality:
+  // then every c' has max error >= sum lambda_i |e_i| = t)
+  const Samples s = franke_samples(3000, 21);
+  FitOptions o = grid(8, 8);
+  o.norm = FitNorm::linf;
+  const FitResult r = fit_surface(s.points, s.params, o);
+  EXPECT_LT(r.chebyshev.points_used, 3000 / 2);
+  EXPECT_GE(r.chebyshev.rounds, 1);
+  const double t = max_z_error(r, s);
+  const int k = 64;
+  BSplineSurface unit = r.surface;
+  std::vector<int> extremal;
+  std::vector<double> sign;
+  for (int i = 0; i < 3000; ++i) {
+    const double e = evaluate(r.surface, s.params[i].x(), s.params[i].y()).z() - s.points[i].z();
+    if (std::abs(e) >= t - 1e-9 * t) extremal.push_back(i), sign.push_back(e > 0 ? 1 : -1);
+  }
+  ASSERT_EQ(static_cast<int>(extremal.size()), k + 1);  // a non-degenerate vertex
+  Eigen::MatrixXd m(k, k + 1);
+  for (int c = 0; c < k; ++c) {
+    std::fill(unit.control_points.begin(), unit.control_points.end(), Vec3::Zero());
+    unit.control_points[c] = Vec3(0, 0, 1);
+    for (int j = 0; j <= k; ++j) {
+      const Vec2& p = s.params[extremal[j]];
+      m(c, j) = sign[j] * evaluate(unit, p.x(), p.y()).z();
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeFullV);
+  Eigen::VectorXd lambda = svd.matrixV().col(k);
+  lambda /= lambda.sum();
+  EXPECT_LT((m * lambda).norm(), 1e-10);
+  EXPECT_GE(lambda.minCoeff(), -1e-12);  // dual feasible: the LP optimum is t
+}
+
+TEST(Fit, SmoothChebyshevQpTradesMaxErrorForSmoothnessAndIsOptimal) {
+  const Samples s = franke_samples(150, 22);
+  FitOptions o = grid(6, 6);
+  o.norm = FitNorm::linf;
+  const FitResult lp = fit_surface(s.points, s.params, o);
+  const SmoothnessFunctional thin = SmoothnessFunctional::thin_plate();
+  double previous_error = max_z_error(lp, s), previous_j = smoothness_energy(lp.surface, thin);
+  for (double mu : {1e-5, 1e-4}) {
+    o.smoothing = mu;
+    const FitResult qp = fit_surface(s.points, s.params, o);
+    const double error = max_z_error(qp, s), j = smoothness_energy(qp.surface, thin);
+    EXPECT_GE(error, previous_error - 1e-9) << mu;  // the K_{mu,inf} trade-off of 4.3.5
+    EXPECT_LE(j, previous_j * (1 + 1e-9)) << mu;
+    // optimality of mu J + E_inf against the LP's surface and random perturbations of it
+    const auto k = [&](const BSplineSurface& f) {
+      FitResult x;
+      x.surface = f;
+      return mu * smoothness_energy(f, thin) + max_z_error(x, s);
+    };
+    const double best = k(qp.surface);
+    EXPECT_LE(best, k(lp.surface) + 1e-9);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> d(0, 1e-3);
+    for (int trial = 0; trial < 20; ++trial) {
+      BSplineSurface f = qp.surface;
+      for (Vec3& c : f.control_points) c.z() += d(rng);
+      EXPECT_GE(k(f), best - 1e-9) << mu;
+    }
+    previous_error = error, previous_j = j;
+  }
+}
+
 TEST(Fit, IrlsLowersTheMaxErrorWithinFourIterationsAndTendsToChebyshev) {
   const Samples s = franke_samples(400, 13);
   FitOptions o = grid(6, 6);

@@ -38,7 +38,8 @@ struct SmoothnessFunctional {
 //! How the approximation error is measured.
 enum class FitNorm {
   l2,    //!< least squares (4.3)-(4.6)
-  linf,  //!< Chebyshev: min max_i |F(p_i) - P_i| per coordinate, a sparse LP (4.3.5)
+  linf,  //!< Chebyshev: min max_i |F(p_i) - P_i| per coordinate, a sparse LP (4.3.5) solved on
+         //!< a growing active set of points; with a smoothing weight the QP of 4.3.5
   irls,  //!< Lawson's iteratively reweighted least squares (4.3.6)
 };
 
@@ -52,7 +53,8 @@ struct FitOptions {
   //! The smoothing weight mu of (4.5); empty: automatic, mu* = ||B^T B||_F / ||A||_F (Floater),
   //! then divided by 10 until `tolerance` holds (thesis 4.3.2); without a tolerance, until a
   //! tenth of mu lowers the max error by less than 5% (the largest mu on the error plateau).
-  //! l2 and irls only; linf ignores it (an unsmoothed Chebyshev fit).
+  //! linf: automatic means 0 (the Chebyshev LP); a given mu > 0 minimizes mu J(F) + E_inf(F),
+  //! the smooth Chebyshev QP of 4.3.5.
   std::optional<double> smoothing{};
   //! Maximum error |F(p_i) - P_i| wanted, in data units; empty: none. 0 asks for smooth
   //! interpolation by Lagrange multipliers (4.2) with the functional.
@@ -87,6 +89,13 @@ struct FitErrors {
   double max_relative = 0, rms_relative = 0;
 };
 
+//! How the Chebyshev LP / QP was solved (thesis 4.3.5): active-set rounds and the points whose
+//! constraints it needed (maxima over x, y, z).
+struct ChebyshevStats {
+  int rounds = 0;
+  int points_used = 0;
+};
+
 struct FitResult {
   BSplineSurface surface;
   std::vector<Vec2> parameters;  //!< the parameter values used last (corrected when asked)
@@ -96,6 +105,7 @@ struct FitResult {
   std::vector<SmoothingTrial> smoothing_tried;  //!< every mu of the automatic choice, in order
   std::vector<IrlsIteration> irls;              //!< iteration 0 is the least-squares fit
   std::vector<FitErrors> corrections;           //!< errors after each correction round's fit
+  ChebyshevStats chebyshev;                     //!< linf only
   bool interpolated = false;                    //!< solved (4.2) (tolerance 0)
   bool tolerance_met = true;
   double seconds = 0;

@@ -56,8 +56,14 @@ struct StencilMatrix {
 //! the system is singular.
 [[nodiscard]] Eigen::MatrixXd solve_interpolation(const Sparse& a, const Collocation& b,
                                                   std::span<const Vec3> points);
-//! Chebyshev fit per coordinate: min t subject to -t <= (B c)_i - P_i <= t (thesis 4.3.5), by
-//! COIN-OR Clp. \throw SolverError if Clp does not find the optimum.
-[[nodiscard]] Eigen::MatrixXd solve_chebyshev(const Collocation& b, std::span<const Vec3> points);
+//! Chebyshev fit per coordinate: min mu c^T A c + t subject to -t <= (B c)_i - P_i <= t (thesis
+//! 4.3.5; an LP when mu = 0 or a is null, else the smooth Chebyshev QP), by COIN-OR Clp on a
+//! growing active set of points (exact: it stops when no point is above the subset's optimum).
+//! `start` (k x 3 control points, e.g. a least-squares fit) picks the first points: the largest
+//! errors of either sign per knot span. Rounds and points used go to stats (maxima over x, y, z).
+//! \throw SolverError if Clp does not find the optimum.
+[[nodiscard]] Eigen::MatrixXd solve_chebyshev(const Collocation& b, std::span<const Vec3> points,
+                                              const Eigen::MatrixXd& start, const Sparse* a,
+                                              double mu, ChebyshevStats& stats);
 
 }  // namespace mercator::spline_detail
