@@ -13,3 +13,7 @@ add_executable(bench_fit fit_bench.cpp)  # reads the CAD files back through spli
 target_include_directories(bench_fit PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(bench_fit SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(bench_fit PRIVATE mercator TKGeomAlgo TKG3d TKMath TKernel)
+add_executable(bench_triangulate triangulate_bench.cpp)  # Open3D peer: bench/triangulate_peers.py
+target_link_libraries(bench_triangulate PRIVATE mercator)
+add_executable(bench_remesh remesh_bench.cpp)
+target_link_libraries(bench_remesh PRIVATE mercator)
