@@ -38,6 +38,8 @@ find_package(Threads REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)  # Chebyshev fits as LPs (thesis 4.3.5)
 find_package(OpenCASCADE REQUIRED)                   # STEP / IGES export of B-spline surfaces
 
+include(GNUInstallDirs)
+
 set(MERCATOR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-unused-parameter)
 if(MERCATOR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -52,8 +54,9 @@ endif()
 # One static library per module (src/<module>), linked in the one direction DESIGN.md allows;
 # `mercator` links them all. Every module reuses one precompiled header of CGAL + Eigen.
 add_library(mercator_pch STATIC cmake/pch.cpp)
-target_include_directories(mercator_pch PUBLIC include)
-target_compile_options(mercator_pch PUBLIC ${MERCATOR_WARNINGS})
+target_include_directories(mercator_pch PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_options(mercator_pch PUBLIC $<BUILD_INTERFACE:${MERCATOR_WARNINGS}>)
 target_compile_definitions(mercator_pch PUBLIC MERCATOR_VERSION="${PROJECT_VERSION}"
                                                CGAL_DISABLE_ROUNDING_MATH_CHECK)
 target_link_libraries(mercator_pch PUBLIC CGAL::CGAL Eigen3::Eigen)
@@ -152,6 +155,78 @@ if(MERCATOR_TESTS)
     add_dependencies(test_cli mercator_cli)
     gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
                          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+endif()
+
+# ---------------------------------------------------------------- install
+# `cmake --install BUILD --prefix P` (or `make install PREFIX=P`): the CLI, the public headers,
+# the module libraries (static: no -fPIC cost on the default build, one link of the consumer,
+# no ABI promise yet), the CMake package (mercator::mercator) and a pkg-config file.
+install(TARGETS mercator_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/mercator DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS mercator mercator_pch ${MERCATOR_MODULES} EXPORT mercatorTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set(MERCATOR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mercator)
+install(EXPORT mercatorTargets NAMESPACE mercator:: DESTINATION ${MERCATOR_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/mercatorConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/mercatorConfig.cmake
+                              INSTALL_DESTINATION ${MERCATOR_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/mercatorConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)  # 0.x: no ABI promise
+install(FILES ${CMAKE_BINARY_DIR}/mercatorConfig.cmake ${CMAKE_BINARY_DIR}/mercatorConfigVersion.cmake
+              cmake/FindSuiteSparse.cmake DESTINATION ${MERCATOR_CMAKE_DIR})
+# pkg-config: the modules in link order (each after those that use it), then what they need.
+set(MERCATOR_PC_MODULES mercator_pch ${MERCATOR_MODULES})
+list(REVERSE MERCATOR_PC_MODULES)
+list(TRANSFORM MERCATOR_PC_MODULES PREPEND -l)
+list(JOIN MERCATOR_PC_MODULES " " MERCATOR_PC_MODULES)
+set(MERCATOR_PC_DEPENDENCIES -L${OpenCASCADE_LIBRARY_DIR})
+foreach(tk IN ITEMS TKSTEP TKIGES TKXSBase TKShHealing TKTopAlgo TKBRep TKGeomBase TKG2d TKG3d TKMath
+                    TKernel)
+  list(APPEND MERCATOR_PC_DEPENDENCIES -l${tk})
+endforeach()
+list(APPEND MERCATOR_PC_DEPENDENCIES ${SuiteSparse_LIBRARIES} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES}
+            -lgmpxx -lmpfr -lgmp -lpthread)
+list(REMOVE_DUPLICATES MERCATOR_PC_DEPENDENCIES)
+list(JOIN MERCATOR_PC_DEPENDENCIES " " MERCATOR_PC_DEPENDENCIES)
+file(RELATIVE_PATH MERCATOR_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)  # relocatable
+string(REGEX REPLACE "/$" "" MERCATOR_PC_TO_PREFIX "${MERCATOR_PC_TO_PREFIX}")
+configure_file(cmake/mercator.pc.in ${CMAKE_BINARY_DIR}/mercator.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/mercator.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+if(MERCATOR_TESTS)
+  # tests/install: the library as a consumer sees it.
+  # Every public header compiles alone (twice: include guards), without the precompiled header.
+  file(GLOB_RECURSE MERCATOR_PUBLIC_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/include
+       CONFIGURE_DEPENDS include/mercator/*.hpp)
+  set(header_tus)
+  foreach(h IN LISTS MERCATOR_PUBLIC_HEADERS)
+    string(MAKE_C_IDENTIFIER ${h} tu)
+    set(tu ${CMAKE_BINARY_DIR}/header_check/${tu}.cpp)
+    file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${h}>\n#include <${h}>\n")
+    list(APPEND header_tus ${tu})
+  endforeach()
+  add_library(mercator_header_check OBJECT ${header_tus})
+  target_link_libraries(mercator_header_check PRIVATE mercator_pch)
+  if(MERCATOR_SANITIZE OR MERCATOR_FUZZ)  # the release build checks them
+    set_target_properties(mercator_header_check PROPERTIES EXCLUDE_FROM_ALL TRUE)
+  endif()
+  add_test(NAME public_headers COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/check_public_headers.cmake)
+  # A host with OpenMP and SuiteSparse hooks of its own: mercator changes nothing of its process.
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  add_executable(test_openmp_host tests/install/openmp_host.cpp)
+  target_link_libraries(test_openmp_host PRIVATE mercator_numerics SuiteSparse::SuiteSparse
+                                                 OpenMP::OpenMP_CXX)
+  add_test(NAME openmp_host COMMAND test_openmp_host)
+  # Install into a temporary prefix, build examples/consumer against it (CMake and pkg-config).
+  if(NOT MERCATOR_SANITIZE AND NOT MERCATOR_FUZZ)  # the consumer is an ordinary build
+    add_test(NAME install_consumer
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/install_test.sh ${CMAKE_BINARY_DIR}
+                     ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes/nefertiti.off
+                     ${CMAKE_GENERATOR})
+    set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
   endif()
 endif()
 

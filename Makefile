@@ -36,6 +36,12 @@ test-asan: deps $(ASAN)/build.ninja
 
 test: test-release test-asan
 
+# make install PREFIX=P: the CLI, headers, static libraries, CMake package and pkg-config file.
+PREFIX ?= /usr/local
+.PHONY: install
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
 demo: build
 	@scripts/demo $(MERCATOR)
 
