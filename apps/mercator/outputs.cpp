@@ -47,6 +47,24 @@ std::string bijectivity_warning(const DistortionMetrics& m, const std::string& f
   return "the map is not bijective: " + what + "; " + fix;
 }
 
+std::vector<Vec2> UnitSquareFit::apply(const std::vector<Vec2>& uv) const {
+  std::vector<Vec2> out;
+  out.reserve(uv.size());
+  for (const Vec2& p : uv) out.push_back((p - offset) * scale);
+  return out;
+}
+
+UnitSquareFit fit_unit_square(const std::vector<Vec2>& uv) {
+  UnitSquareFit fit;
+  if (uv.empty()) return fit;
+  Vec2 lo = uv[0], hi = uv[0];
+  for (const Vec2& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double extent = (hi - lo).maxCoeff();
+  fit.offset = lo;
+  fit.scale = extent > 0.0 ? 1.0 / extent : 1.0;
+  return fit;
+}
+
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
                    const std::vector<Vec2>& uv, bool texture) {
   WriteMeshOptions options;

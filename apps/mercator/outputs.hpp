@@ -33,6 +33,17 @@ inline constexpr const char* kConvexCombinationFix =
 void warn_if_not_bijective(const DistortionMetrics& metrics,
                            const std::string& fix = kConvexCombinationFix);
 
+//! One uniform scale and shift mapping the bounding box of some UVs into [0,1]^2 with the aspect
+//! kept: the longer side spans [0, 1], the shorter one starts at 0. file uv = (uv - offset) *
+//! scale.
+struct UnitSquareFit {
+  Vec2 offset = Vec2::Zero();
+  double scale = 1.0;
+  [[nodiscard]] std::vector<Vec2> apply(const std::vector<Vec2>& uv) const;
+};
+//! The fit of uv's bounding box (scale 1 when the box has no extent).
+[[nodiscard]] UnitSquareFit fit_unit_square(const std::vector<Vec2>& uv);
+
 //! Writes the mesh with per-vertex UVs; for OBJ also OUT.mtl and a checkerboard OUT-checker.png
 //! (unless texture is false). Write failures become ExitError{kIOFailure}.
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,

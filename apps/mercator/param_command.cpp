@@ -46,6 +46,7 @@ struct ParamArgs {
   std::string report;
   bool json = false;
   bool no_texture = false;
+  bool uv_raw = false;                     // --uv-raw: vt as computed, not fitted into [0,1]^2
   std::function<bool(const char*)> given;  // whether the user gave an option
 };
 
@@ -367,10 +368,14 @@ int run_param(const ParamArgs& a) {
   report["metrics"] = metrics_json(metrics);
   report["warnings"] = warnings.list;
   report["output"] = a.output;
+  const UnitSquareFit fit = a.uv_raw ? UnitSquareFit{} : fit_unit_square(param.uv);
+  report["uv_transform"] = {{"raw", a.uv_raw},
+                            {"offset", {fit.offset.x(), fit.offset.y()}},
+                            {"scale", fit.scale}};  // written vt = (uv - offset) * scale
 
   const auto write_start = std::chrono::steady_clock::now();
   files.commit([&] {
-    write_uv_mesh(a.output, read.mesh, param.uv, !a.no_texture);
+    write_uv_mesh(a.output, read.mesh, a.uv_raw ? param.uv : fit.apply(param.uv), !a.no_texture);
     if (!a.layout.empty())
       write_layout(a.layout, read.mesh, param.uv, metrics,
                    a.method == "mips" ? "mips (" + a.optimizer + "), free boundary, from " +
@@ -453,6 +458,9 @@ Command add_param_command(CLI::App& parent) {
   app->add_option("--report", a->report, "JSON report file");
   app->add_flag("--json", a->json, "print the JSON report on stdout");
   app->add_flag("--no-texture", a->no_texture, "OBJ: do not write the .mtl and checkerboard PNG");
+  app->add_flag("--uv-raw", a->uv_raw,
+                "write the UVs as computed instead of fitted into [0,1]^2 (one uniform scale, "
+                "aspect kept)");
   a->given = [app](const char* option) { return app->count(option) > 0; };
   return {app, [a] { return run_param(*a); }};
 }

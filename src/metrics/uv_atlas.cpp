@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -313,6 +314,8 @@ void energy_statistics(const FaceAreas& a, UvAtlasMetrics& m) {
     energy.emplace_back(a.mips[f], a.area_3d[f]);
     m.mips_energy_max = std::max(m.mips_energy_max, a.mips[f]);
   }
+  m.per_face_mips = a.mips;
+  m.per_face_area_ratio.assign(a.mips.size(), std::numeric_limits<double>::quiet_NaN());
   if (energy.empty()) return;
   m.mips_energy_mean = weighted / sum_3d;
   m.mips_energy_p99 = weighted_quantile(std::move(energy), 0.99);
@@ -323,6 +326,9 @@ void energy_statistics(const FaceAreas& a, UvAtlasMetrics& m) {
     area.emplace_back(std::max(r, 1.0 / r), a.area_3d[f]);
   }
   m.area_distortion_p99 = weighted_quantile(std::move(area), 0.99);
+  for (std::size_t f = 0; f < a.mips.size(); ++f)
+    if (!std::isnan(a.mips[f]))
+      m.per_face_area_ratio[f] = (a.area_uv[f] / sum_uv) / (a.area_3d[f] / sum_3d);
 }
 
 double density_spread(const FaceAreas& a, const std::vector<int>& chart_of_face, int charts) {
@@ -385,8 +391,9 @@ UvAtlasMetrics measure_uv_atlas(const SurfaceMesh& mesh, const CornerUv& corner_
   for (int f = 0; f < c.faces; ++f) {
     const int chart_sign = chart_area[m.chart_of_face[f]] < 0.0 ? -1 : 1;
     if (orientation[f] == 0) ++m.degenerate_uv_faces;
-    if (orientation[f] != chart_sign) ++m.flipped_triangles;
+    if (orientation[f] != chart_sign) m.flipped_face_ids.push_back(f);
   }
+  m.flipped_triangles = static_cast<int>(m.flipped_face_ids.size());
 
   std::vector<std::pair<int, int>> chart_pairs;
   std::vector<char> folded(c.faces, 0);
@@ -401,7 +408,9 @@ UvAtlasMetrics measure_uv_atlas(const SurfaceMesh& mesh, const CornerUv& corner_
   std::sort(chart_pairs.begin(), chart_pairs.end());
   m.overlapping_charts =
       static_cast<int>(std::unique(chart_pairs.begin(), chart_pairs.end()) - chart_pairs.begin());
-  m.folded_faces = static_cast<int>(std::count(folded.begin(), folded.end(), 1));
+  for (int f = 0; f < c.faces; ++f)
+    if (folded[f]) m.folded_face_ids.push_back(f);
+  m.folded_faces = static_cast<int>(m.folded_face_ids.size());
 
   m.coverage = coverage_of(corner_uv, orientation, options.resolution);
   const FaceAreas areas = face_areas(c, corner_uv, orientation);

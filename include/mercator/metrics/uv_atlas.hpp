@@ -68,6 +68,10 @@ struct UvAtlasMetrics {
   int degenerate_uv_faces = 0;        //!< faces with collinear uv corners (also flipped)
   int faces_outside_unit_square = 0;  //!< faces with a uv corner outside [0,1]^2
   std::vector<int> chart_of_face;     //!< chart id per face, 0 .. charts-1, by first face
+  std::vector<int> flipped_face_ids;  //!< the flipped faces, increasing
+  std::vector<int> folded_face_ids;   //!< the folded faces, increasing
+  std::vector<double> per_face_mips;  //!< E_2 per face; NaN where not measured
+  std::vector<double> per_face_area_ratio;  //!< r_f per face; NaN where not measured
 };
 
 //! Measures the atlas `corner_uv` (one uv triple per face, indexed like mesh.faces()).
