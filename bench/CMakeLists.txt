@@ -17,3 +17,4 @@ add_executable(bench_triangulate triangulate_bench.cpp)  # Open3D peer: bench/tr
 target_link_libraries(bench_triangulate PRIVATE mercator)
 add_executable(bench_remesh remesh_bench.cpp)
 target_link_libraries(bench_remesh PRIVATE mercator)
+# bench/unwrap_bench.py (texture atlases next to xatlas and Blender) is a script that scripts/bench runs.
