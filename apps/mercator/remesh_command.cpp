@@ -33,7 +33,7 @@ struct RemeshArgs {
   std::string base = "auto";
   std::string base_grid = "1x1";
   std::string corners = "auto";
-  std::string weights = "uniform";
+  std::optional<std::string> weights;  // subdivision: area, quad: uniform
   std::string param = "shape-preserving";
   std::string boundary = "circle";
   std::string space = "spatial";
@@ -53,6 +53,12 @@ std::pair<int, int> parse_grid(const std::string& text) {
       m < 1 || n < 1)
     throw ExitError{kBadInput, "--base-grid: '" + text + "' is not MxN with M, N >= 1, e.g. 5x3"};
   return {m, n};
+}
+
+// Subdivision: area weights (3.2) even out the triangle sizes (Hausdorff 6x smaller on
+// lion-head); quad: uniform.
+std::string weights_name(const RemeshArgs& a) {
+  return a.weights.value_or(a.type == "quad" ? "uniform" : "area");
 }
 
 RemeshParamOptions param_options(const RemeshArgs& a) {
@@ -79,7 +85,7 @@ void check_args(const RemeshArgs& a) {
   if (a.type == "subdivision" && a.corners != "auto")
     throw ExitError{kBadInput, "--corners is for --type quad"};
   try {
-    (void)remesh_weights_from_string(a.weights);
+    (void)remesh_weights_from_string(weights_name(a));
     (void)remesh_space_from_string(a.space);
     (void)remesh_base_from_string(a.base);
     (void)boundary_map_from_string(a.boundary);
@@ -153,7 +159,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.levels = a.levels.value_or(4);
   if (a.faces) o.target_faces = *a.faces;
   o.base = remesh_base_from_string(a.base);
-  o.weights = remesh_weights_from_string(a.weights);
+  o.weights = remesh_weights_from_string(weights_name(a));
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   o.boundary = boundary_map_from_string(a.boundary);
@@ -178,8 +184,9 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   if (!a.hierarchy.empty()) write_hierarchy(a.hierarchy, r, lower_extension(a.output));
   if (!a.histograms.empty()) write_histograms(a.histograms, r.mesh);
   if (!a.layout.empty())
-    write_layout(a.layout, r.mesh, r.uv, measure_distortion(r.mesh, r.uv),
-                 "planar remesh S^" + std::to_string(r.levels) + " (" + a.weights + " weights)");
+    write_layout(
+        a.layout, r.mesh, r.uv, measure_distortion(r.mesh, r.uv),
+        "planar remesh S^" + std::to_string(r.levels) + " (" + weights_name(a) + " weights)");
   seconds_io += seconds_since(t_write);
 
   nlohmann::json per_level = nlohmann::json::array();
@@ -192,7 +199,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
                     {"faces", r.level_triangles[0].size() / 3},
                     {"vertices", r.level_vertices[0]}};
   report["faces_per_level"] = per_level;
-  report["weights"] = r.base == RemeshBase::atlas ? "barycentric" : a.weights;
+  report["weights"] = r.base == RemeshBase::atlas ? "barycentric" : weights_name(a);
   report["space"] = a.space;
   report["param"] = r.base == RemeshBase::atlas ? "atlas" : a.param;
   report["iterations"] = r.iterations;
@@ -222,7 +229,7 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
     o.levels = std::clamp(static_cast<int>(std::lround(j)), 0, 12);
   }
   if (a.corners != "auto") o.corners = parse_vertex_ids(a.corners, "--corners", 4);
-  o.weights = remesh_weights_from_string(a.weights);
+  o.weights = remesh_weights_from_string(weights_name(a));
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   const auto start = std::chrono::steady_clock::now();
@@ -241,7 +248,7 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
   report["n"] = q.n;
   report["base_grid"] = {m0, n0};
   report["corners"] = q.corners;
-  report["weights"] = a.weights;
+  report["weights"] = weights_name(a);
   report["space"] = a.space;
   report["param"] = a.param;
   report["iterations"] = q.iterations;
@@ -316,8 +323,9 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--base-grid", a->base_grid, "quad: base grid MxN")->capture_default_str();
   app->add_option("--corners", a->corners, "quad: auto (angle rule) or four boundary ids i,j,k,l")
       ->capture_default_str();
-  app->add_option("--weights", a->weights, "uniform | area (thesis eq. 3.1 / 3.2)")
-      ->capture_default_str();
+  app->add_option("--weights", a->weights,
+                  "uniform | area (thesis eq. 3.1 / 3.2); default area for subdivision, "
+                  "uniform for quad");
   app->add_option("--param", a->param,
                   "phi: uniform | centripetal | chord | harmonic | shape-preserving | mean-value "
                   "| mips")

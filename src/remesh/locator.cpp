@@ -86,17 +86,26 @@ Location TriangleLocator::locate(const Vec2& p) const {
   const int cell = c[1] * nx_ + c[0];
   for (int k = cell_offsets_[cell]; k < cell_offsets_[cell + 1]; ++k) {
     const int t = cell_triangles_[k];
-    if (!contains(t, p)) continue;
-    Location loc{t,
-                 barycentric(uv_[triangles_[3 * t]], uv_[triangles_[3 * t + 1]],
-                             uv_[triangles_[3 * t + 2]], p),
-                 true};
-    double sum = 0.0;
-    for (double& b : loc.bary) sum += (b = std::max(b, 0.0));
-    for (double& b : loc.bary) b /= sum;
-    return loc;
+    if (contains(t, p)) return inside(t, p);
   }
   return nearest(p);
+}
+
+Location TriangleLocator::locate(const Vec2& p, int hint) const {
+  if (hint >= 0 && hint < static_cast<int>(triangles_.size() / 3) && contains(hint, p))
+    return inside(hint, p);
+  return locate(p);
+}
+
+Location TriangleLocator::inside(int t, const Vec2& p) const {
+  Location loc{t,
+               barycentric(uv_[triangles_[3 * t]], uv_[triangles_[3 * t + 1]],
+                           uv_[triangles_[3 * t + 2]], p),
+               true};
+  double sum = 0.0;
+  for (double& b : loc.bary) sum += (b = std::max(b, 0.0));
+  for (double& b : loc.bary) b /= sum;
+  return loc;
 }
 
 // The triangle whose closest point to p is nearest, searched in growing rings of cells.

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 namespace mercator {
 
@@ -42,7 +43,9 @@ struct PlanarMesh {
   std::vector<Vec2> uv;
   std::vector<double> t;
   std::vector<int> triangles;
-  std::vector<int> input_vertex;  // base vertices only
+  std::vector<int> input_vertex;            // base vertices only
+  std::vector<std::array<int, 2>> parents;  // per vertex: the edge it splits ({-1, -1} in S0)
+  std::vector<int> face_hint;               // per vertex: the triangle of S it was last found in
 };
 
 void report(const SubdivisionRemeshOptions& o, const std::string& stage, double f) {
@@ -198,12 +201,14 @@ void check_levels(int levels) {
 // J one-to-four splits; new boundary vertices half way along the boundary in t (thesis 3.2.1),
 // new interior vertices at the edge midpoints (the start of the solve).
 void refine(PlanarMesh& s, const BoundaryCurve& c, int levels, SubdivisionRemesh& r) {
+  s.parents.assign(s.uv.size(), {-1, -1});
   r.level_vertices.push_back(static_cast<int>(s.uv.size()));
   r.level_triangles.push_back(s.triangles);
   for (int j = 0; j < levels; ++j) {
     Split split = split_one_to_four(static_cast<int>(s.uv.size()), s.triangles);
     for (std::size_t i = 0; i < split.parents.size(); ++i) {
       const auto [a, b] = split.parents[i];
+      s.parents.push_back(split.parents[i]);
       if (split.on_boundary[i]) {
         const double t = wrap_mid(s.t[a], s.t[b], c.length);
         s.uv.push_back(c.at(t));
@@ -246,65 +251,153 @@ std::vector<double> fan_areas(const std::vector<Vec3>& p, const std::vector<int>
 }
 
 std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc,
-                           const std::vector<Vec2>& uv) {
+                           std::span<const Vec2> uv) {
   std::vector<Vec3> p(uv.size());
   for (std::size_t i = 0; i < uv.size(); ++i)
     p[i] = interpolate(loc.locate(uv[i]), disc.flat.triangles, disc.positions);
   return p;
 }
 
-// (3.1) with uniform weights once; with area weights (3.2) alternated with the weights until no
-// vertex moves by more than tolerance * diameter.
+// The first nv vertices of S^J with the triangles of one level T^k (nested numbering).
+struct Level {
+  int nv = 0;
+  const std::vector<int>* triangles = nullptr;
+};
+
+// a_w of eq. 3.2 at the level's current positions: lifted (spatial) or planar.
+std::vector<double> level_areas(PlanarMesh& s, const Level& l, const DiscParam& disc,
+                                const TriangleLocator& loc, const SubdivisionRemeshOptions& o,
+                                SubdivisionRemesh& r) {
+  const std::span<const Vec2> uv(s.uv.data(), l.nv);
+  std::vector<Vec3> p(l.nv);
+  if (o.space == RemeshSpace::planar) {
+    for (int v = 0; v < l.nv; ++v) p[v] = Vec3(uv[v].x(), uv[v].y(), 0.0);
+  } else {
+    const auto t0 = Clock::now();
+    std::vector<int>& hint = s.face_hint;
+    hint.resize(s.uv.size(), -1);
+    for (int v = 0; v < l.nv; ++v) {
+      const Location at = loc.locate(uv[v], hint[v]);
+      hint[v] = at.face;
+      p[v] = interpolate(at, disc.flat.triangles, disc.positions);
+    }
+    r.seconds_lift += seconds_since(t0);
+  }
+  return fan_areas(p, *l.triangles, s.t);
+}
+
+// Area weights on a coarse level: exact solves of (3.1) alternated with the weights (3.2),
+// each step relaxed (AreaIterationOptions), until no vertex moves by more than tol.
+bool iterate_area_exact(PlanarMesh& s, const Level& l, const DiscParam& disc,
+                        const TriangleLocator& loc, const SubdivisionRemeshOptions& o, double tol,
+                        bool start_uniform, SubdivisionRemesh& r) {
+  std::vector<int> off, adj;
+  triangle_adjacency(l.nv, *l.triangles, off, adj);
+  std::vector<std::uint8_t> fixed(l.nv);
+  for (int v = 0; v < l.nv; ++v) fixed[v] = s.t[v] != kNoT;
+  std::vector<Vec2> uv(s.uv.begin(), s.uv.begin() + l.nv);
+  if (start_uniform) {
+    solve_interior(off, adj, std::vector<double>(adj.size(), 1.0), true, fixed, uv);
+    ++r.iterations;
+  }
+  bool converged = false;
+  for (int it = 0; it < o.area_iteration.max_iterations && !converged; ++it) {
+    report(o, "area weights", 0.4 + 0.3 * it / o.area_iteration.max_iterations);
+    std::copy(uv.begin(), uv.end(), s.uv.begin());
+    const std::vector<double> a = level_areas(s, l, disc, loc, o, r);
+    const auto t0 = Clock::now();
+    std::vector<double> w(adj.size());
+    for (std::size_t k = 0; k < adj.size(); ++k) w[k] = a[adj[k]];
+    solve_interior(off, adj, w, false, fixed, uv);
+    ++r.iterations;
+    double moved = 0.0;
+    for (int v = 0; v < l.nv; ++v) {
+      uv[v] = s.uv[v] + o.area_iteration.relaxation * (uv[v] - s.uv[v]);
+      moved = std::max(moved, (uv[v] - s.uv[v]).norm());
+    }
+    r.seconds_solve += seconds_since(t0);
+    converged = moved <= tol;
+  }
+  std::copy(uv.begin(), uv.end(), s.uv.begin());
+  return converged;
+}
+
+// Area weights on a finer level, started from the coarser one: Gauss-Seidel sweeps of (3.1),
+// the weights (3.2) recomputed before each sweep, until no vertex moves by more than tol. The
+// coarse level has fixed the smooth part of the positions, which sweeps reduce slowly; what is
+// left at a new level is local, which they reduce fast.
+bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const TriangleLocator& loc,
+                const SubdivisionRemeshOptions& o, double tol, SubdivisionRemesh& r) {
+  std::vector<int> off, adj;
+  triangle_adjacency(l.nv, *l.triangles, off, adj);
+  for (int sweep = 0; sweep < o.area_iteration.max_iterations; ++sweep) {
+    const std::vector<double> a = level_areas(s, l, disc, loc, o, r);
+    const auto t0 = Clock::now();
+    double moved = 0.0;
+    for (int v = 0; v < l.nv; ++v) {
+      if (s.t[v] != kNoT) continue;
+      Vec2 sum = Vec2::Zero();
+      double total = 0.0;
+      for (int k = off[v]; k < off[v + 1]; ++k) {
+        sum += a[adj[k]] * s.uv[adj[k]];
+        total += a[adj[k]];
+      }
+      if (!(total > 0.0)) continue;
+      const Vec2 next = sum / total;
+      moved = std::max(moved, (next - s.uv[v]).norm());
+      s.uv[v] = next;
+    }
+    ++r.iterations;
+    r.seconds_solve += seconds_since(t0);
+    if (moved <= tol) return true;
+  }
+  return false;
+}
+
+// Largest level with at most this many vertices is solved exactly, the finer ones by sweeps.
+constexpr int kExactAreaVertices = 4000;
+
+// (3.1) with uniform weights: one solve on S^J. With area weights (3.2): nested iteration from
+// the coarsest level up: the level with at most kExactAreaVertices vertices converged by exact
+// solves, then each finer level started from the midpoints of the coarser one and converged by
+// sweeps. The fixed point is the same, (3.1) with the weights (3.2) on S^J.
 std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const TriangleLocator& loc,
                                  const SubdivisionRemeshOptions& o, SubdivisionRemesh& r) {
   const int nv = static_cast<int>(s.uv.size());
-  std::vector<int> off, adj;
-  triangle_adjacency(nv, s.triangles, off, adj);
-  std::vector<std::uint8_t> fixed(nv);
-  for (int v = 0; v < nv; ++v) fixed[v] = s.t[v] != kNoT;
-  const auto t_solve = Clock::now();
-  solve_interior(off, adj, std::vector<double>(adj.size(), 1.0), true, fixed, s.uv);
-  r.iterations = 1;
-  r.seconds_solve += seconds_since(t_solve);
+  if (o.weights == RemeshWeights::uniform) {
+    std::vector<int> off, adj;
+    triangle_adjacency(nv, s.triangles, off, adj);
+    std::vector<std::uint8_t> fixed(nv);
+    for (int v = 0; v < nv; ++v) fixed[v] = s.t[v] != kNoT;
+    const auto t_solve = Clock::now();
+    solve_interior(off, adj, std::vector<double>(adj.size(), 1.0), true, fixed, s.uv);
+    r.iterations = 1;
+    r.seconds_solve += seconds_since(t_solve);
+  } else {
+    if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
+      throw InputError("the area-weight relaxation must be in (0, 1]");
+    const double tol = o.area_iteration.tolerance * diameter(s.uv);
+    const int levels = static_cast<int>(r.level_vertices.size());
+    r.iterations = 0;
+    for (int k = 0; k < levels; ++k) {
+      report(o, "area weights", 0.4 + 0.5 * k / levels);
+      if (k > 0)
+        for (int v = r.level_vertices[k - 1]; v < r.level_vertices[k]; ++v)
+          if (s.t[v] == kNoT) s.uv[v] = 0.5 * (s.uv[s.parents[v][0]] + s.uv[s.parents[v][1]]);
+      const Level level{r.level_vertices[k], &r.level_triangles[k]};
+      const bool ok = level.nv <= kExactAreaVertices
+                          ? iterate_area_exact(s, level, disc, loc, o, tol, k == 0, r)
+                          : sweep_area(s, level, disc, loc, o, tol, r);
+      r.converged = k == 0 ? ok : r.converged && ok;
+    }
+    if (!r.converged)
+      r.warnings.push_back("the area weights did not reach the tolerance in " +
+                           std::to_string(o.area_iteration.max_iterations) +
+                           " iterations on some level; the last positions are used");
+  }
   const auto t_lift = Clock::now();
   std::vector<Vec3> p = lift_all(loc, disc, s.uv);
   r.seconds_lift += seconds_since(t_lift);
-  if (o.weights == RemeshWeights::uniform) return p;
-  if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
-    throw InputError("the area-weight relaxation must be in (0, 1]");
-  const double size = diameter(s.uv);
-  r.converged = false;
-  for (int it = 0; it < o.area_iteration.max_iterations; ++it) {
-    report(o, "area weights", double(it) / o.area_iteration.max_iterations);
-    const auto t0 = Clock::now();
-    std::vector<Vec3> where(nv);
-    if (o.space == RemeshSpace::planar)
-      for (int v = 0; v < nv; ++v) where[v] = Vec3(s.uv[v].x(), s.uv[v].y(), 0.0);
-    const std::vector<double> a =
-        fan_areas(o.space == RemeshSpace::planar ? where : p, s.triangles, s.t);
-    std::vector<double> w(adj.size());
-    for (std::size_t k = 0; k < adj.size(); ++k) w[k] = a[adj[k]];
-    const std::vector<Vec2> before = s.uv;
-    solve_interior(off, adj, w, false, fixed, s.uv);
-    ++r.iterations;
-    double moved = 0.0;
-    for (int v = 0; v < nv; ++v) {
-      s.uv[v] = before[v] + o.area_iteration.relaxation * (s.uv[v] - before[v]);
-      moved = std::max(moved, (s.uv[v] - before[v]).norm());
-    }
-    r.seconds_solve += seconds_since(t0);
-    const auto t1 = Clock::now();
-    p = lift_all(loc, disc, s.uv);
-    r.seconds_lift += seconds_since(t1);
-    if (moved <= o.area_iteration.tolerance * size) {
-      r.converged = true;
-      break;
-    }
-  }
-  if (!r.converged)
-    r.warnings.push_back("the area weights did not converge in " +
-                         std::to_string(o.area_iteration.max_iterations) +
-                         " iterations; the last positions are used");
   return p;
 }
 

@@ -12,7 +12,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 
 namespace mercator::testing {
@@ -101,6 +103,7 @@ TEST(RemeshSubdivision, UniformWeightsPutEachInteriorVertexAtItsNeighboursBaryce
   const SurfaceMesh input = load_mesh("nefertiti.off");
   SubdivisionRemeshOptions o;
   o.levels = 3;
+  o.weights = RemeshWeights::uniform;
   const SubdivisionRemesh r = remesh_subdivision(input, o);
   for (Vertex v : r.mesh.vertices()) {
     if (r.mesh.is_border(v)) continue;
@@ -194,6 +197,7 @@ TEST(RemeshSubdivision, AreaWeightsConvergeAndEvenOutTheTriangleSizes) {
     const SurfaceMesh input = load_mesh(name);
     SubdivisionRemeshOptions o;
     o.levels = 4;
+    o.weights = RemeshWeights::uniform;
     const SubdivisionRemesh uniform = remesh_subdivision(input, o);
     o.weights = RemeshWeights::area;
     const SubdivisionRemesh area = remesh_subdivision(input, o);
@@ -206,6 +210,74 @@ TEST(RemeshSubdivision, AreaWeightsConvergeAndEvenOutTheTriangleSizes) {
     EXPECT_LT(qu.shape_mean, qa.shape_mean);
     expect_on_surface(input, area.mesh);
   }
+}
+
+// a_w of eq. 3.2 from the remesh itself: fan area of the lifted triangles, times 2 pi / angle
+// sum at boundary vertices.
+std::vector<double> lifted_fan_areas(const SurfaceMesh& m) {
+  std::vector<double> area(m.number_of_vertices(), 0.0), angle(m.number_of_vertices(), 0.0);
+  for (Face f : m.faces()) {
+    std::vector<Vertex> c;
+    for (Vertex v : CGAL::vertices_around_face(m.halfedge(f), m)) c.push_back(v);
+    const double a = std::sqrt(CGAL::squared_area(m.point(c[0]), m.point(c[1]), m.point(c[2])));
+    for (int k = 0; k < 3; ++k) {
+      area[c[k].idx()] += a;
+      const auto e1 = m.point(c[(k + 1) % 3]) - m.point(c[k]);
+      const auto e2 = m.point(c[(k + 2) % 3]) - m.point(c[k]);
+      angle[c[k].idx()] +=
+          std::atan2(std::sqrt(CGAL::cross_product(e1, e2).squared_length()), e1 * e2);
+    }
+  }
+  for (Vertex v : m.vertices())
+    if (m.is_border(v)) area[v.idx()] *= 2.0 * std::numbers::pi / angle[v.idx()];
+  return area;
+}
+
+TEST(RemeshSubdivision, AreaWeightsReachTheFixedPointOfEquation3_2OnTheFinestLevel) {
+  // Lion-head J = 6: levels up to 5 by exact solves, level 6 (12k vertices) by sweeps. At the
+  // result every interior vertex is (to the tolerance) the average of its neighbours' parameter
+  // points weighted by their lifted fan areas, recomputed here from the output alone.
+  const SurfaceMesh input = load_mesh("lion-head.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 6;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  ASSERT_EQ(o.weights, RemeshWeights::area);  // the default
+  EXPECT_TRUE(r.converged);
+  const std::vector<double> a = lifted_fan_areas(r.mesh);
+  Vec2 lo = r.uv[0], hi = r.uv[0];
+  for (const Vec2& p : r.uv) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = (hi - lo).norm();
+  double worst = 0.0;
+  for (Vertex v : r.mesh.vertices()) {
+    if (r.mesh.is_border(v)) continue;
+    Vec2 sum = Vec2::Zero();
+    double total = 0.0;
+    for (Vertex w : CGAL::vertices_around_target(r.mesh.halfedge(v), r.mesh)) {
+      sum += a[w.idx()] * r.uv[w.idx()];
+      total += a[w.idx()];
+    }
+    worst = std::max(worst, (sum / total - r.uv[v.idx()]).norm());
+  }
+  EXPECT_LE(worst, 4.0 * o.area_iteration.tolerance * size);
+}
+
+TEST(RemeshSubdivision, AreaWeightsBringTheRemeshCloserToTheSurfaceThanUniformWeights) {
+  // The shape-preserving map compresses parts of lion-head by factors of hundreds; uniform
+  // weights sample them with triangles hundreds of times the mean area (Hausdorff distance a few
+  // percent of the diagonal at 24k faces); the area weights even the sizes out.
+  const SurfaceMesh input = load_mesh("lion-head.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 6;
+  const RemeshQuality area = measure_remesh_quality(input, remesh_subdivision(input, o).mesh);
+  o.weights = RemeshWeights::uniform;
+  const RemeshQuality uniform = measure_remesh_quality(input, remesh_subdivision(input, o).mesh);
+  EXPECT_LT(area.hausdorff_input_to_remesh, 0.4 * uniform.hausdorff_input_to_remesh);
+  EXPECT_LT(area.hausdorff_remesh_to_input, 0.4 * uniform.hausdorff_remesh_to_input);
+  EXPECT_LT(area.hausdorff_input_to_remesh, 0.02);  // 1.5% measured, uniform 6.1%
+  EXPECT_LT(area.hausdorff_remesh_to_input, 0.02);  // 0.8% measured, uniform 3.9%
 }
 
 TEST(RemeshSubdivision, PlanarEqualsSpatialForAPlanarMeshMappedByProjection) {

@@ -41,7 +41,10 @@ struct RemeshParamOptions {
 //! (relaxation 1) amplifies smooth errors by up to 2 per step (linearized on a uniform grid, the
 //! mode of frequency k is multiplied by -(1 + cos k)) and diverges; with relaxation w the factor
 //! is 1 - w (2 + cos k), in [0.1, 0.7] for w = 0.3 (0.5 still oscillated on lion-head). The fixed
-//! point, (3.1) with the weights (3.2), is the same.
+//! point, (3.1) with the weights (3.2), is the same. The subdivision remesher iterates level by
+//! level (nested iteration): relaxed exact solves while a level has at most a few thousand
+//! vertices, then Gauss-Seidel sweeps started from the coarser level; max_iterations bounds
+//! each level.
 struct AreaIterationOptions {
   double tolerance = 1e-4;
   int max_iterations = 100;

@@ -34,8 +34,10 @@ struct SubdivisionRemeshOptions {
   long long target_faces = 0;
   RemeshBase base = RemeshBase::automatic;
   //! Discs: weights of (3.1) for the interior vertices (the atlas path splits each base
-  //! triangle uniformly in barycentric coordinates and ignores this).
-  RemeshWeights weights = RemeshWeights::uniform;
+  //! triangle uniformly in barycentric coordinates and ignores this). Area weights (3.2) even
+  //! out the triangle sizes where phi compresses the surface: lion-head at 98k faces has a
+  //! Hausdorff distance of 0.5% of the diagonal with them, 3.3% with uniform weights.
+  RemeshWeights weights = RemeshWeights::area;
   RemeshSpace space = RemeshSpace::spatial;    //!< discs: where spacing and areas are measured
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
@@ -62,7 +64,8 @@ struct SubdivisionRemesh {
   std::vector<int> base_input_vertex;
   RemeshBase base = RemeshBase::automatic;  //!< the base actually used
   int levels = 0;                           //!< J actually used
-  int iterations = 0;     //!< solves of (3.1) (area weights: until converged); 0 for the atlas
+  //! Solves of (3.1) plus Gauss-Seidel sweeps (area weights, finer levels); 0 for the atlas.
+  int iterations = 0;
   bool converged = true;  //!< area weights reached the tolerance
   double seconds_param = 0.0, seconds_base = 0.0, seconds_refine = 0.0, seconds_solve = 0.0,
          seconds_lift = 0.0, seconds_total = 0.0;

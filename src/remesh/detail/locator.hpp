@@ -26,10 +26,13 @@ class TriangleLocator {
   //! uv: the points; triangles: 3 ids per triangle, counter-clockwise.
   TriangleLocator(std::span<const Vec2> uv, std::span<const int> triangles);
   [[nodiscard]] Location locate(const Vec2& p) const;
+  //! As locate, trying triangle `hint` first (a point that moved a little since it was found).
+  [[nodiscard]] Location locate(const Vec2& p, int hint) const;
 
  private:
   [[nodiscard]] bool contains(int t, const Vec2& p) const;
   [[nodiscard]] Location nearest(const Vec2& p) const;
+  [[nodiscard]] Location inside(int t, const Vec2& p) const;
   [[nodiscard]] std::array<int, 2> cell_of(const Vec2& p) const;
   std::span<const Vec2> uv_;
   std::span<const int> triangles_;
