@@ -37,7 +37,8 @@ struct ParamArgs {
   std::string init = "shape-preserving";
   std::string interior;
   int max_sweeps = 1000;
-  bool finest_newton = false;
+  bool finest_newton = false;  // --finest-newton given (Newton is the default anyway)
+  bool finest_sweeps = false;  // --finest-sweeps: the thesis's local sweeps on the input mesh
   int anderson = MipsOptions{}.anderson_depth;
   long long seed = 1;  // signed, so that "-1" is refused instead of wrapping to 2^64 - 1
   std::string energy_trace;
@@ -46,7 +47,7 @@ struct ParamArgs {
   std::string report;
   bool json = false;
   bool no_texture = false;
-  bool uv_raw = false;                     // --uv-raw: vt as computed, not fitted into [0,1]^2
+  bool uv_raw = false;  // --uv-raw: vt as computed, not fitted into [0,1]^2
   std::function<bool(const char*)> given;  // whether the user gave an option
 };
 
@@ -122,8 +123,11 @@ void check_options(const ParamArgs& a, Warnings& warnings) {
   if (!a.interior.empty() && a.interior != "harmonic")
     bad_option("--interior: '" + a.interior +
                "' is unknown; the one choice is harmonic (thesis Fig. 1.32)");
-  if (a.finest_newton && (!mips || a.optimizer != "hierarchical"))
-    bad_option("--finest-newton needs --method mips --optimizer hierarchical");
+  if ((a.finest_newton || a.finest_sweeps) && (!mips || a.optimizer != "hierarchical"))
+    bad_option(std::string(a.finest_newton ? "--finest-newton" : "--finest-sweeps") +
+               " needs --method mips --optimizer hierarchical");
+  if (a.finest_newton && a.finest_sweeps)
+    bad_option("--finest-newton and --finest-sweeps exclude each other; give one");
   if (!a.interior.empty() && !mips) bad_option("--interior needs --method mips");
   if (a.anderson < 0)
     bad_option("--anderson: " + std::to_string(a.anderson) +
@@ -170,7 +174,7 @@ MipsOptions mips_options(const ParamArgs& a) {
   if (a.tolerance) o.tolerance = *a.tolerance;
   o.max_sweeps = a.max_sweeps;
   o.seed = static_cast<std::uint64_t>(a.seed);
-  o.finest_newton = a.finest_newton;
+  o.finest_newton = !a.finest_sweeps;
   o.anderson_depth = a.anderson;
   return o;
 }
@@ -217,7 +221,7 @@ std::vector<Vec2> run_mips(const ParamArgs& a, const SurfaceMesh& mesh,
   report["mips"] = {{"optimizer", a.optimizer},
                     {"init", a.init},
                     {"seed", a.seed},
-                    {"finest_newton", a.finest_newton},
+                    {"finest_newton", a.optimizer == "hierarchical" && !a.finest_sweeps},
                     {"anderson", a.anderson},
                     {"accelerated_sweeps", r.accelerated_sweeps},
                     {"initial_energy", r.initial_energy},
@@ -443,8 +447,10 @@ Command add_param_command(CLI::App& parent) {
   app->add_option("--max-sweeps", a->max_sweeps, "mips: at most this many sweeps / iterations")
       ->capture_default_str();
   app->add_flag("--finest-newton", a->finest_newton,
-                "mips hierarchical: Newton iterations (as --optimizer global) instead of local "
-                "sweeps on the input mesh; much faster on large meshes");
+                "mips hierarchical (the default): Newton iterations (as --optimizer global) on "
+                "the input mesh; 3x faster than local sweeps at 267k faces, and lower");
+  app->add_flag("--finest-sweeps", a->finest_sweeps,
+                "mips hierarchical: the thesis's local sweeps on the input mesh instead of Newton");
   app->add_option("--anderson", a->anderson,
                   "mips local / hierarchical: Anderson acceleration over this many sweeps; 0 "
                   "gives the thesis's plain sweeps")

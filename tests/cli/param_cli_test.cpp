@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 namespace mercator::testing {
@@ -33,7 +34,10 @@ TEST(CliParam, WritesTexturedObjAndAReportWithEveryDesignField) {
   const ReadMeshResult back = read_mesh(out);
   ASSERT_EQ(back.uv.size(), back.mesh.number_of_vertices());
   EXPECT_EQ(back.mesh.number_of_vertices(), 299u);
-  for (const Vec2& p : back.uv) EXPECT_LE(p.norm(), 1.0 + 1e-9);  // inside the unit circle
+  double lo = 1.0, hi = 0.0;  // the circle fitted into [0,1]^2 (--uv-raw keeps it as computed)
+  for (const Vec2& p : back.uv) lo = std::min(lo, p.minCoeff()), hi = std::max(hi, p.maxCoeff());
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
 
   const auto j = nlohmann::json::parse(slurp(report));
   for (const char* k : {"vertices", "faces", "boundary_loops", "genus", "components"})
@@ -221,6 +225,31 @@ TEST(CliParamMips, FlippingHarmonicInteriorIsReportedWithItsFix) {
   EXPECT_GT(j["metrics"]["flipped_triangles"].get<int>(), 0);
   EXPECT_NE(r.err.find("not bijective"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("drop --interior harmonic"), std::string::npos) << r.err;
+}
+
+// The default is the fastest good method: Newton on the input mesh of the hierarchy, which ends
+// no higher than the thesis's local sweeps there (--finest-sweeps).
+TEST(CliParamMips, DefaultNewtonOnTheFinestLevelEndsNoHigherThanSweeps) {
+  const std::filesystem::path dir = scratch_dir("param-mips-default");
+  const std::string mesh = mesh_path("nefertiti.off").string();
+  const CliRun by_default =
+      run_cli({"param", mesh, "-o", (dir / "a.obj").string(), "--method", "mips", "--json"});
+  const CliRun sweeps = run_cli({"param", mesh, "-o", (dir / "b.obj").string(), "--method", "mips",
+                                 "--finest-sweeps", "--json"});
+  ASSERT_EQ(by_default.exit_code, 0) << by_default.err;
+  ASSERT_EQ(sweeps.exit_code, 0) << sweeps.err;
+  const auto a = nlohmann::json::parse(by_default.out)["mips"];
+  const auto b = nlohmann::json::parse(sweeps.out)["mips"];
+  EXPECT_TRUE(a["finest_newton"].get<bool>());
+  EXPECT_FALSE(b["finest_newton"].get<bool>());
+  EXPECT_LE(a["final_energy"].get<double>(), b["final_energy"].get<double>() * (1 + 1e-6));
+  const CliRun both = run_cli({"param", mesh, "-o", (dir / "c.obj").string(), "--method", "mips",
+                               "--finest-newton", "--finest-sweeps"});
+  EXPECT_EQ(both.exit_code, 2) << both.err;
+  const CliRun local = run_cli({"param", mesh, "-o", (dir / "c.obj").string(), "--method", "mips",
+                                "--optimizer", "local", "--finest-sweeps"});
+  EXPECT_EQ(local.exit_code, 2) << local.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "c.obj"));
 }
 
 TEST(CliParamMips, MipsOnlyOptionsNeedMips) {

@@ -79,8 +79,10 @@ struct MipsOptions {
   int max_levels = 64;
   //! hierarchical: on the input mesh (the finest level), run the global optimizer's Newton
   //! iterations instead of local sweeps (beyond the thesis). The coarse levels give Newton a start
-  //! close to the minimum: on lion-head-loop2 (267k faces) about 7 iterations instead of 18.
-  bool finest_newton = false;
+  //! close to the minimum: on lion-head-loop2 (267k faces) about 7 iterations instead of 18,
+  //! 6.1 s instead of 19.6 s with local sweeps, and a lower E_M (the default for that reason;
+  //! false gives the thesis's local sweeps on every level).
+  bool finest_newton = true;
   //! hierarchical: tolerance on the levels coarser than the input; negative (the default) picks
   //! 1e-6, or 1e-3 with finest_newton. Local sweeps on the finest level remove smooth error very
   //! slowly, so the coarse levels must be well converged for them (lion-head with 1e-3: 1000
