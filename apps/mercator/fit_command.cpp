@@ -11,6 +11,7 @@
 #include <mercator/render/plot.hpp>
 #include <mercator/spline/cad_export.hpp>
 #include <mercator/spline/fit.hpp>
+#include <mercator/spline/hierarchical.hpp>
 #include <mercator/spline/indirect.hpp>
 #include <mercator/spline/surface_output.hpp>
 
@@ -141,8 +142,16 @@ void check_options(const FitArgs& a) {
   if (!a.grid.empty() && !a.indirect.empty())
     bad("--grid and --indirect exclude each other: --indirect's quad grid decides the control "
         "points");
-  if (a.hierarchical != 0)
-    bad("--hierarchical is not available yet; use a larger --grid or --norm irls:K");
+  if (a.hierarchical < 0 || a.hierarchical > 8)
+    bad("--hierarchical " + std::to_string(a.hierarchical) +
+        ": give 1..8 refinement levels (0: a single lattice)");
+  if (a.hierarchical > 0 && !a.indirect.empty())
+    bad("--hierarchical and --indirect exclude each other; give --grid MxN for the base lattice");
+  if (a.hierarchical > 0 && a.norm != "l2")
+    bad("--hierarchical fits least squares overlays (thesis 4.3.4); drop --norm " + a.norm);
+  if (a.hierarchical > 0 && a.tolerance && *a.tolerance == 0)
+    bad("--hierarchical with --tolerance 0: give a tolerance > 0 (or none: half the max error "
+        "per level)");
   if (a.tessellate < 2 || a.tessellate > 4000)
     bad("--tessellate " + std::to_string(a.tessellate) + ": give a resolution in 2..4000");
   if (a.colour != "gaussian" && a.colour != "mean")
@@ -328,6 +337,52 @@ BSplineSurface run_indirect(const FitArgs& a, const FitInput& data, nlohmann::js
   return interpolate_grid(quad.m, quad.n, quad.points);
 }
 
+//! --hierarchical LEVELS (thesis 4.3.4): the report lists every level and its patches and the
+//! globally refined fit for comparison; the outputs get F_L as one B-spline on the finest knots.
+FitResult run_hierarchical(const FitArgs& a, const FitInput& data, const FitOptions& options,
+                           nlohmann::json& report, int& control_points) {
+  HierarchicalFitOptions ho;
+  ho.base = options;
+  ho.levels = a.hierarchical;
+  ho.compare_global = true;
+  HierarchicalFit h = fit_hierarchical(data.points, data.params, ho);
+  nlohmann::json levels = nlohmann::json::array();
+  for (const HierarchyLevel& l : h.levels) {
+    nlohmann::json patches = nlohmann::json::array();
+    for (const OverlayPatch& p : l.patches)
+      patches.push_back(
+          {{"first", {p.first_u, p.first_v}},
+           {"grid", {p.size_u, p.size_v}},
+           {"domain",
+            {p.surface.u_min(), p.surface.u_max(), p.surface.v_min(), p.surface.v_max()}}});
+    levels.push_back({{"lattice", {l.grid_u, l.grid_v}},
+                      {"mu", l.mu},
+                      {"threshold", l.threshold},
+                      {"flagged_points", l.flagged_points},
+                      {"control_points", l.control_points},
+                      {"patches", patches},
+                      {"errors", errors_json(l.errors)},
+                      {"seconds", l.seconds}});
+  }
+  report["hierarchy"] = {{"levels", levels},
+                         {"control_points", h.control_points},
+                         {"seconds", h.seconds},
+                         {"export", "one B-spline on the finest knots (exact knot insertion)"}};
+  if (h.global)
+    report["hierarchy"]["global"] = {{"grid", {h.global->grid_u, h.global->grid_v}},
+                                     {"control_points", h.global->grid_u * h.global->grid_v},
+                                     {"errors", errors_json(h.global->errors)},
+                                     {"seconds", h.global->seconds}};
+  control_points = h.control_points;
+  FitResult r = std::move(h.base);
+  r.surface = std::move(h.surface);
+  r.errors = h.errors;
+  r.tolerance_met = h.tolerance_met;
+  r.warnings = std::move(h.warnings);
+  r.seconds = h.seconds;
+  return r;
+}
+
 int run_fit(const FitArgs& a) {
   check_options(a);
   FitOptions options = fit_options(a);
@@ -347,8 +402,11 @@ int run_fit(const FitArgs& a) {
   options.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
   FitResult r;
+  int control_points = 0;
   if (!a.indirect.empty()) {
     r.surface = run_indirect(a, data, report);
+  } else if (a.hierarchical > 0) {
+    r = run_hierarchical(a, data, options, report, control_points);
   } else {
     r = fit_surface(data.points, data.params, options);
   }
@@ -359,7 +417,7 @@ int run_fit(const FitArgs& a) {
   const double seconds_total = seconds_since(start);
 
   report["grid"] = {s.size_u, s.size_v};
-  report["control_points"] = s.size_u * s.size_v;
+  report["control_points"] = control_points > 0 ? control_points : s.size_u * s.size_v;
   report["functional"] = a.functional;
   report["norm"] = a.norm;
   report["corrections"] = a.correction;
@@ -380,6 +438,10 @@ int run_fit(const FitArgs& a) {
       irls.push_back(
           {{"max", it.max_error}, {"rms", it.rms_error}, {"zero_weights", it.zero_weights}});
     report["irls"] = irls;
+    if (options.norm == FitNorm::linf)
+      report["chebyshev"] = {{"rounds", r.chebyshev.rounds},
+                             {"points_used", r.chebyshev.points_used},
+                             {"problem", r.mu > 0 ? "QP (smooth)" : "LP"}};
     nlohmann::json corrections = nlohmann::json::array();
     for (const FitErrors& e : r.corrections) corrections.push_back(errors_json(e));
     report["correction_errors"] = corrections;
@@ -406,7 +468,8 @@ int run_fit(const FitArgs& a) {
   if (a.json) {
     std::cout << report.dump(2) << '\n';
   } else if (a.indirect.empty()) {
-    std::cerr << "fit: " << s.size_u << "x" << s.size_v << " control points, max error "
+    std::cerr << "fit: " << s.size_u << "x" << s.size_v << " lattice, "
+              << report["control_points"].get<int>() << " control points, max error "
               << r.errors.max << " (" << 100 * r.errors.max_relative << "% of the diagonal), rms "
               << r.errors.rms << ", mu " << r.mu << ", " << seconds_total << " s\n";
   }
@@ -444,7 +507,10 @@ Command add_fit_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--correction", a->correction, "parameter correction rounds (thesis 4.3.1)")
       ->capture_default_str();
-  app->add_option("--hierarchical", a->hierarchical, "hierarchical levels (not available yet)");
+  app->add_option("--hierarchical", a->hierarchical,
+                  "LEVELS of overlay patches on halved knot spacings where the error exceeds "
+                  "--tolerance (thesis 4.3.4); 0: one lattice")
+      ->capture_default_str();
   app->add_option("--indirect", a->indirect,
                   "BUxBV,LEVELS: quad remesh (base grid, dyadic levels), then interpolation at the "
                   "knots (thesis 4.4) instead of --grid");
