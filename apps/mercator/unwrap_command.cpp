@@ -28,6 +28,7 @@ struct UnwrapArgs {
   int resolution = UnwrapOptions{}.resolution;
   double padding = UnwrapOptions{}.padding_texels;
   double max_distortion = UnwrapOptions{}.max_distortion;
+  double max_area_distortion = UnwrapOptions{}.max_area_distortion;
   double normal_angle = UnwrapOptions{}.max_normal_angle;
   double crease_angle = UnwrapOptions{}.crease_angle;
   std::string charts = "auto";
@@ -80,6 +81,9 @@ void check_arguments(const UnwrapArgs& a, OutputSet& files) {
   if (!(a.max_distortion > 2.0) || !std::isfinite(a.max_distortion))
     throw ExitError{kBadInput, "--max-distortion must be above 2 (E_M of an isometric face), got " +
                                    std::to_string(a.max_distortion) + " (default 2.02)"};
+  if (!(a.max_area_distortion == 0.0 || a.max_area_distortion >= 1.0))
+    throw ExitError{kBadInput, "--max-area-distortion must be 0 (off) or at least 1, got " +
+                                   std::to_string(a.max_area_distortion) + " (default 4)"};
   if (!(a.normal_angle > 0.0 && a.normal_angle <= 180.0))
     throw ExitError{kBadInput, "--normal-angle must be in (0, 180] degrees, got " +
                                    std::to_string(a.normal_angle)};
@@ -187,6 +191,7 @@ int run_unwrap(const UnwrapArgs& a) {
   options.resolution = a.resolution;
   options.padding_texels = a.padding;
   options.max_distortion = a.max_distortion;
+  options.max_area_distortion = a.max_area_distortion;
   options.max_normal_angle = a.normal_angle;
   options.crease_angle = a.crease_angle;
   options.charts = parse_charts(a.charts);
@@ -239,6 +244,7 @@ int run_unwrap(const UnwrapArgs& a) {
   report["resolution"] = a.resolution;
   report["padding_texels"] = a.padding;
   report["max_distortion"] = a.max_distortion;
+  report["max_area_distortion"] = a.max_area_distortion;
   report["splits"] = {{"not_disc", u.splits_not_disc}, {"flatten", u.splits_flatten}};
   report["merges"] = u.merges;
   report["metrics"] = metrics_json(m);
@@ -299,6 +305,10 @@ Command add_unwrap_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--max-distortion", a->max_distortion,
                   "split a chart whose area-weighted mean E_M per face is above this")
+      ->capture_default_str();
+  app->add_option("--max-area-distortion", a->max_area_distortion,
+                  "split a chart whose texel density varies more than this factor (99th "
+                  "percentile of its faces; 0: off)")
       ->capture_default_str();
   app->add_option("--charts", a->charts, "auto, or the number of seeds to grow charts from")
       ->capture_default_str();

@@ -92,6 +92,30 @@ std::vector<std::array<int, 2>> boundary_segments(const FaceGraph& g, const std:
   return segments;
 }
 
+//! Area-weighted 99th percentile over the chart's faces of max(r, 1/r), r = (uv area share) /
+//! (3D area share): how much the texel density varies inside the chart.
+double area_distortion_p99(const FaceGraph& g, const std::vector<int>& faces,
+                           const LocalMesh& local, const std::vector<Vec2>& uv, double uv_total,
+                           double area_total) {
+  if (!(uv_total > 0.0) || !(area_total > 0.0)) return 1.0;
+  std::vector<std::pair<double, double>> ratio_area;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const double a = g.area[faces[i]];
+    if (a <= 0.0) continue;
+    const auto& c = local.corners[i];
+    const Vec2 e1 = uv[c[1]] - uv[c[0]], e2 = uv[c[2]] - uv[c[0]];
+    const double r = (0.5 * (e1.x() * e2.y() - e1.y() * e2.x()) / uv_total) / (a / area_total);
+    ratio_area.emplace_back(r > 0.0 ? std::max(r, 1.0 / r) : 1e300, a);
+  }
+  std::sort(ratio_area.begin(), ratio_area.end());
+  double acc = 0.0;
+  for (const auto& [r, a] : ratio_area) {
+    acc += a;
+    if (acc >= 0.99 * area_total) return r;
+  }
+  return ratio_area.empty() ? 1.0 : ratio_area.back().first;
+}
+
 double hull_area(const std::vector<Vec2>& uv) {
   const std::vector<Vec2> hull = convex_hull(uv);
   double area = 0.0;
@@ -204,6 +228,12 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
     chart.mips_max = std::max(chart.mips_max, e);
   }
   chart.mips_mean = weight > 0.0 ? weighted / weight : 2.0;
+  if (chart.faces.size() > 1 && options.max_area_distortion > 0.0 &&
+      area_distortion_p99(g, chart.faces, local, uv, uv_area, chart.area) >
+          options.max_area_distortion) {
+    chart.failure = "distortion";  // texel density would vary too much inside the chart
+    return chart;
+  }
   if (chart.mips_mean > options.max_distortion && chart.faces.size() > 1) {
     chart.failure = "distortion";
     return chart;

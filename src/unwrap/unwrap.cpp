@@ -31,6 +31,9 @@ void check_options(const UnwrapOptions& o) {
   if (!(o.max_distortion > 2.0) || !std::isfinite(o.max_distortion))
     bad("max_distortion must be a number above 2 (E_2 of an isometry is 2), got " +
         std::to_string(o.max_distortion));
+  if (!(o.max_area_distortion == 0.0 || o.max_area_distortion >= 1.0))
+    bad("max_area_distortion must be 0 (off) or at least 1, got " +
+        std::to_string(o.max_area_distortion));
   if (!(o.max_normal_angle > 0.0 && o.max_normal_angle <= 180.0))
     bad("max_normal_angle must be in (0, 180] degrees, got " + std::to_string(o.max_normal_angle));
   if (!(o.crease_angle > 0.0 && o.crease_angle <= 180.0))

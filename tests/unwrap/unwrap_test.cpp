@@ -7,6 +7,7 @@
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
 #include <mercator/io/mesh_io.hpp>
+#include <mercator/metrics/uv_atlas.hpp>
 #include <mercator/unwrap/unwrap.hpp>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -217,7 +218,14 @@ void expect_good_atlas(const std::string& name, const UnwrapOptions& options = {
   for (const auto& [chart, areas] : density)
     EXPECT_NEAR(areas.first / areas.second, u.texel_density, 1e-9 * u.texel_density) << chart;
   EXPECT_NEAR(u.coverage, uv_total, 1e-9);
-  EXPECT_GE(u.coverage, min_coverage);  // measured 0.61-0.72 on these meshes (docs/ALGORITHMS.md)
+  EXPECT_GE(u.coverage, min_coverage);
+  // The seam-aware atlas metrics (charts by equal corner uv) see the same charts and seams.
+  const UvAtlasMetrics m = measure_uv_atlas(mesh, u.corner_uv);
+  EXPECT_EQ(m.charts, u.charts);
+  EXPECT_EQ(m.seam_edges, u.seam_edges);
+  EXPECT_EQ(m.flipped_triangles + m.folded_faces + m.overlapping_charts + m.mirrored_charts, 0);
+  EXPECT_LT(m.texel_density_spread,
+            1e-9);  // measured 0.61-0.72 on these meshes (docs/ALGORITHMS.md)
 }
 
 TEST(Unwrap, CowClosedGenus0) {

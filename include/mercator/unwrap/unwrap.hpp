@@ -31,6 +31,10 @@ struct UnwrapOptions {
   //! A chart whose area-weighted mean E_2 (eq. 1.21; 2 for a similarity)
   //! after MIPS is above this is split in two (> 2).
   double max_distortion = 2.02;
+  //! A chart in which the area-weighted 99th percentile of max(r, 1/r), r the face's share of
+  //! the chart's uv area over its share of the 3D area, is above this is split in two (the
+  //! texel density varies too much inside it); 0 turns the test off.
+  double max_area_distortion = 4.0;
   //! Largest angle (degrees) between a face normal and its chart's mean normal while growing.
   double max_normal_angle = 75.0;
   //! Dihedral angle (degrees, between the two face normals) from which an edge is a sharp crease
