@@ -187,6 +187,11 @@ nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r
   j["boundary_candidates"] = r.boundary_candidates;
   j["patches"] = r.patches;
   j["base_ids"] = r.base_ids;
+  if (r.topology == CloudTopology::sphere)
+    j["base_chosen"] =
+        a.base != "auto" ? "given" : "automatically: a tetrahedron of farthest points";
+  j["delaunay_flips"] = r.delaunay_flips;
+  j["folded_edges"] = r.folded_edges;
   j["seed"] = a.seed;
   j["optimize"] = a.optimize;
   if (a.optimize != "none")
@@ -228,10 +233,8 @@ int run_triangulate(const TriangulateArgs& a) {
     throw ExitError{kBadInput, a.points + ": " + e.what()};
   } catch (const TopologyError& e) {
     throw ExitError{kAlgorithmFailed, a.points + ": " + e.what()};
-  } catch (const SolverError& e) {
-    throw ExitError{kAlgorithmFailed, a.points + ": the sparse solve failed (" +
-                                          std::string(e.what()) +
-                                          "); try --weights chord or larger --neighbours"};
+  } catch (const SolverError& e) {  // the messages name the fix (neighbours, weights, --base)
+    throw ExitError{kAlgorithmFailed, a.points + ": " + e.what()};
   }
   progress.finish();
   std::vector<std::string> warnings;
@@ -289,8 +292,8 @@ Command add_triangulate_command(CLI::App& parent) {
                   "disc: circle | circle-uniform | square | rectangle | project")
       ->capture_default_str();
   app->add_option("--base", a->base,
-                  "sphere: i,j,k,l (tetrahedron over point ids) | BASE.off (vertices are input "
-                  "points) | auto")
+                  "sphere: i,j,k,l (tetrahedron over point ids) | BASE.off (closed, genus 0; "
+                  "vertices are input points) | auto")
       ->capture_default_str();
   app->add_option("--optimize", a->optimize, "edge swaps after (thesis 2.3): F1 | F2 | F3 | none")
       ->capture_default_str();
