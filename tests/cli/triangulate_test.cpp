@@ -1,5 +1,6 @@
 // `mercator triangulate` through the real binary: a disc from the lion-head vertices with the
-// report's fields, and every bad input refused with exit 2, one line, no output file.
+// report's fields, a genus-1 cloud refused with exit 1, and every bad input refused with exit 2,
+// one line, no output file.
 #include "cli/cli_runner.hpp"
 
 #include <mercator/core/topology.hpp>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 
 namespace mercator::testing {
@@ -37,8 +39,34 @@ TEST(CliTriangulate, LionHeadVerticesGiveADiscAndAReport) {
   EXPECT_EQ(j["topology_chosen"], "automatically");
   EXPECT_EQ(j["neighbourhoods"]["kind"], "knn");
   EXPECT_EQ(j["neighbourhoods"]["k"], 10);
+  EXPECT_GT(j["delaunay_flips"].get<int>(), 0);
+  int folds = 0;  // edges whose triangles are more than 120 degrees apart, in the written mesh
+  const SurfaceMesh& m = back.mesh;
+  auto normal = [&](Halfedge h) {
+    const Vector3 n = CGAL::cross_product(m.point(m.target(h)) - m.point(m.source(h)),
+                                          m.point(m.target(m.next(h))) - m.point(m.source(h)));
+    return n / std::sqrt(n.squared_length());
+  };
+  for (const Edge e : m.edges())
+    if (!m.is_border(e) && normal(m.halfedge(e)) * normal(m.opposite(m.halfedge(e))) < -0.5)
+      ++folds;
+  EXPECT_EQ(j["folded_edges"].get<int>(), folds);
   for (const char* k : {"neighbourhoods", "boundary", "parameterize", "delaunay", "total", "io"})
     EXPECT_TRUE(j["seconds"].contains(k)) << k;
+  fs::remove_all(dir);
+}
+
+// kitten.xyz is a genus-1 cloud: exit 1 (the algorithm cannot), one line naming the genus and
+// the --base option, no output file; the report of a lion-head run counts the folds it left.
+TEST(CliTriangulate, GenusOneKittenIsExitOneNamingTheGenus) {
+  const fs::path dir = scratch_dir("triangulate-kitten");
+  const fs::path out = dir / "t.off";
+  const CliRun r = run_cli({"triangulate", points_path("kitten.xyz").string(), "-o", out.string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("genus 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--base"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
   fs::remove_all(dir);
 }
 
