@@ -129,6 +129,33 @@ struct BadCase {
   std::string says;  // a word the message must contain
 };
 
+TEST(CliFit, HierarchicalReportsLevelsAndTheGlobalFitAndWritesTheFinestSurface) {
+  const fs::path dir = scratch_dir("fit-hierarchical");
+  const std::vector<Vec3> points = write_franke(dir / "franke.xyz", 2000, false);
+  const fs::path out = dir / "s.json", report = dir / "r.json";
+  const CliRun r =
+      run_cli({"fit", (dir / "franke.xyz").string(), "-o", out.string(), "--grid", "7x7", "--param",
+               "xy", "--tolerance", "0.002", "--hierarchical", "2", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  const auto& levels = j["hierarchy"]["levels"];
+  ASSERT_GE(levels.size(), 2u);
+  EXPECT_EQ(levels[0]["lattice"], nlohmann::json({7, 7}));
+  EXPECT_EQ(levels[1]["lattice"], nlohmann::json({11, 11}));  // spans halved: 2 (7 - 3) + 3
+  int sum = 0;
+  for (const auto& l : levels) sum += l["control_points"].get<int>();
+  EXPECT_EQ(j["control_points"], sum);
+  EXPECT_LT(levels.back()["errors"]["max"].get<double>(), levels[0]["errors"]["max"].get<double>());
+  EXPECT_TRUE(j["hierarchy"]["global"].contains("seconds"));
+  // the written B-spline is the finest lattice and has the report's error
+  const BSplineSurface s = surface_from_json(nlohmann::json::parse(slurp(out)));
+  EXPECT_EQ(s.size_u, levels.back()["lattice"][0].get<int>());
+  double max_error = 0;
+  for (const Vec3& p : points)
+    max_error = std::max(max_error, (evaluate(s, p.x(), p.y()) - p).norm());
+  EXPECT_NEAR(j["errors"]["max"].get<double>(), max_error, 1e-9);
+}
+
 TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
   const fs::path dir = scratch_dir("fit-bad");
   write_franke(dir / "ok.xyz", 40, false);
@@ -171,7 +198,13 @@ TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
        "--tolerance"},
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "bogus"}, "--param"},
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--trim"}, "--trim"},
-      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "2"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "9"},
+       "--hierarchical"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "2", "--norm",
+        "linf"},
+       "--hierarchical"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "2",
+        "--tolerance", "0"},
        "--hierarchical"},
       {{"fit", mesh_path("sphere966.off").string(), "-o", out, "--grid", "6x6"}, "sphere966"},
   };
