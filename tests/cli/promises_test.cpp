@@ -392,8 +392,9 @@ TEST(CliPromises, InfoOnAPointCloudNamesNoLibraryFunction) {
   EXPECT_EQ(r.err.find("read_point_cloud"), std::string::npos) << r.err;
   // `mercator triangulate` is named only when it runs.
   const TimedRun t = run_in(dir, {"triangulate", "--help"});
-  if (r.err.find("mercator triangulate") != std::string::npos)
+  if (r.err.find("mercator triangulate") != std::string::npos) {
     EXPECT_EQ(t.out.find("not available"), std::string::npos) << t.out;
+  }
 }
 
 // ---- 12: subdivide estimates its output before it runs
