@@ -75,14 +75,17 @@ void merge_atlas_metrics(nlohmann::json& m, const UvAtlasMetrics& atlas) {
   m["texel_density_spread"] = atlas.texel_density_spread;
 }
 
-//! Names what is wrong with an atlas for texturing; empty when nothing is.
-std::string atlas_warning(const UvAtlasMetrics& m) {
+//! Names what is wrong with an atlas for texturing; empty when nothing is. Per-vertex maps leave
+//! flips and folds to the bijectivity warning.
+std::string atlas_warning(const UvAtlasMetrics& m, bool per_corner) {
   std::string what;
   auto add = [&](int count, const std::string& text) {
     if (count > 0) what += (what.empty() ? "" : ", ") + std::to_string(count) + " " + text;
   };
-  add(m.flipped_triangles, "flipped triangle(s)");
-  add(m.folded_faces, "folded face(s)");
+  if (per_corner) {
+    add(m.flipped_triangles, "flipped triangle(s)");
+    add(m.folded_faces, "folded face(s)");
+  }
   add(m.overlapping_charts, "overlapping chart pair(s)");
   add(m.mirrored_charts, "mirrored chart(s)");
   if (what.empty()) return {};
@@ -156,7 +159,7 @@ int run_metrics(const MetricsArgs& a) {
     add_warning(bijectivity_warning(metrics));
     report["metrics"] = metrics_json(metrics);
   }
-  add_warning(atlas_warning(atlas));
+  add_warning(atlas_warning(atlas, seams));
   merge_atlas_metrics(report["metrics"], atlas);
   report["warnings"] = warnings;
   if (!a.histograms.empty())
