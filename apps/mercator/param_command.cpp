@@ -47,7 +47,7 @@ struct ParamArgs {
   std::string report;
   bool json = false;
   bool no_texture = false;
-  bool uv_raw = false;  // --uv-raw: vt as computed, not fitted into [0,1]^2
+  bool uv_raw = false;                     // --uv-raw: vt as computed, not fitted into [0,1]^2
   std::function<bool(const char*)> given;  // whether the user gave an option
 };
 
