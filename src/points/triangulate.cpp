@@ -19,6 +19,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 namespace mercator {
 namespace {
@@ -245,6 +246,23 @@ double angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+// The two triangles (a, b, c) and (b, a, d) of edge e = (a, b), h from a to b and g = opposite(h),
+// when e may be flipped: not a border edge, c != d, and a and b keep valence 3 or more.
+struct EdgeQuad {
+  Halfedge h, g;
+  Vertex vc, vd;
+  Vec3 a, b, c, d;
+};
+std::optional<EdgeQuad> flippable_quad(const SurfaceMesh& mesh, Edge e) {
+  if (mesh.is_border(e)) return std::nullopt;
+  const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
+  const Vertex va = mesh.source(h), vb = mesh.target(h);
+  const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
+  if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) return std::nullopt;
+  return EdgeQuad{
+      h, g, vc, vd, position(mesh, va), position(mesh, vb), position(mesh, vc), position(mesh, vd)};
+}
+
 // The lifted triangulation made locally Delaunay in 3D by edge flips: an edge whose two opposite
 // angles (in the lifted triangles) sum to more than pi is flipped when the flip lowers that sum,
 // keeps both new triangles on the side of the old pair's normal (no fold) and creates no
@@ -261,13 +279,9 @@ std::size_t delaunay_flips_3d(SurfaceMesh& mesh) {
     const Edge e = stack.back();
     stack.pop_back();
     queued[e.idx()] = 0;
-    if (mesh.is_border(e)) continue;
-    const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
-    const Vertex va = mesh.source(h), vb = mesh.target(h);
-    const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
-    if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) continue;
-    const Vec3 a = position(mesh, va), b = position(mesh, vb), c = position(mesh, vc),
-               d = position(mesh, vd);
+    const std::optional<EdgeQuad> quad = flippable_quad(mesh, e);
+    if (!quad) continue;
+    const auto& [h, g, vc, vd, a, b, c, d] = *quad;
     const double before = angle_at(c, a, b) + angle_at(d, a, b);
     if (before <= std::numbers::pi + 1e-12) continue;
     if (angle_at(a, c, d) + angle_at(b, c, d) >= before) continue;
@@ -332,13 +346,9 @@ std::size_t repair_folds(SurfaceMesh& mesh) {
     const Edge e = stack.back();
     stack.pop_back();
     queued[e.idx()] = 0;
-    if (mesh.is_border(e)) continue;
-    const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
-    const Vertex va = mesh.source(h), vb = mesh.target(h);
-    const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
-    if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) continue;
-    const Vec3 a = position(mesh, va), b = position(mesh, vb), c = position(mesh, vc),
-               d = position(mesh, vd);
+    const std::optional<EdgeQuad> quad = flippable_quad(mesh, e);
+    if (!quad) continue;
+    const auto& [h, g, vc, vd, a, b, c, d] = *quad;
     const Vec3 n_abc = face_normal(a, b, c), n_bad = face_normal(b, a, d);
     const Vec3 n_adc = face_normal(a, d, c), n_dbc = face_normal(d, b, c);
     if (n_adc.isZero() || n_dbc.isZero()) continue;

@@ -16,7 +16,9 @@
 namespace mercator {
 
 using spline_detail::Collocation;
+using spline_detail::point_errors;
 using spline_detail::StencilMatrix;
+using spline_detail::summarize;
 
 SmoothnessFunctional SmoothnessFunctional::order2(double a11, double a12, double a22, double b11,
                                                   double b12, double b22) {
@@ -111,25 +113,6 @@ BSplineSurface solve_weighted(const FitProblem& f, double mu, std::span<const do
   set_controls(s, spline_detail::solve_spd(spline_detail::to_sparse(btwb, 1.0, &f.a, mu),
                                            spline_detail::normal_rhs(f.b, f.points, weights)));
   return s;
-}
-
-std::vector<double> point_errors(const BSplineSurface& s, std::span<const Vec3> points,
-                                 std::span<const Vec2> params) {
-  std::vector<double> e(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    e[i] = (evaluate(s, params[i].x(), params[i].y()) - points[i]).norm();
-  return e;
-}
-
-FitErrors summarize(const std::vector<double>& e, double diagonal) {
-  FitErrors r;
-  double sum = 0;
-  for (double x : e) r.max = std::max(r.max, x), sum += x * x;
-  r.rms = std::sqrt(sum / static_cast<double>(e.size()));
-  const double d = diagonal > 0 ? diagonal : 1.0;
-  r.max_relative = r.max / d;
-  r.rms_relative = r.rms / d;
-  return r;
 }
 
 //! Lawson's algorithm with the product-of-errors weights (thesis 4.3.6); returns the iterate of
@@ -314,5 +297,28 @@ std::vector<Vec2> correct_parameters(const BSplineSurface& surface, std::span<co
   }
   return out;
 }
+
+namespace spline_detail {
+
+std::vector<double> point_errors(const BSplineSurface& s, std::span<const Vec3> points,
+                                 std::span<const Vec2> params) {
+  std::vector<double> e(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    e[i] = (evaluate(s, params[i].x(), params[i].y()) - points[i]).norm();
+  return e;
+}
+
+FitErrors summarize(const std::vector<double>& e, double diagonal) {
+  FitErrors r;
+  double sum = 0;
+  for (double x : e) r.max = std::max(r.max, x), sum += x * x;
+  r.rms = std::sqrt(sum / static_cast<double>(e.size()));
+  const double d = diagonal > 0 ? diagonal : 1.0;
+  r.max_relative = r.max / d;
+  r.rms_relative = r.rms / d;
+  return r;
+}
+
+}  // namespace spline_detail
 
 }  // namespace mercator

@@ -15,8 +15,10 @@ namespace mercator {
 namespace {
 
 using spline_detail::Collocation;
+using spline_detail::point_errors;
 using spline_detail::Sparse;
 using spline_detail::StencilMatrix;
+using spline_detail::summarize;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -34,24 +36,6 @@ void check_options(const HierarchicalFitOptions& o) {
     throw InputError(
         "hierarchical fit: tolerance 0 asks for interpolation; give a tolerance > 0 "
         "or none");
-}
-
-std::vector<double> point_errors(const BSplineSurface& s, std::span<const Vec3> points,
-                                 std::span<const Vec2> params) {
-  std::vector<double> e(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    e[i] = (evaluate(s, params[i].x(), params[i].y()) - points[i]).norm();
-  return e;
-}
-
-FitErrors summarize(const std::vector<double>& e, double diagonal) {
-  FitErrors r;
-  double sum = 0;
-  for (double x : e) r.max = std::max(r.max, x), sum += x * x;
-  r.rms = std::sqrt(sum / static_cast<double>(e.size()));
-  r.max_relative = r.max / diagonal;
-  r.rms_relative = r.rms / diagonal;
-  return r;
 }
 
 struct Rect {

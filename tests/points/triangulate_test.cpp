@@ -234,10 +234,11 @@ TEST(TriangulatePoints, FoldsAreRepairedAndTheRestReported) {
   EXPECT_LT(after, before / 4) << before << " -> " << after;
   EXPECT_GT(r.fold_flips, 0u);
   EXPECT_GT(r.delaunay_flips, 0u);
-  if (after > 0)
+  if (after > 0) {
     EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [&](const std::string& w) {
       return w.find(std::to_string(after) + " edges fold") != std::string::npos;
     }));
+  }
   expect_disc_over(r, points);
 }
 

@@ -66,4 +66,11 @@ struct StencilMatrix {
                                               const Eigen::MatrixXd& start, const Sparse* a,
                                               double mu, ChebyshevStats& stats);
 
+//! |F(u_i, v_i) - p_i| of every point.
+[[nodiscard]] std::vector<double> point_errors(const BSplineSurface& s,
+                                               std::span<const Vec3> points,
+                                               std::span<const Vec2> params);
+//! Max and RMS of the errors, absolute and relative to the diagonal (1 when it is 0).
+[[nodiscard]] FitErrors summarize(const std::vector<double>& e, double diagonal);
+
 }  // namespace mercator::spline_detail
