@@ -40,13 +40,7 @@ void check_arguments(const AtlasArgs& a, OutputSet& files) {
   files.add_input(a.mesh, "MESH");
   if (!a.base.empty()) files.add_input(a.base, "--base");
   files.add(a.output, "-o", {".obj"}, "atlas mesh (per-corner texture coordinates)");
-  if (!a.no_texture) {
-    const std::filesystem::path out(a.output);
-    files.add_companion(std::filesystem::path(out).replace_extension(".mtl"),
-                        "-o (its material file)");
-    files.add_companion(out.parent_path() / (out.stem().string() + "-checker.png"),
-                        "-o (its checkerboard texture)");
-  }
+  if (!a.no_texture) add_texture_companions(files, a.output);
   files.add(a.base_out, "--base-out", {".off", ".obj", ".ply", ".stl"}, "base mesh");
   files.add(a.map, "--map", {".json", ".ply"}, "map");
   files.add(a.layout, "--layout", {".png", ".svg", ".pdf"}, "layout");
@@ -282,8 +276,7 @@ int run_atlas(const AtlasArgs& a) {
     mesh_options.corner_uv = &atlas.corner_uv;
     const std::filesystem::path out(a.output);
     if (!a.no_texture) {
-      const std::filesystem::path image =
-          out.parent_path() / (out.stem().string() + "-checker.png");
+      const std::filesystem::path image = checker_texture_path(out);
       write_checkerboard_texture(image);
       mesh_options.texture_image = image.filename().string();
     }

@@ -65,6 +65,16 @@ UnitSquareFit fit_unit_square(const std::vector<Vec2>& uv) {
   return fit;
 }
 
+std::filesystem::path checker_texture_path(const std::filesystem::path& obj) {
+  return obj.parent_path() / (obj.stem().string() + "-checker.png");
+}
+
+void add_texture_companions(OutputSet& files, const std::filesystem::path& obj) {
+  files.add_companion(std::filesystem::path(obj).replace_extension(".mtl"),
+                      "-o (its material file)");
+  files.add_companion(checker_texture_path(obj), "-o (its checkerboard texture)");
+}
+
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
                    const std::vector<Vec2>& uv, bool texture) {
   WriteMeshOptions options;
@@ -72,8 +82,7 @@ void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
   const std::string ext = lower_extension(path);
   writing([&] {
     if (texture && ext == ".obj") {
-      const std::filesystem::path image =
-          path.parent_path() / (path.stem().string() + "-checker.png");
+      const std::filesystem::path image = checker_texture_path(path);
       write_checkerboard_texture(image);
       options.texture_image = image.filename().string();
     }

@@ -44,6 +44,12 @@ struct UnitSquareFit {
 //! The fit of uv's bounding box (scale 1 when the box has no extent).
 [[nodiscard]] UnitSquareFit fit_unit_square(const std::vector<Vec2>& uv);
 
+//! The checkerboard texture beside an OBJ output: OUT-checker.png.
+[[nodiscard]] std::filesystem::path checker_texture_path(const std::filesystem::path& obj);
+//! Registers an OBJ output's OUT.mtl and OUT-checker.png with `files`, so they too are checked
+//! before any work and written atomically with the OBJ.
+void add_texture_companions(OutputSet& files, const std::filesystem::path& obj);
+
 //! Writes the mesh with per-vertex UVs; for OBJ also OUT.mtl and a checkerboard OUT-checker.png
 //! (unless texture is false). Write failures become ExitError{kIOFailure}.
 void write_uv_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,

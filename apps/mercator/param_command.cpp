@@ -93,13 +93,7 @@ LinearParamOptions linear_options(const ParamArgs& a) {
 void register_outputs(const ParamArgs& a, OutputSet& files) {
   files.add_input(a.mesh, "MESH");
   files.add(a.output, "-o", {".obj", ".ply", ".off"}, "output mesh");
-  if (!a.no_texture && lower_extension(a.output) == ".obj") {
-    const std::filesystem::path out(a.output);
-    files.add_companion(std::filesystem::path(out).replace_extension(".mtl"),
-                        "-o (its material file)");
-    files.add_companion(out.parent_path() / (out.stem().string() + "-checker.png"),
-                        "-o (its checkerboard texture)");
-  }
+  if (!a.no_texture && lower_extension(a.output) == ".obj") add_texture_companions(files, a.output);
   files.add(a.layout, "--layout", {".png", ".svg", ".pdf"}, "layout");
   files.add(a.report, "--report", {".json"}, "report");
   for (const auto& [csv, option] :

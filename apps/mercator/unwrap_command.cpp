@@ -40,10 +40,6 @@ struct UnwrapArgs {
   long long seed = 1;  // signed, so that "-1" is refused instead of wrapping to 2^64 - 1
 };
 
-std::filesystem::path checker_path(const std::filesystem::path& out) {
-  return out.parent_path() / (out.stem().string() + "-checker.png");
-}
-
 int parse_charts(const std::string& text) {
   if (text == "auto") return 0;
   try {
@@ -64,12 +60,7 @@ void check_arguments(const UnwrapArgs& a, OutputSet& files) {
   if (a.texture != "checker" && a.texture != "none")
     throw ExitError{kBadInput,
                     "--texture " + a.texture + ": give checker or none (default checker)"};
-  if (a.texture == "checker") {
-    const std::filesystem::path out(a.output);
-    files.add_companion(std::filesystem::path(out).replace_extension(".mtl"),
-                        "-o (its material file)");
-    files.add_companion(checker_path(out), "-o (its checkerboard texture)");
-  }
+  if (a.texture == "checker") add_texture_companions(files, a.output);
   files.add(a.layout, "--layout", {".png", ".svg", ".pdf"}, "layout");
   files.add(a.report, "--report", {".json"}, "report");
   if (a.resolution < 16 || a.resolution > 16384)
@@ -261,8 +252,8 @@ int run_unwrap(const UnwrapArgs& a) {
     if (a.texture == "checker") {
       CheckerOptions checker;
       checker.size_px = a.resolution;
-      write_checkerboard_texture(checker_path(out), checker);
-      mesh_options.texture_image = checker_path(out).filename().string();
+      write_checkerboard_texture(checker_texture_path(out), checker);
+      mesh_options.texture_image = checker_texture_path(out).filename().string();
     }
     write_mesh(out, read.mesh, mesh_options);
     if (!a.layout.empty()) write_unwrap_layout(a.layout, read.mesh, u);
