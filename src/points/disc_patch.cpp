@@ -7,6 +7,8 @@
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 
+#include <Eigen/Geometry>
+
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Spatial_sort_traits_adapter_2.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
@@ -18,7 +20,9 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <string>
+#include <unordered_set>
 
 namespace mercator::points_detail {
 namespace {
@@ -273,6 +277,25 @@ std::vector<std::array<int, 3>> delaunay_inside(const std::vector<Vec2>& uv,
   return faces;
 }
 
+// Two triangles sharing an edge fold when their normals are more than 120 degrees apart.
+bool has_fold(std::span<const Vec3> points, const std::vector<std::array<int, 3>>& faces) {
+  std::vector<std::pair<std::uint64_t, Vec3>> sides;  // (directed edge a -> b, face normal)
+  sides.reserve(3 * faces.size());
+  for (const auto& t : faces) {
+    const Vec3 n = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]).normalized();
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      sides.emplace_back((std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b)), n);
+    }
+  }
+  std::sort(sides.begin(), sides.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t i = 0; i + 1 < sides.size(); ++i)
+    if (sides[i].first == sides[i + 1].first && sides[i].second.dot(sides[i + 1].second) < -0.5)
+      return true;
+  return false;
+}
+
 }  // namespace
 
 PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
@@ -352,6 +375,89 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
     result.triangles.push_back({p.global[t[0]], p.global[t[1]], p.global[t[2]]});
   result.seconds_delaunay = seconds_since(t_delaunay);
   return result;
+}
+
+}  // namespace mercator::points_detail
+
+namespace mercator::points_detail {
+
+namespace {
+
+double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+std::uint64_t edge_key(int a, int b) {
+  return (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+}
+
+// A loop point b between a and c where the loop turns clockwise (b inside the boundary by more
+// than a tenth of |ac|: an interior point near the boundary taken for a boundary point) gets the
+// triangle (a, c, b) when [a, c] is an edge of E and not yet of the triangulation; b leaves the
+// loop.
+void fill_notches(const Neighbourhoods& graph, HeightFieldTriangulation& t) {
+  std::unordered_set<std::uint64_t> edges;
+  for (const auto& f : t.triangles)
+    for (int k = 0; k < 3; ++k) edges.insert(edge_key(f[k], f[(k + 1) % 3]));
+  std::vector<int> loop;
+  const int m = static_cast<int>(t.loop.size());
+  for (int i = 0; i < m; ++i) {
+    const int a = loop.empty() ? t.loop[(i + m - 1) % m] : loop.back(), b = t.loop[i],
+              c = t.loop[(i + 1) % m];
+    const auto row = graph.of(a);
+    if (i > 0 && i + 1 < m && loop.size() + (m - i) > 3 &&
+        cross2(t.uv[a], t.uv[b], t.uv[c]) < -0.1 * (t.uv[c] - t.uv[a]).squaredNorm() &&
+        std::binary_search(row.begin(), row.end(), c) && !edges.count(edge_key(a, c))) {
+      t.triangles.push_back({a, c, b});
+      edges.insert(edge_key(a, c));
+      continue;
+    }
+    loop.push_back(b);
+  }
+  t.loop = std::move(loop);
+}
+
+}  // namespace
+
+std::optional<HeightFieldTriangulation> triangulate_height_field(std::span<const Vec3> points,
+                                                                 const Neighbourhoods& graph,
+                                                                 std::span<const int> loop) {
+  const int n = static_cast<int>(points.size()), m = static_cast<int>(loop.size());
+  if (m < 3) return std::nullopt;
+  Vec3 area = Vec3::Zero();  // twice the vector area of the loop: the normal of its plane
+  for (int i = 0; i < m; ++i) area += points[loop[i]].cross(points[loop[(i + 1) % m]]);
+  if (!(area.norm() > 0.0)) return std::nullopt;
+  const Vec3 normal = area.normalized(), u = normal.unitOrthogonal(), v = normal.cross(u);
+  HeightFieldTriangulation out;
+  out.uv.resize(n);
+  for (int i = 0; i < n; ++i) out.uv[i] = Vec2(points[i].dot(u), points[i].dot(v));
+  // the loop by angle around its centroid (a star-shaped boundary), each step an edge of E
+  Vec2 centre = Vec2::Zero();
+  for (const int b : loop) centre += out.uv[b] / static_cast<double>(m);
+  std::vector<std::pair<double, int>> by_angle;
+  for (const int b : loop) {
+    const Vec2 d = out.uv[b] - centre;
+    by_angle.emplace_back(std::atan2(d.y(), d.x()), b);
+  }
+  std::sort(by_angle.begin(), by_angle.end());
+  for (int i = 0; i < m; ++i) {
+    const int a = by_angle[i].second, b = by_angle[(i + 1) % m].second;
+    const auto row = graph.of(a);
+    if (by_angle[i].first == by_angle[(i + 1) % m].first ||
+        !std::binary_search(row.begin(), row.end(), b))
+      return std::nullopt;
+    out.loop.push_back(a);
+  }
+  std::vector<int> unused;
+  try {
+    out.triangles = delaunay_inside(out.uv, out.loop, unused);
+  } catch (const std::exception&) {  // CGAL: the loop intersects itself
+    return std::nullopt;
+  }
+  if (!unused.empty()) return std::nullopt;
+  fill_notches(graph, out);
+  if (has_fold(points, out.triangles)) return std::nullopt;
+  return out;
 }
 
 }  // namespace mercator::points_detail

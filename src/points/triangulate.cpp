@@ -391,6 +391,14 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
                               "points");
   result.seconds.boundary += seconds_since(t);
 
+  if (options.height_field)
+    if (auto field = points_detail::triangulate_height_field(points, graph, loop)) {
+      result.height_field = true;
+      result.boundary_points = static_cast<int>(field->loop.size());
+      result.uv = std::move(field->uv);
+      result.seconds.delaunay = seconds_since(t);
+      return std::move(field->triangles);
+    }
   std::vector<int> all(points.size());
   std::iota(all.begin(), all.end(), 0);
   BoundaryOptions boundary_map;
@@ -548,10 +556,14 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
       throw TopologyError("triangle (" + std::to_string(f[0]) + ", " + std::to_string(f[1]) + ", " +
                           std::to_string(f[2]) +
                           ") would make the mesh non-manifold; please report this cloud");
-  if (options.delaunay_flips) result.delaunay_flips = delaunay_flips_3d(mesh);
-  if (options.repair_folds) result.fold_flips = repair_folds(mesh);
+  // A height field's projection is one-to-one: its Delaunay triangulation is kept as it is (the
+  // flips and swaps would cut its coarsely sampled peaks: three_peaks F2 209 against 256 of its
+  // own mesh, 2.0% of the diagonal off it against 0.6%).
+  const bool post_process = !result.height_field;
+  if (options.delaunay_flips && post_process) result.delaunay_flips = delaunay_flips_3d(mesh);
+  if (options.repair_folds && post_process) result.fold_flips = repair_folds(mesh);
   result.seconds.mesh = seconds_since(t);
-  if (options.optimize) {
+  if (options.optimize && post_process) {
     report("optimize", 0.95);
     t = Clock::now();
     EdgeSwapOptions swap_options;
@@ -560,7 +572,8 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
     for (const auto& w : result.swaps.warnings) result.warnings.push_back(w);
     result.seconds.optimize = seconds_since(t);
   }
-  if (options.repair_folds && options.optimize) result.fold_flips += repair_folds(mesh);
+  if (options.repair_folds && options.optimize && post_process)
+    result.fold_flips += repair_folds(mesh);
   result.folded_edges = folded_edges(mesh);
   if (const int folds = result.folded_edges; folds > 0)
     result.warnings.push_back(std::to_string(folds) +

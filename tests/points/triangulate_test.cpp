@@ -74,13 +74,14 @@ void expect_disc_over(const PointTriangulation& r, std::span<const Vec3> points)
   }
 }
 
-// The mesh and the bound on the two-sided distance as a fraction of the bounding box diagonal:
-// 1% (the target) for lion-head; three_peaks' three sharp peaks are sampled coarsely and
-// our triangulation of its points leaves its mesh by 2.0% (at the top of a peak, where its mesh
-// and ours take other diagonals; 2.3% before the 3D Delaunay flips); it is held to 2.5%.
+// The mesh, the bound on the two-sided distance as a fraction of the bounding box diagonal (1%,
+// the target) and whether the cloud is a height field over the plane of its boundary:
+// three_peaks is one (its coarsely sampled peaks: the meshless map's Delaunay triangulation cut
+// them and left its mesh by 2.0%), lion-head's relief folds over in that projection.
 struct DiscCase {
   const char* name;
   double bound;
+  bool height_field;
 };
 
 class DiscClouds : public ::testing::TestWithParam<DiscCase> {};
@@ -91,6 +92,7 @@ TEST_P(DiscClouds, VerticesOfADiscMeshGiveADiscWithinOnePercentOfTheSurface) {
   const PointTriangulation r = triangulate_points(points);
   expect_disc_over(r, points);
   EXPECT_EQ(r.merged_points, 0);
+  EXPECT_EQ(r.height_field, GetParam().height_field);
   const double diagonal = bounding_box(original).diagonal();
   EXPECT_LT(sampled_distance(r.mesh, original), GetParam().bound * diagonal);
   EXPECT_LT(sampled_distance(original, r.mesh), GetParam().bound * diagonal);
@@ -118,11 +120,52 @@ TEST_P(DiscClouds, TheSameSeedGivesTheSameTriangles) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedMeshes, DiscClouds,
-                         ::testing::Values(DiscCase{"lion-head.off", 0.01},
-                                           DiscCase{"three_peaks.off", 0.025}),
+                         ::testing::Values(DiscCase{"lion-head.off", 0.01, false},
+                                           DiscCase{"three_peaks.off", 0.01, true}),
                          [](const auto& param_info) {
                            return std::string(param_info.param.name).substr(0, 4);
                          });
+
+// three_peaks is a height field: its projection keeps the mesh's boundary loop edge for edge
+// (an interior point near the boundary that Floater-Reimers took for a boundary point is filled
+// back in) and the triangulation is planar Delaunay in that plane: no point of the projection
+// lies inside the circumcircle of a triangle off the boundary (brute force, every 7th triangle).
+TEST(TriangulatePoints, AHeightFieldKeepsItsBoundaryAndIsDelaunayInItsPlane) {
+  SurfaceMesh original;
+  const auto points = vertices_of("three_peaks.off", &original);
+  const PointTriangulation r = triangulate_points(points);
+  ASSERT_TRUE(r.height_field);
+  std::size_t original_border = 0, shared = 0;
+  for (const Edge e : original.edges()) original_border += original.is_border(e);
+  for (const Edge e : r.mesh.edges()) {
+    if (!r.mesh.is_border(e)) continue;
+    const auto [h, found] = CGAL::halfedge(r.mesh.vertex(e, 0), r.mesh.vertex(e, 1), original);
+    shared += found && original.is_border(original.edge(h));
+  }
+  EXPECT_EQ(shared, original_border);
+  ASSERT_EQ(r.uv.size(), points.size());
+  int checked = 0;
+  for (const Face f : r.mesh.faces()) {
+    if (int(f) % 7 != 0) continue;
+    std::array<Kernel::Point_2, 3> t;
+    int i = 0;
+    bool on_border = false;
+    for (const Vertex v : CGAL::vertices_around_face(r.mesh.halfedge(f), r.mesh)) {
+      on_border = on_border || r.mesh.is_border(v);
+      t[i++] = Kernel::Point_2(r.uv[v].x(), r.uv[v].y());
+    }
+    if (on_border || CGAL::collinear(t[0], t[1], t[2])) continue;
+    for (const Vec2& q : r.uv)
+      EXPECT_NE(CGAL::side_of_bounded_circle(t[0], t[1], t[2], Kernel::Point_2(q.x(), q.y())),
+                CGAL::ON_BOUNDED_SIDE)
+          << "face " << f;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  TriangulateOptions meshless;
+  meshless.height_field = false;
+  EXPECT_FALSE(triangulate_points(points, meshless).height_field);
+}
 
 TEST(TriangulatePoints, AutomaticTopologyFindsTheSphereAndCloses) {
   const PointCloud cloud = read_point_cloud(testing::points_path("sphere_20k.xyz"));

@@ -47,6 +47,10 @@ struct TriangulateOptions {
   //! Before the swaps: flip edges of the lifted triangulation whose opposite angles in 3D sum to
   //! more than pi (a 3D Delaunay criterion; never a flip that folds).
   bool delaunay_flips = true;
+  //! disc: first try the cloud as a height field over the plane of its boundary loop (points
+  //! projected, constrained Delaunay), kept when it gives a disc of every point without a fold;
+  //! else (and when false) the meshless parameterization.
+  bool height_field = true;
   //! Before and after the swaps: flip edges where that lowers the number of folded edges (two
   //! triangles more than 120 degrees apart) around them; folds left are counted in a warning.
   bool repair_folds = true;
@@ -82,6 +86,7 @@ struct PointTriangulation {
   std::vector<Vec2> uv;         //!< disc: the parameter point of each mesh vertex; sphere: empty
   int boundary_points = 0;      //!< disc: points on the ordered boundary loop
   int boundary_candidates = 0;  //!< Floater-Reimers boundary points found
+  bool height_field = false;    //!< disc: the projection was used, not the meshless map
   int patches = 1;
   std::vector<int> base_ids;       //!< sphere: the base vertices used (mesh vertex ids)
   std::size_t delaunay_flips = 0;  //!< 3D Delaunay flips done before the swaps

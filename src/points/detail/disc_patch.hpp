@@ -7,6 +7,7 @@
 #include <mercator/points/neighbourhoods.hpp>
 
 #include <array>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -42,5 +43,20 @@ struct PatchTriangulation {
 [[nodiscard]] PatchTriangulation triangulate_disc_patch(
     std::span<const Vec3> points, const Neighbourhoods& graph, std::span<const int> patch,
     std::span<const int> boundary, Weights weights, const BoundaryOptions& boundary_map);
+
+struct HeightFieldTriangulation {
+  std::vector<std::array<int, 3>> triangles;  //!< point ids, counter-clockwise in uv
+  std::vector<Vec2> uv;                       //!< every point projected
+  std::vector<int> loop;                      //!< the boundary, counter-clockwise in uv
+};
+
+//! The cloud as a height field over the plane of its boundary loop (normal: the loop's vector
+//! area): every point projected into that plane, the loop ordered by angle around its centroid
+//! (each step must be an edge of E), the constrained 2D Delaunay triangulation of the
+//! projections lifted to the points. Returns nullopt unless it is a valid disc of every point
+//! without a fold (two neighbouring triangles more than 120 degrees apart), i.e. unless the
+//! projection is plausibly one-to-one on the surface.
+[[nodiscard]] std::optional<HeightFieldTriangulation> triangulate_height_field(
+    std::span<const Vec3> points, const Neighbourhoods& graph, std::span<const int> loop);
 
 }  // namespace mercator::points_detail
