@@ -9,16 +9,21 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <tuple>
+#include <unordered_set>
 
 namespace mercator::unwrap_detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+//! Bisection steps of the scale search (the scale is then within 0.2% of the largest found).
+constexpr int kBisections = 6;
 
 }  // namespace
 
@@ -69,18 +74,72 @@ double min_area_box_angle(const std::vector<Vec2>& hull) {
   return best;
 }
 
-double point_triangle_distance(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c) {
-  auto cross = [](const Vec2& u, const Vec2& v) { return u.x() * v.y() - u.y() * v.x(); };
-  const double d1 = cross(b - a, p - a), d2 = cross(c - b, p - b), d3 = cross(a - c, p - c);
-  const bool neg = d1 < 0 || d2 < 0 || d3<0, pos = d1> 0 || d2 > 0 || d3 > 0;
-  if (!(neg && pos)) return 0.0;
-  auto segment = [&](const Vec2& u, const Vec2& v) {
-    const Vec2 e = v - u;
-    const double len2 = e.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - u).dot(e) / len2, 0.0, 1.0) : 0.0;
-    return (p - (u + t * e)).norm();
+//! The chart's boundary in uv: the corner pairs of its faces that no other face of the chart
+//! shares (an interior edge appears once each way with the very same coordinates).
+std::vector<std::array<Vec2, 2>> boundary_segments(const FlatChart& chart) {
+  struct Key {
+    double ax, ay, bx, by;
+    bool operator==(const Key&) const = default;
   };
-  return std::min({segment(a, b), segment(b, c), segment(c, a)});
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      auto h = [](double d) { return std::hash<double>{}(d); };
+      return ((h(k.ax) * 31 + h(k.ay)) * 31 + h(k.bx)) * 31 + h(k.by);
+    }
+  };
+  std::unordered_set<Key, Hash> half;
+  half.reserve(chart.uv.size() * 3);
+  for (const auto& t : chart.uv)
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 &a = t[k], &b = t[(k + 1) % 3];
+      auto twin = half.find(Key{b.x(), b.y(), a.x(), a.y()});
+      if (twin != half.end())
+        half.erase(twin);
+      else
+        half.insert(Key{a.x(), a.y(), b.x(), b.y()});
+    }
+  std::vector<std::array<Vec2, 2>> segments;
+  segments.reserve(half.size());
+  for (const Key& k : half) segments.push_back({Vec2(k.ax, k.ay), Vec2(k.bx, k.by)});
+  // Fixed order (the hash set's is not), so that seeded runs are identical.
+  std::sort(segments.begin(), segments.end(), [](const auto& s, const auto& t) {
+    return std::tie(s[0].x(), s[0].y(), s[1].x(), s[1].y()) <
+           std::tie(t[0].x(), t[0].y(), t[1].x(), t[1].y());
+  });
+  return segments;
+}
+
+//! The y interval of the vertical line x within distance r of segment ab (a capsule: two discs
+//! and a band); empty when lo > hi.
+std::pair<double, double> capsule_interval(const Vec2& a, const Vec2& b, double r, double x) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Vec2& p : {a, b}) {
+    const double dx = x - p.x();
+    if (dx * dx <= r * r) {
+      const double h = std::sqrt(r * r - dx * dx);
+      lo = std::min(lo, p.y() - h), hi = std::max(hi, p.y() + h);
+    }
+  }
+  const Vec2 e = b - a;
+  const double len = e.norm();
+  if (len == 0.0) return {lo, hi};
+  const Vec2 d = e / len;
+  // Points (x, y) with 0 <= (p - a).d <= len and |(p - a) x d| <= r; both linear in y.
+  double band_lo = -std::numeric_limits<double>::infinity(), band_hi = -band_lo;
+  auto clip = [&](double c0, double c1, double min, double max) {  // min <= c0 + c1 y <= max
+    if (c1 == 0.0) {
+      if (c0 < min || c0 > max) band_lo = 1, band_hi = 0;
+      return;
+    }
+    double y0 = (min - c0) / c1, y1 = (max - c0) / c1;
+    if (y0 > y1) std::swap(y0, y1);
+    band_lo = std::max(band_lo, y0), band_hi = std::min(band_hi, y1);
+  };
+  const double ax = x - a.x();
+  clip(ax * d.x() - a.y() * d.y(), d.y(), 0.0, len);  // (p - a).d
+  clip(ax * d.y() + a.y() * d.x(), -d.x(), -r, r);    // (p - a) x d = ax d.y - (y - a.y) d.x
+  if (band_lo <= band_hi) lo = std::min(lo, band_lo), hi = std::max(hi, band_hi);
+  return {lo, hi};
 }
 
 //! A chart turned and scaled to texel units, its footprint's column profile and grid origin.
@@ -88,51 +147,55 @@ struct Footprint {
   int width = 0, height = 0;
   Vec2 origin = Vec2::Zero();    //!< texel coordinates of cell (0, 0)'s corner (integers)
   std::vector<int> bottom, top;  //!< per column: lowest and highest occupied cell
+  int top_max = 0;               //!< highest occupied cell of all columns
+  //! Occupied columns, lowest bottom first (they bound a placement's height early).
+  std::vector<int> probe;
   double angle = 0.0;
 };
 
-Footprint rasterize(const FlatChart& chart, double scale, double angle, double dilation) {
+//! The cells whose centre lies within `dilation` + sqrt(1/2) of the turned and scaled chart,
+//! as the lowest and highest such cell per column. The extremes of a column lie within that
+//! reach of the chart's boundary, so only boundary segments are rasterized.
+Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double scale, double angle,
+                    double dilation) {
   Footprint fp;
   fp.angle = angle;
   const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
-  std::vector<std::array<Vec2, 3>> tri(chart.uv.size());
+  std::vector<std::array<Vec2, 2>> seg(boundary.size());
   Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (std::size_t i = 0; i < tri.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const Vec2& p = chart.uv[i][k];
-      tri[i][k] = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
-      lo = lo.cwiseMin(tri[i][k]);
-      hi = hi.cwiseMax(tri[i][k]);
+  for (std::size_t i = 0; i < seg.size(); ++i)
+    for (int k = 0; k < 2; ++k) {
+      const Vec2& p = boundary[i][k];
+      seg[i][k] = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+      lo = lo.cwiseMin(seg[i][k]);
+      hi = hi.cwiseMax(seg[i][k]);
     }
-  const double reach = dilation + std::sqrt(0.5);  // a cell within `dilation` of the chart
+  const double reach = dilation + std::sqrt(0.5);
   fp.origin = Vec2(std::floor(lo.x() - reach), std::floor(lo.y() - reach));
   fp.width = static_cast<int>(std::ceil(hi.x() + reach) - fp.origin.x());
   fp.height = static_cast<int>(std::ceil(hi.y() + reach) - fp.origin.y());
   fp.bottom.assign(fp.width, std::numeric_limits<int>::max());
   fp.top.assign(fp.width, -1);
-  for (const auto& t : tri) {
-    const Vec2 tlo = t[0].cwiseMin(t[1]).cwiseMin(t[2]) - fp.origin;
-    const Vec2 thi = t[0].cwiseMax(t[1]).cwiseMax(t[2]) - fp.origin;
-    const int i0 = std::max(0, static_cast<int>(std::floor(tlo.x() - reach)));
-    const int i1 = std::min(fp.width - 1, static_cast<int>(std::ceil(thi.x() + reach)));
-    const int j0 = std::max(0, static_cast<int>(std::floor(tlo.y() - reach)));
-    const int j1 = std::min(fp.height - 1, static_cast<int>(std::ceil(thi.y() + reach)));
+  for (auto& t : seg) {
+    const Vec2 a = t[0] - fp.origin, b = t[1] - fp.origin;  // cell (i, j) has centre (i+.5, j+.5)
+    const int i0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - reach)));
+    const int i1 =
+        std::min(fp.width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + reach)));
     for (int i = i0; i <= i1; ++i) {
-      // Only the lowest and highest covered cell of each column matter for the skyline.
-      for (int j = j0; j <= std::min(j1, fp.bottom[i] - 1); ++j)
-        if (point_triangle_distance(fp.origin + Vec2(i + 0.5, j + 0.5), t[0], t[1], t[2]) <=
-            reach) {
-          fp.bottom[i] = j;
-          break;
-        }
-      for (int j = j1; j >= std::max(j0, fp.top[i] + 1); --j)
-        if (point_triangle_distance(fp.origin + Vec2(i + 0.5, j + 0.5), t[0], t[1], t[2]) <=
-            reach) {
-          fp.top[i] = j;
-          break;
-        }
+      const auto [ylo, yhi] = capsule_interval(a, b, reach, i + 0.5);
+      if (ylo > yhi) continue;
+      const int j0 = std::max(0, static_cast<int>(std::ceil(ylo - 0.5)));
+      const int j1 = std::min(fp.height - 1, static_cast<int>(std::floor(yhi - 0.5)));
+      if (j0 > j1) continue;
+      fp.bottom[i] = std::min(fp.bottom[i], j0);
+      fp.top[i] = std::max(fp.top[i], j1);
     }
   }
+  for (int i = 0; i < fp.width; ++i) fp.top_max = std::max(fp.top_max, fp.top[i]);
+  for (int i = 0; i < fp.width; ++i)
+    if (fp.top[i] >= 0) fp.probe.push_back(i);
+  std::stable_sort(fp.probe.begin(), fp.probe.end(),
+                   [&](int a, int b) { return fp.bottom[a] < fp.bottom[b]; });
   return fp;
 }
 
@@ -186,36 +249,42 @@ class Occupancy {
 };
 
 //! Bottom-left fill: for every column offset the lowest height where the footprint's column
-//! spans meet no occupied cell (holes under earlier charts included); the lowest top wins.
-Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height) {
+//! spans meet no occupied cell (holes under earlier charts included); the lowest top wins, then
+//! the leftmost. Placements whose top is above `bound` (the best of other turns) are skipped.
+Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height,
+                       std::atomic<long>& bound) {
   Placement best;
-  int fp_top = 0;
-  for (int i = 0; i < fp.width; ++i) fp_top = std::max(fp_top, fp.top[i]);
+  const int fp_top = fp.top_max;
   const int last_x = occupied.width() - fp.width;
   auto try_at = [&](int x) {
-    int y = 0;  // column x + i needs y + bottom[i] at or above its lowest free cell
-    for (int i = 0; i < fp.width; ++i)
-      if (fp.top[i] >= 0) y = std::max(y, occupied.first_free(x + i) - fp.bottom[i]);
+    // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
+    // beat the best top found so far.
+    long y_max =
+        std::min({long(height), best.top, bound.load(std::memory_order_relaxed)}) - fp_top - 1;
+    int y = 0;
+    for (int i : fp.probe) {
+      y = std::max(y, occupied.first_free(x + i) - fp.bottom[i]);
+      if (y > y_max) return;
+    }
     bool moved = true;
-    auto hopeless = [&] {
-      const long top = static_cast<long>(y) + fp_top + 1;
-      return top > height || top > best.top;
-    };
-    while (moved && !hopeless()) {
+    while (moved) {
       moved = false;
-      for (int i = 0; i < fp.width; ++i) {
-        if (fp.top[i] < 0) continue;
+      for (int i : fp.probe) {
         const int end = occupied.conflict(x + i, y + fp.bottom[i], y + fp.top[i]);
         if (end >= 0) {
           y = end + 1 - fp.bottom[i];
           moved = true;
-          if (hopeless()) break;
+          if (y > y_max) return;
         }
       }
     }
     const long top = static_cast<long>(y) + fp_top + 1;
-    if (!moved && top <= height && (top < best.top || (top == best.top && x < best.x)))
+    if (top < best.top || (top == best.top && x < best.x)) {
       best = {x, y, top};
+      long seen = bound.load(std::memory_order_relaxed);
+      while (top < seen && !bound.compare_exchange_weak(seen, top, std::memory_order_relaxed)) {
+      }
+    }
   };
   // A coarse pass finds a low top early, so that the full pass stops climbing sooner.
   constexpr int kStride = 8;
@@ -231,23 +300,26 @@ struct Packed {
   std::vector<Placement> placements;
 };
 
-Packed try_pack(const std::vector<FlatChart>& charts, const std::vector<int>& order,
-                const std::vector<double>& box_angle, double scale, int usable, double dilation) {
+Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
+                const std::vector<int>& order, const std::vector<double>& box_angle, int turns,
+                double scale, int usable, double dilation) {
   Packed packed;
-  packed.footprints.resize(charts.size());
-  packed.placements.resize(charts.size());
+  packed.footprints.resize(boundary.size());
+  packed.placements.resize(boundary.size());
   Occupancy occupied(usable, usable);
   for (int c : order) {
-    std::array<Footprint, 4> turned;
-    std::array<Placement, 4> placed;
-    tbb::parallel_for(0, 4, [&](int turn) {
-      turned[turn] = rasterize(charts[c], scale, box_angle[c] + turn * kPi / 2, dilation);
+    std::vector<Footprint> turned(turns);
+    std::vector<Placement> placed(turns);
+    std::atomic<long> bound = std::numeric_limits<long>::max();
+    tbb::parallel_for(0, turns, [&](int turn) {
+      const double angle = box_angle[c] + turn * (2 * kPi / turns);
+      turned[turn] = rasterize(boundary[c], scale, angle, dilation);
       if (turned[turn].width <= usable && turned[turn].height <= usable)
-        placed[turn] = place_lowest(occupied, turned[turn], usable);
+        placed[turn] = place_lowest(occupied, turned[turn], usable, bound);
     });
     Placement best;
     Footprint chosen;
-    for (int turn = 0; turn < 4; ++turn)
+    for (int turn = 0; turn < turns; ++turn)
       if (placed[turn].x >= 0 && placed[turn].top < best.top) {
         best = placed[turn];
         chosen = std::move(turned[turn]);
@@ -263,6 +335,39 @@ Packed try_pack(const std::vector<FlatChart>& charts, const std::vector<int>& or
   return packed;
 }
 
+struct ScaledPack {
+  double scale = 0.0;  //!< 0: nothing fits
+  Packed packed;
+};
+
+//! The largest scale (texels per uv unit) at which try_pack fits, found by `steps` halvings of
+//! [lo, hi] (hi assumed not to fit; lo shrunk first while nothing fits).
+ScaledPack largest_fitting_scale(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
+                                 const std::vector<int>& order,
+                                 const std::vector<double>& box_angle, int turns, double lo,
+                                 double hi, int steps, int usable, double dilation) {
+  ScaledPack best;
+  best.packed = try_pack(boundary, order, box_angle, turns, lo, usable, dilation);
+  for (int i = 0; !best.packed.fits && i < 60; ++i) {
+    hi = lo;
+    lo *= 0.85;
+    best.packed = try_pack(boundary, order, box_angle, turns, lo, usable, dilation);
+  }
+  if (!best.packed.fits) return {};
+  best.scale = lo;
+  for (int i = 0; i < steps; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    Packed p = try_pack(boundary, order, box_angle, turns, mid, usable, dilation);
+    if (p.fits) {
+      lo = mid;
+      best = {mid, std::move(p)};
+    } else {
+      hi = mid;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, double padding_texels,
@@ -276,10 +381,12 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
     throw InputError("unwrap: resolution " + std::to_string(resolution) + " leaves no room with " +
                      "padding " + std::to_string(padding_texels) + "; raise the resolution");
   std::vector<double> box_angle(charts.size());
+  std::vector<std::vector<std::array<Vec2, 2>>> boundary(charts.size());
   double total_area = 0.0;
   for (std::size_t c = 0; c < charts.size(); ++c) {
-    std::vector<Vec2> points;
-    for (const auto& t : charts[c].uv) points.insert(points.end(), t.begin(), t.end());
+    boundary[c] = boundary_segments(charts[c]);
+    std::vector<Vec2> points;  // the chart's hull is its boundary's
+    for (const auto& e : boundary[c]) points.push_back(e[0]);
     box_angle[c] = min_area_box_angle(convex_hull(points));
     total_area += charts[c].area;
   }
@@ -287,33 +394,24 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
-  // Largest scale that fits: shrink from the full-square scale until it fits, then bisect.
-  double hi = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
-  double lo = hi * 0.8;
-  Packed best = try_pack(charts, order, box_angle, lo, usable, dilation);
-  for (int i = 0; !best.fits && i < 60; ++i) {
-    hi = lo;
-    lo *= 0.85;
-    best = try_pack(charts, order, box_angle, lo, usable, dilation);
+  // The greedy packing is not monotone in the scale nor in the turns tried: search with 8 and
+  // with 16 turns (multiples of 45 and 22.5 degrees from the minimum-area box) and keep the
+  // denser (measured: either alone leaves one of fandisk, bunny00, elephant below 70%).
+  const double full = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
+  ScaledPack best;
+  for (int turns : {8, 16}) {
+    ScaledPack p = largest_fitting_scale(boundary, order, box_angle, turns, full * 0.8,
+                                         full * std::sqrt(0.85), kBisections, usable, dilation);
+    if (p.scale > best.scale) best = std::move(p);
   }
-  if (!best.fits)
+  if (best.scale == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
         "resolution or lower the padding");
-  for (int i = 0; i < 4; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    Packed p = try_pack(charts, order, box_angle, mid, usable, dilation);
-    if (p.fits) {
-      lo = mid;
-      best = std::move(p);
-    } else {
-      hi = mid;
-    }
-  }
-  const double scale = lo;
+  const double scale = best.scale;
   for (std::size_t c = 0; c < charts.size(); ++c) {
-    const Footprint& fp = best.footprints[c];
-    const Placement& pl = best.placements[c];
+    const Footprint& fp = best.packed.footprints[c];
+    const Placement& pl = best.packed.placements[c];
     const double cs = std::cos(fp.angle) * scale, sn = std::sin(fp.angle) * scale;
     const Vec2 shift = Vec2(pl.x + margin, pl.y + margin) - fp.origin;
     for (std::size_t i = 0; i < charts[c].faces.size(); ++i) {

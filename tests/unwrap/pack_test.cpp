@@ -1,0 +1,174 @@
+// Tests of the packing step of unwrap() (src/unwrap/pack.cpp, pack_charts in
+// src/unwrap/detail/unwrap_detail.hpp) on hand-made charts: every chart lands as a rotated and
+// uniformly scaled copy of itself (a similarity, never mirrored), at one texel density, inside
+// the square with the padding, apart from every other chart by the padding (exact distances
+// between triangles, computed here), coverage is the uv area, equal squares pack at least as
+// densely as a grid of their padded boxes, and runs are identical.
+#include "unwrap/detail/unwrap_detail.hpp"
+
+#include <mercator/error.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace mercator::unwrap_detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double signed_area(const std::array<Vec2, 3>& t) {
+  const Vec2 a = t[1] - t[0], b = t[2] - t[0];
+  return 0.5 * (a.x() * b.y() - a.y() * b.x());
+}
+
+//! A chart from a polygon given as unit grid cells (x, y), two triangles per cell, turned by
+//! `angle` and scaled by `size`, counter-clockwise.
+FlatChart chart_from_cells(const std::vector<std::array<int, 2>>& cells, double size, double angle,
+                           int& next_face) {
+  FlatChart chart;
+  const double c = std::cos(angle) * size, s = std::sin(angle) * size;
+  auto at = [&](double x, double y) { return Vec2(c * x - s * y, s * x + c * y); };
+  for (const auto& [x, y] : cells) {
+    chart.uv.push_back({at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+    chart.uv.push_back({at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+    chart.faces.push_back(next_face++);
+    chart.faces.push_back(next_face++);
+  }
+  for (const auto& t : chart.uv) chart.area += signed_area(t);
+  chart.ok = true;
+  return chart;
+}
+
+double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * d)).norm();
+}
+
+//! Distance between two triangles that do not overlap (their vertex-edge distances).
+double triangle_distance(const std::array<Vec2, 3>& s, const std::array<Vec2, 3>& t) {
+  double d = 1e300;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      d = std::min(d, segment_distance(s[i], t[j], t[(j + 1) % 3]));
+      d = std::min(d, segment_distance(t[i], s[j], s[(j + 1) % 3]));
+    }
+  return d;
+}
+
+bool inside(const Vec2& p, const std::array<Vec2, 3>& t) {
+  for (int k = 0; k < 3; ++k)
+    if (signed_area({t[k], t[(k + 1) % 3], p}) < 0) return false;
+  return true;
+}
+
+//! Checks everything pack_charts promises; returns the uv area found.
+double expect_valid_packing(const std::vector<FlatChart>& charts, int resolution, double padding,
+                            const PackResult& r, const std::vector<std::array<Vec2, 3>>& uv) {
+  const double gap = padding / resolution;
+  const double scale = std::sqrt(r.texel_density);  // uv length per chart length
+  double total = 0;
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    SCOPED_TRACE(c);
+    double area = 0;
+    for (std::size_t i = 0; i < charts[c].faces.size(); ++i) {
+      const auto& t = uv[charts[c].faces[i]];
+      const auto& o = charts[c].uv[i];
+      for (const Vec2& p : t) {
+        EXPECT_GE(std::min(p.x(), p.y()), gap * (1 - 1e-9));
+        EXPECT_LE(std::max(p.x(), p.y()), 1 - gap * (1 - 1e-9));
+      }
+      // A similarity: every edge scaled by the same factor, orientation kept.
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR((t[(k + 1) % 3] - t[k]).norm(), scale * (o[(k + 1) % 3] - o[k]).norm(),
+                    1e-9 * scale);
+      EXPECT_GT(signed_area(t), 0);
+      area += signed_area(t);
+    }
+    EXPECT_NEAR(area / charts[c].area, r.texel_density, 1e-9 * r.texel_density);
+    // The chart turned rigidly as a whole: the first edge of every face turned by the same angle.
+    const Vec2 e0 = charts[c].uv[0][1] - charts[c].uv[0][0];
+    const Vec2 f0 = uv[charts[c].faces[0]][1] - uv[charts[c].faces[0]][0];
+    const double turn = std::atan2(f0.y(), f0.x()) - std::atan2(e0.y(), e0.x());
+    for (std::size_t i = 0; i < charts[c].faces.size(); ++i) {
+      const Vec2 e = charts[c].uv[i][1] - charts[c].uv[i][0];
+      const Vec2 f = uv[charts[c].faces[i]][1] - uv[charts[c].faces[i]][0];
+      const double d =
+          std::remainder(std::atan2(f.y(), f.x()) - std::atan2(e.y(), e.x()) - turn, 2 * kPi);
+      EXPECT_NEAR(d, 0.0, 1e-9);
+    }
+    total += area;
+  }
+  // Charts apart by the padding (and so never overlapping: a vertex of one inside the other
+  // would be at distance 0 from it).
+  for (std::size_t a = 0; a < charts.size(); ++a)
+    for (std::size_t b = a + 1; b < charts.size(); ++b)
+      for (int f : charts[a].faces)
+        for (int g : charts[b].faces) {
+          EXPECT_GE(triangle_distance(uv[f], uv[g]), gap * (1 - 1e-9)) << a << " " << b;
+          EXPECT_FALSE(inside(uv[f][0], uv[g]) || inside(uv[g][0], uv[f])) << a << " " << b;
+        }
+  EXPECT_NEAR(r.coverage, total, 1e-9);
+  return total;
+}
+
+TEST(PackCharts, EqualSquaresPackLikeAGrid) {
+  // 16 equal squares, no padding: the footprint of a square of side L texels (cells within
+  // sqrt(1/2) of it) is at most L + 3 cells wide, so a 4 x 4 grid of them fits 64 texels at
+  // L = 13 (coverage 16 * 13^2 / 64^2 = 0.66); bottom-left fill must do at least that well.
+  std::vector<FlatChart> charts;
+  int faces = 0;
+  for (int i = 0; i < 16; ++i) charts.push_back(chart_from_cells({{0, 0}}, 1.0, 0.3 * i, faces));
+  std::vector<std::array<Vec2, 3>> uv(faces);
+  const PackResult r = pack_charts(charts, 64, 0.0, uv);
+  expect_valid_packing(charts, 64, 0.0, r, uv);
+  EXPECT_GE(r.coverage, 16 * 13.0 * 13.0 / (64.0 * 64.0));
+}
+
+TEST(PackCharts, ConcaveAndThinChartsKeepThePadding) {
+  // L shapes, U shapes, rings of cells and needles at odd angles and sizes, padding 3 texels.
+  std::vector<FlatChart> charts;
+  int faces = 0;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(0.5, 2.0);
+  const std::vector<std::vector<std::array<int, 2>>> shapes = {
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {0, 2}},                  // L
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {2, 1}, {0, 2}, {2, 2}},  // U
+      {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}, {5, 0}, {6, 0}},  // needle
+      {{0, 0}, {1, 1}, {2, 2}},                                  // cells touching at corners
+  };
+  for (int i = 0; i < 24; ++i)
+    charts.push_back(chart_from_cells(shapes[i % shapes.size()], size(rng), angle(rng), faces));
+  std::vector<std::array<Vec2, 3>> uv(faces);
+  const PackResult r = pack_charts(charts, 256, 3.0, uv);
+  ASSERT_EQ(r.rotation.size(), charts.size());
+  expect_valid_packing(charts, 256, 3.0, r, uv);
+  EXPECT_GT(r.coverage, 0.2);
+}
+
+TEST(PackCharts, RunsAreIdentical) {
+  std::vector<FlatChart> charts;
+  int faces = 0;
+  for (int i = 0; i < 10; ++i)
+    charts.push_back(chart_from_cells({{0, 0}, {1, 0}, {1, 1}}, 1.0 + 0.1 * i, 0.7 * i, faces));
+  std::vector<std::array<Vec2, 3>> a(faces), b(faces);
+  const PackResult ra = pack_charts(charts, 128, 2.0, a);
+  const PackResult rb = pack_charts(charts, 128, 2.0, b);
+  EXPECT_EQ(ra.texel_density, rb.texel_density);
+  EXPECT_EQ(ra.rotation, rb.rotation);
+  for (int f = 0; f < faces; ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(a[f][k], b[f][k]) << f;
+}
+
+TEST(PackCharts, NoRoomForThePaddingThrows) {
+  int faces = 0;
+  const std::vector<FlatChart> charts = {chart_from_cells({{0, 0}}, 1.0, 0.0, faces)};
+  std::vector<std::array<Vec2, 3>> uv(faces);
+  EXPECT_THROW((void)pack_charts(charts, 16, 14.0, uv), InputError);
+}
+
+}  // namespace
+}  // namespace mercator::unwrap_detail
