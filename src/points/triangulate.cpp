@@ -486,8 +486,10 @@ CloudTopology cloud_topology_from_string(const std::string& name) {
   throw InputError("unknown topology '" + name + "'; use disc, sphere or auto");
 }
 
-PointTriangulation triangulate_points(std::span<const Vec3> input,
-                                      const TriangulateOptions& options) {
+namespace {
+
+PointTriangulation triangulate_once(std::span<const Vec3> input,
+                                    const TriangulateOptions& options) {
   const auto t_start = Clock::now();
   auto report = [&](const std::string& stage, double f) {
     if (options.progress) options.progress(stage, f);
@@ -582,6 +584,36 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
   result.seconds.total = seconds_since(t_start);
   report("done", 1.0);
   return result;
+}
+
+}  // namespace
+
+// Automatic neighbourhoods: a closed cloud whose triangulation still folds is triangulated again
+// with k + 2 nearest neighbours, and the one with fewer folded edges is kept (fandisk: k = 10
+// leaves 2 folds and a seam of edges 3-5% of the diagonal long, 1.3% off its mesh; k = 12 no
+// fold, 0.05%).
+PointTriangulation triangulate_points(std::span<const Vec3> input,
+                                      const TriangulateOptions& options) {
+  PointTriangulation first = triangulate_once(input, options);
+  if (options.neighbourhoods.kind != NeighbourhoodKind::automatic ||
+      first.topology != CloudTopology::sphere || first.folded_edges == 0)
+    return first;
+  TriangulateOptions retry = options;
+  retry.neighbourhoods = {NeighbourhoodKind::knn, first.k + 2, 0.0};
+  retry.topology = CloudTopology::sphere;
+  try {
+    PointTriangulation second = triangulate_once(input, retry);
+    if (second.folded_edges >= first.folded_edges) return first;
+    second.warnings.insert(second.warnings.begin(),
+                           "with k = " + std::to_string(first.k) + " nearest neighbours " +
+                               std::to_string(first.folded_edges) +
+                               " edges folded; k = " + std::to_string(second.k) + " was used (" +
+                               std::to_string(second.folded_edges) + " folds)");
+    second.seconds.total += first.seconds.total;
+    return second;
+  } catch (const Error&) {  // the first result stands
+    return first;
+  }
 }
 
 }  // namespace mercator

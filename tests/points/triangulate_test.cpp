@@ -167,6 +167,29 @@ TEST(TriangulatePoints, AHeightFieldKeepsItsBoundaryAndIsDelaunayInItsPlane) {
   EXPECT_FALSE(triangulate_points(points, meshless).height_field);
 }
 
+// The thesis's fan disk cloud (the vertices of fandisk.off, closed genus 0): closed, every point,
+// F = 2V - 4 (12 946) and within 1% of its mesh both ways (k = 10 folded 2 edges and left it by
+// 1.3% along a seam; the automatic neighbourhoods redo it with k = 12 and report that).
+TEST(TriangulatePoints, FandiskVerticesCloseWithinOnePercentOfTheMesh) {
+  SurfaceMesh original;
+  const auto points = vertices_of("fandisk.off", &original);
+  const PointTriangulation r = triangulate_points(points);
+  EXPECT_EQ(r.topology, CloudTopology::sphere);
+  ASSERT_EQ(r.mesh.number_of_vertices(), points.size());
+  EXPECT_TRUE(boundary_loops(r.mesh).empty());
+  EXPECT_EQ(genus(r.mesh), 0);
+  EXPECT_EQ(r.mesh.number_of_faces(), 12946u);
+  EXPECT_EQ(r.folded_edges, 0);
+  const double diagonal = bounding_box(original).diagonal();
+  EXPECT_LT(sampled_distance(r.mesh, original), 0.01 * diagonal);
+  EXPECT_LT(sampled_distance(original, r.mesh), 0.01 * diagonal);
+  if (r.k != 10) {
+    EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [&](const std::string& w) {
+      return w.find("k = " + std::to_string(r.k) + " was used") != std::string::npos;
+    }));
+  }
+}
+
 TEST(TriangulatePoints, AutomaticTopologyFindsTheSphereAndCloses) {
   const PointCloud cloud = read_point_cloud(testing::points_path("sphere_20k.xyz"));
   std::vector<Vec3> points;
