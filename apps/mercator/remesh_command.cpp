@@ -37,7 +37,7 @@ struct RemeshArgs {
   std::string param = "shape-preserving";
   std::string boundary = "circle";
   std::string space = "spatial";
-  int atlas_base_faces = 100;
+  std::optional<int> atlas_base_faces;  // auto: the library's choice
   std::uint64_t seed = 1;
   std::string hierarchy;
   std::string histograms;
@@ -93,7 +93,8 @@ void check_args(const RemeshArgs& a) {
   } catch (const InputError& e) {
     throw ExitError{kBadInput, e.what()};
   }
-  if (a.atlas_base_faces < 1) throw ExitError{kBadInput, "--atlas-base-faces must be positive"};
+  if (a.atlas_base_faces && *a.atlas_base_faces < 1)
+    throw ExitError{kBadInput, "--atlas-base-faces must be positive (or left out: auto)"};
 }
 
 nlohmann::json quality_json(const RemeshQuality& q) {
@@ -163,7 +164,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   o.boundary = boundary_map_from_string(a.boundary);
-  o.atlas_base_faces = a.atlas_base_faces;
+  if (a.atlas_base_faces) o.atlas_base_faces = *a.atlas_base_faces;
   o.seed = a.seed;
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
@@ -209,6 +210,8 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   nlohmann::json chosen = nlohmann::json::object();
   if (a.base == "auto") chosen["base"] = to_string(r.base);
   if (a.faces) chosen["levels"] = r.levels;
+  if (r.base == RemeshBase::atlas && !a.atlas_base_faces)
+    chosen["atlas_base_faces"] = r.atlas_base_target;
   report["chosen"] = chosen;
   report["seconds"] = {{"total", seconds},          {"param", r.seconds_param},
                        {"base", r.seconds_base},    {"refine", r.seconds_refine},
@@ -336,8 +339,8 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--space", a->space, "planar | spatial (thesis 3.2.1 / 3.2.2)")
       ->capture_default_str();
   app->add_option("--atlas-base-faces", a->atlas_base_faces,
-                  "closed / higher genus / holes: base mesh size")
-      ->capture_default_str();
+                  "closed / higher genus / holes: base mesh size (default auto: faces / 64, "
+                  "at least 100, at most a third of the input's faces; 100 with --levels)");
   app->add_option("--seed", a->seed, "atlas: seed of the collapse order")->capture_default_str();
   app->add_option("--hierarchy", a->hierarchy, "write T^0 .. T^J as DIR/levelK.EXT");
   app->add_option("--histograms", a->histograms,

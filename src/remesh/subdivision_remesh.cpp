@@ -477,12 +477,16 @@ PatchLocators patch_locators(const Atlas& atlas) {
   std::size_t f = 0;
   for (Face face : refined.faces()) {
     const int p = atlas.paths.face_patch[f];
-    int k = 0;
-    for (Vertex v : CGAL::vertices_around_face(refined.halfedge(face), refined)) {
-      const Vec3& b = atlas.corner_barycentric[f][k++];
+    // corner_barycentric is in FlatMesh order: source(halfedge(f)) first (vertices_around_face
+    // would start at its target and pair each position with the next corner's coordinates).
+    const Halfedge h = refined.halfedge(face);
+    const Vertex corners[3] = {refined.source(h), refined.target(h),
+                               refined.target(refined.next(h))};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& b = atlas.corner_barycentric[f][k];
       pl.triangles[p].push_back(static_cast<int>(pl.uv[p].size()));
       pl.uv[p].emplace_back(b[1], b[2]);
-      const Point3& q = refined.point(v);
+      const Point3& q = refined.point(corners[k]);
       pl.positions[p].emplace_back(q.x(), q.y(), q.z());
     }
     ++f;
@@ -492,16 +496,83 @@ PatchLocators patch_locators(const Atlas& atlas) {
   return pl;
 }
 
+// Per base triangle of the atlas path: its points of T^J placed by (3.1) with the area weights
+// (3.2) in the patch map's coordinates (b1, b2) (nested iteration as for discs, place_interior),
+// the vertices on the base edges kept at the uniform split, which both patches beside an edge
+// name identically (no cracks), and lifted through the patch map. Where a patch map squeezes a
+// protrusion into a corner of its base triangle, the area weights spread the points over it.
+void area_weights_in_patches(const PatchLocators& pl, const std::vector<int>& tris,
+                             const std::vector<int>& tri_base,
+                             const std::vector<std::array<Vec3, 3>>& tri_bary,
+                             const SubdivisionRemeshOptions& o, std::vector<Vec3>& points,
+                             SubdivisionRemesh& r) {
+  const int n = 1 << r.levels;
+  const std::size_t patches = pl.locators.size();
+  const auto grid_index = [n](const Vec2& b) {
+    return static_cast<int>(std::lround(b.x() * n)) * (n + 1) +
+           static_cast<int>(std::lround(b.y() * n));
+  };
+  // Per patch: the global vertex at each grid point (i, j) of the base triangle.
+  std::vector<std::vector<int>> grid(patches);
+  for (std::size_t t = 0; t < tri_base.size(); ++t) {
+    std::vector<int>& g = grid[tri_base[t]];
+    if (g.empty()) g.assign(std::size_t(n + 1) * (n + 1), -1);
+    for (int k = 0; k < 3; ++k)
+      g[grid_index(Vec2(tri_bary[t][k][1], tri_bary[t][k][2]))] = tris[3 * t + k];
+  }
+  const double r2 = std::sqrt(2.0);
+  BoundaryCurve curve;
+  curve.uv = {Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)};
+  curve.t = {0.0, 1.0, 1.0 + r2, 2.0 + r2};
+  curve.length = 2.0 + r2;
+  SubdivisionRemeshOptions local = o;
+  local.progress = nullptr;
+  bool converged = true;
+  for (std::size_t p = 0; p < patches; ++p) {
+    report(o, "area weights", 0.8 + 0.15 * double(p) / double(patches));
+    PlanarMesh s;
+    s.uv = curve.uv;
+    s.t = {0.0, 1.0, 1.0 + r2};
+    s.triangles = {0, 1, 2};
+    SubdivisionRemesh rp;
+    refine(s, curve, r.levels, rp);
+    std::vector<int> global(s.uv.size());
+    for (std::size_t v = 0; v < s.uv.size(); ++v) global[v] = grid[p][grid_index(s.uv[v])];
+    DiscParam disc;
+    disc.flat.triangles = pl.triangles[p];
+    disc.positions = pl.positions[p];
+    const std::vector<Vec3> lifted = place_interior(s, disc, pl.locators[p], local, rp);
+    for (std::size_t v = 0; v < s.uv.size(); ++v)
+      if (s.t[v] == kNoT) points[global[v]] = lifted[v];
+    r.iterations += rp.iterations;
+    converged = converged && rp.converged;
+  }
+  r.converged = converged;
+  if (!converged)
+    r.warnings.push_back(
+        "the area weights did not reach the tolerance in some patch; the last "
+        "positions are used");
+}
+
+// The base size of the atlas path: given, or target / 4^3 within [100, input faces / 3].
+int atlas_base_target(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o) {
+  if (o.atlas_base_faces > 0) return o.atlas_base_faces;
+  if (o.target_faces <= 0) return 100;
+  const long long cap = std::max<long long>(100, mesh.number_of_faces() / 3);
+  return static_cast<int>(std::clamp<long long>(o.target_faces / 64, 100, cap));
+}
+
 // Fig. 3.2: every base triangle split J times in barycentric coordinates and lifted through its
 // patch map; vertices on base edges are shared, so the remesh has no cracks.
 SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o) {
   const auto start = Clock::now();
   SubdivisionRemesh r;
   r.base = RemeshBase::atlas;
-  r.levels = choose_levels(o, static_cast<std::size_t>(std::max(1, o.atlas_base_faces)));
-  check_memory(double(o.atlas_base_faces), r.levels, o.max_memory_bytes);
+  r.atlas_base_target = atlas_base_target(mesh, o);
+  r.levels = choose_levels(o, static_cast<std::size_t>(r.atlas_base_target));
+  check_memory(double(r.atlas_base_target), r.levels, o.max_memory_bytes);
   AtlasOptions ao;
-  ao.base.target_faces = o.atlas_base_faces;
+  ao.base.target_faces = r.atlas_base_target;
   ao.base.seed = o.seed;
   ao.paths.seed = o.seed;
   if (o.progress)
@@ -570,6 +641,11 @@ SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshO
       placed[v] = 1;
     }
   r.seconds_lift = seconds_since(t_lift);
+  if (o.weights == RemeshWeights::area && r.levels > 1) {
+    const auto t_solve = Clock::now();
+    area_weights_in_patches(pl, tris, tri_base, tri_bary, o, points, r);
+    r.seconds_solve = seconds_since(t_solve);
+  }
   r.base_input_vertex = atlas.base.vertices;
   r.mesh = build_mesh(points, tris);
   r.seconds_total = seconds_since(start);

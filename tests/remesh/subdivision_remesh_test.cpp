@@ -3,6 +3,7 @@
 // boundary vertex on the input boundary, the input's topology for discs and through the atlas for
 // closed, higher-genus and holed meshes, the thesis's histogram finding (Fig. 3.14 / 3.15), planar
 // == spatial for a planar mesh mapped by projection, and the documented throws.
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/error.hpp>
 #include <mercator/remesh/quality.hpp>
 #include <mercator/remesh/subdivision_remesh.hpp>
@@ -321,6 +322,79 @@ TEST(RemeshSubdivision, ClosedAndHigherGenusMeshesGoThroughTheAtlas) {
     for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
       EXPECT_EQ(r.mesh.point(Vertex(i)), input.point(Vertex(r.base_input_vertex[i])));
   }
+}
+
+// The vertices splitting a base edge at levels 1 and 2 have barycentric coordinates (1/2, 1/2)
+// and (3/4, 1/4) on it, so the patch map (chord length along the edge's surface path, thesis 1.4)
+// puts them on that path at a half and a quarter of its length from the first corner. Lifting
+// pairs the patch's corner coordinates with the corners' positions.
+TEST(RemeshSubdivision, AtlasEdgeVerticesLieAtTheirChordLengthOnTheSurfacePaths) {
+  const SurfaceMesh input = load_mesh("elephant.off");
+  SubdivisionRemeshOptions o;
+  o.levels = 2;
+  o.atlas_base_faces = 60;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  AtlasOptions ao;
+  ao.base.target_faces = o.atlas_base_faces;
+  ao.base.seed = ao.paths.seed = o.seed;
+  const Atlas atlas = build_atlas(input, ao);
+  ASSERT_EQ(atlas.base.faces.size() * 3, r.level_triangles[0].size());
+  std::map<std::pair<int, int>, int> edge_index;
+  for (std::size_t e = 0; e < atlas.paths.base_edges.size(); ++e)
+    edge_index[{atlas.paths.base_edges[e][0], atlas.paths.base_edges[e][1]}] = static_cast<int>(e);
+  const SurfaceMesh& refined = atlas.paths.refined;
+  const auto point = [&](int v) {
+    const Point3& q = refined.point(Vertex(v));
+    return Vec3(q.x(), q.y(), q.z());
+  };
+  // The point at the fraction `at` of the path's length, walking from base vertex `from`.
+  const auto along = [&](int from, int to, double at) {
+    std::vector<int> path = edge_index.count({from, to})
+                                ? atlas.paths.paths[edge_index[{from, to}]]
+                                : atlas.paths.paths[edge_index[{to, from}]];
+    if (from > to) std::reverse(path.begin(), path.end());
+    std::vector<double> s{0.0};
+    for (std::size_t i = 1; i < path.size(); ++i)
+      s.push_back(s.back() + (point(path[i]) - point(path[i - 1])).norm());
+    const double length = at * s.back();
+    const std::size_t seg = std::min<std::size_t>(
+        std::upper_bound(s.begin(), s.end(), length) - s.begin(), path.size() - 1);
+    const double f = (length - s[seg - 1]) / (s[seg] - s[seg - 1]);
+    return Vec3(point(path[seg - 1]) + f * (point(path[seg]) - point(path[seg - 1])));
+  };
+  const auto remesh_point = [&](int v) {
+    const Point3& q = r.mesh.point(Vertex(v));
+    return Vec3(q.x(), q.y(), q.z());
+  };
+  const auto& t0 = r.level_triangles[0];
+  double worst = 0.0;
+  for (std::size_t t = 0; t * 3 < t0.size(); ++t) {
+    // child 0 of (v1, v2, v3) is (v1, w3, w2), w3 the midpoint of v1 v2: at level 1 triangle 4t,
+    // at level 2 triangle 16t (its w3 a quarter of the way from v1 to v2)
+    const int a = t0[3 * t], b = t0[3 * t + 1];
+    const int half = r.level_triangles[1][12 * t + 1], quarter = r.level_triangles[2][48 * t + 1];
+    worst = std::max(worst, (remesh_point(half) - along(a, b, 0.5)).norm());
+    worst = std::max(worst, (remesh_point(quarter) - along(a, b, 0.25)).norm());
+  }
+  EXPECT_LE(worst, 1e-9 * diagonal(input));
+}
+
+// A leg or a trunk inside one patch is squeezed into a corner of its base triangle and sampled
+// by a few of the 4^J points; the automatic base size (J = 3) keeps the patches small.
+TEST(RemeshSubdivision, AutomaticAtlasBaseSizeKeepsTheRemeshCloseToTheSurface) {
+  const SurfaceMesh input = load_mesh("elephant.off");
+  SubdivisionRemeshOptions o;
+  o.target_faces = 25000;
+  const SubdivisionRemesh fine = remesh_subdivision(input, o);
+  EXPECT_EQ(fine.levels, 3);
+  EXPECT_EQ(fine.atlas_base_target, 25000 / 64);
+  o.atlas_base_faces = 100;
+  const SubdivisionRemesh coarse = remesh_subdivision(input, o);
+  const RemeshQuality qf = measure_remesh_quality(input, fine.mesh);
+  const RemeshQuality qc = measure_remesh_quality(input, coarse.mesh);
+  EXPECT_LT(qf.hausdorff_input_to_remesh, 0.5 * qc.hausdorff_input_to_remesh);
+  EXPECT_LT(qf.hausdorff_input_to_remesh, 0.03);
+  EXPECT_LT(qf.hausdorff_remesh_to_input, 0.013);
 }
 
 TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {

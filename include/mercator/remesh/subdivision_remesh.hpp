@@ -44,8 +44,14 @@ struct SubdivisionRemeshOptions {
   int corners = 4;                             //!< delaunay base: the k sharpest boundary vertices
   int base_boundary_vertices = 12;             //!< delaunay base: about this many boundary vertices
   AreaIterationOptions area_iteration{};
-  int atlas_base_faces = 100;  //!< atlas: simplify to at most this many base faces
-  std::uint64_t seed = 1;      //!< atlas: collapse order and path ties
+  //! atlas: simplify to at most this many base faces; 0 (auto): target_faces / 64 (J = 3, so
+  //! that each patch map covers a small, nearly flat piece and its distortion stays local),
+  //! at least 100 and at most a third of the input's faces; 100 when no target_faces is given.
+  //! Elephant at 100k faces: 100 base faces give a Hausdorff distance of 2.0% / 7.9% of the
+  //! diagonal (a leg inside one patch is squeezed into a corner of its base triangle), 1600
+  //! give 0.30% / 0.39%.
+  int atlas_base_faces = 0;
+  std::uint64_t seed = 1;  //!< atlas: collapse order and path ties
   //! Refuse (InputError) before allocating when the remesh would need more memory than this.
   double max_memory_bytes = 8e9;
   std::function<void(const std::string& stage, double fraction)> progress;  //!< optional
@@ -63,6 +69,7 @@ struct SubdivisionRemesh {
   //! Per vertex of T0 (base vertex): the input vertex it sits on, or -1 (Steiner, hexagon centre).
   std::vector<int> base_input_vertex;
   RemeshBase base = RemeshBase::automatic;  //!< the base actually used
+  int atlas_base_target = 0;                //!< atlas: the base size asked of the simplification
   int levels = 0;                           //!< J actually used
   //! Solves of (3.1) plus Gauss-Seidel sweeps (area weights, finer levels); 0 for the atlas.
   int iterations = 0;
