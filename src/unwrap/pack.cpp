@@ -1,7 +1,9 @@
-// Packing of unwrap(): all charts at one texel density, each turned to its minimum-area bounding
-// box (four quarter turns tried), placed largest first by bottom-left fill of their rasterized
-// footprints (per texel column the span of texels within half the padding of the chart) into
-// the free texels, holes under earlier charts included, so that charts nest by shape.
+// Packing of unwrap(): all charts at one texel density, largest first, each tried in 8 turns
+// (then 16 when they do not fit) from its minimum-area bounding box, placed by bottom-left
+// fill (lowest top, then leftmost) of its rasterized footprint (per texel column the runs of
+// cells within half the padding of the chart, from its boundary segments) into the free texels
+// of a bitset, holes and other charts' bays included, so that charts nest by shape. The scale
+// is the largest that fits, by bisection.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -142,20 +144,24 @@ std::pair<double, double> capsule_interval(const Vec2& a, const Vec2& b, double 
   return {lo, hi};
 }
 
-//! A chart turned and scaled to texel units, its footprint's column profile and grid origin.
+//! A chart turned and scaled to texel units: per column the runs of occupied cells (so that
+//! other charts fit into its bays), and the grid origin.
 struct Footprint {
   int width = 0, height = 0;
-  Vec2 origin = Vec2::Zero();    //!< texel coordinates of cell (0, 0)'s corner (integers)
-  std::vector<int> bottom, top;  //!< per column: lowest and highest occupied cell
-  int top_max = 0;               //!< highest occupied cell of all columns
+  Vec2 origin = Vec2::Zero();  //!< texel coordinates of cell (0, 0)'s corner (integers)
+  std::vector<int> run_start;  //!< CSR: column i's runs are run_start[i] .. run_start[i + 1]
+  std::vector<std::array<int, 2>> runs;  //!< lowest and highest cell of a run, ascending
+  int top_max = 0;                       //!< highest occupied cell of all columns
   //! Occupied columns, lowest bottom first (they bound a placement's height early).
   std::vector<int> probe;
   double angle = 0.0;
+  [[nodiscard]] int bottom(int i) const { return runs[run_start[i]][0]; }
+  [[nodiscard]] bool empty(int i) const { return run_start[i] == run_start[i + 1]; }
 };
 
-//! The cells whose centre lies within `dilation` + sqrt(1/2) of the turned and scaled chart,
-//! as the lowest and highest such cell per column. The extremes of a column lie within that
-//! reach of the chart's boundary, so only boundary segments are rasterized.
+//! The cells whose centre lies within `dilation` + sqrt(1/2) of the turned and scaled chart:
+//! per column the centres within that reach of a boundary segment (capsules) and those inside
+//! the chart (between pairs of boundary crossings of the column's centre line).
 Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double scale, double angle,
                     double dilation) {
   Footprint fp;
@@ -174,28 +180,54 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
   fp.origin = Vec2(std::floor(lo.x() - reach), std::floor(lo.y() - reach));
   fp.width = static_cast<int>(std::ceil(hi.x() + reach) - fp.origin.x());
   fp.height = static_cast<int>(std::ceil(hi.y() + reach) - fp.origin.y());
-  fp.bottom.assign(fp.width, std::numeric_limits<int>::max());
-  fp.top.assign(fp.width, -1);
+  std::vector<std::array<int, 3>> cells;           // (column, lowest, highest cell)
+  std::vector<std::pair<int, double>> crossings;   // (column, y of the boundary on its centre line)
+  auto add = [&](int i, double ylo, double yhi) {  // cells (i, j) with centre j + .5 in [ylo, yhi]
+    const int j0 = std::max(0, static_cast<int>(std::ceil(ylo - 0.5)));
+    const int j1 = std::min(fp.height - 1, static_cast<int>(std::floor(yhi - 0.5)));
+    if (j0 <= j1) cells.push_back({i, j0, j1});
+  };
   for (auto& t : seg) {
     const Vec2 a = t[0] - fp.origin, b = t[1] - fp.origin;  // cell (i, j) has centre (i+.5, j+.5)
-    const int i0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - reach)));
-    const int i1 =
-        std::min(fp.width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + reach)));
+    const double x0 = std::min(a.x(), b.x()), x1 = std::max(a.x(), b.x());
+    const int i0 = std::max(0, static_cast<int>(std::floor(x0 - reach)));
+    const int i1 = std::min(fp.width - 1, static_cast<int>(std::ceil(x1 + reach)));
     for (int i = i0; i <= i1; ++i) {
-      const auto [ylo, yhi] = capsule_interval(a, b, reach, i + 0.5);
-      if (ylo > yhi) continue;
-      const int j0 = std::max(0, static_cast<int>(std::ceil(ylo - 0.5)));
-      const int j1 = std::min(fp.height - 1, static_cast<int>(std::floor(yhi - 0.5)));
-      if (j0 > j1) continue;
-      fp.bottom[i] = std::min(fp.bottom[i], j0);
-      fp.top[i] = std::max(fp.top[i], j1);
+      const double x = i + 0.5;
+      const auto [ylo, yhi] = capsule_interval(a, b, reach, x);
+      if (ylo <= yhi) add(i, ylo, yhi);
+      if (x0 <= x && x < x1)  // half-open, so that a vertex on the line counts once
+        crossings.emplace_back(i, a.y() + (b.y() - a.y()) * (x - a.x()) / (b.x() - a.x()));
     }
   }
-  for (int i = 0; i < fp.width; ++i) fp.top_max = std::max(fp.top_max, fp.top[i]);
+  std::sort(crossings.begin(), crossings.end());
+  for (std::size_t k = 0; k < crossings.size();) {
+    std::size_t end = k;
+    while (end < crossings.size() && crossings[end].first == crossings[k].first) ++end;
+    if ((end - k) % 2 == 1)  // cannot happen for a closed boundary; cover the whole span
+      add(crossings[k].first, crossings[k].second, crossings[end - 1].second);
+    else
+      for (std::size_t m = k; m < end; m += 2)
+        add(crossings[m].first, crossings[m].second, crossings[m + 1].second);
+    k = end;
+  }
+  std::sort(cells.begin(), cells.end());
+  fp.run_start.assign(fp.width + 1, 0);
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const auto [i, j0, j1] = cells[k];
+    if (!fp.runs.empty() && k > 0 && cells[k - 1][0] == i && j0 <= fp.runs.back()[1] + 1) {
+      fp.runs.back()[1] = std::max(fp.runs.back()[1], j1);  // overlaps or touches the last run
+    } else {
+      fp.runs.push_back({j0, j1});
+      ++fp.run_start[i + 1];
+    }
+    fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
+  }
+  for (int i = 0; i < fp.width; ++i) fp.run_start[i + 1] += fp.run_start[i];
   for (int i = 0; i < fp.width; ++i)
-    if (fp.top[i] >= 0) fp.probe.push_back(i);
+    if (!fp.empty(i)) fp.probe.push_back(i);
   std::stable_sort(fp.probe.begin(), fp.probe.end(),
-                   [&](int a, int b) { return fp.bottom[a] < fp.bottom[b]; });
+                   [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
   return fp;
 }
 
@@ -263,18 +295,21 @@ Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int heigh
         std::min({long(height), best.top, bound.load(std::memory_order_relaxed)}) - fp_top - 1;
     int y = 0;
     for (int i : fp.probe) {
-      y = std::max(y, occupied.first_free(x + i) - fp.bottom[i]);
+      y = std::max(y, occupied.first_free(x + i) - fp.bottom(i));
       if (y > y_max) return;
     }
     bool moved = true;
     while (moved) {
       moved = false;
       for (int i : fp.probe) {
-        const int end = occupied.conflict(x + i, y + fp.bottom[i], y + fp.top[i]);
-        if (end >= 0) {
-          y = end + 1 - fp.bottom[i];
-          moved = true;
-          if (y > y_max) return;
+        for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
+          const auto [r0, r1] = fp.runs[r];
+          const int end = occupied.conflict(x + i, y + r0, y + r1);
+          if (end >= 0) {
+            y = end + 1 - r0;
+            moved = true;
+            if (y > y_max) return;
+          }
         }
       }
     }
@@ -326,8 +361,8 @@ Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
       }
     if (best.x < 0 || best.top > usable) return packed;
     for (int i = 0; i < chosen.width; ++i)
-      if (chosen.top[i] >= 0)
-        occupied.fill(best.x + i, best.y + chosen.bottom[i], best.y + chosen.top[i]);
+      for (int r = chosen.run_start[i]; r < chosen.run_start[i + 1]; ++r)
+        occupied.fill(best.x + i, best.y + chosen.runs[r][0], best.y + chosen.runs[r][1]);
     packed.footprints[c] = std::move(chosen);
     packed.placements[c] = best;
   }
@@ -340,24 +375,38 @@ struct ScaledPack {
   Packed packed;
 };
 
-//! The largest scale (texels per uv unit) at which try_pack fits, found by `steps` halvings of
-//! [lo, hi] (hi assumed not to fit; lo shrunk first while nothing fits).
+//! Packs with 8 turns (multiples of 45 degrees from the minimum-area box) and, when that does
+//! not fit, with 16 (22.5 degrees): the greedy packing is not monotone in the turns tried, and
+//! either alone leaves one of fandisk, bunny00, elephant below 70% coverage.
+Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
+                      const std::vector<int>& order, const std::vector<double>& box_angle,
+                      double scale, int usable, double dilation) {
+  Packed p;
+  for (int turns : {8, 16}) {
+    p = try_pack(boundary, order, box_angle, turns, scale, usable, dilation);
+    if (p.fits) break;
+  }
+  return p;
+}
+
+//! The largest scale (texels per uv unit) at which the charts fit, found by `steps` halvings
+//! of [lo, hi] (hi assumed not to fit; lo shrunk first while nothing fits).
 ScaledPack largest_fitting_scale(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                                  const std::vector<int>& order,
-                                 const std::vector<double>& box_angle, int turns, double lo,
-                                 double hi, int steps, int usable, double dilation) {
+                                 const std::vector<double>& box_angle, double lo, double hi,
+                                 int steps, int usable, double dilation) {
   ScaledPack best;
-  best.packed = try_pack(boundary, order, box_angle, turns, lo, usable, dilation);
+  best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation);
   for (int i = 0; !best.packed.fits && i < 60; ++i) {
     hi = lo;
     lo *= 0.85;
-    best.packed = try_pack(boundary, order, box_angle, turns, lo, usable, dilation);
+    best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation);
   }
   if (!best.packed.fits) return {};
   best.scale = lo;
   for (int i = 0; i < steps; ++i) {
     const double mid = 0.5 * (lo + hi);
-    Packed p = try_pack(boundary, order, box_angle, turns, mid, usable, dilation);
+    Packed p = try_pack_turns(boundary, order, box_angle, mid, usable, dilation);
     if (p.fits) {
       lo = mid;
       best = {mid, std::move(p)};
@@ -394,16 +443,9 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
-  // The greedy packing is not monotone in the scale nor in the turns tried: search with 8 and
-  // with 16 turns (multiples of 45 and 22.5 degrees from the minimum-area box) and keep the
-  // denser (measured: either alone leaves one of fandisk, bunny00, elephant below 70%).
   const double full = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
-  ScaledPack best;
-  for (int turns : {8, 16}) {
-    ScaledPack p = largest_fitting_scale(boundary, order, box_angle, turns, full * 0.8,
-                                         full * std::sqrt(0.85), kBisections, usable, dilation);
-    if (p.scale > best.scale) best = std::move(p);
-  }
+  ScaledPack best = largest_fitting_scale(boundary, order, box_angle, full * 0.8,
+                                          full * std::sqrt(0.85), kBisections, usable, dilation);
   if (best.scale == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
