@@ -397,6 +397,33 @@ TEST(RemeshSubdivision, AutomaticAtlasBaseSizeKeepsTheRemeshCloseToTheSurface) {
   EXPECT_LT(qf.hausdorff_remesh_to_input, 0.013);
 }
 
+// Through the atlas the area weights (3.2) act inside each patch: they even out the triangle
+// sizes that the uniform barycentric split inherits from the patch maps (the thesis's finding for
+// discs, Fig. 3.14), and the base-edge vertices stay where both patches put them.
+TEST(RemeshSubdivision, AreaWeightsInsideThePatchesEvenOutTheTriangleSizes) {
+  const SurfaceMesh input = load_mesh("elephant.off");
+  SubdivisionRemeshOptions o;
+  o.target_faces = 25000;
+  o.weights = RemeshWeights::uniform;
+  const SubdivisionRemesh uniform = remesh_subdivision(input, o);
+  o.weights = RemeshWeights::area;
+  const SubdivisionRemesh area = remesh_subdivision(input, o);
+  EXPECT_TRUE(area.converged);
+  EXPECT_GT(area.iterations, 0);
+  expect_same_topology(input, area.mesh);
+  expect_on_surface(input, area.mesh);
+  const RemeshQuality qu = measure_remesh_quality(input, uniform.mesh);
+  const RemeshQuality qa = measure_remesh_quality(input, area.mesh);
+  EXPECT_LT(qa.relative_size_spread, qu.relative_size_spread);
+  // vertices on base edges (shared by two patches) are not moved by the per-patch solves
+  const std::vector<int>& t0 = area.level_triangles[0];
+  const std::vector<int>& t1 = area.level_triangles[1];
+  for (std::size_t t = 0; t * 3 < t0.size(); ++t) {
+    const Vertex mid(t1[12 * t + 1]);
+    EXPECT_EQ(area.mesh.point(mid), uniform.mesh.point(mid));
+  }
+}
+
 TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {
   const SurfaceMesh input = load_mesh("nefertiti.off");
   SubdivisionRemeshOptions o;
