@@ -439,9 +439,11 @@ int run_fit(const FitArgs& a) {
           {{"max", it.max_error}, {"rms", it.rms_error}, {"zero_weights", it.zero_weights}});
     report["irls"] = irls;
     if (options.norm == FitNorm::linf)
-      report["chebyshev"] = {{"rounds", r.chebyshev.rounds},
-                             {"points_used", r.chebyshev.points_used},
-                             {"problem", r.mu > 0 ? "QP (smooth)" : "LP"}};
+      report["chebyshev"] = {
+          {"rounds", r.chebyshev.rounds},
+          {"points_used", r.chebyshev.points_used},
+          {"problem", r.mu > 0 ? "QP (smooth)" : "LP"},
+          {"solver", r.chebyshev.interior_point ? "interior point" : "simplex (active set)"}};
     nlohmann::json corrections = nlohmann::json::array();
     for (const FitErrors& e : r.corrections) corrections.push_back(errors_json(e));
     report["correction_errors"] = corrections;

@@ -168,8 +168,9 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
     const BSplineSurface l2 = solve_weighted(f, std::max(mu, 1e-3 * result.mu_star), {});
     Eigen::MatrixXd start(f.b.unknowns, 3);
     for (int r = 0; r < f.b.unknowns; ++r) start.row(r) = l2.control_points[r].transpose();
-    set_controls(s, spline_detail::solve_chebyshev(f.b, f.points, start, mu > 0 ? &a : nullptr, mu,
-                                                   result.chebyshev));
+    set_controls(
+        s, spline_detail::solve_chebyshev(f.b, f.points, start, mu > 0 ? &a : nullptr, mu,
+                                          o.chebyshev_simplex_max_unknowns, result.chebyshev));
     return s;
   }
   if (o.norm == FitNorm::irls) {

@@ -374,6 +374,27 @@ TEST(Fit, ChebyshevActiveSetReachesTheFullLpOptimumWithADualCertificate) {
   EXPECT_GE(lambda.minCoeff(), -1e-12);  // dual feasible: the LP optimum is t
 }
 
+TEST(Fit, ChebyshevInteriorPointMatchesTheExactSimplexOptimum) {
+  // the same LP (1500 points, 14x14) by Clp's simplex (exact vertex) and by the interior-point
+  // method: no surface has a max error below the simplex's optimum, and the interior point is
+  // within 1e-5 of it
+  const Samples s = franke_samples(1500, 23);
+  FitOptions o = grid(14, 14);
+  o.norm = FitNorm::linf;
+  o.chebyshev_simplex_max_unknowns = 196;
+  const FitResult simplex = fit_surface(s.points, s.params, o);
+  o.chebyshev_simplex_max_unknowns = 0;
+  const FitResult ipm = fit_surface(s.points, s.params, o);
+  EXPECT_FALSE(simplex.chebyshev.interior_point);
+  EXPECT_TRUE(ipm.chebyshev.interior_point);
+  const double exact = max_z_error(simplex, s), inner = max_z_error(ipm, s);
+  EXPECT_GE(inner, exact * (1 - 1e-9));
+  EXPECT_LE(inner, exact * (1 + 1e-5)) << (inner / exact - 1);  // measured 1.3e-6
+  o.smoothing = 0.0;
+  o.norm = FitNorm::l2;
+  EXPECT_LT(inner, 0.8 * max_z_error(fit_surface(s.points, s.params, o), s));
+}
+
 TEST(Fit, SmoothChebyshevQpTradesMaxErrorForSmoothnessAndIsOptimal) {
   const Samples s = franke_samples(150, 22);
   FitOptions o = grid(6, 6);

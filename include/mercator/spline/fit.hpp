@@ -64,6 +64,11 @@ struct FitOptions {
   //! A weight below this fraction of the largest weight is set to zero (thesis 4.3.6, tau); the
   //! weights are rescaled to mean 1 each iteration (the balance against mu J of the first fit).
   double irls_zero_threshold = 1e-10;
+  //! linf without smoothing: up to this many control points the LP is solved exactly by Clp's
+  //! simplex on a growing active set; above, by a primal-dual interior-point method (duality
+  //! gap 1e-12 t, then the optimal vertex where its active rows determine one; within ~1e-6 of
+  //! the optimum where the optimum is degenerate), far faster on large grids.
+  int chebyshev_simplex_max_unknowns = 144;
   int corrections = 0;   //!< parameter correction rounds (4.3.1), each followed by a new fit
   int newton_steps = 5;  //!< Newton steps per point and correction round
   FitProgress progress{};
@@ -89,11 +94,13 @@ struct FitErrors {
   double max_relative = 0, rms_relative = 0;
 };
 
-//! How the Chebyshev LP / QP was solved (thesis 4.3.5): active-set rounds and the points whose
-//! constraints it needed (maxima over x, y, z).
+//! How the Chebyshev LP / QP was solved (thesis 4.3.5), maxima over x, y, z. Simplex: active-set
+//! rounds and the points whose constraints it needed; interior point: its iterations and the
+//! points active at the optimum.
 struct ChebyshevStats {
   int rounds = 0;
   int points_used = 0;
+  bool interior_point = false;  //!< the LP was solved by the interior-point method
 };
 
 struct FitResult {

@@ -64,7 +64,8 @@ struct StencilMatrix {
 //! \throw SolverError if Clp does not find the optimum.
 [[nodiscard]] Eigen::MatrixXd solve_chebyshev(const Collocation& b, std::span<const Vec3> points,
                                               const Eigen::MatrixXd& start, const Sparse* a,
-                                              double mu, ChebyshevStats& stats);
+                                              double mu, int simplex_max_unknowns,
+                                              ChebyshevStats& stats);
 
 //! |F(u_i, v_i) - p_i| of every point.
 [[nodiscard]] std::vector<double> point_errors(const BSplineSurface& s,
