@@ -4,14 +4,18 @@
 
 #include <mercator/core/flat_mesh.hpp>
 
+#include <tbb/parallel_for.h>
 #include <Eigen/Geometry>
 #include <mercator/error.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <queue>
+#include <set>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -392,6 +396,131 @@ std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vect
       halves[2 * i < faces.size() ? 0 : 1].push_back(faces[i]);
   }
   return halves;
+}
+
+}  // namespace mercator::unwrap_detail
+
+namespace mercator::unwrap_detail {
+namespace {
+
+//! Shared unblocked edge length between every two neighbouring charts, and every chart's whole
+//! boundary length (mesh border and seams).
+struct ChartAdjacency {
+  std::map<std::pair<int, int>, double> shared;  //!< (lower chart, higher chart) -> length
+  std::vector<double> perimeter;
+};
+
+ChartAdjacency chart_adjacency(const FaceGraph& g, const std::vector<int>& owner, int count) {
+  ChartAdjacency adj;
+  adj.perimeter.assign(count, 0.0);
+  for (int f = 0; f < g.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && owner[o] == owner[f]) continue;
+      const double len = (g.point(g.tri[3 * f + k]) - g.point(g.tri[3 * f + (k + 1) % 3])).norm();
+      adj.perimeter[owner[f]] += len;
+      if (o > f && !g.blocked[3 * f + k])
+        adj.shared[{std::min(owner[f], owner[o]), std::max(owner[f], owner[o])}] += len;
+    }
+  return adj;
+}
+
+//! Pairs sharing less than this share of the smaller chart's boundary are not tried: their union
+//! would be a thin or star-like shape that packs badly and rarely flattens well.
+constexpr double kMinSharedBoundary = 0.1;
+//! Merged charts must fill this share of their convex hull (grown charts: min_hull_fill), so that
+//! merging does not leave holes in the packing.
+constexpr double kMergedHullFill = 0.8;
+//! All merge trials together flatten at most this many times the mesh's faces (a bound on the
+//! time: lion-head loop1 ends with 75 charts at 4, 44 at 8, 39 without a bound).
+constexpr double kMergeBudget = 8.0;
+
+struct MergeCandidate {
+  std::size_t faces;  //!< of the union: its flattening's cost
+  double score;       //!< shared length over the smaller chart's perimeter
+  int a, b;           //!< chart indices
+};
+
+//! Disjoint pairs, smallest union first (most merges for the work), none tried before, at most
+//! `budget` faces in all.
+std::vector<std::array<int, 2>> pick_disjoint_pairs(const ChartAdjacency& adj,
+                                                    const std::vector<FlatChart>& charts,
+                                                    const std::vector<long>& ids,
+                                                    const std::set<std::pair<long, long>>& failed,
+                                                    double& budget) {
+  std::vector<MergeCandidate> candidates;
+  for (const auto& [pair, len] : adj.shared) {
+    const auto [a, b] = pair;
+    if (failed.count({std::min(ids[a], ids[b]), std::max(ids[a], ids[b])})) continue;
+    const double score = len / std::min(adj.perimeter[a], adj.perimeter[b]);
+    if (score < kMinSharedBoundary) continue;
+    candidates.push_back({charts[a].faces.size() + charts[b].faces.size(), score, a, b});
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const auto& x, const auto& y) {
+    return std::tie(x.faces, y.score, x.a, x.b) < std::tie(y.faces, x.score, y.a, y.b);
+  });
+  std::vector<char> used(adj.perimeter.size(), 0);
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& c : candidates) {
+    if (used[c.a] || used[c.b] || static_cast<double>(c.faces) > budget) continue;
+    used[c.a] = used[c.b] = 1;
+    budget -= static_cast<double>(c.faces);
+    pairs.push_back({c.a, c.b});
+  }
+  return pairs;
+}
+
+}  // namespace
+
+int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
+                      const UnwrapOptions& options) {
+  std::vector<long> ids(charts.size());  // stable names: a merged chart gets a new one
+  std::iota(ids.begin(), ids.end(), 0L);
+  long next_id = static_cast<long>(charts.size());
+  std::set<std::pair<long, long>> failed;
+  std::vector<int> owner(g.num_faces, -1);
+  double budget = kMergeBudget * g.num_faces;
+  UnwrapOptions merge_options = options;
+  if (options.min_hull_fill > 0.0)
+    merge_options.min_hull_fill = std::max(options.min_hull_fill, kMergedHullFill);
+  int merges = 0;
+  for (;;) {
+    for (std::size_t c = 0; c < charts.size(); ++c)
+      for (int f : charts[c].faces) owner[f] = static_cast<int>(c);
+    const auto pairs = pick_disjoint_pairs(
+        chart_adjacency(g, owner, static_cast<int>(charts.size())), charts, ids, failed, budget);
+    if (pairs.empty()) break;
+    std::vector<FlatChart> merged(pairs.size());
+    tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
+      std::vector<int> faces = charts[pairs[i][0]].faces;
+      const auto& more = charts[pairs[i][1]].faces;
+      faces.insert(faces.end(), more.begin(), more.end());
+      std::sort(faces.begin(), faces.end());
+      merged[i] = flatten_chart(g, std::move(faces), merge_options);
+    });
+    std::vector<char> gone(charts.size(), 0);
+    std::vector<FlatChart> kept;
+    std::vector<long> kept_ids;
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const auto [a, b] = pairs[i];
+      if (!merged[i].ok) {
+        failed.insert({std::min(ids[a], ids[b]), std::max(ids[a], ids[b])});
+        continue;
+      }
+      gone[a] = gone[b] = 1;
+      kept.push_back(std::move(merged[i]));
+      kept_ids.push_back(next_id++);
+      ++merges;
+    }
+    for (std::size_t c = 0; c < charts.size(); ++c)
+      if (!gone[c]) {
+        kept.push_back(std::move(charts[c]));
+        kept_ids.push_back(ids[c]);
+      }
+    charts = std::move(kept);
+    ids = std::move(kept_ids);
+  }
+  return merges;
 }
 
 }  // namespace mercator::unwrap_detail

@@ -63,7 +63,7 @@ FlatChart isometric_triangle(const FaceGraph& g, int f) {
 }
 
 struct FlattenStats {
-  int splits_not_disc = 0, splits_flatten = 0, degenerate = 0;
+  int splits_not_disc = 0, splits_flatten = 0, degenerate = 0, merges = 0;
 };
 
 //! Flattens all charts in parallel, splitting every failed one in two and trying again.
@@ -96,6 +96,7 @@ std::vector<FlatChart> flatten_all(const FaceGraph& g, std::vector<std::vector<i
     if (options.progress) options.progress("flatten", finished_faces / total);
     pending = std::move(next);
   }
+  stats.merges = merge_flat_charts(g, done, options);
   // Deterministic chart order: by smallest face.
   std::sort(done.begin(), done.end(), [](const FlatChart& a, const FlatChart& b) {
     return a.faces.front() < b.faces.front();
@@ -138,6 +139,7 @@ Unwrap unwrap(const SurfaceMesh& mesh, const UnwrapOptions& options) {
       flatten_all(graph, charts_as_lists(chart_of_face, count), options, stats);
   result.splits_not_disc = stats.splits_not_disc;
   result.splits_flatten = stats.splits_flatten;
+  result.merges += stats.merges;
   if (stats.degenerate > 0)
     result.warnings.push_back(std::to_string(stats.degenerate) +
                               " degenerate face(s) (zero area) laid out alone as charts of one "

@@ -74,6 +74,13 @@ struct FlatChart {
 [[nodiscard]] FlatChart flatten_chart(const FaceGraph& graph, std::vector<int> faces,
                                       const UnwrapOptions& options);
 
+//! Merges neighbouring good charts while their union still flattens (every check of
+//! flatten_chart): rounds of disjoint pairs across unblocked edges, the pair whose shared edge
+//! length is the largest share of the smaller chart's boundary first, flattened in parallel; a
+//! pair that fails is not tried again. Returns the number of merges.
+int merge_flat_charts(const FaceGraph& graph, std::vector<FlatChart>& charts,
+                      const UnwrapOptions& options);
+
 //! True when two boundary segments of the polygon soup cross or overlap (shared endpoints of
 //! adjacent segments allowed). segments: pairs of point ids into points.
 [[nodiscard]] bool boundary_overlaps(const std::vector<Vec2>& points,

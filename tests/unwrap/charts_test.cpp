@@ -1,0 +1,225 @@
+// Tests of the chart and flattening steps of unwrap() (src/unwrap/charts.cpp, flatten.cpp, via
+// src/unwrap/detail/unwrap_detail.hpp): the disc test and the boundary-overlap test on exact
+// small examples, an isometric flattening of a planar patch, and the greedy merge of flattened
+// charts on real meshes, whose every chart is checked here independently (disc by Euler
+// characteristic and one boundary loop, counter-clockwise uv by exact orientation, uv area equal to
+// the 3D area, E_M mean within max_distortion, no crease inside, the faces a partition).
+#include "unwrap/detail/unwrap_detail.hpp"
+
+#include <mercator/io/mesh_io.hpp>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <gtest/gtest.h>
+#include <test_data.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace mercator::unwrap_detail {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+SurfaceMesh mesh_of(const std::vector<Point3>& points,
+                    const std::vector<std::array<int, 3>>& tris) {
+  SurfaceMesh m;
+  for (const Point3& p : points) m.add_vertex(p);
+  for (const auto& t : tris) m.add_face(Vertex(t[0]), Vertex(t[1]), Vertex(t[2]));
+  return m;
+}
+
+//! An n x n grid of squares in the plane z = 0, two triangles each.
+SurfaceMesh planar_grid(int n) {
+  std::vector<Point3> points;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) points.emplace_back(i, 0.7 * j, 0.0);
+  auto id = [n](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return mesh_of(points, tris);
+}
+
+std::vector<int> all_faces(const FaceGraph& g) {
+  std::vector<int> faces(g.num_faces);
+  for (int f = 0; f < g.num_faces; ++f) faces[f] = f;
+  return faces;
+}
+
+TEST(UnwrapCharts, DiscTestOnSmallExamples) {
+  const SurfaceMesh grid = planar_grid(3);
+  const FaceGraph g = build_face_graph(grid, {});
+  EXPECT_TRUE(is_disc(g, all_faces(g)));
+  EXPECT_TRUE(is_disc(g, {0}));
+  EXPECT_TRUE(is_disc(g, {0, 1}));
+  // The ring around the centre square (faces 8, 9 in the middle of the 3 x 3 grid): an annulus.
+  std::vector<int> ring;
+  for (int f = 0; f < g.num_faces; ++f)
+    if (f != 8 && f != 9) ring.push_back(f);
+  EXPECT_FALSE(is_disc(g, ring));
+  // Faces 0 and 8 touch at one vertex only: not edge-connected.
+  EXPECT_FALSE(is_disc(g, {0, 8}));
+  // Two squares meeting at a vertex through a connecting strip would be fine; two faces meeting
+  // only at the corner vertex (1,1) with the square (0,0) and (1,1): a pinched vertex.
+  EXPECT_FALSE(is_disc(g, {0, 1, 8, 9}));
+  // A closed tetrahedron is a sphere, no disc.
+  const SurfaceMesh tet = mesh_of({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+                                  {{{0, 2, 1}}, {{0, 1, 3}}, {{1, 2, 3}}, {{0, 3, 2}}});
+  const FaceGraph t = build_face_graph(tet, {});
+  EXPECT_FALSE(is_disc(t, all_faces(t)));
+  EXPECT_TRUE(is_disc(t, {0, 1, 2}));
+}
+
+TEST(UnwrapCharts, BoundaryOverlapOnSmallExamples) {
+  const std::vector<Vec2> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_FALSE(boundary_overlaps(square, {{{0, 1}}, {{1, 2}}, {{2, 3}}, {{3, 0}}}));
+  // The same points as a bow tie: 0-1-3-2 crosses itself.
+  EXPECT_TRUE(boundary_overlaps(square, {{{0, 1}}, {{1, 3}}, {{3, 2}}, {{2, 0}}}));
+  // A vertex of one segment on another (touching, exact): overlap.
+  const std::vector<Vec2> touch{{0, 0}, {2, 0}, {1, 0}, {1, 1}};
+  EXPECT_TRUE(boundary_overlaps(touch, {{{0, 1}}, {{2, 3}}}));
+  // Adjacent segments that fold back onto each other.
+  const std::vector<Vec2> fold{{0, 0}, {2, 0}, {1, 0}};
+  EXPECT_TRUE(boundary_overlaps(fold, {{{0, 1}}, {{1, 2}}}));
+}
+
+TEST(UnwrapCharts, PlanarPatchFlattensIsometrically) {
+  const SurfaceMesh grid = planar_grid(6);
+  const FaceGraph g = build_face_graph(grid, {});
+  UnwrapOptions options;
+  options.mips_tolerance = 1e-10;  // MIPS run to its minimum 2 (a similarity)
+  const FlatChart chart = flatten_chart(g, all_faces(g), options);
+  ASSERT_TRUE(chart.ok) << chart.failure;
+  EXPECT_NEAR(chart.mips_mean, 2.0, 1e-8);
+  // uv area = 3D area and E_M = 2 make the map an isometry: every edge keeps its length (the
+  // shape-preserving start onto a circle is off by tens of percent).
+  for (std::size_t i = 0; i < chart.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int f = chart.faces[i];
+      const double len3 = (g.point(g.tri[3 * f + k]) - g.point(g.tri[3 * f + (k + 1) % 3])).norm();
+      EXPECT_NEAR((chart.uv[i][k] - chart.uv[i][(k + 1) % 3]).norm(), len3, 1e-4 * len3);
+    }
+  EXPECT_EQ(chart.boundary_edges, 4 * 6);
+}
+
+//! Flattens the grown charts, splitting failures as unwrap() does, so that merging starts from
+//! good charts.
+std::vector<FlatChart> flattened_charts(const FaceGraph& g, const UnwrapOptions& options) {
+  std::vector<int> chart_of_face = grow_charts(g, options);
+  (void)merge_tiny_charts(g, chart_of_face, 4);
+  const int count = *std::max_element(chart_of_face.begin(), chart_of_face.end()) + 1;
+  std::vector<std::vector<int>> pending = charts_as_lists(chart_of_face, count);
+  std::vector<FlatChart> done;
+  while (!pending.empty()) {
+    std::vector<std::vector<int>> next;
+    for (auto& faces : pending) {
+      FlatChart c = flatten_chart(g, faces, options);
+      if (c.ok) {
+        done.push_back(std::move(c));
+      } else {
+        auto halves = split_in_two(g, c.faces);
+        next.push_back(std::move(halves[0]));
+        next.push_back(std::move(halves[1]));
+      }
+    }
+    pending = std::move(next);
+  }
+  return done;
+}
+
+//! Checks of one chart computed here from the face graph and the chart's own uv.
+void expect_good_chart(const FaceGraph& g, const FlatChart& c, const UnwrapOptions& options) {
+  ASSERT_TRUE(c.ok);
+  ASSERT_EQ(c.uv.size(), c.faces.size());
+  // Disc: V - E + F = 1 and the boundary edges form one closed loop.
+  std::set<int> vertices;
+  std::map<std::pair<int, int>, int> edges;
+  for (int f : c.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = g.tri[3 * f + k], b = g.tri[3 * f + (k + 1) % 3];
+      vertices.insert(a);
+      ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  std::map<int, int> degree;
+  int boundary = 0;
+  for (const auto& [e, n] : edges)
+    if (n == 1) {
+      ++boundary;
+      ++degree[e.first];
+      ++degree[e.second];
+    }
+  EXPECT_EQ(static_cast<long>(vertices.size()) - static_cast<long>(edges.size()) +
+                static_cast<long>(c.faces.size()),
+            1);
+  EXPECT_GT(boundary, 0);
+  for (const auto& [v, d] : degree) EXPECT_EQ(d, 2) << "pinched vertex " << v;
+  // No crease or border edge between two faces of the chart.
+  const std::set<int> in(c.faces.begin(), c.faces.end());
+  for (int f : c.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && in.count(o)) {
+        EXPECT_FALSE(g.blocked[3 * f + k]) << f << " " << o;
+      }
+    }
+  // Every uv triangle counter-clockwise (exact); uv area = 3D area; E_M mean in the limit.
+  double uv_area = 0.0, area = 0.0;
+  for (std::size_t i = 0; i < c.faces.size(); ++i) {
+    const auto& t = c.uv[i];
+    EXPECT_EQ(CGAL::orientation(K::Point_2(t[0].x(), t[0].y()), K::Point_2(t[1].x(), t[1].y()),
+                                K::Point_2(t[2].x(), t[2].y())),
+              CGAL::LEFT_TURN);
+    const Vec2 e1 = t[1] - t[0], e2 = t[2] - t[0];
+    uv_area += 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+    area += g.area[c.faces[i]];
+  }
+  EXPECT_NEAR(uv_area, area, 1e-9 * area);
+  EXPECT_LE(c.mips_mean, options.max_distortion);
+}
+
+void expect_merge_keeps_charts_good(const std::string& name) {
+  const SurfaceMesh mesh = read_mesh(testing::mesh_path(name)).mesh;
+  const UnwrapOptions options;
+  const FaceGraph g = build_face_graph(mesh, options);
+  std::vector<FlatChart> charts = flattened_charts(g, options);
+  const std::size_t before = charts.size();
+  const int merges = merge_flat_charts(g, charts, options);
+  EXPECT_GT(merges, 0) << name;
+  EXPECT_EQ(charts.size(), before - static_cast<std::size_t>(merges));
+  // The charts partition the faces.
+  std::vector<int> owner(g.num_faces, -1);
+  for (std::size_t c = 0; c < charts.size(); ++c)
+    for (int f : charts[c].faces) {
+      EXPECT_EQ(owner[f], -1) << "face " << f << " in two charts";
+      owner[f] = static_cast<int>(c);
+    }
+  EXPECT_EQ(std::count(owner.begin(), owner.end(), -1), 0);
+  for (const FlatChart& c : charts) expect_good_chart(g, c, options);
+}
+
+TEST(UnwrapCharts, MergedChartsStayDiscsWithoutFlipsOrCreases) {
+  expect_merge_keeps_charts_good("pig.off");
+  expect_merge_keeps_charts_good("fandisk.off");
+}
+
+TEST(UnwrapCharts, MergeNeverCrossesACrease) {
+  // With a low crease angle most edges are blocked; merged charts still hold none inside
+  // (checked in expect_good_chart), and charts only merge across unblocked edges.
+  const SurfaceMesh mesh = read_mesh(testing::mesh_path("eight.off")).mesh;
+  UnwrapOptions options;
+  options.crease_angle = 20.0;
+  const FaceGraph g = build_face_graph(mesh, options);
+  ASSERT_GT(g.crease_edges, 0);
+  std::vector<FlatChart> charts = flattened_charts(g, options);
+  (void)merge_flat_charts(g, charts, options);
+  for (const FlatChart& c : charts) expect_good_chart(g, c, options);
+}
+
+}  // namespace
+}  // namespace mercator::unwrap_detail
