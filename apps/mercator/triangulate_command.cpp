@@ -185,6 +185,9 @@ nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r
   j["boundary_map"] = a.boundary;
   j["boundary_points"] = r.boundary_points;
   j["boundary_candidates"] = r.boundary_candidates;
+  if (r.topology == CloudTopology::disc)
+    j["parameterization"] = r.height_field ? "height field: projected into the boundary's plane"
+                                           : "meshless (thesis 2.2.2)";
   j["patches"] = r.patches;
   j["base_ids"] = r.base_ids;
   if (r.topology == CloudTopology::sphere)

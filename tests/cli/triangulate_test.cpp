@@ -39,6 +39,7 @@ TEST(CliTriangulate, LionHeadVerticesGiveADiscAndAReport) {
   EXPECT_EQ(j["topology_chosen"], "automatically");
   EXPECT_EQ(j["neighbourhoods"]["kind"], "knn");
   EXPECT_EQ(j["neighbourhoods"]["k"], 10);
+  EXPECT_EQ(j["parameterization"], "meshless (thesis 2.2.2)");  // its relief is no height field
   EXPECT_GT(j["delaunay_flips"].get<int>(), 0);
   int folds = 0;  // edges whose triangles are more than 120 degrees apart, in the written mesh
   const SurfaceMesh& m = back.mesh;
@@ -53,6 +54,24 @@ TEST(CliTriangulate, LionHeadVerticesGiveADiscAndAReport) {
   EXPECT_EQ(j["folded_edges"].get<int>(), folds);
   for (const char* k : {"neighbourhoods", "boundary", "parameterize", "delaunay", "total", "io"})
     EXPECT_TRUE(j["seconds"].contains(k)) << k;
+  fs::remove_all(dir);
+}
+
+// three_peaks is a height field over the plane of its boundary: the report says it was
+// projected, and the disc has its mesh's 1907 points and one boundary loop.
+TEST(CliTriangulate, ThreePeaksIsTriangulatedAsAHeightField) {
+  const fs::path dir = scratch_dir("triangulate-height-field");
+  const fs::path out = dir / "t.obj", report = dir / "r.json";
+  const CliRun r = run_cli({"triangulate", mesh_path("three_peaks.off").string(), "-o",
+                            out.string(), "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ReadMeshResult back = read_mesh(out);
+  EXPECT_EQ(back.mesh.number_of_vertices(), 1907u);
+  EXPECT_TRUE(is_disc(back.mesh));
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["topology"], "disc");
+  EXPECT_EQ(j["parameterization"], "height field: projected into the boundary's plane");
+  EXPECT_EQ(j["delaunay_flips"], 0);
   fs::remove_all(dir);
 }
 
