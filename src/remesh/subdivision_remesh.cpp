@@ -17,6 +17,8 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -527,28 +529,33 @@ void area_weights_in_patches(const PatchLocators& pl, const std::vector<int>& tr
   curve.length = 2.0 + r2;
   SubdivisionRemeshOptions local = o;
   local.progress = nullptr;
-  bool converged = true;
-  for (std::size_t p = 0; p < patches; ++p) {
-    report(o, "area weights", 0.8 + 0.15 * double(p) / double(patches));
-    PlanarMesh s;
-    s.uv = curve.uv;
-    s.t = {0.0, 1.0, 1.0 + r2};
-    s.triangles = {0, 1, 2};
-    SubdivisionRemesh rp;
-    refine(s, curve, r.levels, rp);
-    std::vector<int> global(s.uv.size());
-    for (std::size_t v = 0; v < s.uv.size(); ++v) global[v] = grid[p][grid_index(s.uv[v])];
-    DiscParam disc;
-    disc.flat.triangles = pl.triangles[p];
-    disc.positions = pl.positions[p];
-    const std::vector<Vec3> lifted = place_interior(s, disc, pl.locators[p], local, rp);
-    for (std::size_t v = 0; v < s.uv.size(); ++v)
-      if (s.t[v] == kNoT) points[global[v]] = lifted[v];
-    r.iterations += rp.iterations;
-    converged = converged && rp.converged;
-  }
-  r.converged = converged;
-  if (!converged)
+  std::vector<int> iterations(patches, 0);
+  std::vector<std::uint8_t> converged(patches, 1);
+  report(o, "area weights", 0.8);
+  // Patches are independent and write disjoint vertices (their interiors).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, patches, 16), [&](const auto& range) {
+    for (std::size_t p = range.begin(); p < range.end(); ++p) {
+      PlanarMesh s;
+      s.uv = curve.uv;
+      s.t = {0.0, 1.0, 1.0 + r2};
+      s.triangles = {0, 1, 2};
+      SubdivisionRemesh rp;
+      refine(s, curve, r.levels, rp);
+      std::vector<int> global(s.uv.size());
+      for (std::size_t v = 0; v < s.uv.size(); ++v) global[v] = grid[p][grid_index(s.uv[v])];
+      DiscParam disc;
+      disc.flat.triangles = pl.triangles[p];
+      disc.positions = pl.positions[p];
+      const std::vector<Vec3> lifted = place_interior(s, disc, pl.locators[p], local, rp);
+      for (std::size_t v = 0; v < s.uv.size(); ++v)
+        if (s.t[v] == kNoT) points[global[v]] = lifted[v];
+      iterations[p] = rp.iterations;
+      converged[p] = rp.converged;
+    }
+  });
+  for (std::size_t p = 0; p < patches; ++p) r.iterations += iterations[p];
+  r.converged = std::all_of(converged.begin(), converged.end(), [](std::uint8_t c) { return c; });
+  if (!r.converged)
     r.warnings.push_back(
         "the area weights did not reach the tolerance in some patch; the last "
         "positions are used");
