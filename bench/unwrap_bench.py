@@ -26,6 +26,7 @@ MESHES = {
     "elephant": ("elephant.off", 0),
     "lion-head loop1": ("lion-head.off", 1),
     "lion-head loop2": ("lion-head.off", 2),
+    "lion-head loop3": ("lion-head.off", 3),  # 1 067 136 faces
 }
 
 
@@ -100,7 +101,7 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin", "mercator"))
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--out", default=os.path.join(ROOT, "bench-out", "unwrap"))
-    ap.add_argument("--meshes", default=",".join(MESHES))
+    ap.add_argument("--meshes", default=",".join(m for m in MESHES if m != "lion-head loop3"))
     ap.add_argument("--tools", default="mercator,xatlas,blender")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
