@@ -33,6 +33,7 @@ struct FitArgs {
   std::string output;
   std::string grid;
   std::string param = "shape-preserving";
+  std::string equalize = "on";
   std::string smoothing = "auto";
   std::string functional = "thin-plate";
   std::optional<double> tolerance;
@@ -154,6 +155,8 @@ void check_options(const FitArgs& a) {
         "per level)");
   if (a.tessellate < 2 || a.tessellate > 4000)
     bad("--tessellate " + std::to_string(a.tessellate) + ": give a resolution in 2..4000");
+  if (a.equalize != "on" && a.equalize != "off")
+    bad("--equalize '" + a.equalize + "': give on or off");
   if (a.colour != "gaussian" && a.colour != "mean")
     bad("--colour '" + a.colour + "': give gaussian or mean");
   static const std::vector<std::string> params = {"uniform",          "centripetal", "chord",
@@ -243,6 +246,7 @@ FitInput read_mesh_input(const FitArgs& a) {
     }
     data.params = std::move(param.uv);
     if (a.param == "mips") data.params = optimize_mips(read.mesh, data.params, {}).uv;
+    if (a.equalize == "on") data.params = equalize_parameters(data.params);
   }
   data.mesh = std::move(read.mesh);
   return data;
@@ -398,6 +402,7 @@ int run_fit(const FitArgs& a) {
   nlohmann::json report;
   report["input"] = data.json;
   report["param"] = a.param;
+  report["equalized"] = data.mesh && a.param != "xy" && a.equalize == "on";
   ProgressBar progress("fit");
   options.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
@@ -495,6 +500,10 @@ Command add_fit_command(CLI::App& parent) {
   app->add_option("--param", a->param,
                   "mesh parameterization: shape-preserving | mean-value | harmonic | chord | "
                   "centripetal | uniform | mips, or xy (height field: u = x, v = y)")
+      ->capture_default_str();
+  app->add_option("--equalize", a->equalize,
+                  "mesh input: on maps u and v each through its empirical distribution so the "
+                  "points spread evenly over the knot spans; off keeps the parameterization")
       ->capture_default_str();
   app->add_option(
          "--smoothing", a->smoothing,

@@ -190,7 +190,13 @@ double choose_mu(const FitProblem& f, const FitOptions& o, FitResult& result) {
   if (o.smoothing) return *o.smoothing;
   if (o.norm == FitNorm::linf || result.interpolated) return 0.0;
   for (double mu = result.mu_star; mu >= result.mu_star * kMuRange; mu /= 10) {
-    const BSplineSurface s = solve_weighted(f, mu, {});
+    BSplineSurface s;
+    try {
+      s = solve_weighted(f, mu, {});
+    } catch (const SolverError&) {  // too little smoothing for control points without data
+      if (result.smoothing_tried.empty()) throw;
+      break;
+    }
     const FitErrors e = summarize(point_errors(s, f.points, f.params), f.diagonal);
     if (!o.tolerance && !result.smoothing_tried.empty() &&
         e.max > (1 - kKneeGain) * result.smoothing_tried.back().max_error) {
@@ -263,6 +269,42 @@ FitErrors fit_errors(const BSplineSurface& surface, std::span<const Vec3> points
   if (points.size() != parameters.size() || points.empty())
     throw InputError("fit_errors: give one parameter value per point, at least one point");
   return summarize(point_errors(surface, points, parameters), bbox_diagonal(points));
+}
+
+namespace {
+
+//! The empirical distribution function of x at each x: (rank + 1/2) / n, averaged over ties.
+std::vector<double> empirical_distribution(const std::vector<double>& x) {
+  const std::size_t n = x.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> f(n);
+  for (std::size_t lo = 0; lo < n;) {
+    std::size_t hi = lo;
+    while (hi + 1 < n && x[order[hi + 1]] == x[order[lo]]) ++hi;
+    const double value = (0.5 * static_cast<double>(lo + hi) + 0.5) / static_cast<double>(n);
+    for (std::size_t k = lo; k <= hi; ++k) f[order[k]] = value;
+    lo = hi + 1;
+  }
+  return f;
+}
+
+}  // namespace
+
+std::vector<Vec2> equalize_parameters(std::span<const Vec2> parameters) {
+  std::vector<double> u, v;
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    if (!parameters[i].allFinite())
+      throw InputError("equalize_parameters: parameter " + std::to_string(i) +
+                       " is NaN or infinite; remove the point");
+    u.push_back(parameters[i].x()), v.push_back(parameters[i].y());
+  }
+  const std::vector<double> fu = empirical_distribution(u), fv = empirical_distribution(v);
+  std::vector<Vec2> out;
+  out.reserve(parameters.size());
+  for (std::size_t i = 0; i < parameters.size(); ++i) out.emplace_back(fu[i], fv[i]);
+  return out;
 }
 
 std::vector<Vec2> correct_parameters(const BSplineSurface& surface, std::span<const Vec3> points,

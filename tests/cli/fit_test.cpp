@@ -119,6 +119,7 @@ TEST(CliFit, MeshWithIrlsWritesStepAndTheIterationPlot) {
   EXPECT_DOUBLE_EQ(j["errors"]["max"].get<double>(), least);  // the best iterate is kept
   EXPECT_LT(least, j["irls"][0]["max"].get<double>());        // below least squares
   EXPECT_EQ(j["input"]["vertices"], 299);
+  EXPECT_TRUE(j["equalized"].get<bool>());  // the default for a mesh's parameterization
   const std::string csv = slurp(dir / "irls.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
   EXPECT_GT(fs::file_size(dir / "irls.png"), 1000u);
@@ -197,6 +198,8 @@ TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--tolerance", "-1"},
        "--tolerance"},
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "bogus"}, "--param"},
+      {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--equalize", "maybe"},
+       "--equalize"},
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--trim"}, "--trim"},
       {{"fit", ok, "-o", out, "--grid", "6x6", "--param", "xy", "--hierarchical", "9"},
        "--hierarchical"},

@@ -4,9 +4,13 @@
 // (Table 4.5) and its LP optimum against an independent dense dual solve; IRLS below l2 within 4
 // iterations and tending to the Chebyshev value (Fig. 4.19); parameter correction (4.3.1); throws.
 #include <mercator/error.hpp>
+#include <mercator/io/mesh_io.hpp>
+#include <mercator/param/linear.hpp>
 #include <mercator/spline/fit.hpp>
 
 #include <gtest/gtest.h>
+
+#include "test_data.hpp"
 
 #include <Eigen/Dense>
 
@@ -491,6 +495,57 @@ TEST(Fit, ParameterCorrectionLowersTheError) {
 }
 
 // ------------------------------------------------------------------------------------- throws
+
+TEST(Fit, EqualizeParametersIsTheEmpiricalDistributionPerAxisWithTies) {
+  const std::vector<Vec2> p = {{3, 0}, {1, 0}, {2, 5}, {1, 9}};
+  const std::vector<Vec2> e = equalize_parameters(p);
+  // u: 1, 1 share ranks 0, 1 -> (0.5 + 0.5) / 4; 2 -> 2.5 / 4; 3 -> 3.5 / 4
+  EXPECT_DOUBLE_EQ(e[1].x(), 0.25);
+  EXPECT_DOUBLE_EQ(e[3].x(), 0.25);
+  EXPECT_DOUBLE_EQ(e[2].x(), 0.625);
+  EXPECT_DOUBLE_EQ(e[0].x(), 0.875);
+  // v: 0, 0 -> 0.25; 5 -> 0.625; 9 -> 0.875
+  EXPECT_DOUBLE_EQ(e[0].y(), 0.25);
+  EXPECT_DOUBLE_EQ(e[1].y(), 0.25);
+  EXPECT_DOUBLE_EQ(e[2].y(), 0.625);
+  EXPECT_DOUBLE_EQ(e[3].y(), 0.875);
+  EXPECT_THROW((void)equalize_parameters(std::vector<Vec2>{{std::nan(""), 0}}), InputError);
+}
+
+TEST(Fit, EqualizedParametersFitLionHeadFarCloserThanItsCrowdedParameterization) {
+  // lion-head's short boundary crowds the shape-preserving parameters into the middle: 90% of
+  // them lie within 0.16 of the centre of [0,1]^2, where a uniform 30x30 lattice is too coarse
+  const ReadMeshResult read = read_mesh(testing::mesh_path("lion-head.off"));
+  const Parameterization param = parameterize_linear(read.mesh, {});
+  std::vector<Vec3> points;
+  for (Vertex v : read.mesh.vertices()) {
+    const Point3& q = read.mesh.point(v);
+    points.emplace_back(q.x(), q.y(), q.z());
+  }
+  const FitResult plain = fit_surface(points, param.uv, grid(30, 30));
+  const std::vector<Vec2> equalized = equalize_parameters(param.uv);
+  const FitResult even = fit_surface(points, equalized, grid(30, 30));
+  EXPECT_LT(even.errors.max, 0.5 * plain.errors.max);
+  EXPECT_LT(even.errors.rms, 0.5 * plain.errors.rms);
+  // a monotone map of each axis: the order of the u (and v) values is kept
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    EXPECT_EQ(param.uv[i].x() < param.uv[0].x(), equalized[i].x() < equalized[0].x());
+    EXPECT_EQ(param.uv[i].y() < param.uv[0].y(), equalized[i].y() < equalized[0].y());
+  }
+}
+
+TEST(Fit, AutomaticSmoothingStopsBeforeASingularWeight) {
+  // 60 points under 400 control points: small mu leaves the normal equations singular; the
+  // automatic choice keeps the weights that solve instead of failing
+  const Samples s = franke_samples(60, 31);
+  const FitResult r = fit_surface(s.points, s.params, grid(20, 20));
+  ASSERT_GE(r.smoothing_tried.size(), 2u);
+  EXPECT_GT(r.mu, 0);
+  EXPECT_LE(r.errors.max, r.smoothing_tried.front().max_error);
+  FitOptions zero = grid(20, 20);
+  zero.smoothing = 0.0;
+  EXPECT_THROW((void)fit_surface(s.points, s.params, zero), SolverError);
+}
 
 TEST(Fit, BadInputThrows) {
   const Samples s = franke_samples(30, 18);

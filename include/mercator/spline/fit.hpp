@@ -137,6 +137,15 @@ struct FitResult {
 [[nodiscard]] FitErrors fit_errors(const BSplineSurface& surface, std::span<const Vec3> points,
                                    std::span<const Vec2> parameters);
 
+//! Per-axis equalization of parameter values: each u becomes the empirical distribution function
+//! of the u values at u (equal values share one), likewise v; a monotone map of each axis onto
+//! ]0, 1[ under which the points spread evenly over the columns and rows of knot spans. A mesh
+//! whose boundary is short against its size crowds a fixed-boundary parameterization's middle,
+//! where a uniform lattice has too few control points (lion-head, 30x30: max error 11% of the
+//! diagonal with the shape-preserving parameters, 2.6% with them equalized).
+//! \throw InputError if a value is NaN or infinite.
+[[nodiscard]] std::vector<Vec2> equalize_parameters(std::span<const Vec2> parameters);
+
 //! The closest point parameters by Newton steps on |F(p) - P|^2 from the given ones (thesis
 //! 4.3.1), clamped to the domain; a step that does not reduce the distance is not taken.
 [[nodiscard]] std::vector<Vec2> correct_parameters(const BSplineSurface& surface,
