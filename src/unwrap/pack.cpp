@@ -18,6 +18,7 @@
 #include <limits>
 #include <numeric>
 #include <tuple>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace mercator::unwrap_detail {
@@ -109,6 +110,58 @@ std::vector<std::array<Vec2, 2>> boundary_segments(const FlatChart& chart) {
            std::tie(t[0].x(), t[0].y(), t[1].x(), t[1].y());
   });
   return segments;
+}
+
+double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+//! The boundary loops with runs of up to 32 segments replaced by their chord where every point
+//! of the run lies within `tolerance` of it (so the capsules of the chords, widened by the
+//! tolerance, hold those of the segments, and the polygon moves by at most the tolerance). A
+//! boundary whose segments do not chain into loops is returned as it is.
+std::vector<std::array<Vec2, 2>> simplify_boundary(const std::vector<std::array<Vec2, 2>>& segments,
+                                                   double tolerance) {
+  struct PointHash {
+    std::size_t operator()(const std::pair<double, double>& p) const {
+      return std::hash<double>{}(p.first) * 31 + std::hash<double>{}(p.second);
+    }
+  };
+  std::unordered_map<std::pair<double, double>, int, PointHash> starting;
+  starting.reserve(segments.size());
+  for (int i = 0; i < static_cast<int>(segments.size()); ++i)
+    if (!starting.emplace(std::pair(segments[i][0].x(), segments[i][0].y()), i).second)
+      return segments;  // a pinched vertex: two segments start there
+  std::vector<std::array<Vec2, 2>> out;
+  std::vector<char> used(segments.size(), 0);
+  for (std::size_t first = 0; first < segments.size(); ++first) {
+    if (used[first]) continue;
+    std::vector<Vec2> loop;  // the loop's points, first repeated at the end
+    for (int i = static_cast<int>(first); !used[i];) {
+      used[i] = 1;
+      loop.push_back(segments[i][0]);
+      auto next = starting.find({segments[i][1].x(), segments[i][1].y()});
+      if (next == starting.end()) return segments;  // an open chain
+      i = next->second;
+    }
+    loop.push_back(loop.front());
+    for (std::size_t a = 0; a + 1 < loop.size();) {
+      std::size_t b = a + 1;  // extend the chord a-b while the points between stay close to it
+      while (b + 1 < loop.size() && b + 1 - a <= 32) {
+        bool close = true;
+        for (std::size_t k = a + 1; k <= b && close; ++k)
+          close = segment_distance(loop[k], loop[a], loop[b + 1]) <= tolerance;
+        if (!close) break;
+        ++b;
+      }
+      out.push_back({loop[a], loop[b]});
+      a = b;
+    }
+  }
+  return out;
 }
 
 //! The y interval of the vertical line x within distance r of segment ab (a capsule: two discs
@@ -337,7 +390,7 @@ struct Packed {
 
 Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                 const std::vector<int>& order, const std::vector<double>& box_angle, int turns,
-                double scale, int usable, double dilation) {
+                double scale, int usable, double dilation, double tolerance) {
   Packed packed;
   packed.footprints.resize(boundary.size());
   packed.placements.resize(boundary.size());
@@ -348,7 +401,7 @@ Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
     std::atomic<long> bound = std::numeric_limits<long>::max();
     tbb::parallel_for(0, turns, [&](int turn) {
       const double angle = box_angle[c] + turn * (2 * kPi / turns);
-      turned[turn] = rasterize(boundary[c], scale, angle, dilation);
+      turned[turn] = rasterize(boundary[c], scale, angle, dilation + tolerance * scale);
       if (turned[turn].width <= usable && turned[turn].height <= usable)
         placed[turn] = place_lowest(occupied, turned[turn], usable, bound);
     });
@@ -380,10 +433,10 @@ struct ScaledPack {
 //! either alone leaves one of fandisk, bunny00, elephant below 70% coverage.
 Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                       const std::vector<int>& order, const std::vector<double>& box_angle,
-                      double scale, int usable, double dilation) {
+                      double scale, int usable, double dilation, double tolerance) {
   Packed p;
   for (int turns : {8, 16}) {
-    p = try_pack(boundary, order, box_angle, turns, scale, usable, dilation);
+    p = try_pack(boundary, order, box_angle, turns, scale, usable, dilation, tolerance);
     if (p.fits) break;
   }
   return p;
@@ -394,19 +447,19 @@ Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& bound
 ScaledPack largest_fitting_scale(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                                  const std::vector<int>& order,
                                  const std::vector<double>& box_angle, double lo, double hi,
-                                 int steps, int usable, double dilation) {
+                                 int steps, int usable, double dilation, double tolerance) {
   ScaledPack best;
-  best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation);
+  best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation, tolerance);
   for (int i = 0; !best.packed.fits && i < 60; ++i) {
     hi = lo;
     lo *= 0.85;
-    best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation);
+    best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation, tolerance);
   }
   if (!best.packed.fits) return {};
   best.scale = lo;
   for (int i = 0; i < steps; ++i) {
     const double mid = 0.5 * (lo + hi);
-    Packed p = try_pack_turns(boundary, order, box_angle, mid, usable, dilation);
+    Packed p = try_pack_turns(boundary, order, box_angle, mid, usable, dilation, tolerance);
     if (p.fits) {
       lo = mid;
       best = {mid, std::move(p)};
@@ -429,23 +482,27 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   if (usable < 4)
     throw InputError("unwrap: resolution " + std::to_string(resolution) + " leaves no room with " +
                      "padding " + std::to_string(padding_texels) + "; raise the resolution");
+  double total_area = 0.0;
+  for (const FlatChart& chart : charts) total_area += chart.area;
+  const double full = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
+  // Boundaries simplified to within a tenth of a texel at full coverage (the scales tried are
+  // below), the footprints widened by as much.
+  const double tolerance = 0.1 / full;
   std::vector<double> box_angle(charts.size());
   std::vector<std::vector<std::array<Vec2, 2>>> boundary(charts.size());
-  double total_area = 0.0;
-  for (std::size_t c = 0; c < charts.size(); ++c) {
-    boundary[c] = boundary_segments(charts[c]);
+  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
+    boundary[c] = simplify_boundary(boundary_segments(charts[c]), tolerance);
     std::vector<Vec2> points;  // the chart's hull is its boundary's
     for (const auto& e : boundary[c]) points.push_back(e[0]);
     box_angle[c] = min_area_box_angle(convex_hull(points));
-    total_area += charts[c].area;
-  }
+  });
   std::vector<int> order(charts.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
-  const double full = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
-  ScaledPack best = largest_fitting_scale(boundary, order, box_angle, full * 0.8,
-                                          full * std::sqrt(0.85), kBisections, usable, dilation);
+  ScaledPack best =
+      largest_fitting_scale(boundary, order, box_angle, full * 0.8, full * std::sqrt(0.85),
+                            kBisections, usable, dilation, tolerance);
   if (best.scale == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
