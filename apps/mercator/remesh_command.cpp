@@ -200,7 +200,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
                     {"faces", r.level_triangles[0].size() / 3},
                     {"vertices", r.level_vertices[0]}};
   report["faces_per_level"] = per_level;
-  report["weights"] = r.base == RemeshBase::atlas ? "barycentric" : weights_name(a);
+  report["weights"] = weights_name(a);
   report["space"] = a.space;
   report["param"] = r.base == RemeshBase::atlas ? "atlas" : a.param;
   report["iterations"] = r.iterations;
