@@ -2,8 +2,9 @@
 // src/unwrap/detail/unwrap_detail.hpp) on hand-made charts: every chart lands as a rotated and
 // uniformly scaled copy of itself (a similarity, never mirrored), at one texel density, inside
 // the square with the padding, apart from every other chart by the padding (exact distances
-// between triangles, computed here), coverage is the uv area, equal squares pack at least as
-// densely as a grid of their padded boxes, and runs are identical.
+// between triangles, computed here; also for finely jagged boundaries, which the packer
+// simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
+// their padded boxes, and runs are identical.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -147,6 +148,37 @@ TEST(PackCharts, ConcaveAndThinChartsKeepThePadding) {
   ASSERT_EQ(r.rotation.size(), charts.size());
   expect_valid_packing(charts, 256, 3.0, r, uv);
   EXPECT_GT(r.coverage, 0.2);
+}
+
+//! A fan of n triangles around the origin whose rim alternates between radius 1 and 1 - wobble
+//! (a finely jagged boundary that the packer simplifies to chords).
+FlatChart gear(int n, double wobble, double size, int& next_face) {
+  FlatChart chart;
+  auto rim = [&](int k) {
+    const double r = size * (k % 2 == 0 ? 1.0 : 1.0 - wobble), t = 2 * kPi * k / n;
+    return Vec2(r * std::cos(t), r * std::sin(t));
+  };
+  for (int k = 0; k < n; ++k) {
+    chart.uv.push_back({Vec2::Zero(), rim(k), rim((k + 1) % n)});
+    chart.faces.push_back(next_face++);
+    chart.area += signed_area(chart.uv.back());
+  }
+  chart.ok = true;
+  return chart;
+}
+
+TEST(PackCharts, FinelyJaggedChartsKeepThePadding) {
+  // Rims of 600 segments about a tenth of a texel long with wobbles below and above the
+  // simplification tolerance, padding 1 and 4 texels.
+  for (double padding : {1.0, 4.0}) {
+    SCOPED_TRACE(padding);
+    std::vector<FlatChart> charts;
+    int faces = 0;
+    for (int i = 0; i < 6; ++i) charts.push_back(gear(600, 0.002 * (i + 1), 1.0 + 0.2 * i, faces));
+    std::vector<std::array<Vec2, 3>> uv(faces);
+    const PackResult r = pack_charts(charts, 128, padding, uv);
+    expect_valid_packing(charts, 128, padding, r, uv);
+  }
 }
 
 TEST(PackCharts, RunsAreIdentical) {
