@@ -92,6 +92,27 @@ TEST(CliRemesh, QuadGridOfTheGivenDimension) {
   fs::remove_all(dir);
 }
 
+// --faces without --atlas-base-faces: the base gets about faces / 64 faces (J = 3), and the
+// report says so under "chosen".
+TEST(CliRemesh, FacesChoosesTheAtlasBaseSize) {
+  const fs::path dir = scratch_dir("remesh-atlas-auto");
+  const fs::path out = dir / "r.off", report = dir / "r.json";
+  const CliRun r = run_cli({"remesh", mesh_path("elephant.off").string(), "-o", out.string(),
+                            "--faces", "25000", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["chosen"]["atlas_base_faces"], 25000 / 64);
+  EXPECT_EQ(j["levels"], 3);
+  const std::size_t base_faces = j["base"]["faces"].get<std::size_t>();
+  EXPECT_LE(base_faces, 25000u / 64);
+  EXPECT_EQ(read_mesh(out).mesh.number_of_faces(), 64u * base_faces);
+  const CliRun bad = run_cli({"remesh", mesh_path("elephant.off").string(), "-o",
+                              (dir / "bad.off").string(), "--atlas-base-faces", "0"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "bad.off"));
+  fs::remove_all(dir);
+}
+
 TEST(CliRemesh, ClosedGenusThreeMeshThroughTheAtlas) {
   const fs::path dir = scratch_dir("remesh-closed");
   const fs::path out = dir / "r.ply", report = dir / "r.json";
