@@ -8,11 +8,16 @@
 // Scattered data: Franke at 400 / 1000 / 1e5 seeded random points (--param xy), fit_surface's l2
 // (mu = 0 and automatic), Chebyshev and IRLS fits next to scipy's FITPACK (bench/fit_peers.py:
 // LSQBivariateSpline on the same knots, SmoothBivariateSpline) on the same points.
+// Meshes: lion-head and nefertiti with the CLI's default parameters (shape-preserving, equalized),
+// l2 auto / linf / irls next to FITPACK per coordinate on the same (u, v).
 // Usage: bench_fit [out-dir=bench-out] [repetitions=21] [peers=bench/fit_peers.py]
+//                  [meshes=../shared/data/meshes]
 #include "bench_util.hpp"
 
 #include "spline/detail/cad_export_readback.hpp"
 
+#include <mercator/io/mesh_io.hpp>
+#include <mercator/param/linear.hpp>
 #include <mercator/spline/bspline.hpp>
 #include <mercator/spline/cad_export.hpp>
 #include <mercator/spline/fit.hpp>
@@ -26,6 +31,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -217,36 +223,49 @@ void scattered_rows(const fs::path& out, const std::string& peers, int repetitio
   struct Case {
     int points, size;
   };
-  for (const Case c : {Case{400, 6}, Case{400, 10}, Case{1000, 10}, Case{100000, 30}}) {
+  for (const Case c :
+       {Case{400, 6}, Case{400, 10}, Case{1000, 10}, Case{10000, 30}, Case{100000, 30}}) {
     const auto points = franke_scattered(c.points, 4);
     std::vector<Vec2> uv;
     for (const Vec3& p : points) uv.emplace_back(p.x(), p.y());
-    const int runs = c.points > 10000 ? std::max(1, repetitions / 7) : std::max(1, repetitions / 4);
+    const int runs =
+        c.points >= 10000 ? std::max(1, repetitions / 7) : std::max(1, repetitions / 4);
     struct Method {
       const char* name;
       FitNorm norm;
       std::optional<double> mu;
+      int simplex_max_unknowns = FitOptions{}.chebyshev_simplex_max_unknowns;
     };
     double auto_rms = 0.0;
-    for (const Method method : {Method{"mercator l2, mu = 0", FitNorm::l2, 0.0},
-                                Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
-                                Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
-                                Method{"mercator irls:4", FitNorm::irls, {}}}) {
-      if (method.norm != FitNorm::l2 && c.points > 10000) continue;  // LP rows: bench them small
+    for (const Method method :
+         {Method{"mercator l2, mu = 0", FitNorm::l2, 0.0},
+          Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
+          Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
+          Method{"mercator linf, Clp simplex (exact optimum)", FitNorm::linf, {}, 1 << 30},
+          Method{"mercator irls:4", FitNorm::irls, {}}}) {
+      // the exact simplex is the default up to 144 control points; above, a reference at 1e4
+      const bool reference =
+          method.simplex_max_unknowns > FitOptions{}.chebyshev_simplex_max_unknowns;
+      if (reference && (c.size * c.size <= 144 || c.points > 10000)) continue;
       FitOptions options;
       options.size_u = options.size_v = c.size;
       options.norm = method.norm;
       options.smoothing = method.mu;
-      const auto r = bench::run_values_in_child(3, [&] {
+      options.chebyshev_simplex_max_unknowns = method.simplex_max_unknowns;
+      const int method_runs = reference ? 1 : runs;
+      const auto r = bench::run_values_in_child(4, [&] {
         FitResult fit;
-        const double t = median_seconds(runs, [&] { fit = fit_surface(points, uv, options); });
+        const std::clock_t cpu = std::clock();
+        const double t =
+            median_seconds(method_runs, [&] { fit = fit_surface(points, uv, options); });
+        const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC / method_runs;
         const Errors e = height_errors(fit.surface, points);
-        return std::vector<double>{t, e.max, e.rms};
+        return std::vector<double>{t, e.max, e.rms, cpu_s};
       });
       if (method.norm == FitNorm::l2 && !method.mu) auto_rms = r.values[2];
-      std::printf("| %d | %d x %d | %s | %d | %.1f | %.1f | %.4g | %.4g |\n", c.points, c.size,
-                  c.size, method.name, c.size * c.size, 1e3 * r.values[0], r.peak_rss_mb,
-                  r.values[1], r.values[2]);
+      std::printf("| %d | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.10g | %.4g |\n", c.points,
+                  c.size, c.size, method.name, c.size * c.size, 1e3 * r.values[0],
+                  1e3 * r.values[3], r.peak_rss_mb, r.values[1], r.values[2]);
     }
     std::fflush(stdout);
     const fs::path file = out / ("franke_" + std::to_string(c.points) + ".txt");
@@ -264,6 +283,71 @@ void scattered_rows(const fs::path& out, const std::string& peers, int repetitio
   }
 }
 
+//! lion-head and nefertiti through the CLI's default parameters (shape-preserving, equalized):
+//! fit_surface next to scipy's FITPACK per coordinate on the same (u, v) (bench/fit_peers.py
+//! with x y z u v), errors |F(u_i, v_i) - P_i| at the vertices.
+void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& peers,
+               int repetitions) {
+  std::printf(
+      "\n| mesh | grid | method | control points | median time (ms) | peak RSS (MB) | "
+      "max error | RMS error |\n|---|---|---|---|---|---|---|---|\n");
+  struct Case {
+    const char* mesh;
+    int size;
+  };
+  for (const Case c : {Case{"lion-head.off", 8}, Case{"lion-head.off", 30},
+                       Case{"nefertiti.off", 8}, Case{"nefertiti.off", 12}}) {
+    const ReadMeshResult read = read_mesh(meshes / c.mesh);
+    const std::vector<Vec2> uv = equalize_parameters(parameterize_linear(read.mesh, {}).uv);
+    std::vector<Vec3> points;
+    for (Vertex v : read.mesh.vertices()) {
+      const Point3& q = read.mesh.point(v);
+      points.emplace_back(q.x(), q.y(), q.z());
+    }
+    const int runs = std::max(1, repetitions / 4);
+    struct Method {
+      const char* name;
+      FitNorm norm;
+      std::optional<double> mu;
+    };
+    double auto_rms = 0.0;
+    for (const Method method : {Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
+                                Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
+                                Method{"mercator irls:4", FitNorm::irls, {}}}) {
+      FitOptions options;
+      options.size_u = options.size_v = c.size;
+      options.norm = method.norm;
+      options.smoothing = method.mu;
+      const auto r = bench::run_values_in_child(4, [&] {
+        FitResult fit;
+        const std::clock_t cpu = std::clock();
+        const double t = median_seconds(runs, [&] { fit = fit_surface(points, uv, options); });
+        const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC / runs;
+        return std::vector<double>{t, fit.errors.max, fit.errors.rms, cpu_s};
+      });
+      if (method.norm == FitNorm::l2) auto_rms = r.values[2];
+      std::printf("| %s | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.4g | %.4g |\n", c.mesh,
+                  c.size, c.size, method.name, c.size * c.size, 1e3 * r.values[0],
+                  1e3 * r.values[3], r.peak_rss_mb, r.values[1], r.values[2]);
+    }
+    std::fflush(stdout);
+    const fs::path file = out / (std::string(c.mesh) + ".xyzuv");
+    {
+      std::ofstream text(file);
+      text.precision(17);
+      for (std::size_t i = 0; i < points.size(); ++i)
+        text << points[i].x() << ' ' << points[i].y() << ' ' << points[i].z() << ' ' << uv[i].x()
+             << ' ' << uv[i].y() << '\n';
+    }
+    const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
+                                std::to_string(c.size) + " " + std::to_string(auto_rms) + " " +
+                                std::to_string(runs) + " " + c.mesh;
+    if (std::system(command.c_str()) != 0)
+      std::printf("| %s | %d x %d | scipy peers failed (%s) | | | | | |\n", c.mesh, c.size, c.size,
+                  command.c_str());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -275,5 +359,6 @@ int main(int argc, char** argv) {
   indirect_rows(repetitions);
   export_rows(out, repetitions);
   scattered_rows(out, peers, repetitions);
+  mesh_rows(out, argc > 4 ? argv[4] : "../shared/data/meshes", peers, repetitions);
   return 0;
 }

@@ -4,7 +4,11 @@ bicubic grid over the data's bounding box (the same spline space as mercator's f
 SmoothBivariateSpline asked for the residual sum N * rms^2 of mercator's automatic fit (it picks
 its own knots). Errors |s(x_i, y_i) - z_i| at the data points; time is the median of `runs`;
 peak memory is this interpreter's (numpy and scipy loaded).
-Usage: fit_peers.py POINTS.txt SIZE TARGET_RMS [runs=5]  (POINTS: one `x y z` per line)"""
+With `x y z u v` lines (a parameterized mesh, MESH names it in the rows) each coordinate is
+fitted over (u, v) and the error is the distance |S(u_i, v_i) - P_i|; SmoothBivariateSpline gets
+s = N rms^2 / 3 per coordinate.
+Usage: fit_peers.py POINTS.txt SIZE TARGET_RMS [runs=5] [MESH]
+       (POINTS: one `x y z` or `x y z u v` per line)"""
 import resource
 import statistics
 import sys
@@ -29,10 +33,39 @@ def timed(runs, make):
     return statistics.median(times), result
 
 
+def mesh_rows(data, size, target_rms, runs, name):
+    x, y, z, u, v = data
+    n = len(u)
+    box = [u.min(), u.max(), v.min(), v.max()]
+    inner = np.arange(1, size - 3) / (size - 3)
+    tu = box[0] + (box[1] - box[0]) * inner
+    tv = box[2] + (box[3] - box[2]) * inner
+    label = f"| {name} | {size} x {size}"
+    for title, make in (
+            ("scipy LSQBivariateSpline (same knots), per coordinate",
+             lambda c: LSQBivariateSpline(u, v, c, tu, tv, bbox=box, kx=3, ky=3)),
+            ("scipy SmoothBivariateSpline (s = N rms^2 / 3), per coordinate",
+             lambda c: SmoothBivariateSpline(u, v, c, bbox=box, kx=3, ky=3,
+                                             s=n * target_rms ** 2 / 3))):
+        t, splines = timed(runs, lambda: [make(c) for c in (x, y, z)])
+        d = np.sqrt(sum((s.ev(u, v) - c) ** 2 for s, c in zip(splines, (x, y, z))))
+        coefficients = len(splines[0].get_coeffs())
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(f"{label} | {title} | {coefficients} | {1e3 * t:.1f} | {peak:.0f} |"
+              f" {d.max():.4g} | {np.sqrt(np.mean(d * d)):.4g} |")
+
+
 def main():
     path, size, target_rms = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
     runs = int(sys.argv[4]) if len(sys.argv) > 4 else 5
-    x, y, z = np.loadtxt(path, unpack=True)
+    data = np.loadtxt(path, unpack=True)
+    if len(data) == 5:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mesh_rows(data, size, target_rms, runs, sys.argv[5] if len(sys.argv) > 5 else path)
+        sys.stdout.flush()
+        return
+    x, y, z = data
     n = len(x)
     box = [x.min(), x.max(), y.min(), y.max()]
     inner = np.arange(1, size - 3) / (size - 3)
