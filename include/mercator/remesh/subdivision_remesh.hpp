@@ -33,10 +33,11 @@ struct SubdivisionRemeshOptions {
   //! > 0: choose J (overriding levels) so that |T0| 4^J is nearest to this (on a log scale).
   long long target_faces = 0;
   RemeshBase base = RemeshBase::automatic;
-  //! Discs: weights of (3.1) for the interior vertices (the atlas path splits each base
-  //! triangle uniformly in barycentric coordinates and ignores this). Area weights (3.2) even
-  //! out the triangle sizes where phi compresses the surface: lion-head at 98k faces has a
-  //! Hausdorff distance of 0.5% of the diagonal with them, 3.3% with uniform weights.
+  //! Weights of (3.1) for the interior vertices: of the disc, or on the atlas path of each base
+  //! triangle in its patch map's coordinates (uniform there: the uniform barycentric split).
+  //! Area weights (3.2) even out the triangle sizes where phi compresses the surface: lion-head
+  //! at 98k faces has a Hausdorff distance of 0.5% of the diagonal with them, 3.3% with uniform
+  //! weights; camel through the atlas 0.81% and 1.2% (input to remesh).
   RemeshWeights weights = RemeshWeights::area;
   RemeshSpace space = RemeshSpace::spatial;    //!< discs: where spacing and areas are measured
   RemeshParamOptions param{};                  //!< discs: phi
@@ -71,7 +72,8 @@ struct SubdivisionRemesh {
   RemeshBase base = RemeshBase::automatic;  //!< the base actually used
   int atlas_base_target = 0;                //!< atlas: the base size asked of the simplification
   int levels = 0;                           //!< J actually used
-  //! Solves of (3.1) plus Gauss-Seidel sweeps (area weights, finer levels); 0 for the atlas.
+  //! Solves of (3.1) plus Gauss-Seidel sweeps (area weights, finer levels; the atlas path: summed
+  //! over its base triangles); 0 for uniform weights through the atlas.
   int iterations = 0;
   bool converged = true;  //!< area weights reached the tolerance
   double seconds_param = 0.0, seconds_base = 0.0, seconds_refine = 0.0, seconds_solve = 0.0,
