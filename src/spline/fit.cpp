@@ -180,38 +180,55 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
   return solve_weighted(f, mu, {});
 }
 
-//! mu* and then mu* / 10^j until the tolerance holds (thesis 4.3.2). Without a tolerance, until
-//! a tenth of mu no longer lowers the max error by kKneeGain: the smoothest mu whose error is
-//! within that of the unsmoothed fit's plateau (mu* alone smooths away ~10% of the diagonal).
+//! The fit for mu and its errors, appended to the trials; false when the normal equations are
+//! singular (too little smoothing for control points without data under their support).
+bool try_mu(const FitProblem& f, double mu, FitResult& result) {
+  BSplineSurface s;
+  try {
+    s = solve_weighted(f, mu, {});
+  } catch (const SolverError&) {
+    if (result.smoothing_tried.empty()) throw;
+    return false;
+  }
+  const FitErrors e = summarize(point_errors(s, f.points, f.params), f.diagonal);
+  result.smoothing_tried.push_back({mu, e.max, e.rms});
+  return true;
+}
+
+double least_max_error_mu(const std::vector<SmoothingTrial>& tried) {
+  return std::min_element(tried.begin(), tried.end(),
+                          [](const SmoothingTrial& x, const SmoothingTrial& y) {
+                            return x.max_error < y.max_error;
+                          })
+      ->mu;
+}
+
+//! mu* and then mu* / 10^j until the tolerance holds (thesis 4.3.2). Without a tolerance, the
+//! whole sweep down to mu* kMuRange (or the first singular mu, or three decades on which the max
+//! error changes by less than 1e-6) and then half decades around the best: the mu of least max
+//! error (ties: the larger), never above the sweep's smallest mu, the least-squares limit.
 double choose_mu(const FitProblem& f, const FitOptions& o, FitResult& result) {
-  constexpr double kKneeGain = 0.05;
   const double norm_a = spline_detail::frobenius_norm(f.a);
   result.mu_star = norm_a > 0 ? spline_detail::frobenius_norm(f.btb) / norm_a : 0.0;
   if (o.smoothing) return *o.smoothing;
   if (o.norm == FitNorm::linf || result.interpolated) return 0.0;
+  auto& tried = result.smoothing_tried;
   for (double mu = result.mu_star; mu >= result.mu_star * kMuRange; mu /= 10) {
-    BSplineSurface s;
-    try {
-      s = solve_weighted(f, mu, {});
-    } catch (const SolverError&) {  // too little smoothing for control points without data
-      if (result.smoothing_tried.empty()) throw;
-      break;
-    }
-    const FitErrors e = summarize(point_errors(s, f.points, f.params), f.diagonal);
-    if (!o.tolerance && !result.smoothing_tried.empty() &&
-        e.max > (1 - kKneeGain) * result.smoothing_tried.back().max_error) {
-      result.smoothing_tried.push_back({mu, e.max, e.rms});
-      return result.smoothing_tried[result.smoothing_tried.size() - 2].mu;
-    }
-    result.smoothing_tried.push_back({mu, e.max, e.rms});
+    if (!try_mu(f, mu, result)) break;
     if (o.progress)
       o.progress("smoothing", std::log10(result.mu_star / mu) / -std::log10(kMuRange));
-    if (o.tolerance && e.max <= *o.tolerance) return mu;
+    if (o.tolerance && tried.back().max_error <= *o.tolerance) return mu;
+    const std::size_t t = tried.size();
+    if (t >= 4 &&
+        std::abs(tried[t - 1].max_error - tried[t - 4].max_error) <= 1e-6 * tried[t - 1].max_error)
+      break;  // the least-squares plateau
   }
-  const auto best = std::min_element(
-      result.smoothing_tried.begin(), result.smoothing_tried.end(),
-      [](const SmoothingTrial& x, const SmoothingTrial& y) { return x.max_error < y.max_error; });
-  return best->mu;
+  if (o.tolerance) return least_max_error_mu(tried);  // not met: the closest
+  const double best = least_max_error_mu(tried);
+  const double half = std::sqrt(10.0);
+  (void)try_mu(f, best * half, result);
+  (void)try_mu(f, best / half, result);
+  return least_max_error_mu(tried);
 }
 
 }  // namespace

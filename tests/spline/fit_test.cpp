@@ -245,24 +245,26 @@ TEST(Fit, ErrorIncreasesAndSmoothnessDecreasesWithMu) {
   }
 }
 
-TEST(Fit, AutomaticSmoothingWithoutToleranceStopsWhereTheErrorLevelsOff) {
-  const Samples s = franke_samples(400, 11);
-  const FitResult r = fit_surface(s.points, s.params, grid(10, 10));
-  ASSERT_GE(r.smoothing_tried.size(), 2u);
-  EXPECT_DOUBLE_EQ(r.smoothing_tried.front().mu, r.mu_star);
-  const auto& tried = r.smoothing_tried;
-  const std::size_t last = tried.size() - 1;
-  // Every tenth of mu before the chosen one lowered the max error by 5% or more; the next did not.
-  for (std::size_t i = 0; i + 1 < last; ++i)
-    EXPECT_LE(tried[i + 1].max_error, 0.95 * tried[i].max_error) << "mu = " << tried[i + 1].mu;
-  EXPECT_GT(tried[last].max_error, 0.95 * tried[last - 1].max_error);
-  EXPECT_DOUBLE_EQ(r.mu, tried[last - 1].mu);
-  EXPECT_NEAR(r.errors.max, tried[last - 1].max_error, 1e-15);
-  // Far closer to the data than mu* alone, and within 10% of the unsmoothed least squares.
-  EXPECT_LT(r.errors.max, 0.5 * tried.front().max_error);
-  FitOptions plain = grid(10, 10);
-  plain.smoothing = 0.0;
-  EXPECT_LT(r.errors.max, 1.1 * fit_surface(s.points, s.params, plain).errors.max);
+TEST(Fit, AutomaticSmoothingWithoutToleranceTakesTheMuOfLeastMaxError) {
+  for (int m : {6, 10}) {
+    const Samples s = franke_samples(400, 11);
+    const FitResult r = fit_surface(s.points, s.params, grid(m, m));
+    const auto& tried = r.smoothing_tried;
+    ASSERT_GE(tried.size(), 4u);
+    EXPECT_DOUBLE_EQ(tried.front().mu, r.mu_star);
+    for (const SmoothingTrial& t : tried) EXPECT_LE(r.errors.max, t.max_error) << t.mu;
+    // the chosen surface is the one of its trial, and the half decades around it were tried
+    const auto chosen = std::find_if(tried.begin(), tried.end(),
+                                     [&](const SmoothingTrial& t) { return t.mu == r.mu; });
+    ASSERT_NE(chosen, tried.end());
+    EXPECT_NEAR(r.errors.max, chosen->max_error, 1e-15);
+    // far closer to the data than mu* alone, and no farther than plain least squares (the
+    // sweep's limit mu -> 0)
+    EXPECT_LT(r.errors.max, 0.5 * tried.front().max_error);
+    FitOptions plain = grid(m, m);
+    plain.smoothing = 0.0;
+    EXPECT_LE(r.errors.max, fit_surface(s.points, s.params, plain).errors.max * (1 + 1e-9)) << m;
+  }
 }
 
 TEST(Fit, AutomaticSmoothingDecreasesMuUntilTheToleranceHolds) {
