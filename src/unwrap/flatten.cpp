@@ -14,6 +14,7 @@
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace mercator::unwrap_detail {
 namespace {
@@ -114,6 +115,22 @@ double area_distortion_p99(const FaceGraph& g, const std::vector<int>& faces,
     if (acc >= 0.99 * area_total) return r;
   }
   return ratio_area.empty() ? 1.0 : ratio_area.back().first;
+}
+
+//! A chart all of whose boundary is border, crease or user seam needs only this share of
+//! min_hull_fill: splitting it for its shape would put a seam where a smooth surface is
+//! (fandisk's fillet bands fill 0.62-0.65 of their hulls).
+constexpr double kCreaseBoundedFill = 0.75;
+
+//! True when every boundary edge of the chart is blocked (a whole region between creases).
+bool bounded_by_blocked_edges(const FaceGraph& g, const std::vector<int>& faces) {
+  const std::unordered_set<int> in(faces.begin(), faces.end());
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && !in.count(o) && !g.blocked[3 * f + k]) return false;
+    }
+  return true;
 }
 
 double hull_area(const std::vector<Vec2>& uv) {
@@ -238,7 +255,10 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
     chart.failure = "distortion";
     return chart;
   }
-  if (chart.faces.size() > 1 && uv_area < options.min_hull_fill * hull_area(uv)) {
+  const double fill = bounded_by_blocked_edges(g, chart.faces)
+                          ? kCreaseBoundedFill * options.min_hull_fill
+                          : options.min_hull_fill;
+  if (chart.faces.size() > 1 && uv_area < fill * hull_area(uv)) {
     chart.failure = "shape";  // a banana or a star packs badly: two halves pack better
     return chart;
   }
