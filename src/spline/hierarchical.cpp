@@ -189,7 +189,7 @@ HierarchicalFit fit_hierarchical(std::span<const Vec3> points, std::span<const V
   check_options(options);
   HierarchicalFit result;
   FitOptions base = options.base;
-  base.tolerance.reset();  // the tolerance flags overlays; level 0 takes the knee rule's mu
+  base.tolerance.reset();  // the tolerance flags overlays; level 0 takes the automatic mu
   result.base = fit_surface(points, parameters, base);
   std::erase_if(result.base.warnings,
                 [](const std::string& w) { return w.rfind("the tolerance", 0) == 0; });

@@ -51,8 +51,9 @@ struct FitOptions {
   int size_v = 10;  //!< N: control points in v (>= 4)
   SmoothnessFunctional functional{};  //!< thin plate (4.8)
   //! The smoothing weight mu of (4.5); empty: automatic, mu* = ||B^T B||_F / ||A||_F (Floater),
-  //! then divided by 10 until `tolerance` holds (thesis 4.3.2); without a tolerance, until a
-  //! tenth of mu lowers the max error by less than 5% (the largest mu on the error plateau).
+  //! then divided by 10 until `tolerance` holds (thesis 4.3.2); without a tolerance, down to the
+  //! least-squares plateau (or the first singular mu) and half decades around the best: the mu
+  //! of least max error.
   //! linf: automatic means 0 (the Chebyshev LP); a given mu > 0 minimizes mu J(F) + E_inf(F),
   //! the smooth Chebyshev QP of 4.3.5.
   std::optional<double> smoothing{};
