@@ -603,7 +603,10 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
   retry.topology = CloudTopology::sphere;
   try {
     PointTriangulation second = triangulate_once(input, retry);
-    if (second.folded_edges >= first.folded_edges) return first;
+    if (second.folded_edges >= first.folded_edges) {
+      first.seconds.total += second.seconds.total;  // the retry's time counts
+      return first;
+    }
     second.warnings.insert(second.warnings.begin(),
                            "with k = " + std::to_string(first.k) + " nearest neighbours " +
                                std::to_string(first.folded_edges) +
