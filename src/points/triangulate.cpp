@@ -588,15 +588,17 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
 
 }  // namespace
 
-// Automatic neighbourhoods: a closed cloud whose triangulation still folds is triangulated again
-// with k + 2 nearest neighbours, and the one with fewer folded edges is kept (fandisk: k = 10
-// leaves 2 folds and a seam of edges 3-5% of the diagonal long, 1.3% off its mesh; k = 12 no
-// fold, 0.05%).
+// Automatic neighbourhoods: a closed cloud whose triangulation still folds at a few places (at
+// most 1% of the edges) is triangulated again with k + 2 nearest neighbours, and the one with
+// fewer folded edges is kept (fandisk: k = 10 leaves 2 folds and a seam of edges 3-5% of the
+// diagonal long, 1.3% off its mesh; k = 12 no fold, 0.05%). Many folds are noise (sphere_20k:
+// 3289 of 62 994 edges), which another k does not remove.
 PointTriangulation triangulate_points(std::span<const Vec3> input,
                                       const TriangulateOptions& options) {
   PointTriangulation first = triangulate_once(input, options);
   if (options.neighbourhoods.kind != NeighbourhoodKind::automatic ||
-      first.topology != CloudTopology::sphere || first.folded_edges == 0)
+      first.topology != CloudTopology::sphere || first.folded_edges == 0 ||
+      first.folded_edges > static_cast<int>(first.mesh.number_of_edges() / 100))  // noise
     return first;
   TriangulateOptions retry = options;
   retry.neighbourhoods = {NeighbourhoodKind::knn, first.k + 2, 0.0};
