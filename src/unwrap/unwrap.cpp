@@ -2,6 +2,7 @@
 // charts cut from the mesh along its edges, the chart idea of 1.4 without refining the mesh.
 #include <mercator/unwrap/unwrap.hpp>
 
+#include "numerics/blas_threads.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -69,6 +70,9 @@ struct FlattenStats {
 //! Flattens all charts in parallel, splitting every failed one in two and trying again.
 std::vector<FlatChart> flatten_all(const FaceGraph& g, std::vector<std::vector<int>> pending,
                                    const UnwrapOptions& options, FlattenStats& stats) {
+  // The charts' MIPS solves run side by side on TBB threads; OpenBLAS threads inside each of
+  // them would only oversubscribe the cores (restored on return).
+  const numerics_detail::SingleThreadedBlas single_threaded_blas;
   std::vector<FlatChart> done;
   const double total = g.num_faces;
   double finished_faces = 0;
