@@ -10,14 +10,18 @@
 // LSQBivariateSpline on the same knots, SmoothBivariateSpline) on the same points.
 // Meshes: lion-head and nefertiti with the CLI's default parameters (shape-preserving, equalized),
 // l2 auto / linf / irls next to FITPACK per coordinate on the same (u, v).
+// Then OpenCASCADE's interpolation of the meshes' quad remesh at equal control points against our
+// automatic fit, both by the distance of the vertices to the surface.
 // Usage: bench_fit [out-dir=bench-out] [repetitions=21] [peers=bench/fit_peers.py]
-//                  [meshes=../shared/data/meshes]
+//                  [meshes=../shared/data/meshes] [occt-only: that last table alone]
 #include "bench_util.hpp"
 
+#include "spline/detail/cad_export_occt.hpp"
 #include "spline/detail/cad_export_readback.hpp"
 
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/param/linear.hpp>
+#include <mercator/remesh/quad.hpp>
 #include <mercator/spline/bspline.hpp>
 #include <mercator/spline/cad_export.hpp>
 #include <mercator/spline/fit.hpp>
@@ -25,8 +29,10 @@
 #include <mercator/spline/surface_output.hpp>
 
 #include <GeomAPI_PointsToBSplineSurface.hxx>
+#include <GeomAPI_ProjectPointOnSurf.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <TColStd_Array2OfReal.hxx>
+#include <TColgp_Array2OfPnt.hxx>
 
 #include <cmath>
 #include <cstdio>
@@ -348,6 +354,69 @@ void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& p
   }
 }
 
+//! max and RMS distance of the points to the surface (OCCT's projection onto it).
+Errors surface_distances(const Handle(Geom_Surface) & s, const std::vector<Vec3>& points) {
+  Errors e;
+  double sum = 0.0;
+  GeomAPI_ProjectPointOnSurf projector;
+  for (const Vec3& p : points) {
+    projector.Init(gp_Pnt(p.x(), p.y(), p.z()), s);
+    const double d = projector.NbPoints() > 0 ? projector.LowerDistance() : INFINITY;
+    e.max = std::max(e.max, d);
+    sum += d * d;
+  }
+  e.rms = std::sqrt(sum / static_cast<double>(points.size()));
+  return e;
+}
+
+//! OpenCASCADE GeomAPI_PointsToBSplineSurface::Interpolate on the M x N vertices of the quad
+//! remesh (thesis 3.3, (M-3) x (N-3) quads: M x N poles, our control-point count) against our
+//! automatic fit, both measured as the distance of every mesh vertex to the surface.
+void occt_mesh_rows(const fs::path& meshes) {
+  std::printf(
+      "\n| mesh | grid | method | control points | time (ms) | max distance | RMS distance "
+      "|\n|---|---|---|---|---|---|---|\n");
+  for (const auto& [mesh, size] : {std::pair{"lion-head.off", 8}, std::pair{"lion-head.off", 30},
+                                   std::pair{"nefertiti.off", 8}, std::pair{"nefertiti.off", 12}}) {
+    const ReadMeshResult read = read_mesh(meshes / mesh);
+    std::vector<Vec3> points;
+    for (Vertex v : read.mesh.vertices()) {
+      const Point3& q = read.mesh.point(v);
+      points.emplace_back(q.x(), q.y(), q.z());
+    }
+    auto start = std::chrono::steady_clock::now();
+    FitOptions options;
+    options.size_u = options.size_v = size;
+    const FitResult fit =
+        fit_surface(points, equalize_parameters(parameterize_linear(read.mesh, {}).uv), options);
+    const double ours_s = bench::seconds_since(start);
+    const Errors ours = surface_distances(spline_detail::to_occt_surface(fit.surface), points);
+    std::printf("| %s | %d x %d | mercator l2, --smoothing auto | %d | %.1f | %.4g | %.4g |\n",
+                mesh, size, size, size * size, 1e3 * ours_s, ours.max, ours.rms);
+    start = std::chrono::steady_clock::now();
+    QuadRemeshOptions qo;
+    qo.base_u = qo.base_v = size - 3;  // C2 interpolation of p points has p + 2 poles
+    qo.levels = 0;
+    const QuadRemesh quad = remesh_quad(read.mesh, qo);
+    TColgp_Array2OfPnt grid(1, quad.m + 1, 1, quad.n + 1);
+    for (int r = 0; r <= quad.m; ++r)
+      for (int c = 0; c <= quad.n; ++c) {
+        const Vec3& p = quad.points[r * (quad.n + 1) + c];
+        grid.SetValue(r + 1, c + 1, gp_Pnt(p.x(), p.y(), p.z()));
+      }
+    GeomAPI_PointsToBSplineSurface api;
+    api.Interpolate(grid);
+    const double occt_s = bench::seconds_since(start);
+    const Handle(Geom_BSplineSurface) occt = api.Surface();
+    const Errors e = surface_distances(occt, points);
+    std::printf(
+        "| %s | %d x %d | OpenCASCADE PointsToBSplineSurface::Interpolate on the quad remesh | "
+        "%d | %.1f | %.4g | %.4g |\n",
+        mesh, size, size, occt->NbUPoles() * occt->NbVPoles(), 1e3 * occt_s, e.max, e.rms);
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -355,10 +424,16 @@ int main(int argc, char** argv) {
   const int repetitions = argc > 2 ? std::atoi(argv[2]) : 21;
   const std::string peers = argc > 3 ? argv[3] : "bench/fit_peers.py";
   fs::create_directories(out);
+  const fs::path meshes = argc > 4 ? argv[4] : "../shared/data/meshes";
+  if (argc > 5 && std::string(argv[5]) == "occt-only") {  // the last table alone
+    occt_mesh_rows(meshes);
+    return 0;
+  }
   std::printf("Machine: %s\n\n", bench::machine_description().c_str());
   indirect_rows(repetitions);
   export_rows(out, repetitions);
   scattered_rows(out, peers, repetitions);
-  mesh_rows(out, argc > 4 ? argv[4] : "../shared/data/meshes", peers, repetitions);
+  mesh_rows(out, meshes, peers, repetitions);
+  occt_mesh_rows(meshes);
   return 0;
 }
