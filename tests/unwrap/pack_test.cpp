@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "uv_distance.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -43,22 +45,7 @@ FlatChart chart_from_cells(const std::vector<std::array<int, 2>>& cells, double 
   return chart;
 }
 
-double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 d = b - a;
-  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
-  return (p - (a + t * d)).norm();
-}
-
-//! Distance between two triangles that do not overlap (their vertex-edge distances).
-double triangle_distance(const std::array<Vec2, 3>& s, const std::array<Vec2, 3>& t) {
-  double d = 1e300;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      d = std::min(d, segment_distance(s[i], t[j], t[(j + 1) % 3]));
-      d = std::min(d, segment_distance(t[i], s[j], s[(j + 1) % 3]));
-    }
-  return d;
-}
+using unwrap_test::triangle_distance;
 
 bool inside(const Vec2& p, const std::array<Vec2, 3>& t) {
   for (int k = 0; k < 3; ++k)

@@ -18,7 +18,9 @@
 #include <Eigen/SVD>
 
 #include <gtest/gtest.h>
+
 #include <test_data.hpp>
+#include "uv_distance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -103,22 +105,7 @@ Measured measure(const SurfaceMesh& m, const Unwrap& u) {
   return r;
 }
 
-double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 d = b - a;
-  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
-  return (p - (a + t * d)).norm();
-}
-
-//! Smallest distance between two disjoint triangles (vertex-edge distances).
-double triangle_distance(const std::array<Vec2, 3>& s, const std::array<Vec2, 3>& t) {
-  double d = 1e300;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      d = std::min(d, segment_distance(s[i], t[j], t[(j + 1) % 3]));
-      d = std::min(d, segment_distance(t[i], s[j], s[(j + 1) % 3]));
-    }
-  return d;
-}
+using unwrap_test::triangle_distance;
 
 //! Pairs of uv triangles that overlap (exact), of the same chart without a shared mesh vertex,
 //! and pairs of different charts closer than `gap`; candidates from a uniform grid.
