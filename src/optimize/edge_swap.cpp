@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <unordered_set>
 
 namespace mercator {
 
@@ -57,12 +56,6 @@ double vertex_term(SmoothnessFunctional f, double mean, double gauss, double are
   return mean;
 }
 
-std::uint64_t edge_key(int a, int b) {
-  const auto x = static_cast<std::uint64_t>(std::min(a, b));
-  const auto y = static_cast<std::uint64_t>(std::max(a, b));
-  return x << 32 | y;
-}
-
 //! A swap to be: edge e between (a, b, c) and (b, a, d) becomes (c, d) with the new triangles
 //! t1 = (c, d, b) and t2 = (d, c, a); what it changes and its swap value.
 struct SwapCandidate {
@@ -93,9 +86,15 @@ class SwapOptimizer {
   [[nodiscard]] bool worth_it(const SwapCandidate& s) const {
     return s.gain > kRelativeTolerance * s.scale && s.gain > 0.0;
   }
-  //! (c, d) is not an edge yet.
+  //! (c, d) is not an edge yet: d is not a neighbour of c. The triangles at c form one fan
+  //! (evaluate refuses pinched vertices), so a walk around c, from its corner c -> a of the
+  //! evaluated edge, meets every neighbour as the second or third corner of a triangle.
   [[nodiscard]] bool creates_new_edge(const SwapCandidate& s) const {
-    return !edges_.contains(edge_key(s.c, s.d));
+    bool found = false;
+    for_each_outgoing(prev_half(m_.edge_half[s.e]), [&](int slot) {
+      found = found || m_.tri[next_half(slot)] == s.d || m_.tri[prev_half(slot)] == s.d;
+    });
+    return !found;
   }
   void apply(const SwapCandidate& s);
   //! The edges whose swap values the swap of s changed (Fig. 2.18), each once.
@@ -124,7 +123,6 @@ class SwapOptimizer {
   std::vector<double> mean_, gauss_, area_;  // per vertex: |H̄|, K̄, S
   std::vector<int> valence_;
   std::vector<std::uint8_t> boundary_, pinched_;
-  std::unordered_set<std::uint64_t> edges_;
   std::vector<int> stamp_;  // per edge: last changed_edges call that listed it
   int stamp_now_ = 0;
 };
@@ -156,12 +154,10 @@ void SwapOptimizer::measure_all() {
   length_.assign(edges, 0.0);
   term_.assign(edges, 0.0);
   stamp_.assign(edges, -1);
-  edges_.reserve(2 * static_cast<std::size_t>(edges));
   for (int e = 0; e < edges; ++e) {
     const int h = m_.edge_half[e];
     if (h < 0) continue;
     const int a = m_.tri[h], b = m_.tri[next_half(h)], g = m_.opp[h];
-    edges_.insert(edge_key(a, b));
     ++valence_[a], ++valence_[b];
     length_[e] = (m_.point(b) - m_.point(a)).norm();
     if (g < 0) {
@@ -222,8 +218,9 @@ bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
   if (s.c == s.d || valence_[s.a] <= 3 || valence_[s.b] <= 3) return false;
   if (pinched_[s.a] || pinched_[s.b] || pinched_[s.c] || pinched_[s.d]) return false;
   const Vec3 pa = m_.point(s.a), pb = m_.point(s.b), pc = m_.point(s.c), pd = m_.point(s.d);
-  s.t1 = measure_triangle(pc, pd, pb);
-  s.t2 = measure_triangle(pd, pc, pa);
+  // F2 reads normals only: the angles and Voronoi areas (six atan2) are for F1 and F3.
+  s.t1 = per_vertex_ ? measure_triangle(pc, pd, pb) : measure_normal(pc, pd, pb);
+  s.t2 = per_vertex_ ? measure_triangle(pd, pc, pa) : measure_normal(pd, pc, pa);
   const double cd2 = (pd - pc).squaredNorm();
   const double longest1 = std::max({cd2, (pb - pd).squaredNorm(), (pc - pb).squaredNorm()});
   const double longest2 = std::max({cd2, (pa - pc).squaredNorm(), (pd - pa).squaredNorm()});
@@ -293,8 +290,6 @@ void SwapOptimizer::apply(const SwapCandidate& s) {
     area_[v[i]] += s.d_area[i];
   }
   --valence_[s.a], --valence_[s.b], ++valence_[s.c], ++valence_[s.d];
-  edges_.erase(edge_key(s.a, s.b));
-  edges_.insert(edge_key(s.c, s.d));
 }
 
 void SwapOptimizer::add_face_edges(int f, std::vector<int>& out) {

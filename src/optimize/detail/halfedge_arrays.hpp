@@ -95,6 +95,17 @@ struct TriangleMeasures {
   return m;
 }
 
+//! Only twice the area and the unit normal (what F2's swap values read): measure_triangle's
+//! values without its three angles and Voronoi areas.
+[[nodiscard]] inline TriangleMeasures measure_normal(const Vec3& p0, const Vec3& p1,
+                                                     const Vec3& p2) {
+  const Vec3 cross = (p1 - p0).cross(p2 - p0);
+  TriangleMeasures m;
+  m.twice_area = cross.norm();
+  if (m.twice_area > 0.0) m.normal = cross / m.twice_area;
+  return m;
+}
+
 //! The angle between two unit normals in [0, π]; 0 when one is zero (a degenerate triangle).
 [[nodiscard]] inline double dihedral_angle(const Vec3& n1, const Vec3& n2) {
   return std::atan2(n1.cross(n2).norm(), n1.dot(n2));
