@@ -150,6 +150,17 @@ PolygonSoup run_mercator(const std::vector<Vec3>& points) {
   return s;
 }
 
+// The same without the edge swaps of thesis 2.3 (--optimize none): what the F2 stage costs and
+// gains.
+PolygonSoup run_mercator_no_swaps(const std::vector<Vec3>& points) {
+  TriangulateOptions options;
+  options.optimize = std::nullopt;
+  const PointTriangulation r = triangulate_points(points, options);
+  PolygonSoup s = soup_of(r.mesh);
+  s.points.resize(points.size(), Point3(0, 0, 0));
+  return s;
+}
+
 PolygonSoup run_cgal_afsr(const std::vector<Vec3>& points) {
   PolygonSoup s;
   for (const Vec3& p : points) s.points.emplace_back(p.x(), p.y(), p.z());
@@ -343,6 +354,7 @@ int main(int argc, char** argv) {
     for (const auto& [name, method] :
          {std::pair<std::string, std::function<PolygonSoup(const std::vector<Vec3>&)>>{
               "mercator triangulate", run_mercator},
+          {"mercator triangulate --optimize none", run_mercator_no_swaps},
           {"CGAL advancing front", run_cgal_afsr}}) {
       std::vector<double> seconds, cpu, peaks, quality;
       for (int r = 0; r < repetitions; ++r) {
