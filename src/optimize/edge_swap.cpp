@@ -365,11 +365,33 @@ void initial_swap_values(const SwapOptimizer& opt, int edges, SwapHeap& heap) {
     if (gain[e] > 0.0) heap.set(e, gain[e]);
 }
 
+//! Renumbers the vertices of m in the order the triangles first use them (isolated vertices
+//! last). The swaps read per-vertex arrays at the corners of neighbouring triangles; with a
+//! cloud's vertex order (shuffled input) those reads miss the cache, in triangle order they are
+//! near each other. Edge ids and halfedge slots are kept, so the swaps (values, heap order,
+//! write-back) are the same.
+void renumber_vertices_by_triangles(HalfedgeArrays& m) {
+  const int n = m.num_vertices;
+  std::vector<int> new_of_old(n, -1);
+  int next = 0;
+  for (int& v : m.tri) {
+    if (new_of_old[v] < 0) new_of_old[v] = next++;
+    v = new_of_old[v];
+  }
+  for (int v = 0; v < n; ++v)
+    if (new_of_old[v] < 0) new_of_old[v] = next++;
+  std::vector<double> positions(m.positions.size());
+  for (int v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) positions[3 * new_of_old[v] + k] = m.positions[3 * v + k];
+  m.positions = std::move(positions);
+}
+
 }  // namespace
 
 EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   HalfedgeArrays m = halfedges_from_mesh(mesh);
+  renumber_vertices_by_triangles(m);
   EdgeSwapResult result;
   result.functional_before = smoothness_functional(curvatures_of(m), options.functional);
   SwapOptimizer opt(m, options.functional);
