@@ -260,6 +260,36 @@ std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc,
   return p;
 }
 
+// Per input vertex: 1 + beta kappa / mean kappa, kappa the largest turn of the vertex normal per
+// unit length over its edges. Multiplying a_u of (3.2) by it gives smaller triangles where the
+// surface bends (the interpolation error of a triangle grows with its area times the curvature).
+std::vector<double> curvature_density(const DiscParam& disc, double beta) {
+  const int n = disc.flat.num_vertices;
+  std::vector<Vec3> normal(n, Vec3::Zero());
+  const auto& tri = disc.flat.triangles;
+  for (std::size_t f = 0; f * 3 < tri.size(); ++f) {
+    const Vec3 nf = (disc.positions[tri[3 * f + 1]] - disc.positions[tri[3 * f]])
+                        .cross(disc.positions[tri[3 * f + 2]] - disc.positions[tri[3 * f]]);
+    for (int k = 0; k < 3; ++k) normal[tri[3 * f + k]] += nf;
+  }
+  for (Vec3& x : normal) x.normalize();
+  std::vector<double> kappa(n, 0.0);
+  double mean = 0.0;
+  for (int v = 0; v < n; ++v) {
+    for (int k = disc.flat.adjacency_offsets[v]; k < disc.flat.adjacency_offsets[v + 1]; ++k) {
+      const int w = disc.flat.adjacency[k];
+      const double len = (disc.positions[w] - disc.positions[v]).norm();
+      if (len > 0.0)
+        kappa[v] =
+            std::max(kappa[v],
+                     std::atan2(normal[v].cross(normal[w]).norm(), normal[v].dot(normal[w])) / len);
+    }
+    mean += kappa[v] / n;
+  }
+  for (double& k : kappa) k = 1.0 + beta * k / mean;
+  return kappa;
+}
+
 // The first nv vertices of S^J with the triangles of one level T^k (nested numbering).
 struct Level {
   int nv = 0;
@@ -272,20 +302,27 @@ std::vector<double> level_areas(PlanarMesh& s, const Level& l, const DiscParam& 
                                 SubdivisionRemesh& r) {
   const std::span<const Vec2> uv(s.uv.data(), l.nv);
   std::vector<Vec3> p(l.nv);
+  std::vector<double> density;  // curvature_adaptation: per vertex of the level
   if (o.space == RemeshSpace::planar) {
     for (int v = 0; v < l.nv; ++v) p[v] = Vec3(uv[v].x(), uv[v].y(), 0.0);
   } else {
     const auto t0 = Clock::now();
     std::vector<int>& hint = s.face_hint;
     hint.resize(s.uv.size(), -1);
+    if (!disc.density.empty()) density.resize(l.nv);
     for (int v = 0; v < l.nv; ++v) {
       const Location at = loc.locate(uv[v], hint[v]);
       hint[v] = at.face;
       p[v] = interpolate(at, disc.flat.triangles, disc.positions);
+      if (density.empty()) continue;
+      for (int k = 0; k < 3; ++k)
+        density[v] += at.bary[k] * disc.density[disc.flat.triangles[3 * at.face + k]];
     }
     r.seconds_lift += seconds_since(t0);
   }
-  return fan_areas(p, *l.triangles, s.t);
+  std::vector<double> a = fan_areas(p, *l.triangles, s.t);
+  for (std::size_t v = 0; v < density.size(); ++v) a[v] *= density[v];
+  return a;
 }
 
 // Area weights on a coarse level: exact solves of (3.1) alternated with the weights (3.2),
@@ -423,7 +460,12 @@ SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOp
   report(o, "parameterize", 0.0);
   BoundaryOptions bo;
   bo.map = o.boundary;
-  const DiscParam disc = parameterize_disc(mesh, o.param, bo);
+  DiscParam disc = parameterize_disc(mesh, o.param, bo);
+  if (o.curvature_adaptation < 0.0)
+    throw InputError("the curvature adaptation must be >= 0, got " +
+                     std::to_string(o.curvature_adaptation));
+  if (o.curvature_adaptation > 0.0 && o.weights == RemeshWeights::area)
+    disc.density = curvature_density(disc, o.curvature_adaptation);
   r.seconds_param = disc.seconds;
   r.warnings = disc.warnings;
   const auto t_base = Clock::now();

@@ -6,6 +6,7 @@
 #include <mercator/atlas/atlas.hpp>
 #include <mercator/error.hpp>
 #include <mercator/remesh/quality.hpp>
+#include <mercator/remesh/subdivision.hpp>
 #include <mercator/remesh/subdivision_remesh.hpp>
 
 #include "param/param_test_meshes.hpp"
@@ -279,6 +280,27 @@ TEST(RemeshSubdivision, AreaWeightsBringTheRemeshCloserToTheSurfaceThanUniformWe
   EXPECT_LT(area.hausdorff_remesh_to_input, 0.4 * uniform.hausdorff_remesh_to_input);
   EXPECT_LT(area.hausdorff_input_to_remesh, 0.02);  // 1.5% measured, uniform 6.1%
   EXPECT_LT(area.hausdorff_remesh_to_input, 0.02);  // 0.8% measured, uniform 3.9%
+}
+
+TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceBends) {
+  // With the area weights alone the triangles have nearly equal areas, and the farthest points
+  // both ways sit where lion-head loop1 bends most (one fold, inside, away from the boundary and
+  // the base vertices); scaling a_u by the curvature shrinks the triangles there and the
+  // Hausdorff distance drops both ways (24k faces: 0.84% / 1.31% -> 0.78% / 1.03% measured;
+  // 98k faces: 0.47% / 0.48% -> 0.18% / 0.18%).
+  SurfaceMesh input = load_mesh("lion-head.off");
+  (void)loop_subdivide(input, {1});
+  SubdivisionRemeshOptions o;
+  o.levels = 6;
+  const RemeshQuality plain = measure_remesh_quality(input, remesh_subdivision(input, o).mesh);
+  o.curvature_adaptation = 3.0;
+  const SubdivisionRemesh adapted = remesh_subdivision(input, o);
+  const RemeshQuality q = measure_remesh_quality(input, adapted.mesh);
+  EXPECT_LT(q.hausdorff_input_to_remesh, 0.9 * plain.hausdorff_input_to_remesh);
+  EXPECT_LT(q.hausdorff_remesh_to_input, plain.hausdorff_remesh_to_input);
+  EXPECT_EQ(adapted.mesh.number_of_faces(), 6u * 4096u);  // hexagon, J = 6
+  o.curvature_adaptation = -1.0;
+  EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
 }
 
 TEST(RemeshSubdivision, PlanarEqualsSpatialForAPlanarMeshMappedByProjection) {

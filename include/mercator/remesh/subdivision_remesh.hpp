@@ -39,7 +39,13 @@ struct SubdivisionRemeshOptions {
   //! at 98k faces has a Hausdorff distance of 0.5% of the diagonal with them, 3.3% with uniform
   //! weights; camel through the atlas 0.81% and 1.2% (input to remesh).
   RemeshWeights weights = RemeshWeights::area;
-  RemeshSpace space = RemeshSpace::spatial;    //!< discs: where spacing and areas are measured
+  RemeshSpace space = RemeshSpace::spatial;  //!< discs: where spacing and areas are measured
+  //! Discs, area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa
+  //! (kappa: the turn of the input's vertex normals per unit length), so that triangles shrink
+  //! where the surface bends. Lion-head loop1 at 98k faces: beta 0 (thesis 3.2) Hausdorff
+  //! 0.47% / 0.48% of the diagonal, beta 3 0.18% / 0.18% (the area weights then stop short of
+  //! the tolerance and warn).
+  double curvature_adaptation = 0.0;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
   int corners = 4;                             //!< delaunay base: the k sharpest boundary vertices

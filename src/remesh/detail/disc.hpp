@@ -21,6 +21,7 @@ struct DiscParam {
   std::vector<Vec2> uv;         //!< per input vertex
   std::vector<int> loop;        //!< boundary loop (counter-clockwise in uv)
   std::vector<int> corners;     //!< rectangle: positions in `loop` of the four corners
+  std::vector<double> density;  //!< per input vertex: area-weight factor (empty: 1)
   double seconds = 0.0;
   std::vector<std::string> warnings;
 };
