@@ -470,6 +470,91 @@ std::vector<std::array<int, 2>> pick_disjoint_pairs(const ChartAdjacency& adj,
   return pairs;
 }
 
+//! A pair is flattened only when the two flat charts, glued along their shared vertices by the
+//! rotation and translation that fits them best (2D Procrustes; both are at 3D-area scale), fill
+//! at least this share of the hull fill the union needs. The union's own flattening is close to
+//! the glued layout (both halves have E_M near 2), so a glued layout far below the bound predicts
+//! the "shape" failure without a MIPS solve. 0.94 x 0.8 = 0.75: on bunny00, elephant and
+//! lion-head loop1 no pair that merged had a glued fill below 0.77.
+constexpr double kGluedFillSlack = 0.94;
+//! flatten.cpp's share of min_hull_fill for a chart bounded only by blocked edges.
+constexpr double kCreaseBoundedFill = 0.75;
+
+//! Hull fill (uv area over convex hull area) of charts a and b glued rigidly along their shared
+//! vertices; sets crease_bounded when every boundary edge of the union is blocked. Returns 1
+//! (no evidence against the merge) when the charts share fewer than two vertices.
+double glued_hull_fill(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& a,
+                       const FlatChart& b, int ia, int ib, bool& crease_bounded) {
+  crease_bounded = true;
+  std::unordered_map<int, Vec2> uv_a;  // shared vertex -> uv in a
+  for (std::size_t i = 0; i < a.faces.size(); ++i) {
+    const int f = a.faces[i];
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && owner[o] == ia) continue;
+      if (o >= 0 && owner[o] != ib && !g.blocked[3 * f + k]) crease_bounded = false;
+      if (o < 0 || owner[o] != ib) continue;
+      uv_a.emplace(g.tri[3 * f + k], a.uv[i][k]);
+      uv_a.emplace(g.tri[3 * f + (k + 1) % 3], a.uv[i][(k + 1) % 3]);
+    }
+  }
+  std::vector<std::pair<Vec2, Vec2>> matches;  // (uv in b, uv in a)
+  std::unordered_set<int> matched;
+  for (std::size_t i = 0; i < b.faces.size(); ++i) {
+    const int f = b.faces[i];
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (o >= 0 && owner[o] != ib && owner[o] != ia && !g.blocked[3 * f + k])
+        crease_bounded = false;
+      const auto it = uv_a.find(g.tri[3 * f + k]);
+      if (it != uv_a.end() && matched.insert(it->first).second)
+        matches.emplace_back(b.uv[i][k], it->second);
+    }
+  }
+  if (matches.size() < 2) return 1.0;
+  Vec2 cb = Vec2::Zero(), ca = Vec2::Zero();
+  for (const auto& [pb, pa] : matches) {
+    cb += pb;
+    ca += pa;
+  }
+  cb /= static_cast<double>(matches.size());
+  ca /= static_cast<double>(matches.size());
+  double dot = 0.0, cross = 0.0;
+  for (const auto& [pb, pa] : matches) {
+    const Vec2 u = pb - cb, v = pa - ca;
+    dot += u.dot(v);
+    cross += u.x() * v.y() - u.y() * v.x();
+  }
+  const double angle = std::atan2(cross, dot), c = std::cos(angle), s = std::sin(angle);
+  std::vector<Vec2> points;
+  points.reserve(3 * (a.faces.size() + b.faces.size()));
+  for (const auto& tri : a.uv) points.insert(points.end(), tri.begin(), tri.end());
+  for (const auto& tri : b.uv)
+    for (const Vec2& p : tri) {
+      const Vec2 u = p - cb;
+      points.emplace_back(ca.x() + c * u.x() - s * u.y(), ca.y() + s * u.x() + c * u.y());
+    }
+  const std::vector<Vec2> hull = convex_hull(std::move(points));
+  double hull_area = 0.0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Vec2& p = hull[i];
+    const Vec2& q = hull[(i + 1) % hull.size()];
+    hull_area += 0.5 * (p.x() * q.y() - p.y() * q.x());
+  }
+  return hull_area > 0.0 ? (a.area + b.area) / hull_area : 1.0;
+}
+
+//! True when the glued layout of the pair already fills its hull so badly that the union would
+//! fail flatten_chart's shape check (the same thresholds as there, times kGluedFillSlack).
+bool glued_shape_fails(const FaceGraph& g, const std::vector<int>& owner,
+                       const std::vector<FlatChart>& charts, int a, int b, double min_hull_fill) {
+  if (!(min_hull_fill > 0.0)) return false;
+  bool crease_bounded = false;
+  const double fill = glued_hull_fill(g, owner, charts[a], charts[b], a, b, crease_bounded);
+  const double need = (crease_bounded ? kCreaseBoundedFill : 1.0) * min_hull_fill;
+  return fill < kGluedFillSlack * need;
+}
+
 }  // namespace
 
 int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
@@ -492,6 +577,11 @@ int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
     if (pairs.empty()) break;
     std::vector<FlatChart> merged(pairs.size());
     tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
+      if (glued_shape_fails(g, owner, charts, pairs[i][0], pairs[i][1],
+                            merge_options.min_hull_fill)) {
+        merged[i].failure = "shape";
+        return;
+      }
       std::vector<int> faces = charts[pairs[i][0]].faces;
       const auto& more = charts[pairs[i][1]].faces;
       faces.insert(faces.end(), more.begin(), more.end());
