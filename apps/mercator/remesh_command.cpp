@@ -37,6 +37,7 @@ struct RemeshArgs {
   std::string param = "shape-preserving";
   std::string boundary = "circle";
   std::string space = "spatial";
+  double curvature = 0.0;               // subdivision discs: curvature_adaptation
   std::optional<int> atlas_base_faces;  // auto: the library's choice
   std::uint64_t seed = 1;
   std::string hierarchy;
@@ -93,6 +94,12 @@ void check_args(const RemeshArgs& a) {
   } catch (const InputError& e) {
     throw ExitError{kBadInput, e.what()};
   }
+  if (!(a.curvature >= 0.0 && a.curvature <= 1e6))
+    throw ExitError{kBadInput,
+                    "--curvature must be a number >= 0 (0: thesis 3.2; 3 shrinks "
+                    "the triangles where the surface bends)"};
+  if (a.type == "quad" && a.curvature != 0.0)
+    throw ExitError{kBadInput, "--curvature is for --type subdivision"};
   if (a.atlas_base_faces && *a.atlas_base_faces < 1)
     throw ExitError{kBadInput, "--atlas-base-faces must be positive (or left out: auto)"};
 }
@@ -164,6 +171,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   o.boundary = boundary_map_from_string(a.boundary);
+  o.curvature_adaptation = a.curvature;
   if (a.atlas_base_faces) o.atlas_base_faces = *a.atlas_base_faces;
   o.seed = a.seed;
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
@@ -203,6 +211,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   report["weights"] = weights_name(a);
   report["space"] = a.space;
   report["param"] = r.base == RemeshBase::atlas ? "atlas" : a.param;
+  report["curvature_adaptation"] = a.curvature;
   report["iterations"] = r.iterations;
   report["converged"] = r.converged;
   report["quality"] = quality_json(q);
@@ -336,6 +345,11 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--boundary", a->boundary,
                   "subdivision disc: circle | circle-uniform | square | rectangle | project")
       ->capture_default_str();
+  app->add_option("--curvature", a->curvature,
+                  "discs, area weights: scale (3.2)'s areas by 1 + B curvature / mean, so "
+                  "triangles shrink where the surface bends (0: thesis 3.2; 3: lion-head 0.18% "
+                  "Hausdorff instead of 0.47%, 4x slower)")
+      ->default_val(0.0);
   app->add_option("--space", a->space, "planar | spatial (thesis 3.2.1 / 3.2.2)")
       ->capture_default_str();
   app->add_option("--atlas-base-faces", a->atlas_base_faces,

@@ -163,6 +163,9 @@ TEST(CliRemesh, BadInputsExitTwoWithOneLineAndNoOutput) {
   expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "hex"}, out);
   expect_bad_input({"remesh", disc, "-o", out.string(), "--levels", "2", "--faces", "100"}, out);
   expect_bad_input({"remesh", disc, "-o", out.string(), "--weights", "cotan"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--curvature", "-1"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--curvature", "nan"}, out);
+  expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--curvature", "3"}, out);
   expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--base-grid", "0x2"},
                    out);
   expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--corners", "1,2"}, out);
