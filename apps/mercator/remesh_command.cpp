@@ -348,7 +348,7 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--curvature", a->curvature,
                   "discs, area weights: scale (3.2)'s areas by 1 + B curvature / mean, so "
                   "triangles shrink where the surface bends (0: thesis 3.2; 3: lion-head 0.18% "
-                  "Hausdorff instead of 0.47%, 4x slower)")
+                  "Hausdorff instead of 0.47%, 1.5x the CPU time)")
       ->default_val(0.0);
   app->add_option("--space", a->space, "planar | spatial (thesis 3.2.1 / 3.2.2)")
       ->capture_default_str();

@@ -393,6 +393,9 @@ bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const Tria
   return false;
 }
 
+// Steps per level of the area iteration with curvature_adaptation.
+constexpr int kCurvatureAreaIterations = 20;
+
 // Largest level with at most this many vertices is solved exactly, the finer ones by sweeps.
 constexpr int kExactAreaVertices = 4000;
 
@@ -493,7 +496,14 @@ SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOp
   const auto t_loc = Clock::now();
   const TriangleLocator locator(disc.uv, disc.flat.triangles);
   r.seconds_lift += seconds_since(t_loc);
-  const std::vector<Vec3> points = place_interior(s, disc, locator, o, r);
+  // With curvature adaptation the iteration wanders near its fixed point instead of settling;
+  // 20 steps per level are as close (lion-head loop1 98k faces: 0.17% / 0.18% vs 0.18% / 0.19%
+  // after 100) at a fifth of the cost.
+  SubdivisionRemeshOptions capped = o;
+  if (!disc.density.empty())
+    capped.area_iteration.max_iterations =
+        std::min(o.area_iteration.max_iterations, kCurvatureAreaIterations);
+  const std::vector<Vec3> points = place_interior(s, disc, locator, capped, r);
   report(o, "mesh", 0.9);
   r.mesh = build_mesh(points, s.triangles);
   r.uv = std::move(s.uv);

@@ -39,16 +39,36 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+//! The shell line `cd CWD && WORDS... >OUT 2>ERR`, every word quoted. Appended piece by piece:
+//! `"literal" + std::string&&` trips GCC 12's -Wstringop-overflow.
+inline std::string shell_line(const std::filesystem::path& cwd,
+                              const std::vector<std::string>& words,
+                              const std::filesystem::path& out, const std::filesystem::path& err) {
+  std::string cmd = "cd ";
+  const auto append = [&cmd](const char* separator, const std::string& word) {
+    cmd += separator;
+    cmd += shell_quote(word);
+  };
+  append("", cwd.string());
+  const char* separator = " && ";
+  for (const std::string& w : words) {
+    append(separator, w);
+    separator = " ";
+  }
+  append(" >", out.string());
+  append(" 2>", err.string());
+  return cmd;
+}
+
 //! Runs `mercator args...` from the source folder (so ../shared/data paths work).
 inline CliRun run_cli(const std::vector<std::string>& args) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("mercator-cli-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
   std::filesystem::create_directories(dir);
-  std::string cmd =
-      "cd " + shell_quote(source_dir().string()) + " && " + shell_quote(cli_path().string());
-  for (const std::string& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote((dir / "out").string()) + " 2>" + shell_quote((dir / "err").string());
+  std::vector<std::string> words{cli_path().string()};
+  words.insert(words.end(), args.begin(), args.end());
+  const std::string cmd = shell_line(source_dir(), words, dir / "out", dir / "err");
   const int status = std::system(cmd.c_str());
   CliRun run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

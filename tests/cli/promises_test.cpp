@@ -26,10 +26,10 @@ struct TimedRun : CliRun {
 //! Runs `mercator args...` in `cwd`, killed after `limit_s` seconds (exit code 137 then).
 TimedRun run_in(const fs::path& cwd, const std::vector<std::string>& args, int limit_s = 120) {
   const fs::path out = cwd / ".stdout", err = cwd / ".stderr";
-  std::string cmd = "cd " + shell_quote(cwd.string()) + " && timeout -s KILL " +
-                    std::to_string(limit_s) + " " + shell_quote(cli_path().string());
-  for (const std::string& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+  std::vector<std::string> words{"timeout", "-s", "KILL", std::to_string(limit_s),
+                                 cli_path().string()};
+  words.insert(words.end(), args.begin(), args.end());
+  const std::string cmd = shell_line(cwd, words, out, err);
   const auto t0 = std::chrono::steady_clock::now();
   const int status = std::system(cmd.c_str());
   TimedRun run;

@@ -286,8 +286,8 @@ TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceB
   // With the area weights alone the triangles have nearly equal areas, and the farthest points
   // both ways sit where lion-head loop1 bends most (one fold, inside, away from the boundary and
   // the base vertices); scaling a_u by the curvature shrinks the triangles there and the
-  // Hausdorff distance drops both ways (24k faces: 0.84% / 1.31% -> 0.78% / 1.03% measured;
-  // 98k faces: 0.47% / 0.48% -> 0.18% / 0.19%).
+  // Hausdorff distance drops both ways (24k faces: 0.84% / 1.31% -> 0.70% / 0.73% measured;
+  // 98k faces: 0.47% / 0.48% -> 0.17% / 0.18%).
   SurfaceMesh input = load_mesh("lion-head.off");
   (void)loop_subdivide(input, {1});
   SubdivisionRemeshOptions o;

@@ -43,8 +43,8 @@ struct SubdivisionRemeshOptions {
   //! Discs, area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa
   //! (kappa: the turn of the input's vertex normals per unit length), so that triangles shrink
   //! where the surface bends. Lion-head loop1 at 98k faces: beta 0 (thesis 3.2) Hausdorff
-  //! 0.47% / 0.48% of the diagonal, beta 3 0.18% / 0.19% (the area weights then stop short of
-  //! the tolerance and warn).
+  //! 0.47% / 0.48% of the diagonal, beta 3 0.17% / 0.18% (the area iteration then stops after
+  //! 20 steps per level, short of the tolerance, and warns).
   double curvature_adaptation = 0.0;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)

@@ -75,7 +75,7 @@ struct Unwrap {
   double texel_density = 0.0;  //!< uv area per 3D area, the same for every chart
   int splits_not_disc = 0;     //!< charts split because they were no disc
   int splits_flatten = 0;      //!< charts split for a flip, boundary overlap or max_distortion
-  int merges = 0;              //!< tiny charts merged into a neighbour
+  int merges = 0;              //!< tiny grown charts merged + flattened neighbours merged
   int seam_edges = 0;          //!< interior mesh edges between two charts
   int crease_edges = 0;        //!< edges sharper than crease_angle (never crossed)
   double seconds_charts = 0.0, seconds_flatten = 0.0, seconds_pack = 0.0, seconds_total = 0.0;
