@@ -62,17 +62,23 @@ constexpr double kSingularResidual = 1e-6;
 //! 133k ND 5.6e6 / 1.07e9 vs AMD 6.7e6 / 1.58e9; 533k ND 2.7e7 / 8.8e9 vs AMD 3.4e7 / 1.56e10.
 constexpr Eigen::Index kNestedDissectionMin = 60000;
 
-//! Whether A is ordered by our nested dissection: MERCATOR_ORDERING=nd / amd forces it either
-//! way (benchmarks and tests); otherwise from kNestedDissectionMin unknowns on.
-bool wants_nested_dissection(const SparseMatrix& A) {
-  const char* env = std::getenv("MERCATOR_ORDERING");
-  const std::string choice = env ? env : "";
-  return choice == "nd" || (choice != "amd" && A.rows() >= kNestedDissectionMin);
+//! Whether A is ordered by our nested dissection: forced either way by `choice.ordering`,
+//! otherwise from kNestedDissectionMin unknowns on.
+bool wants_nested_dissection(const SparseMatrix& A, const DirectSolverChoice& choice) {
+  switch (choice.ordering) {
+    case DirectOrdering::amd:
+      return false;
+    case DirectOrdering::nested_dissection:
+      return true;
+    case DirectOrdering::automatic:
+      break;
+  }
+  return A.rows() >= kNestedDissectionMin;
 }
 
 //! Our ordering for A, whose pattern is symmetric, or empty for the solver's default (AMD).
-std::vector<int> fill_reducing_ordering(const SparseMatrix& A) {
-  if (!wants_nested_dissection(A)) return {};
+std::vector<int> fill_reducing_ordering(const SparseMatrix& A, const DirectSolverChoice& choice) {
+  if (!wants_nested_dissection(A, choice)) return {};
   NestedDissectionOptions options;
   options.symmetric_pattern = true;
   return nested_dissection_ordering(A, options);
@@ -97,34 +103,33 @@ constexpr Eigen::Index kFullDissectionMin = 300000;
 //! follows the cheapest separator: on lion-head-loop3 409k against 123k unknowns).
 constexpr double kSplitMinShare = 0.4;
 
-//! How solve_cholmod orders A. MERCATOR_ORDERING=amd / nd forces AMD (whole, no split) or full
-//! nested dissection, MERCATOR_SPLIT=1 / 0 the split on or off (benchmarks and tests);
-//! otherwise by size (kSplitMin, kNestedDissectionMin, kFullDissectionMin).
+//! How solve_cholmod orders A: `choice` forces AMD (whole, no split unless asked) or full nested
+//! dissection, and the split on or off; otherwise by size (kSplitMin, kNestedDissectionMin,
+//! kFullDissectionMin).
 struct CholeskyPlan {
   bool dissect = false;  //!< our nested dissection, else AMD
   bool split = false;
   int leaf_size = NestedDissectionOptions{}.leaf_size;
 };
 
-CholeskyPlan cholesky_plan(const SparseMatrix& A) {
-  const char* ordering_env = std::getenv("MERCATOR_ORDERING");
-  const char* split_env = std::getenv("MERCATOR_SPLIT");
-  const std::string ordering = ordering_env ? ordering_env : "";
-  const std::string split = split_env ? split_env : "";
+CholeskyPlan cholesky_plan(const SparseMatrix& A, const DirectSolverChoice& choice) {
   const Eigen::Index n = A.rows();
+  const bool amd = choice.ordering == DirectOrdering::amd;
+  const bool nd = choice.ordering == DirectOrdering::nested_dissection;
   CholeskyPlan plan;
-  plan.split = split == "1" || (split != "0" && ordering != "amd" && n >= kSplitMin);
-  plan.dissect = plan.split || ordering == "nd" || (ordering != "amd" && n >= kNestedDissectionMin);
-  if (plan.split && ordering != "nd" && n < kFullDissectionMin)
+  plan.split = choice.split == DirectSplit::on ||
+               (choice.split == DirectSplit::automatic && !amd && n >= kSplitMin);
+  plan.dissect = plan.split || wants_nested_dissection(A, choice);
+  if (plan.split && !nd && n < kFullDissectionMin)
     plan.leaf_size = std::max(1, static_cast<int>(n) - 1);  // each side of the bisection a leaf
   return plan;
 }
 
 //! The order of cholesky_plan for A, whose pattern is symmetric (empty perm: AMD; the first
 //! split only when the plan splits).
-NestedDissection planned_order(const SparseMatrix& A) {
+NestedDissection planned_order(const SparseMatrix& A, const DirectSolverChoice& choice) {
   NestedDissection order;
-  const CholeskyPlan plan = cholesky_plan(A);
+  const CholeskyPlan plan = cholesky_plan(A, choice);
   if (!plan.dissect) return order;
   NestedDissectionOptions options;
   options.symmetric_pattern = true;
@@ -135,9 +140,10 @@ NestedDissection planned_order(const SparseMatrix& A) {
   return order;
 }
 
-LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B) {
+LinearSolveResult solve_cholmod(const SparseMatrix& A, const Eigen::MatrixXd& B,
+                                const DirectSolverChoice& choice) {
   const auto t0 = std::chrono::steady_clock::now();
-  const NestedDissection order = planned_order(A);  // solve_linear checked A = A^T
+  const NestedDissection order = planned_order(A, choice);  // solve_linear checked A = A^T
   std::vector<double> values;
   SparseCholesky cholesky(lower_pattern(A, &values), order);
   if (!cholesky.factorize(values.data())) {
@@ -178,7 +184,7 @@ constexpr double kRefineAbove = 1e-12;
 
 //! UMFPACK LU; returns false (result untouched) when UMFPACK itself fails, e.g. out of memory.
 bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structurally_symmetric,
-                   LinearSolveResult& result, double& rcond) {
+                   const DirectSolverChoice& choice, LinearSolveResult& result, double& rcond) {
   double control[UMFPACK_CONTROL];
   double info[UMFPACK_INFO];
   umfpack_di_defaults(control);
@@ -192,7 +198,7 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structu
   auto t0 = std::chrono::steady_clock::now();
   int status = UMFPACK_OK;
   std::vector<int> perm;
-  if (structurally_symmetric) perm = fill_reducing_ordering(A);
+  if (structurally_symmetric) perm = fill_reducing_ordering(A, choice);
   if (!perm.empty()) {
     // Symmetric strategy: the column order is taken as given and pivots are sought on the
     // diagonal first, so the LU keeps the fill of the symmetric ordering.
@@ -238,21 +244,13 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structu
   return true;
 }
 
-//! Structurally symmetric systems are first solved by SupernodalLu (no pivoting) at every size
-//! (lion-head, 8k unknowns: 0.026-0.027 s against UMFPACK's 0.035-0.043 s; nefertiti the same).
-//! MERCATOR_LU=umfpack turns it off (benchmarks, tests).
-bool wants_supernodal_lu() {
-  const char* env = std::getenv("MERCATOR_LU");
-  return !env || std::string(env) != "umfpack";
-}
-
 //! SupernodalLu's solution in the order of cholesky_plan (its balanced first split gives the
 //! two threads equal subtrees), refined once where its residual is not small; false (result
 //! untouched) when a pivot was too small for elimination without pivoting.
 bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B, std::vector<int> mirror,
-                         LinearSolveResult& result) {
+                         const DirectSolverChoice& choice, LinearSolveResult& result) {
   auto t0 = std::chrono::steady_clock::now();
-  SupernodalLu lu(A, planned_order(A).perm, std::move(mirror));
+  SupernodalLu lu(A, planned_order(A, choice).perm, std::move(mirror));
   if (!lu.factorize(A)) return false;
   result.stats.seconds_factorize = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -286,15 +284,17 @@ LinearSolveResult solve_direct(const SparseMatrix& A, const Eigen::MatrixXd& B,
   LinearSolveResult result;
   double rcond = kNaN;  // reciprocal condition estimate of the factorization, for messages
   if (options.symmetric) {
-    result = solve_cholmod(A, B);
+    result = solve_cholmod(A, B, options.direct);
   } else {
     // The transpose of each entry: found once, for the LU's assembly, and it tells whether
     // A's pattern is symmetric (what UMFPACK's ordering needs).
     std::optional<std::vector<int>> mirror = mirror_positions(A);
     const bool structurally_symmetric = mirror.has_value();
-    const bool solved = structurally_symmetric && wants_supernodal_lu() &&
-                        solve_supernodal_lu(A, B, std::move(*mirror), result);
-    if (!solved && !solve_umfpack(A, B, structurally_symmetric, result, rcond))
+    // Structurally symmetric systems are first solved by SupernodalLu (no pivoting) at every
+    // size (lion-head, 8k unknowns: 0.026-0.027 s against UMFPACK's 0.035-0.043 s).
+    const bool solved = structurally_symmetric && options.direct.pivot_free_lu &&
+                        solve_supernodal_lu(A, B, std::move(*mirror), options.direct, result);
+    if (!solved && !solve_umfpack(A, B, structurally_symmetric, options.direct, result, rcond))
       solve_sparselu(A, B, result);
   }
   result.stats.iterations = 1;

@@ -108,8 +108,10 @@ Eigen::MatrixXd reference_solution(const SparseMatrix& A, const Eigen::MatrixXd&
 }
 
 LinearSolveResult run(const Grid& g, SolverKind kind, bool symmetric, double omega = 1.9,
-                      const Eigen::MatrixXd* reference = nullptr) {
+                      const Eigen::MatrixXd* reference = nullptr,
+                      mercator::DirectSolverChoice direct = {}) {
   SolverOptions o;
+  o.direct = direct;
   o.kind = kind;
   o.symmetric = symmetric;
   o.omega = omega;
@@ -253,8 +255,7 @@ TEST(Direct, UmfpackMatchesIndependentSparseLu) {
   const Grid g = row_normalized(varying_grid(60));
   const auto lu = run(g, SolverKind::direct, false);  // by default without pivoting
   EXPECT_EQ(lu.stats.method, "supernodal-lu");
-  const mercator::test::ScopedEnv umfpack("MERCATOR_LU", "umfpack");
-  const auto r = run(g, SolverKind::direct, false);
+  const auto r = run(g, SolverKind::direct, false, 1.9, nullptr, {.pivot_free_lu = false});
   EXPECT_EQ(r.stats.method, "umfpack");
   EXPECT_LT(rel_diff(lu.x, r.x), 1e-12);
   EXPECT_TRUE(r.stats.converged);

@@ -44,17 +44,4 @@ inline Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, unsig
   return B;
 }
 
-//! Sets an environment variable of the direct solver for its scope (MERCATOR_ORDERING = nd /
-//! amd, MERCATOR_SPLIT = 1 / 0, MERCATOR_LU = umfpack).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-  ~ScopedEnv() { unsetenv(name_); }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-};
-
 }  // namespace mercator::test

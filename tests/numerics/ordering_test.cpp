@@ -19,8 +19,6 @@
 
 namespace {
 
-using mercator::test::ScopedEnv;
-
 using mercator::SparseMatrix;
 using mercator::test::random_matrix;
 using mercator::test::triangulated_grid;
@@ -117,15 +115,10 @@ TEST(NestedDissection, DirectSolvesMatchTheDefaultOrdering) {
     const SparseMatrix& M = symmetric ? A : N;
     mercator::SolverOptions o;
     o.symmetric = symmetric;
-    mercator::LinearSolveResult amd, nd;
-    {
-      const ScopedEnv env("MERCATOR_ORDERING", "amd");
-      amd = mercator::solve_linear(M, B, o);
-    }
-    {
-      const ScopedEnv env("MERCATOR_ORDERING", "nd");
-      nd = mercator::solve_linear(M, B, o);
-    }
+    o.direct.ordering = mercator::DirectOrdering::amd;
+    const mercator::LinearSolveResult amd = mercator::solve_linear(M, B, o);
+    o.direct.ordering = mercator::DirectOrdering::nested_dissection;
+    const mercator::LinearSolveResult nd = mercator::solve_linear(M, B, o);
     EXPECT_LT(nd.stats.residual, 1e-12);
     EXPECT_LT(amd.stats.residual, 1e-12);
     EXPECT_LT((nd.x - amd.x).norm(), 1e-10 * amd.x.norm());
@@ -193,16 +186,11 @@ TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
   const Eigen::MatrixXd B = random_matrix(A.rows(), 3, 11);
   mercator::SolverOptions o;
   o.symmetric = true;
-  const ScopedEnv nd("MERCATOR_ORDERING", "nd");
-  mercator::LinearSolveResult whole, split;
-  {
-    const ScopedEnv env("MERCATOR_SPLIT", "0");
-    whole = mercator::solve_linear(A, B, o);
-  }
-  {
-    const ScopedEnv env("MERCATOR_SPLIT", "1");
-    split = mercator::solve_linear(A, B, o);
-  }
+  o.direct.ordering = mercator::DirectOrdering::nested_dissection;
+  o.direct.split = mercator::DirectSplit::off;
+  const mercator::LinearSolveResult whole = mercator::solve_linear(A, B, o);
+  o.direct.split = mercator::DirectSplit::on;
+  const mercator::LinearSolveResult split = mercator::solve_linear(A, B, o);
   EXPECT_EQ(whole.stats.method, "cholmod-supernodal");
   EXPECT_EQ(split.stats.method, "cholmod-supernodal-split");
   EXPECT_LT((B - A * split.x).norm(), 1e-12 * B.norm());
@@ -212,7 +200,6 @@ TEST(NestedDissection, SplitSolveMatchesTheWholeFactorization) {
   for (int k = 0; k < L.outerSize(); ++k)
     for (SparseMatrix::InnerIterator it(L, k); it; ++it)
       if (it.row() == k) it.valueRef() -= 1.0;
-  const ScopedEnv env("MERCATOR_SPLIT", "1");
   EXPECT_THROW((void)mercator::solve_linear(L, B, o), mercator::SolverError);
 }
 
@@ -224,11 +211,8 @@ TEST(NestedDissection, DefaultSplitOfMidSizedSystemsMatchesAmd) {
   mercator::SolverOptions o;
   o.symmetric = true;
   const mercator::LinearSolveResult split = mercator::solve_linear(A, B, o);
-  mercator::LinearSolveResult whole;
-  {
-    const ScopedEnv amd("MERCATOR_ORDERING", "amd");
-    whole = mercator::solve_linear(A, B, o);
-  }
+  o.direct.ordering = mercator::DirectOrdering::amd;
+  const mercator::LinearSolveResult whole = mercator::solve_linear(A, B, o);
   EXPECT_EQ(split.stats.method, "cholmod-supernodal-split");
   EXPECT_EQ(whole.stats.method, "cholmod-supernodal");
   EXPECT_LT(split.stats.residual, 1e-12);

@@ -249,8 +249,9 @@ TEST(Solvers, LuWithoutPivotingMatchesUmfpackOnEveryDiscMesh) {
       const LinearParamOptions o{.weights = w, .boundary = BoundaryMap::circle};
       const Parameterization lu = parameterize_linear(m, o);
       EXPECT_EQ(lu.stats.method, "supernodal-lu") << name;
-      const mercator::test::ScopedEnv env("MERCATOR_LU", "umfpack");
-      const Parameterization umfpack = parameterize_linear(m, o);
+      LinearParamOptions pivoting = o;
+      pivoting.solver.direct.pivot_free_lu = false;
+      const Parameterization umfpack = parameterize_linear(m, pivoting);
       EXPECT_EQ(umfpack.stats.method, "umfpack") << name;
       EXPECT_LT(max_distance(lu.uv, umfpack.uv), 1e-11) << name << " " << to_string(w);
     }

@@ -41,6 +41,26 @@ struct ConvergenceSample {
   double error = 0.0;     //!< e(k)/e(0) against `reference` (mean row distance), NaN without one
 };
 
+//! How a direct solve orders and factors A. `automatic` chooses by size (ALGORITHMS.md
+//! "Solvers"); the forced choices exist for benchmarks and tests.
+enum class DirectOrdering {
+  automatic,          //!< AMD below 60k unknowns, our nested dissection from there on
+  amd,                //!< AMD, and (symmetric) no split unless `split` is `on`
+  nested_dissection,  //!< our nested dissection, fully dissected
+};
+enum class DirectSplit {
+  automatic,  //!< symmetric systems from 30k unknowns on (unless `ordering` is `amd`)
+  off,
+  on,  //!< symmetric: both sides of the first separator factored at once, then the separator
+};
+struct DirectSolverChoice {
+  DirectOrdering ordering = DirectOrdering::automatic;
+  DirectSplit split = DirectSplit::automatic;
+  //! A structurally symmetric, non-symmetric A is first factored without pivoting (SupernodalLu,
+  //! UMFPACK when a pivot is too small); false: UMFPACK only.
+  bool pivot_free_lu = true;
+};
+
 struct SolverOptions {
   SolverKind kind = SolverKind::direct;
   //! A is symmetric positive definite (enables CHOLMOD, CG, PCG); checked: A(i,j) and A(j,i)
@@ -53,7 +73,8 @@ struct SolverOptions {
   int max_iterations = 100000;  //!< iterative: give up after this many iterations
   bool record_trace = false;    //!< fill SolveStats::trace, one sample per iteration (and k = 0)
   const Eigen::MatrixXd* reference =
-      nullptr;  //!< exact solution for the normalized error e(k)/e(0)
+      nullptr;                  //!< exact solution for the normalized error e(k)/e(0)
+  DirectSolverChoice direct{};  //!< kind = direct: ordering, split and LU
   //! Optional, called with each trace sample (k = 0, 1, ...), whether or not it is recorded.
   std::function<void(int iteration, double residual)> progress;
 };
