@@ -139,7 +139,7 @@ std::optional<Vec3> lift(const Atlas& atlas, const std::vector<PatchMap>& maps, 
     if (b[zero] == 0.0) return lift_on_edge(atlas, m, b, zero);
   int best = -1;
   double best_min = -std::numeric_limits<double>::infinity();
-  Vec3 best_lambda;
+  Vec3 best_lambda = Vec3::Zero();
   for (std::size_t i = 0; i < m.faces.size(); ++i) {
     const Vec3 lambda = barycentric_in(m.param[i], plane(b));
     if (lambda.minCoeff() > best_min) {
