@@ -62,30 +62,87 @@ Merged merge_duplicates(std::span<const Vec3> input) {
   return m;
 }
 
-// The largest set of Floater-Reimers boundary points that is connected in E.
-std::vector<int> largest_boundary_set(const Neighbourhoods& graph,
-                                      const std::vector<std::uint8_t>& open) {
+double bounding_diagonal(std::span<const Vec3> points, std::span<const int> ids) {
+  if (ids.empty()) return 0.0;
+  Vec3 lo = points[ids[0]], hi = lo;
+  for (const int v : ids) {
+    lo = lo.cwiseMin(points[v]);
+    hi = hi.cwiseMax(points[v]);
+  }
+  return (hi - lo).norm();
+}
+
+// Floater-Reimers boundary points (thesis 2.2.2): `seed` is their component in E of the largest
+// extent (bounding box diagonal); `loop` is the seed grown by the candidates at most two steps
+// in E from it. In a random subset of a surface the true boundary is sparse (its points are
+// rarely each other's k nearest), so it falls apart into pieces in E, and interior points with
+// a wide angular gap form clusters; counting points picked such a cluster (lion-head loop3 100k
+// sample: pieces of 89, 39, 26 points; 1M: 181, 67, 56), the extent picks a piece of the true
+// boundary, and two steps join its pieces (213 and 631 points) while an interior cluster stays
+// small. Growing only from the seed keeps noise from percolating (sphere_20k: 10% candidates).
+// `steps` joins the loop's points that are at most two steps apart in E (rows of the others
+// empty): the graph its order is found in.
+struct BoundarySet {
+  std::vector<int> seed, loop;
+  Neighbourhoods steps;
+};
+BoundarySet boundary_set(std::span<const Vec3> points, const Neighbourhoods& graph,
+                         const std::vector<std::uint8_t>& open) {
   const int n = graph.size();
-  std::vector<int> component(n, -1), best, current, stack;
+  std::vector<std::uint8_t> seen(n, 0);
+  std::vector<int> current, stack;
+  BoundarySet set;
+  double best_extent = -1.0;
   for (int s = 0; s < n; ++s) {
-    if (!open[s] || component[s] >= 0) continue;
+    if (!open[s] || seen[s]) continue;
     current.clear();
     stack.assign(1, s);
-    component[s] = s;
+    seen[s] = 1;
     while (!stack.empty()) {
       const int v = stack.back();
       stack.pop_back();
       current.push_back(v);
       for (const int w : graph.of(v))
-        if (open[w] && component[w] < 0) {
-          component[w] = s;
+        if (open[w] && !seen[w]) {
+          seen[w] = 1;
           stack.push_back(w);
         }
     }
-    if (current.size() > best.size()) best = current;
+    if (const double extent = bounding_diagonal(points, current); extent > best_extent) {
+      best_extent = extent;
+      set.seed = current;
+    }
   }
-  std::sort(best.begin(), best.end());
-  return best;
+  std::vector<std::uint8_t> in(n, 0);
+  for (const int v : set.seed) in[v] = 1;
+  set.loop = set.seed;
+  for (std::size_t i = 0; i < set.loop.size(); ++i)
+    for (const int w : graph.of(set.loop[i]))
+      for (const int x : graph.of(w))
+        for (const int y : {w, x})
+          if (open[y] && !in[y]) {
+            in[y] = 1;
+            set.loop.push_back(y);
+          }
+  std::sort(set.seed.begin(), set.seed.end());
+  std::sort(set.loop.begin(), set.loop.end());
+  set.steps.offsets.assign(n + 1, 0);
+  std::vector<int> row;
+  for (int v = 0, next = 0; v < n; ++v) {
+    if (next < static_cast<int>(set.loop.size()) && set.loop[next] == v) {
+      ++next;
+      row.clear();
+      for (const int w : graph.of(v))
+        for (const int x : graph.of(w))
+          for (const int y : {w, x})
+            if (in[y] && y != v) row.push_back(y);
+      std::sort(row.begin(), row.end());
+      row.erase(std::unique(row.begin(), row.end()), row.end());
+      set.steps.ids.insert(set.steps.ids.end(), row.begin(), row.end());
+    }
+    set.steps.offsets[v + 1] = static_cast<int>(set.steps.ids.size());
+  }
+  return set;
 }
 
 // Univariate meshless parameterization (thesis 2.2.2) of the points `half` between its ends a
@@ -204,18 +261,24 @@ std::vector<int> order_boundary(std::span<const Vec3> points, const Neighbourhoo
   return loop;
 }
 
-// The boundary set makes a disc when it has at least max(8, sqrt(n) / 4) points and a quarter of
-// them (at least 4) pass the strict Floater-Reimers test (v' on its local hull): a closed cloud
-// has only small sets, or rings of unevenly sampled points that are inside their local hull
-// (measured: sphere966 34 points, none on the hull; lion-head 41, 24 on the hull).
+// The cloud is a disc when the seed of its boundary set (8 points or more) spans at least a fifth
+// of the cloud's bounding box diagonal and a quarter of its points (at least 4) pass the strict
+// Floater-Reimers test (v' on its local hull). Interior clusters and the rings of unevenly sampled
+// closed clouds are local (measured, extent / diagonal: sphere_20k 0.13, sphere966 0.12 with none
+// of its 34 points on the hull, elephant 0.05) where a boundary spans the surface (lion-head 0.62,
+// its 100k and 1M samples 0.47 and 0.37, three_peaks 0.88); unlike a count of points this does
+// not shrink against the cloud as it grows.
 bool looks_like_disc(std::span<const Vec3> points, const Neighbourhoods& graph,
-                     const std::vector<int>& set) {
-  const double n = static_cast<double>(points.size());
-  if (static_cast<double>(set.size()) < std::max(8.0, 0.25 * std::sqrt(n))) return false;
+                     const std::vector<int>& seed) {
+  std::vector<int> all(points.size());
+  std::iota(all.begin(), all.end(), 0);
+  const double extent = bounding_diagonal(points, seed);
+  if (seed.size() < 8 || !(extent > 0.0) || extent < 0.2 * bounding_diagonal(points, all))
+    return false;
   const std::vector<std::uint8_t> hull = boundary_points(points, graph, std::numbers::pi);
   std::size_t on_hull = 0;
-  for (const int v : set) on_hull += hull[v];
-  return on_hull >= std::max<std::size_t>(4, set.size() / 4);
+  for (const int v : seed) on_hull += hull[v];
+  return on_hull >= std::max<std::size_t>(4, seed.size() / 4);
 }
 
 int folded_edges(const SurfaceMesh& mesh) {
@@ -372,18 +435,35 @@ std::size_t repair_folds(SurfaceMesh& mesh) {
   return flips;
 }
 
+// The height field of the seed's own loop (connected in E: each step of it must be an edge of
+// E), nullopt when the projection is no valid disc or the seed cannot be ordered.
+std::optional<points_detail::HeightFieldTriangulation> height_field(std::span<const Vec3> points,
+                                                                    const Neighbourhoods& graph,
+                                                                    const BoundarySet& set,
+                                                                    const std::vector<int>& loop) {
+  if (set.loop.size() == set.seed.size())
+    return points_detail::triangulate_height_field(points, graph, loop);
+  try {
+    return points_detail::triangulate_height_field(points, graph,
+                                                   order_boundary(points, graph, set.seed));
+  } catch (const TopologyError&) {
+    return std::nullopt;
+  }
+}
+
 // Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points.
 std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
                                                const Neighbourhoods& graph,
-                                               const std::vector<int>& boundary,
+                                               const BoundarySet& boundary_set,
                                                const TriangulateOptions& options,
                                                PointTriangulation& result) {
   const auto t = Clock::now();
+  const std::vector<int>& boundary = boundary_set.loop;
   if (boundary.size() < 3)
     throw TopologyError("found " + std::to_string(boundary.size()) +
                         " boundary points (Floater-Reimers); the cloud looks closed: use "
                         "--topology sphere");
-  const std::vector<int> loop = order_boundary(points, graph, boundary);
+  const std::vector<int> loop = order_boundary(points, boundary_set.steps, boundary);
   result.boundary_points = static_cast<int>(loop.size());
   if (loop.size() < boundary.size())
     result.warnings.push_back(std::to_string(boundary.size() - loop.size()) +
@@ -392,7 +472,7 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
   result.seconds.boundary += seconds_since(t);
 
   if (options.height_field)
-    if (auto field = points_detail::triangulate_height_field(points, graph, loop)) {
+    if (auto field = height_field(points, graph, boundary_set, loop)) {
       result.height_field = true;
       result.boundary_points = static_cast<int>(field->loop.size());
       result.uv = std::move(field->uv);
@@ -533,13 +613,13 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
 
   t = Clock::now();
   const std::vector<std::uint8_t> candidates = boundary_points(points, graph);
-  const std::vector<int> boundary = largest_boundary_set(graph, candidates);
+  const BoundarySet boundary = boundary_set(points, graph, candidates);
   result.boundary_candidates =
       static_cast<int>(std::count(candidates.begin(), candidates.end(), 1));
   CloudTopology topology = options.topology;
   if (topology == CloudTopology::automatic)
     topology =
-        looks_like_disc(points, graph, boundary) ? CloudTopology::disc : CloudTopology::sphere;
+        looks_like_disc(points, graph, boundary.seed) ? CloudTopology::disc : CloudTopology::sphere;
   result.topology = topology;
   result.seconds.boundary = seconds_since(t);
   const std::vector<std::array<int, 3>> triangles =

@@ -246,6 +246,22 @@ TEST(TriangulatePoints, ShuffledNoisyAndUnevenLionHeadsStayDiscsThatUseEveryPoin
   }
 }
 
+// A random subset of a surface's points samples its boundary sparsely: the boundary points are
+// rarely each other's k nearest, so they fall apart into pieces in E, and a cluster of interior
+// points with a wide angular gap was taken for the boundary. The hole of lion-head (its 36
+// boundary edges) was then filled by triangles across it, 15% of the diagonal off the surface
+// (as at the lion-head loop3 100k sample of bench_triangulate).
+TEST(TriangulatePoints, ARandomSubsetKeepsItsBoundaryAndStaysOnTheSurface) {
+  SurfaceMesh original;
+  auto points = vertices_of("lion-head.off", &original);
+  std::mt19937_64 rng(2);
+  std::shuffle(points.begin(), points.end(), rng);
+  points.resize(points.size() * 4 / 5);
+  const PointTriangulation r = triangulate_points(points);
+  expect_disc_over(r, points);
+  EXPECT_LT(sampled_distance(r.mesh, original), 0.01 * bounding_box(original).diagonal());
+}
+
 std::vector<Vec3> kitten() {
   std::vector<Vec3> points;
   for (const Point3& p : read_point_cloud(testing::points_path("kitten.xyz")).points)
