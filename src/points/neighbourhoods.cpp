@@ -243,13 +243,15 @@ DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
   return result;
 }
 
-std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points, const Neighbourhoods& graph,
-                                          double min_gap) {
+namespace points_detail {
+
+std::vector<double> largest_angular_gaps(std::span<const Vec3> points,
+                                         const Neighbourhoods& graph) {
   const int n = graph.size();
   if (static_cast<int>(points.size()) != n)
     throw InputError("boundary_points: " + std::to_string(points.size()) +
                      " points but a graph of " + std::to_string(n) + "; build it on these points");
-  std::vector<std::uint8_t> boundary(n, 0);
+  std::vector<double> gaps(n, 2.0 * std::numbers::pi);
   struct Scratch {
     std::vector<Vec3> local;
     std::vector<double> angles;
@@ -259,10 +261,7 @@ std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points, const Ne
     auto& s = scratch.local();
     for (int v = range.begin(); v < range.end(); ++v) {
       const auto nv = graph.of(v);
-      if (nv.size() < 3) {
-        boundary[v] = 1;
-        continue;
-      }
+      if (nv.size() < 3) continue;
       s.local.assign(1, points[v]);
       for (const int w : nv) s.local.push_back(points[w]);
       const LeastSquaresPlane plane = fit_plane(s.local);
@@ -277,9 +276,19 @@ std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points, const Ne
                                     : s.angles.front() + 2.0 * std::numbers::pi - s.angles.back();
       for (std::size_t i = 1; i < s.angles.size(); ++i)
         gap = std::max(gap, s.angles[i] - s.angles[i - 1]);
-      boundary[v] = gap >= min_gap ? 1 : 0;
+      gaps[v] = gap;
     }
   });
+  return gaps;
+}
+
+}  // namespace points_detail
+
+std::vector<std::uint8_t> boundary_points(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                          double min_gap) {
+  const std::vector<double> gaps = points_detail::largest_angular_gaps(points, graph);
+  std::vector<std::uint8_t> boundary(gaps.size(), 0);
+  for (std::size_t v = 0; v < gaps.size(); ++v) boundary[v] = gaps[v] >= min_gap ? 1 : 0;
   return boundary;
 }
 

@@ -6,6 +6,7 @@
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/points/triangulate.hpp>
 
+#include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 #include "points/detail/kd_tree.hpp"
 #include "points/detail/sphere.hpp"
@@ -268,16 +269,15 @@ std::vector<int> order_boundary(std::span<const Vec3> points, const Neighbourhoo
 // of its 34 points on the hull, elephant 0.05) where a boundary spans the surface (lion-head 0.62,
 // its 100k and 1M samples 0.47 and 0.37, three_peaks 0.88); unlike a count of points this does
 // not shrink against the cloud as it grows.
-bool looks_like_disc(std::span<const Vec3> points, const Neighbourhoods& graph,
+bool looks_like_disc(std::span<const Vec3> points, const std::vector<double>& gaps,
                      const std::vector<int>& seed) {
   std::vector<int> all(points.size());
   std::iota(all.begin(), all.end(), 0);
   const double extent = bounding_diagonal(points, seed);
   if (seed.size() < 8 || !(extent > 0.0) || extent < 0.2 * bounding_diagonal(points, all))
     return false;
-  const std::vector<std::uint8_t> hull = boundary_points(points, graph, std::numbers::pi);
   std::size_t on_hull = 0;
-  for (const int v : seed) on_hull += hull[v];
+  for (const int v : seed) on_hull += gaps[v] >= std::numbers::pi;
   return on_hull >= std::max<std::size_t>(4, seed.size() / 4);
 }
 
@@ -612,14 +612,17 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   report("boundary", 0.2);
 
   t = Clock::now();
-  const std::vector<std::uint8_t> candidates = boundary_points(points, graph);
+  // one pass of the gaps for the candidates (boundary_points' default 0.7 pi) and the hull test
+  const std::vector<double> gaps = points_detail::largest_angular_gaps(points, graph);
+  std::vector<std::uint8_t> candidates(gaps.size(), 0);
+  for (std::size_t v = 0; v < gaps.size(); ++v) candidates[v] = gaps[v] >= 0.7 * std::numbers::pi;
   const BoundarySet boundary = boundary_set(points, graph, candidates);
   result.boundary_candidates =
       static_cast<int>(std::count(candidates.begin(), candidates.end(), 1));
   CloudTopology topology = options.topology;
   if (topology == CloudTopology::automatic)
     topology =
-        looks_like_disc(points, graph, boundary.seed) ? CloudTopology::disc : CloudTopology::sphere;
+        looks_like_disc(points, gaps, boundary.seed) ? CloudTopology::disc : CloudTopology::sphere;
   result.topology = topology;
   result.seconds.boundary = seconds_since(t);
   const std::vector<std::array<int, 3>> triangles =

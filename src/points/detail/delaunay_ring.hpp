@@ -2,6 +2,7 @@
 #pragma once
 
 #include <mercator/core/surface_mesh.hpp>
+#include <mercator/points/neighbourhoods.hpp>
 
 #include <span>
 #include <vector>
@@ -21,5 +22,11 @@ struct RingScratch {
 //!         from one side of the gap to the other).
 bool delaunay_ring(std::span<const Vec3> points, int v, std::span<const int> candidates,
                    std::vector<int>& ring, RingScratch& scratch);
+
+//! The largest angular gap between consecutive neighbours in E around v' in their
+//! least-squares plane, per point (2 pi for fewer than 3 neighbours): boundary_points compares
+//! it against its min_gap; one pass serves both the 0.7 pi candidates and the strict hull test.
+[[nodiscard]] std::vector<double> largest_angular_gaps(std::span<const Vec3> points,
+                                                       const Neighbourhoods& graph);
 
 }  // namespace mercator::points_detail
