@@ -1,9 +1,10 @@
 // Packing of unwrap(): all charts at one texel density, largest first, each tried in 8 turns
-// (then 16 when they do not fit) from its minimum-area bounding box, placed by bottom-left
-// fill (lowest top, then leftmost) of its rasterized footprint (per texel column the runs of
-// cells within half the padding of the chart, from its boundary segments) into the free texels
-// of a bitset, holes and other charts' bays included, so that charts nest by shape. The scale
-// is the largest that fits, by bisection.
+// from its minimum-area bounding box (the largest charts also with their long hull edges on the
+// floor and walls; then without them, then 16 turns, when they do not fit), placed where its
+// top plus the gaps it leaves under it is lowest (then leftmost), by its rasterized footprint (per
+// texel column the runs of cells within half the padding of the chart, from its boundary segments)
+// into the free texels of a bitset, holes and other charts' bays included, so that charts nest by
+// shape. The scale is the largest that fits, by bisection.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -27,6 +28,24 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 //! Bisection steps of the scale search (the scale is then within 0.2% of the largest found).
 constexpr int kBisections = 6;
+//! A placement's score is its top plus this times the mean height of the free cells it leaves
+//! right under its columns (the gaps it closes off), so that a chart that rests on others wins
+//! over a slightly lower one that leaves a gap. On the chart sets of fandisk, elephant, bunny00
+//! and lion-head loop1/loop2 (packed alone, 4 resolutions each) 1 gave mean coverage 67.4-71.7%
+//! against 67.1-71.5% for 0 (the lowest top alone), 0.5 and 2 lower on some.
+constexpr double kWasteWeight = 1.0;
+//! Charts of at least this share of the total area are also tried with each of their kHullEdges
+//! longest hull edges on the floor, the walls and the ceiling.
+constexpr double kEdgeChartShare = 0.05;
+constexpr int kHullEdges = 10;
+//! The tries at one scale, until one fits: turns of 360 / turns degrees from the minimum-area
+//! box, with or without the large charts' edge angles (the greedy packing is not monotone in the
+//! angles tried; each of these alone leaves a benchmark mesh below 70% coverage).
+struct Variant {
+  int turns;
+  bool edge_angles;
+};
+constexpr Variant kVariants[] = {{8, true}, {8, false}, {16, false}};
 
 }  // namespace
 
@@ -75,6 +94,25 @@ double min_area_box_angle(const std::vector<Vec2>& hull) {
     }
   }
   return best;
+}
+
+//! Angles that lay one of the hull's longest edges on the floor (and on the walls and the
+//! ceiling: the four quarter turns of it), those already among the box angle's 45-degree turns
+//! left out.
+std::vector<double> edge_angles(const std::vector<Vec2>& hull, double box_angle) {
+  std::vector<std::pair<double, int>> edges;
+  for (std::size_t i = 0; i < hull.size(); ++i)
+    edges.emplace_back(-(hull[(i + 1) % hull.size()] - hull[i]).norm(), int(i));
+  std::sort(edges.begin(), edges.end());
+  std::vector<double> angles;
+  for (std::size_t k = 0; k < edges.size() && int(k) < kHullEdges; ++k) {
+    const Vec2 e = hull[(edges[k].second + 1) % hull.size()] - hull[edges[k].second];
+    const double base = -std::atan2(e.y(), e.x());
+    const double off = std::remainder(base - box_angle, kPi / 4);
+    if (std::abs(off) < 1e-3) continue;
+    for (int q = 0; q < 4; ++q) angles.push_back(base + q * kPi / 2);
+  }
+  return angles;
 }
 
 //! The chart's boundary in uv: the corner pairs of its faces that no other face of the chart
@@ -287,6 +325,7 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
 struct Placement {
   int x = -1, y = -1;
   long top = std::numeric_limits<long>::max();
+  double score = std::numeric_limits<double>::infinity();
 };
 
 //! Occupied cells of the texture: one bit per cell, column by column.
@@ -317,6 +356,18 @@ class Occupancy {
     }
     return -1;
   }
+  //! Free cells right below cell y of column x, down to the next occupied cell or the floor.
+  [[nodiscard]] int free_below(int x, int y) const {
+    if (y <= 0) return 0;
+    const std::uint64_t* col = &bits_[std::size_t(x) * words_];
+    int w = (y - 1) >> 6;
+    std::uint64_t word =
+        col[w] &
+        (((y - 1) & 63) == 63 ? ~std::uint64_t(0) : (std::uint64_t(1) << (((y - 1) & 63) + 1)) - 1);
+    while (word == 0 && w > 0) word = col[--w];
+    if (word == 0) return y;
+    return y - 1 - (w * 64 + 63 - std::countl_zero(word));
+  }
   void fill(int x, int lo, int hi) {
     std::uint64_t* col = &bits_[std::size_t(x) * words_];
     for (int c = lo; c <= hi; ++c) col[c >> 6] |= std::uint64_t(1) << (c & 63);
@@ -334,18 +385,19 @@ class Occupancy {
 };
 
 //! Bottom-left fill: for every column offset the lowest height where the footprint's column
-//! spans meet no occupied cell (holes under earlier charts included); the lowest top wins, then
-//! the leftmost. Placements whose top is above `bound` (the best of other turns) are skipped.
+//! spans meet no occupied cell (holes under earlier charts included); the lowest score (top plus
+//! kWasteWeight times the mean free height left under the columns) wins, then the leftmost.
+//! Placements whose top is above `bound` (the best score of other turns) are skipped.
 Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height,
-                       std::atomic<long>& bound) {
+                       std::atomic<double>& bound) {
   Placement best;
   const int fp_top = fp.top_max;
   const int last_x = occupied.width() - fp.width;
   auto try_at = [&](int x) {
     // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
     // beat the best top found so far.
-    long y_max =
-        std::min({long(height), best.top, bound.load(std::memory_order_relaxed)}) - fp_top - 1;
+    const double score_bound = std::min(best.score, bound.load(std::memory_order_relaxed));
+    long y_max = std::min(double(height), std::floor(score_bound)) - fp_top - 1;
     int y = 0;
     for (int i : fp.probe) {
       y = std::max(y, occupied.first_free(x + i) - fp.bottom(i));
@@ -367,10 +419,14 @@ Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int heigh
       }
     }
     const long top = static_cast<long>(y) + fp_top + 1;
-    if (top < best.top || (top == best.top && x < best.x)) {
-      best = {x, y, top};
-      long seen = bound.load(std::memory_order_relaxed);
-      while (top < seen && !bound.compare_exchange_weak(seen, top, std::memory_order_relaxed)) {
+    double score = double(top);
+    long waste = 0;
+    for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
+    score += kWasteWeight * double(waste) / double(fp.probe.size());
+    if (score < best.score || (score == best.score && x < best.x)) {
+      best = {x, y, top, score};
+      double seen = bound.load(std::memory_order_relaxed);
+      while (score < seen && !bound.compare_exchange_weak(seen, score, std::memory_order_relaxed)) {
       }
     }
   };
@@ -389,26 +445,33 @@ struct Packed {
 };
 
 Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
-                const std::vector<int>& order, const std::vector<double>& box_angle, int turns,
+                const std::vector<int>& order, const std::vector<double>& box_angle,
+                const std::vector<std::vector<double>>& edge_angle, const Variant& variant,
                 double scale, int usable, double dilation, double tolerance) {
   Packed packed;
   packed.footprints.resize(boundary.size());
   packed.placements.resize(boundary.size());
   Occupancy occupied(usable, usable);
   for (int c : order) {
-    std::vector<Footprint> turned(turns);
-    std::vector<Placement> placed(turns);
-    std::atomic<long> bound = std::numeric_limits<long>::max();
-    tbb::parallel_for(0, turns, [&](int turn) {
-      const double angle = box_angle[c] + turn * (2 * kPi / turns);
+    std::vector<double> angles;
+    for (int turn = 0; turn < variant.turns; ++turn)
+      angles.push_back(box_angle[c] + turn * (2 * kPi / variant.turns));
+    if (variant.edge_angles)
+      angles.insert(angles.end(), edge_angle[c].begin(), edge_angle[c].end());
+    const int tries = static_cast<int>(angles.size());
+    std::vector<Footprint> turned(tries);
+    std::vector<Placement> placed(tries);
+    std::atomic<double> bound = std::numeric_limits<double>::infinity();
+    tbb::parallel_for(0, tries, [&](int turn) {
+      const double angle = angles[turn];
       turned[turn] = rasterize(boundary[c], scale, angle, dilation + tolerance * scale);
       if (turned[turn].width <= usable && turned[turn].height <= usable)
         placed[turn] = place_lowest(occupied, turned[turn], usable, bound);
     });
     Placement best;
     Footprint chosen;
-    for (int turn = 0; turn < turns; ++turn)
-      if (placed[turn].x >= 0 && placed[turn].top < best.top) {
+    for (int turn = 0; turn < tries; ++turn)
+      if (placed[turn].x >= 0 && placed[turn].score < best.score) {
         best = placed[turn];
         chosen = std::move(turned[turn]);
       }
@@ -428,15 +491,15 @@ struct ScaledPack {
   Packed packed;
 };
 
-//! Packs with 8 turns (multiples of 45 degrees from the minimum-area box) and, when that does
-//! not fit, with 16 (22.5 degrees): the greedy packing is not monotone in the turns tried, and
-//! either alone leaves one of fandisk, bunny00, elephant below 70% coverage.
+//! Packs with each of kVariants until one fits (the first that fits is kept).
 Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                       const std::vector<int>& order, const std::vector<double>& box_angle,
-                      double scale, int usable, double dilation, double tolerance) {
+                      const std::vector<std::vector<double>>& edge_angle, double scale, int usable,
+                      double dilation, double tolerance) {
   Packed p;
-  for (int turns : {8, 16}) {
-    p = try_pack(boundary, order, box_angle, turns, scale, usable, dilation, tolerance);
+  for (const Variant& variant : kVariants) {
+    p = try_pack(boundary, order, box_angle, edge_angle, variant, scale, usable, dilation,
+                 tolerance);
     if (p.fits) break;
   }
   return p;
@@ -446,20 +509,25 @@ Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& bound
 //! of [lo, hi] (hi assumed not to fit; lo shrunk first while nothing fits).
 ScaledPack largest_fitting_scale(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
                                  const std::vector<int>& order,
-                                 const std::vector<double>& box_angle, double lo, double hi,
-                                 int steps, int usable, double dilation, double tolerance) {
+                                 const std::vector<double>& box_angle,
+                                 const std::vector<std::vector<double>>& edge_angle, double lo,
+                                 double hi, int steps, int usable, double dilation,
+                                 double tolerance) {
   ScaledPack best;
-  best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation, tolerance);
+  best.packed =
+      try_pack_turns(boundary, order, box_angle, edge_angle, lo, usable, dilation, tolerance);
   for (int i = 0; !best.packed.fits && i < 60; ++i) {
     hi = lo;
     lo *= 0.85;
-    best.packed = try_pack_turns(boundary, order, box_angle, lo, usable, dilation, tolerance);
+    best.packed =
+        try_pack_turns(boundary, order, box_angle, edge_angle, lo, usable, dilation, tolerance);
   }
   if (!best.packed.fits) return {};
   best.scale = lo;
   for (int i = 0; i < steps; ++i) {
     const double mid = 0.5 * (lo + hi);
-    Packed p = try_pack_turns(boundary, order, box_angle, mid, usable, dilation, tolerance);
+    Packed p =
+        try_pack_turns(boundary, order, box_angle, edge_angle, mid, usable, dilation, tolerance);
     if (p.fits) {
       lo = mid;
       best = {mid, std::move(p)};
@@ -489,20 +557,24 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   // below), the footprints widened by as much.
   const double tolerance = 0.1 / full;
   std::vector<double> box_angle(charts.size());
+  std::vector<std::vector<double>> edge_angle(charts.size());
   std::vector<std::vector<std::array<Vec2, 2>>> boundary(charts.size());
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
     boundary[c] = simplify_boundary(boundary_segments(charts[c]), tolerance);
     std::vector<Vec2> points;  // the chart's hull is its boundary's
     for (const auto& e : boundary[c]) points.push_back(e[0]);
-    box_angle[c] = min_area_box_angle(convex_hull(points));
+    const std::vector<Vec2> hull = convex_hull(points);
+    box_angle[c] = min_area_box_angle(hull);
+    if (charts[c].area >= kEdgeChartShare * total_area)
+      edge_angle[c] = edge_angles(hull, box_angle[c]);
   });
   std::vector<int> order(charts.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
   ScaledPack best =
-      largest_fitting_scale(boundary, order, box_angle, full * 0.8, full * std::sqrt(0.85),
-                            kBisections, usable, dilation, tolerance);
+      largest_fitting_scale(boundary, order, box_angle, edge_angle, full * 0.8,
+                            full * std::sqrt(0.85), kBisections, usable, dilation, tolerance);
   if (best.scale == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
