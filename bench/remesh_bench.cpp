@@ -7,8 +7,8 @@
 // seconds of the child's process over the timed work (all threads), the figure to compare on a
 // loaded machine. On the disc also the regular quad remesh (thesis 3.3, 1 x 1 base grid) with
 // its Hausdorff distance, measured on the grid split into two triangles per quad.
-// Inputs: lion-head after one Loop subdivision (67k faces, a disc), camel (closed genus 0),
-// elephant (genus 3).
+// Inputs: lion-head after one Loop subdivision (67k faces, a disc; also the quad rows), lion-head
+// and nefertiti (discs), camel (closed genus 0), elephant (genus 3).
 // Usage: bench_remesh [data-dir] [repetitions=3] [faces=100000]
 #include "bench_util.hpp"
 
@@ -64,8 +64,8 @@ double cpu_seconds() {
          1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-// total, param/atlas, base, refine, solve, lift + quality (6) + CPU seconds
-constexpr std::size_t kOurs = 13;
+// total, param/atlas, base, refine, solve, lift, relax + quality (6) + CPU seconds
+constexpr std::size_t kOurs = 14;
 
 std::vector<double> ours(const SurfaceMesh& input, long long faces) {
   SubdivisionRemeshOptions o;
@@ -73,8 +73,8 @@ std::vector<double> ours(const SurfaceMesh& input, long long faces) {
   const double cpu0 = cpu_seconds();
   const SubdivisionRemesh r = remesh_subdivision(input, o);
   const double cpu = cpu_seconds() - cpu0;
-  std::vector<double> v = {r.seconds_total,  r.seconds_param, r.seconds_base,
-                           r.seconds_refine, r.seconds_solve, r.seconds_lift};
+  std::vector<double> v = {r.seconds_total, r.seconds_param, r.seconds_base, r.seconds_refine,
+                           r.seconds_solve, r.seconds_lift,  r.seconds_relax};
   const std::vector<double> q = quality_values(input, r.mesh, r.level_vertices[0]);
   v.insert(v.end(), q.begin(), q.end());
   v.push_back(cpu);
@@ -165,6 +165,8 @@ int main(int argc, char** argv) {
     Input lion{"lion-head loop1 (disc)", read_mesh(data / "lion-head.off").mesh};
     (void)loop_subdivide(lion.mesh, {1});
     inputs.push_back(std::move(lion));
+    inputs.push_back({"lion-head (disc)", read_mesh(data / "lion-head.off").mesh});
+    inputs.push_back({"nefertiti (disc)", read_mesh(data / "nefertiti.off").mesh});
     inputs.push_back({"camel (closed, genus 0)", read_mesh(data / "camel.off").mesh});
     inputs.push_back({"elephant (genus 3)", read_mesh(data / "elephant.off").mesh});
   }
@@ -176,8 +178,9 @@ int main(int argc, char** argv) {
       bench::machine_description().c_str(), repetitions, faces);
   std::printf(
       "| mesh | faces in | method | faces | CPU s | total s | param/atlas s | base s | refine s | "
-      "solve s | lift s | peak MB | H r->i | H i->r | min angle | v6 all | v6 off base |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "solve s | lift s | relax s | peak MB | H r->i | H i->r | min angle | v6 all | v6 off base "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);  // before the forks, which would repeat a buffered header
   for (const Input& in : inputs) {
     const std::size_t nf = in.mesh.number_of_faces();
@@ -187,26 +190,26 @@ int main(int argc, char** argv) {
           repetitions, kOurs, [&] { return ours(in.mesh, faces); }, mb);
       std::printf(
           "| %s | %zu | mercator remesh | %.0f | %.3f | %.3f | %.3f | %.4f | %.3f | %.3f | %.3f | "
-          "%.0f | %.4f | %.4f | %.1f | %.4f | %.4f |\n",
-          in.name.c_str(), nf, m[6], m[12], m[0], m[1], m[2], m[3], m[4], m[5], mb, m[7], m[8],
-          m[9], m[10], m[11]);
+          "%.3f | %.0f | %.4f | %.4f | %.1f | %.4f | %.4f |\n",
+          in.name.c_str(), nf, m[7], m[13], m[0], m[1], m[2], m[3], m[4], m[5], m[6], mb, m[8],
+          m[9], m[10], m[11], m[12]);
       std::fflush(stdout);
-      if (in.name.find("disc") != std::string::npos)
+      if (in.name.find("loop1") != std::string::npos)
         for (RemeshWeights w : {RemeshWeights::uniform, RemeshWeights::area}) {
           const std::vector<double> qd = medians(
               repetitions, kQuad, [&] { return quad(in.mesh, faces, w); }, mb);
           std::printf(
               "| %s | %zu | mercator remesh --type quad --weights %s | %.0f quads | %.3f | %.3f | "
-              "%.3f | | | %.3f | %.3f | %.0f | %.4f | %.4f | | | |\n",
+              "%.3f | | | %.3f | %.3f | | %.0f | %.4f | %.4f | | | |\n",
               in.name.c_str(), nf, to_string(w).c_str(), qd[4], qd[7], qd[0], qd[1], qd[2], qd[3],
               mb, qd[5], qd[6]);
           std::fflush(stdout);
         }
-      const double edge = edge_length_for(in.mesh, m[6]);
+      const double edge = edge_length_for(in.mesh, m[7]);
       const std::vector<double> c = medians(
           repetitions, kCgal, [&] { return cgal(in.mesh, edge); }, mb);
       std::printf(
-          "| %s | %zu | CGAL isotropic_remeshing | %.0f | %.3f | %.3f | | | | | | %.0f | %.4f | "
+          "| %s | %zu | CGAL isotropic_remeshing | %.0f | %.3f | %.3f | | | | | | | %.0f | %.4f | "
           "%.4f | %.1f | %.4f | - |\n",
           in.name.c_str(), nf, c[1], c[7], c[0], mb, c[2], c[3], c[4], c[5]);
     } catch (const std::exception& e) {

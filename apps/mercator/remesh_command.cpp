@@ -37,7 +37,7 @@ struct RemeshArgs {
   std::string param = "shape-preserving";
   std::string boundary = "circle";
   std::string space = "spatial";
-  double curvature = 0.0;               // subdivision discs: curvature_adaptation
+  std::optional<double> curvature;      // subdivision: curvature_adaptation (library default)
   std::optional<int> atlas_base_faces;  // auto: the library's choice
   std::uint64_t seed = 1;
   std::string hierarchy;
@@ -94,11 +94,11 @@ void check_args(const RemeshArgs& a) {
   } catch (const InputError& e) {
     throw ExitError{kBadInput, e.what()};
   }
-  if (!(a.curvature >= 0.0 && a.curvature <= 1e6))
+  if (a.curvature && !(*a.curvature >= 0.0 && *a.curvature <= 1e6))
     throw ExitError{kBadInput,
                     "--curvature must be a number >= 0 (0: thesis 3.2; 3 shrinks "
                     "the triangles where the surface bends)"};
-  if (a.type == "quad" && a.curvature != 0.0)
+  if (a.type == "quad" && a.curvature)
     throw ExitError{kBadInput, "--curvature is for --type subdivision"};
   if (a.atlas_base_faces && *a.atlas_base_faces < 1)
     throw ExitError{kBadInput, "--atlas-base-faces must be positive (or left out: auto)"};
@@ -171,7 +171,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   o.boundary = boundary_map_from_string(a.boundary);
-  o.curvature_adaptation = a.curvature;
+  if (a.curvature) o.curvature_adaptation = *a.curvature;
   if (a.atlas_base_faces) o.atlas_base_faces = *a.atlas_base_faces;
   o.seed = a.seed;
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
@@ -211,9 +211,10 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   report["weights"] = weights_name(a);
   report["space"] = a.space;
   report["param"] = r.base == RemeshBase::atlas ? "atlas" : a.param;
-  report["curvature_adaptation"] = a.curvature;
+  report["curvature_adaptation"] = o.curvature_adaptation;
   report["iterations"] = r.iterations;
   report["converged"] = r.converged;
+  if (r.base == RemeshBase::atlas) report["snapped"] = r.snapped;
   report["quality"] = quality_json(q);
   report["warnings"] = r.warnings;
   nlohmann::json chosen = nlohmann::json::object();
@@ -222,10 +223,10 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   if (r.base == RemeshBase::atlas && !a.atlas_base_faces)
     chosen["atlas_base_faces"] = r.atlas_base_target;
   report["chosen"] = chosen;
-  report["seconds"] = {{"total", seconds},          {"param", r.seconds_param},
-                       {"base", r.seconds_base},    {"refine", r.seconds_refine},
-                       {"solve", r.seconds_solve},  {"lift", r.seconds_lift},
-                       {"quality", seconds_quality}};
+  report["seconds"] = {{"total", seconds},         {"param", r.seconds_param},
+                       {"base", r.seconds_base},   {"refine", r.seconds_refine},
+                       {"solve", r.seconds_solve}, {"lift", r.seconds_lift},
+                       {"relax", r.seconds_relax}, {"quality", seconds_quality}};
   return kSuccess;
 }
 
@@ -346,10 +347,10 @@ Command add_remesh_command(CLI::App& parent) {
                   "subdivision disc: circle | circle-uniform | square | rectangle | project")
       ->capture_default_str();
   app->add_option("--curvature", a->curvature,
-                  "discs, area weights: scale (3.2)'s areas by 1 + B curvature / mean, so "
-                  "triangles shrink where the surface bends (0: thesis 3.2; 3: lion-head 0.18% "
-                  "Hausdorff instead of 0.47%, 1.5x the CPU time)")
-      ->default_val(0.0);
+                  "area weights: scale (3.2)'s areas by 1 + B curvature / mean, so triangles "
+                  "shrink where the surface bends (default " +
+                      std::to_string(SubdivisionRemeshOptions{}.curvature_adaptation).substr(0, 3) +
+                      "; 0: thesis 3.2)");
   app->add_option("--space", a->space, "planar | spatial (thesis 3.2.1 / 3.2.2)")
       ->capture_default_str();
   app->add_option("--atlas-base-faces", a->atlas_base_faces,

@@ -10,6 +10,7 @@
 #include "remesh/detail/disc.hpp"
 #include "remesh/detail/locator.hpp"
 #include "remesh/detail/split.hpp"
+#include "remesh/detail/surface_relax.hpp"
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
@@ -226,68 +227,12 @@ void refine(PlanarMesh& s, const BoundaryCurve& c, int levels, SubdivisionRemesh
   }
 }
 
-double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
-  return 0.5 * (b - a).cross(c - a).norm();
-}
-double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
-  const Vec3 a = q - p, b = r - p;
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-// a_u of eq. 3.2: fan area around u (of the lifted triangles for spatial, of S for planar),
-// times rho_u = 2 pi / (angle sum) at boundary vertices.
-std::vector<double> fan_areas(const std::vector<Vec3>& p, const std::vector<int>& tris,
-                              const std::vector<double>& t) {
-  std::vector<double> area(p.size(), 0.0), angle(p.size(), 0.0);
-  for (std::size_t f = 0; f * 3 < tris.size(); ++f) {
-    const int* v = &tris[3 * f];
-    const double a = triangle_area(p[v[0]], p[v[1]], p[v[2]]);
-    for (int k = 0; k < 3; ++k) {
-      area[v[k]] += a;
-      angle[v[k]] += corner_angle(p[v[k]], p[v[(k + 1) % 3]], p[v[(k + 2) % 3]]);
-    }
-  }
-  for (std::size_t u = 0; u < p.size(); ++u)
-    if (t[u] != kNoT && angle[u] > 0.0) area[u] *= 2.0 * std::numbers::pi / angle[u];
-  return area;
-}
-
 std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc,
                            std::span<const Vec2> uv) {
   std::vector<Vec3> p(uv.size());
   for (std::size_t i = 0; i < uv.size(); ++i)
     p[i] = interpolate(loc.locate(uv[i]), disc.flat.triangles, disc.positions);
   return p;
-}
-
-// Per input vertex: 1 + beta kappa / mean kappa, kappa the largest turn of the vertex normal per
-// unit length over its edges. Multiplying a_u of (3.2) by it gives smaller triangles where the
-// surface bends (the interpolation error of a triangle grows with its area times the curvature).
-std::vector<double> curvature_density(const DiscParam& disc, double beta) {
-  const int n = disc.flat.num_vertices;
-  std::vector<Vec3> normal(n, Vec3::Zero());
-  const auto& tri = disc.flat.triangles;
-  for (std::size_t f = 0; f * 3 < tri.size(); ++f) {
-    const Vec3 nf = (disc.positions[tri[3 * f + 1]] - disc.positions[tri[3 * f]])
-                        .cross(disc.positions[tri[3 * f + 2]] - disc.positions[tri[3 * f]]);
-    for (int k = 0; k < 3; ++k) normal[tri[3 * f + k]] += nf;
-  }
-  for (Vec3& x : normal) x.normalize();
-  std::vector<double> kappa(n, 0.0);
-  double mean = 0.0;
-  for (int v = 0; v < n; ++v) {
-    for (int k = disc.flat.adjacency_offsets[v]; k < disc.flat.adjacency_offsets[v + 1]; ++k) {
-      const int w = disc.flat.adjacency[k];
-      const double len = (disc.positions[w] - disc.positions[v]).norm();
-      if (len > 0.0)
-        kappa[v] =
-            std::max(kappa[v],
-                     std::atan2(normal[v].cross(normal[w]).norm(), normal[v].dot(normal[w])) / len);
-    }
-    mean += kappa[v] / n;
-  }
-  for (double& k : kappa) k = 1.0 + beta * k / mean;
-  return kappa;
 }
 
 // The first nv vertices of S^J with the triangles of one level T^k (nested numbering).
@@ -320,10 +265,32 @@ std::vector<double> level_areas(PlanarMesh& s, const Level& l, const DiscParam& 
     }
     r.seconds_lift += seconds_since(t0);
   }
-  std::vector<double> a = fan_areas(p, *l.triangles, s.t);
+  std::vector<std::uint8_t> on_boundary(l.nv);
+  for (int v = 0; v < l.nv; ++v) on_boundary[v] = s.t[v] != kNoT;
+  std::vector<double> a = fan_areas(p, *l.triangles, on_boundary);
   for (std::size_t v = 0; v < density.size(); ++v) a[v] *= density[v];
   return a;
 }
+
+// Stopping rule of the area iteration, per level: the largest move is below the tolerance, or it
+// has not shrunk below 0.95 times its smallest value for kStallSteps steps in a row. With the
+// curvature density of curvature_adaptation (piecewise linear over the input's triangles) the
+// moves settle at a floor above the tolerance; further steps only wander (lion-head loop1 98k
+// faces, B = 3: 3 steps 0.21% / 0.21% Hausdorff, 10 steps 0.18% / 0.18%, 100 steps 0.18% / 0.19%).
+constexpr int kStallSteps = 10;
+struct Settling {
+  double tol;
+  double smallest = std::numeric_limits<double>::infinity();
+  int flat = 0;
+  bool done(double moved) {
+    if (moved <= tol) return true;
+    if (moved < 0.95 * smallest) {
+      smallest = moved;
+      flat = 0;
+    }
+    return ++flat > kStallSteps;
+  }
+};
 
 // Area weights on a coarse level: exact solves of (3.1) alternated with the weights (3.2),
 // each step relaxed (AreaIterationOptions), until no vertex moves by more than tol.
@@ -340,6 +307,7 @@ bool iterate_area_exact(PlanarMesh& s, const Level& l, const DiscParam& disc,
     ++r.iterations;
   }
   bool converged = false;
+  Settling settling{tol};
   for (int it = 0; it < o.area_iteration.max_iterations && !converged; ++it) {
     report(o, "area weights", 0.4 + 0.3 * it / o.area_iteration.max_iterations);
     std::copy(uv.begin(), uv.end(), s.uv.begin());
@@ -355,7 +323,7 @@ bool iterate_area_exact(PlanarMesh& s, const Level& l, const DiscParam& disc,
       moved = std::max(moved, (uv[v] - s.uv[v]).norm());
     }
     r.seconds_solve += seconds_since(t0);
-    converged = moved <= tol;
+    converged = settling.done(moved);
   }
   std::copy(uv.begin(), uv.end(), s.uv.begin());
   return converged;
@@ -369,6 +337,7 @@ bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const Tria
                 const SubdivisionRemeshOptions& o, double tol, SubdivisionRemesh& r) {
   std::vector<int> off, adj;
   triangle_adjacency(l.nv, *l.triangles, off, adj);
+  Settling settling{tol};
   for (int sweep = 0; sweep < o.area_iteration.max_iterations; ++sweep) {
     const std::vector<double> a = level_areas(s, l, disc, loc, o, r);
     const auto t0 = Clock::now();
@@ -388,13 +357,10 @@ bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const Tria
     }
     ++r.iterations;
     r.seconds_solve += seconds_since(t0);
-    if (moved <= tol) return true;
+    if (settling.done(moved)) return true;
   }
   return false;
 }
-
-// Steps per level of the area iteration with curvature_adaptation.
-constexpr int kCurvatureAreaIterations = 20;
 
 // Largest level with at most this many vertices is solved exactly, the finer ones by sweeps.
 constexpr int kExactAreaVertices = 4000;
@@ -433,7 +399,7 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
       r.converged = k == 0 ? ok : r.converged && ok;
     }
     if (!r.converged)
-      r.warnings.push_back("the area weights did not reach the tolerance in " +
+      r.warnings.push_back("the area weights still moved the vertices after " +
                            std::to_string(o.area_iteration.max_iterations) +
                            " iterations on some level; the last positions are used");
   }
@@ -468,7 +434,7 @@ SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOp
     throw InputError("the curvature adaptation must be >= 0, got " +
                      std::to_string(o.curvature_adaptation));
   if (o.curvature_adaptation > 0.0 && o.weights == RemeshWeights::area)
-    disc.density = curvature_density(disc, o.curvature_adaptation);
+    disc.density = curvature_density(disc.flat, disc.positions, o.curvature_adaptation);
   r.seconds_param = disc.seconds;
   r.warnings = disc.warnings;
   const auto t_base = Clock::now();
@@ -496,14 +462,7 @@ SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOp
   const auto t_loc = Clock::now();
   const TriangleLocator locator(disc.uv, disc.flat.triangles);
   r.seconds_lift += seconds_since(t_loc);
-  // With curvature adaptation the iteration wanders near its fixed point instead of settling;
-  // 20 steps per level are as close (lion-head loop1 98k faces: 0.17% / 0.18% vs 0.18% / 0.19%
-  // after 100) at a fifth of the cost.
-  SubdivisionRemeshOptions capped = o;
-  if (!disc.density.empty())
-    capped.area_iteration.max_iterations =
-        std::min(o.area_iteration.max_iterations, kCurvatureAreaIterations);
-  const std::vector<Vec3> points = place_interior(s, disc, locator, capped, r);
+  const std::vector<Vec3> points = place_interior(s, disc, locator, o, r);
   report(o, "mesh", 0.9);
   r.mesh = build_mesh(points, s.triangles);
   r.uv = std::move(s.uv);
@@ -609,8 +568,8 @@ void area_weights_in_patches(const PatchLocators& pl, const std::vector<int>& tr
   r.converged = std::all_of(converged.begin(), converged.end(), [](std::uint8_t c) { return c; });
   if (!r.converged)
     r.warnings.push_back(
-        "the area weights did not reach the tolerance in some patch; the last "
-        "positions are used");
+        "the area weights still moved the vertices after the iteration limit in some patch; "
+        "the last positions are used");
 }
 
 // The base size of the atlas path: given, or target / 4^3 within [100, input faces / 3].
@@ -619,6 +578,62 @@ int atlas_base_target(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o
   if (o.target_faces <= 0) return 100;
   const long long cap = std::max<long long>(100, mesh.number_of_faces() / 3);
   return static_cast<int>(std::clamp<long long>(o.target_faces / 64, 100, cap));
+}
+
+// The mean edge length of a triangle list (each triangle's first edge).
+double mean_edge_length(const std::vector<Vec3>& points, const std::vector<int>& tris) {
+  double h = 0.0;
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
+    h += (points[tris[3 * f]] - points[tris[3 * f + 1]]).norm();
+  return tris.empty() ? 0.0 : h / double(tris.size() / 3);
+}
+
+// Input vertices farther from the remesh than this times its mean edge length get a remesh
+// vertex snapped onto them (snap_to_input_vertices; camel 100k faces: 0.25 leaves the tail's tip
+// uncovered, 1.0 snaps too few; 0.5 measured best).
+constexpr double kSnapDistance = 0.5;
+
+// The lifted vertices relaxed on the input surface (relax_on_surface): the patch maps squeeze the
+// surface near their base paths and inside protrusions, where the uniform split's triangles get
+// thin (camel, elephant: minimum angles below 0.1 degree) and cut across tips. First the input
+// vertices the remesh misses are snapped to, then relaxation, snapping and a shorter relaxation
+// again. Base vertices move too (only the boundary stays); the connectivity is unchanged.
+void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
+                        const SubdivisionRemeshOptions& o, SubdivisionRemesh& r) {
+  if (o.surface_relaxation <= 0) return;
+  const auto t0 = Clock::now();
+  report(o, "relax", 0.9);
+  std::vector<Vec3> points(r.mesh.number_of_vertices());
+  std::vector<std::uint8_t> fixed(points.size(), 0);
+  for (Vertex v : r.mesh.vertices()) {
+    const Point3& q = r.mesh.point(v);
+    points[v.idx()] = Vec3(q.x(), q.y(), q.z());
+    fixed[v.idx()] = r.mesh.is_border(v);
+  }
+  const auto store = [&] {
+    for (Vertex v : r.mesh.vertices())
+      r.mesh.point(v) = Point3(points[v.idx()].x(), points[v.idx()].y(), points[v.idx()].z());
+  };
+  const auto snap = [&] {
+    r.snapped += snap_to_input_vertices(
+        input, r.mesh, tris, kSnapDistance * mean_edge_length(points, tris), fixed, points);
+  };
+  SurfaceRelaxation relax;
+  relax.iterations = o.surface_relaxation;
+  relax.beta = o.weights == RemeshWeights::area ? o.curvature_adaptation : 0.0;
+  snap();
+  (void)relax_on_surface(input, tris, fixed, relax, points);
+  store();
+  snap();
+  relax.iterations = (o.surface_relaxation + 1) / 2;
+  (void)relax_on_surface(input, tris, fixed, relax, points);
+  store();
+  // Base vertices moved off the input vertices they started on.
+  for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
+    if (r.base_input_vertex[i] >= 0 &&
+        r.mesh.point(Vertex(static_cast<int>(i))) != input.point(Vertex(r.base_input_vertex[i])))
+      r.base_input_vertex[i] = -1;
+  r.seconds_relax = seconds_since(t0);
 }
 
 // Fig. 3.2: every base triangle split J times in barycentric coordinates and lifted through its
@@ -707,6 +722,7 @@ SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshO
   }
   r.base_input_vertex = atlas.base.vertices;
   r.mesh = build_mesh(points, tris);
+  relax_atlas_remesh(mesh, tris, o, r);
   r.seconds_total = seconds_since(start);
   report(o, "done", 1.0);
   return r;

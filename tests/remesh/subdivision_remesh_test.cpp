@@ -242,6 +242,7 @@ TEST(RemeshSubdivision, AreaWeightsReachTheFixedPointOfEquation3_2OnTheFinestLev
   const SurfaceMesh input = load_mesh("lion-head.off");
   SubdivisionRemeshOptions o;
   o.levels = 6;
+  o.curvature_adaptation = 0.0;  // (3.2) itself
   const SubdivisionRemesh r = remesh_subdivision(input, o);
   ASSERT_EQ(o.weights, RemeshWeights::area);  // the default
   EXPECT_TRUE(r.converged);
@@ -286,12 +287,13 @@ TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceB
   // With the area weights alone the triangles have nearly equal areas, and the farthest points
   // both ways sit where lion-head loop1 bends most (one fold, inside, away from the boundary and
   // the base vertices); scaling a_u by the curvature shrinks the triangles there and the
-  // Hausdorff distance drops both ways (24k faces: 0.84% / 1.31% -> 0.70% / 0.73% measured;
-  // 98k faces: 0.47% / 0.48% -> 0.17% / 0.18%).
+  // Hausdorff distance drops both ways (98k faces: 0.47% / 0.51% -> 0.18% / 0.18% with beta 3).
+  // The iteration settles (its moves stop shrinking) without a warning.
   SurfaceMesh input = load_mesh("lion-head.off");
   (void)loop_subdivide(input, {1});
   SubdivisionRemeshOptions o;
   o.levels = 6;
+  o.curvature_adaptation = 0.0;
   const RemeshQuality plain = measure_remesh_quality(input, remesh_subdivision(input, o).mesh);
   o.curvature_adaptation = 3.0;
   const SubdivisionRemesh adapted = remesh_subdivision(input, o);
@@ -299,6 +301,9 @@ TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceB
   EXPECT_LT(q.hausdorff_input_to_remesh, 0.9 * plain.hausdorff_input_to_remesh);
   EXPECT_LT(q.hausdorff_remesh_to_input, plain.hausdorff_remesh_to_input);
   EXPECT_EQ(adapted.mesh.number_of_faces(), 6u * 4096u);  // hexagon, J = 6
+  EXPECT_TRUE(adapted.converged);
+  EXPECT_TRUE(adapted.warnings.empty());
+  EXPECT_LT(adapted.iterations, 6 * o.area_iteration.max_iterations);
   o.curvature_adaptation = -1.0;
   EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
 }
@@ -342,7 +347,8 @@ TEST(RemeshSubdivision, ClosedAndHigherGenusMeshesGoThroughTheAtlas) {
     expect_same_topology(input, r.mesh);  // one manifold: no cracks along the base edges
     expect_on_surface(input, r.mesh);
     for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
-      EXPECT_EQ(r.mesh.point(Vertex(i)), input.point(Vertex(r.base_input_vertex[i])));
+      if (r.base_input_vertex[i] >= 0)
+        EXPECT_EQ(r.mesh.point(Vertex(i)), input.point(Vertex(r.base_input_vertex[i])));
   }
 }
 
@@ -355,6 +361,7 @@ TEST(RemeshSubdivision, AtlasEdgeVerticesLieAtTheirChordLengthOnTheSurfacePaths)
   SubdivisionRemeshOptions o;
   o.levels = 2;
   o.atlas_base_faces = 60;
+  o.surface_relaxation = 0;  // the patch maps' points
   const SubdivisionRemesh r = remesh_subdivision(input, o);
   AtlasOptions ao;
   ao.base.target_faces = o.atlas_base_faces;
@@ -426,6 +433,7 @@ TEST(RemeshSubdivision, AreaWeightsInsideThePatchesEvenOutTheTriangleSizes) {
   const SurfaceMesh input = load_mesh("elephant.off");
   SubdivisionRemeshOptions o;
   o.target_faces = 25000;
+  o.surface_relaxation = 0;  // the patch maps' points
   o.weights = RemeshWeights::uniform;
   const SubdivisionRemesh uniform = remesh_subdivision(input, o);
   o.weights = RemeshWeights::area;
@@ -444,6 +452,32 @@ TEST(RemeshSubdivision, AreaWeightsInsideThePatchesEvenOutTheTriangleSizes) {
     const Vertex mid(t1[12 * t + 1]);
     EXPECT_EQ(area.mesh.point(mid), uniform.mesh.point(mid));
   }
+}
+
+// The patch maps squeeze the surface near the base paths and inside protrusions, where the
+// uniform split gives slivers (elephant: minimum angle below 0.1 degree). Relaxing the lifted
+// vertices on the surface with the weights (3.2), and snapping onto the input vertices the remesh
+// misses, brings it closer both ways and opens the angles; connectivity, topology and the
+// vertices' place on the surface stay.
+TEST(RemeshSubdivision, SurfaceRelaxationThroughTheAtlasOpensTheAnglesAndFollowsTheSurface) {
+  const SurfaceMesh input = load_mesh("elephant.off");
+  SubdivisionRemeshOptions o;
+  o.target_faces = 25000;
+  o.surface_relaxation = 0;
+  const SubdivisionRemesh lifted = remesh_subdivision(input, o);
+  o.surface_relaxation = SubdivisionRemeshOptions{}.surface_relaxation;
+  ASSERT_GT(o.surface_relaxation, 0);  // the default
+  const SubdivisionRemesh relaxed = remesh_subdivision(input, o);
+  expect_subdivision_connectivity(relaxed);
+  expect_nested_levels(relaxed);
+  expect_same_topology(input, relaxed.mesh);
+  expect_on_surface(input, relaxed.mesh);
+  const RemeshQuality ql = measure_remesh_quality(input, lifted.mesh);
+  const RemeshQuality qr = measure_remesh_quality(input, relaxed.mesh);
+  EXPECT_LT(qr.hausdorff_input_to_remesh, ql.hausdorff_input_to_remesh);
+  EXPECT_LT(qr.hausdorff_remesh_to_input, ql.hausdorff_remesh_to_input);
+  EXPECT_GT(qr.min_angle_degrees, 1.0);
+  EXPECT_GT(qr.min_angle_degrees, 4.0 * ql.min_angle_degrees);
 }
 
 TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {

@@ -44,7 +44,8 @@ struct RemeshParamOptions {
 //! point, (3.1) with the weights (3.2), is the same. The subdivision remesher iterates level by
 //! level (nested iteration): relaxed exact solves while a level has at most a few thousand
 //! vertices, then Gauss-Seidel sweeps started from the coarser level; max_iterations bounds
-//! each level.
+//! each level. A level stops when no vertex moves more than the tolerance, or when the largest
+//! move has not shrunk for 10 steps (the floor that curvature_adaptation's density leaves).
 struct AreaIterationOptions {
   double tolerance = 1e-4;
   int max_iterations = 100;

@@ -40,12 +40,14 @@ struct SubdivisionRemeshOptions {
   //! weights; camel through the atlas 0.81% and 1.2% (input to remesh).
   RemeshWeights weights = RemeshWeights::area;
   RemeshSpace space = RemeshSpace::spatial;  //!< discs: where spacing and areas are measured
-  //! Discs, area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa
-  //! (kappa: the turn of the input's vertex normals per unit length), so that triangles shrink
-  //! where the surface bends. Lion-head loop1 at 98k faces: beta 0 (thesis 3.2) Hausdorff
-  //! 0.47% / 0.48% of the diagonal, beta 3 0.17% / 0.18% (the area iteration then stops after
-  //! 20 steps per level, short of the tolerance, and warns).
-  double curvature_adaptation = 0.0;
+  //! Area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa (kappa:
+  //! the turn of the input's vertex normals per unit length), so that triangles shrink where the
+  //! surface bends; through the atlas it weights surface_relaxation. 0 is the thesis's (3.2).
+  //! Hausdorff both ways at 98k faces (% of the diagonal), beta 0 / 1 / 3: lion-head loop1
+  //! 0.47, 0.51 / 0.32, 0.31 / 0.18, 0.18; lion-head 0.47, 0.48 / 0.21, 0.35 / 0.18, 0.26;
+  //! nefertiti 0.08, 0.13 / 0.08, 0.11 / 0.10, 0.14. Default 1: above 1.5 nefertiti's relative
+  //! triangle sizes spread wider than with uniform weights (the thesis's finding, Fig. 3.14).
+  double curvature_adaptation = 1.0;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
   int corners = 4;                             //!< delaunay base: the k sharpest boundary vertices
@@ -58,6 +60,14 @@ struct SubdivisionRemeshOptions {
   //! diagonal (a leg inside one patch is squeezed into a corner of its base triangle), 1600
   //! give 0.30% / 0.39%.
   int atlas_base_faces = 0;
+  //! atlas: Jacobi steps of the relaxation of the lifted vertices on the input surface: each
+  //! vertex moves 0.3 of the way to its neighbours' centroid weighted by a_w of (3.2) times the
+  //! curvature density of curvature_adaptation, within its tangent plane, then to the nearby
+  //! closest point of the input; input vertices farther than half an edge from the remesh get a
+  //! remesh vertex snapped onto them, before and after (then half as many steps again). Only
+  //! boundary vertices stay. Camel at 100k faces: Hausdorff 0.44% / 0.81% -> 0.30% / 0.24%,
+  //! minimum angle 0.04 -> 1.3 degrees. 0: the vertices where the patch maps put them.
+  int surface_relaxation = 10;
   std::uint64_t seed = 1;  //!< atlas: collapse order and path ties
   //! Refuse (InputError) before allocating when the remesh would need more memory than this.
   double max_memory_bytes = 8e9;
@@ -73,7 +83,8 @@ struct SubdivisionRemesh {
   std::vector<int> level_vertices;
   //! level_triangles[k]: the triangles of T^k, 3 vertex ids each (ids into `mesh`).
   std::vector<std::vector<int>> level_triangles;
-  //! Per vertex of T0 (base vertex): the input vertex it sits on, or -1 (Steiner, hexagon centre).
+  //! Per vertex of T0 (base vertex): the input vertex it sits on, or -1 (Steiner, hexagon centre,
+  //! moved by the atlas path's surface_relaxation).
   std::vector<int> base_input_vertex;
   RemeshBase base = RemeshBase::automatic;  //!< the base actually used
   int atlas_base_target = 0;                //!< atlas: the base size asked of the simplification
@@ -81,9 +92,12 @@ struct SubdivisionRemesh {
   //! Solves of (3.1) plus Gauss-Seidel sweeps (area weights, finer levels; the atlas path: summed
   //! over its base triangles); 0 for uniform weights through the atlas.
   int iterations = 0;
-  bool converged = true;  //!< area weights reached the tolerance
+  //! The area iteration settled on every level (and patch): its largest move fell below the
+  //! tolerance or stopped shrinking (AreaIterationOptions), before max_iterations.
+  bool converged = true;
+  int snapped = 0;  //!< atlas: remesh vertices snapped onto input vertices (surface_relaxation)
   double seconds_param = 0.0, seconds_base = 0.0, seconds_refine = 0.0, seconds_solve = 0.0,
-         seconds_lift = 0.0, seconds_total = 0.0;
+         seconds_lift = 0.0, seconds_relax = 0.0, seconds_total = 0.0;
   std::vector<std::string> warnings;
 
   //! T^k as a mesh (its vertices are the first level_vertices[k] of `mesh`).

@@ -1,0 +1,47 @@
+// Shared steps of the subdivision remesher on the surface itself: the curvature density that
+// scales a_u of (3.2), the fan areas a_u, and the relaxation of lifted vertices on the input.
+#pragma once
+
+#include <mercator/core/flat_mesh.hpp>
+#include <mercator/core/surface_mesh.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace mercator::remesh_detail {
+
+//! Per vertex of `flat` (positions alongside): 1 + beta kappa / mean kappa, kappa the largest
+//! turn of the vertex normal per unit length over its edges.
+[[nodiscard]] std::vector<double> curvature_density(const FlatMesh& flat,
+                                                    const std::vector<Vec3>& positions,
+                                                    double beta);
+
+//! a_u of eq. 3.2: the fan area around u, times rho_u = 2 pi / (angle sum) where on_boundary[u].
+[[nodiscard]] std::vector<double> fan_areas(const std::vector<Vec3>& p,
+                                            const std::vector<int>& tris,
+                                            const std::vector<std::uint8_t>& on_boundary);
+
+struct SurfaceRelaxation {
+  int iterations = 0;  //!< Jacobi steps
+  double step = 0.3;   //!< fraction of the way to the weighted centroid per step
+  double beta = 0.0;   //!< curvature_density's beta for the weights (0: a_w alone)
+};
+
+//! Moves every vertex with fixed[v] == 0 `iterations` times part of the way to the centroid of
+//! its neighbours weighted by a_w (3.2) times the curvature density at w, within the remesh's
+//! tangent plane, and back onto the closest point of `input` (so every vertex stays on the
+//! surface). The connectivity is untouched. Returns the largest last move relative to the
+//! input's bounding-box diagonal.
+double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
+                        const std::vector<std::uint8_t>& fixed, const SurfaceRelaxation& options,
+                        std::vector<Vec3>& points);
+
+//! Moves, for each input vertex farther than `threshold` from `remesh` (farthest first), the
+//! nearest free vertex of the closest remesh triangle's two-ring onto it and fixes it there, so
+//! that the remesh does not cut across tips and ridges that fall between its vertices. `points`
+//! are the remesh's vertex positions (also in `remesh`). Returns the vertices moved.
+int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
+                           const std::vector<int>& tris, double threshold,
+                           std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points);
+
+}  // namespace mercator::remesh_detail

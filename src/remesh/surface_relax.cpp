@@ -1,0 +1,313 @@
+// The subdivision remesh relaxed on the input surface: the area weights (3.2), scaled by the
+// curvature density, applied to the lifted vertices themselves instead of their parameter points
+// (thesis 3.2.2 measures the weights on the surface T; here the vertices also move on T), so that
+// the distortion of a patch map near its base paths does not reach the remesh.
+#include <mercator/core/topology.hpp>
+
+#include "remesh/detail/disc.hpp"
+#include "remesh/detail/surface_relax.hpp"
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <numbers>
+
+namespace mercator::remesh_detail {
+
+namespace {
+
+using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+using Hit = Tree::Point_and_primitive_id;
+
+Vec3 vec(const Point3& p) {
+  return {p.x(), p.y(), p.z()};
+}
+Point3 point(const Vec3& p) {
+  return {p.x(), p.y(), p.z()};
+}
+
+double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const Vec3 a = q - p, b = r - p;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Barycentric coordinates of q (on triangle f of `flat`, or near it) in that triangle.
+Vec3 barycentric(const FlatMesh& flat, int f, const Vec3& q) {
+  const Vec3 a = flat.position(flat.triangles[3 * f]), b = flat.position(flat.triangles[3 * f + 1]),
+             c = flat.position(flat.triangles[3 * f + 2]);
+  const Vec3 n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (!(n2 > 0.0)) return Vec3(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0);
+  const double u = (c - b).cross(q - b).dot(n) / n2, v = (a - c).cross(q - c).dot(n) / n2;
+  return Vec3(u, v, 1.0 - u - v);
+}
+
+// Area-weighted vertex normals of the remesh.
+std::vector<Vec3> vertex_normals(const std::vector<Vec3>& p, const std::vector<int>& tris) {
+  std::vector<Vec3> n(p.size(), Vec3::Zero());
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f) {
+    const int* v = &tris[3 * f];
+    const Vec3 nf = (p[v[1]] - p[v[0]]).cross(p[v[2]] - p[v[0]]);
+    for (int k = 0; k < 3; ++k) n[v[k]] += nf;
+  }
+  for (Vec3& x : n)
+    if (x.squaredNorm() > 0.0) x.normalize();
+  return n;
+}
+
+// The closest point to p of triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + d1 / (d1 - d3) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Per face of `mesh` (FlatMesh order) and corner k: the face across the edge opposite corner k,
+// or -1 on the boundary.
+std::vector<std::array<int, 3>> face_neighbours(const SurfaceMesh& mesh) {
+  std::vector<std::array<int, 3>> n(mesh.number_of_faces(), {-1, -1, -1});
+  for (Face f : mesh.faces()) {
+    const Halfedge h = mesh.halfedge(f);
+    const Halfedge across[3] = {mesh.next(h), mesh.prev(h), h};
+    for (int k = 0; k < 3; ++k) {
+      const Face g = mesh.face(mesh.opposite(across[k]));
+      if (g != SurfaceMesh::null_face()) n[f.idx()][k] = static_cast<int>(g.idx());
+    }
+  }
+  return n;
+}
+
+// The closest point to p on the input, found by walking from face `face` to neighbouring faces
+// while the distance drops (a local descent: the point stays on the sheet of the surface it
+// started on, where a global closest point could jump across a thin gap such as a mouth).
+struct SurfaceWalk {
+  const FlatMesh& flat;
+  const std::vector<std::array<int, 3>>& neighbours;
+  Vec3 on_face(int f, const Vec3& p) const {
+    return closest_on_triangle(p, flat.position(flat.triangles[3 * f]),
+                               flat.position(flat.triangles[3 * f + 1]),
+                               flat.position(flat.triangles[3 * f + 2]));
+  }
+  Vec3 project(const Vec3& p, int& face) const {
+    Vec3 best = on_face(face, p);
+    double best_d = (best - p).squaredNorm();
+    for (int step = 0; step < 256; ++step) {
+      int next = -1;
+      for (int g : neighbours[face]) {
+        if (g < 0) continue;
+        const Vec3 q = on_face(g, p);
+        const double d = (q - p).squaredNorm();
+        if (d < best_d * (1.0 - 1e-12)) {
+          best_d = d;
+          best = q;
+          next = g;
+        }
+      }
+      if (next < 0) break;
+      face = next;
+    }
+    return best;
+  }
+};
+
+}  // namespace
+
+std::vector<double> curvature_density(const FlatMesh& flat, const std::vector<Vec3>& positions,
+                                      double beta) {
+  const int n = flat.num_vertices;
+  const std::vector<Vec3> normal = vertex_normals(positions, flat.triangles);
+  std::vector<double> kappa(n, 0.0);
+  double mean = 0.0;
+  for (int v = 0; v < n; ++v) {
+    for (int k = flat.adjacency_offsets[v]; k < flat.adjacency_offsets[v + 1]; ++k) {
+      const int w = flat.adjacency[k];
+      const double len = (positions[w] - positions[v]).norm();
+      if (len > 0.0)
+        kappa[v] =
+            std::max(kappa[v],
+                     std::atan2(normal[v].cross(normal[w]).norm(), normal[v].dot(normal[w])) / len);
+    }
+    mean += kappa[v] / n;
+  }
+  // A surface that turns by less than a radian over its diagonal counts as flat: the floor keeps
+  // rounding noise on a plane from becoming the density.
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : positions) box.extend(p);
+  mean = std::max(mean, n > 0 ? 1.0 / std::max(box.diagonal().norm(), 1e-300) : 1.0);
+  for (double& k : kappa) k = 1.0 + beta * k / mean;
+  return kappa;
+}
+
+std::vector<double> fan_areas(const std::vector<Vec3>& p, const std::vector<int>& tris,
+                              const std::vector<std::uint8_t>& on_boundary) {
+  std::vector<double> area(p.size(), 0.0), angle(p.size(), 0.0);
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f) {
+    const int* v = &tris[3 * f];
+    const double a = 0.5 * (p[v[1]] - p[v[0]]).cross(p[v[2]] - p[v[0]]).norm();
+    for (int k = 0; k < 3; ++k) {
+      area[v[k]] += a;
+      if (on_boundary[v[k]])
+        angle[v[k]] += corner_angle(p[v[k]], p[v[(k + 1) % 3]], p[v[(k + 2) % 3]]);
+    }
+  }
+  for (std::size_t u = 0; u < p.size(); ++u)
+    if (on_boundary[u] && angle[u] > 0.0) area[u] *= 2.0 * std::numbers::pi / angle[u];
+  return area;
+}
+
+double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
+                        const std::vector<std::uint8_t>& fixed, const SurfaceRelaxation& options,
+                        std::vector<Vec3>& points) {
+  const int nv = static_cast<int>(points.size());
+  if (options.iterations <= 0 || nv == 0) return 0.0;
+  const FlatMesh flat = flatten(input);
+  std::vector<Vec3> positions(flat.num_vertices);
+  for (int v = 0; v < flat.num_vertices; ++v) positions[v] = flat.position(v);
+  const std::vector<double> input_density = curvature_density(flat, positions, options.beta);
+  Tree tree(faces(input).first, faces(input).second, input);
+  tree.build();
+  tree.accelerate_distance_queries();
+  std::vector<int> off, adj;
+  triangle_adjacency(nv, tris, off, adj);
+  std::vector<std::uint8_t> on_boundary(nv, 0);  // a_w's rho_w (3.2); boundary vertices are fixed
+  const std::vector<std::array<int, 3>> neighbours = face_neighbours(input);
+  const SurfaceWalk walk{flat, neighbours};
+  std::vector<int> face(nv);
+  std::vector<double> density(nv, 1.0);
+  const auto set_density = [&](int v) {
+    const int f = face[v];
+    const Vec3 b = barycentric(flat, f, points[v]);
+    density[v] = 0.0;
+    for (int k = 0; k < 3; ++k) density[v] += b[k] * input_density[flat.triangles[3 * f + k]];
+  };
+  tbb::parallel_for(0, nv, [&](int v) {
+    face[v] = static_cast<int>(tree.closest_point_and_primitive(point(points[v])).second.idx());
+    set_density(v);
+  });
+  const double diag = bounding_box(input).diagonal();
+  std::vector<Vec3> next = points;
+  double moved = 0.0;
+  for (int it = 0; it < options.iterations; ++it) {
+    const std::vector<double> area = fan_areas(points, tris, on_boundary);
+    const std::vector<Vec3> normal = vertex_normals(points, tris);
+    std::vector<double> step(nv, 0.0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
+      for (int v = range.begin(); v < range.end(); ++v) {
+        if (fixed[v]) continue;
+        Vec3 sum = Vec3::Zero();
+        double total = 0.0;
+        for (int k = off[v]; k < off[v + 1]; ++k) {
+          const double w = area[adj[k]] * density[adj[k]];
+          sum += w * points[adj[k]];
+          total += w;
+        }
+        if (!(total > 0.0)) continue;
+        Vec3 d = options.step * (sum / total - points[v]);
+        d -= d.dot(normal[v]) * normal[v];
+        next[v] = walk.project(points[v] + d, face[v]);
+        step[v] = (next[v] - points[v]).norm();
+      }
+    });
+    tbb::parallel_for(0, nv, [&](int v) {
+      if (fixed[v]) return;
+      points[v] = next[v];
+      set_density(v);
+    });
+    moved = *std::max_element(step.begin(), step.end());
+  }
+  return diag > 0.0 ? moved / diag : moved;
+}
+
+int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
+                           const std::vector<int>& tris, double threshold,
+                           std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points) {
+  Tree tree(faces(remesh).first, faces(remesh).second, remesh);
+  tree.build();
+  tree.accelerate_distance_queries();
+  std::vector<std::pair<double, Hit>> far;  // (distance, closest remesh point) per input vertex
+  std::vector<Vec3> target;
+  for (Vertex v : input.vertices()) {
+    const Hit h = tree.closest_point_and_primitive(input.point(v));
+    const double d = std::sqrt(CGAL::squared_distance(h.first, input.point(v)));
+    if (d > threshold) {
+      far.push_back({d, h});
+      target.push_back(vec(input.point(v)));
+    }
+  }
+  std::vector<int> order(far.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return far[a].first > far[b].first; });
+  std::vector<int> off, adj;
+  triangle_adjacency(static_cast<int>(points.size()), tris, off, adj);
+  // per remesh vertex: its triangles (CSR)
+  std::vector<int> fan_off(points.size() + 1, 0), fan;
+  for (int v : tris) ++fan_off[v + 1];
+  for (std::size_t v = 0; v < points.size(); ++v) fan_off[v + 1] += fan_off[v];
+  fan.resize(tris.size());
+  {
+    std::vector<int> fill(fan_off.begin(), fan_off.end() - 1);
+    for (std::size_t c = 0; c < tris.size(); ++c) fan[fill[tris[c]]++] = static_cast<int>(c / 3);
+  }
+  // Moving v to q keeps every triangle of its fan within 60 degrees of its orientation.
+  const auto keeps_fan = [&](int v, const Vec3& q) {
+    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * fan[k]];
+      const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
+      const Vec3 before = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]);
+      const Vec3 after = (at(1) - at(0)).cross(at(2) - at(0));
+      if (!(after.dot(before) > 0.5 * after.norm() * before.norm())) return false;
+    }
+    return true;
+  };
+  int moved = 0;
+  for (int i : order) {
+    const Vec3& q = target[i];
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    const auto consider = [&](int v) {
+      const double d = (points[v] - q).squaredNorm();
+      if (!fixed[v] && d < best_d && keeps_fan(v, q)) {
+        best = v;
+        best_d = d;
+      }
+    };
+    for (Vertex c : vertices_around_face(remesh.halfedge(far[i].second.second), remesh))
+      for (int k = off[c.idx()]; k < off[c.idx() + 1]; ++k) {
+        consider(adj[k]);
+        for (int l = off[adj[k]]; l < off[adj[k] + 1]; ++l) consider(adj[l]);
+      }
+    if (best < 0) continue;
+    points[best] = q;
+    fixed[best] = 1;
+    ++moved;
+  }
+  return moved;
+}
+
+}  // namespace mercator::remesh_detail
