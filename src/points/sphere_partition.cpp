@@ -148,7 +148,8 @@ int base_components(const std::map<int, std::vector<std::pair<int, int>>>& links
   return parts;
 }
 
-//! Checks that `triangles` (over point ids) is a closed, oriented, connected genus-0 manifold.
+//! Checks that `triangles` (over point ids) is a closed, oriented, connected manifold (else
+//! InputError: a malformed base) of genus 0 (else TopologyError).
 void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point_count) {
   std::map<std::pair<int, int>, int> directed;
   std::map<int, std::vector<std::pair<int, int>>> links;  // vertex -> link edges
@@ -158,17 +159,17 @@ void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point
       if (a < 0 || a >= point_count)
         throw InputError("sphere triangulation: base vertex " + std::to_string(a) +
                          " is no point id (0.." + std::to_string(point_count - 1) + ")");
-      if (a == b) throw TopologyError(base_error("has a triangle with a repeated corner"));
+      if (a == b) throw InputError(base_error("has a triangle with a repeated corner"));
       if (++directed[{a, b}] > 1)
-        throw TopologyError(base_error("uses edge (" + std::to_string(a) + ", " +
-                                       std::to_string(b) + ") twice in the same direction"));
+        throw InputError(base_error("uses edge (" + std::to_string(a) + ", " + std::to_string(b) +
+                                    ") twice in the same direction"));
       links[a].emplace_back(b, c);
     }
   }
   for (const auto& [e, count] : directed)
     if (!directed.count({e.second, e.first}))
-      throw TopologyError(base_error("is open at edge (" + std::to_string(e.first) + ", " +
-                                     std::to_string(e.second) + ")"));
+      throw InputError(base_error("is open at edge (" + std::to_string(e.first) + ", " +
+                                  std::to_string(e.second) + ")"));
   for (const auto& [v, link] : links) {  // the link of each vertex is one cycle
     std::map<int, int> next(link.begin(), link.end());
     int u = link.front().first, steps = 0;
@@ -177,13 +178,13 @@ void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point
       ++steps;
     } while (u != link.front().first && steps <= int(link.size()));
     if (steps != int(link.size()))
-      throw TopologyError(base_error("is not manifold at vertex " + std::to_string(v)));
+      throw InputError(base_error("is not manifold at vertex " + std::to_string(v)));
   }
   const int vertices = int(links.size()), edges = int(directed.size()) / 2;
   if (const int parts = base_components(links); parts != 1)
-    throw TopologyError(base_error("has " + std::to_string(parts) + " components"));
+    throw InputError(base_error("has " + std::to_string(parts) + " components"));
   const int chi = vertices - edges + int(triangles.size());
-  if (chi != 2)
+  if (chi != 2)  // a well-formed base of another genus: the partition supports genus 0 only
     throw TopologyError(base_error("has Euler characteristic " + std::to_string(chi) + " (genus " +
                                    std::to_string((2 - chi) / 2) +
                                    "; genus 0 needs 2, higher genus is not supported)"));

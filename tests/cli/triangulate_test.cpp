@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace mercator::testing {
 namespace {
@@ -121,6 +122,39 @@ TEST(CliTriangulate, BadInputIsExitTwoWithOneLineAndNoOutput) {
   expect_refused({"triangulate", points, "-o", out.string(), "--weights", "magic"}, out);
   expect_refused({"triangulate", points, "-o", out.string(), "--optimize", "F9"}, out);
   expect_refused({"triangulate", points, "-o", out.string(), "--base", "1,2,3"}, out);
+  // --base FILE whose vertices are the cloud's first points (exact coordinates): two
+  // tetrahedra sharing the edge (0, 1), four faces on it; two disjoint tetrahedra
+  {
+    const ReadMeshResult read = read_mesh(mesh_path("three_peaks.off"));
+    const auto corners = [&](int count) {
+      std::ostringstream text;
+      text.precision(17);
+      for (int i = 0; i < count; ++i) {
+        const Point3& p = read.mesh.point(Vertex(i));
+        text << p.x() << " " << p.y() << " " << p.z() << "\n";
+      }
+      return text.str();
+    };
+    const std::string tetrahedron = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    const std::string fins =
+        "OFF\n6 8 0\n" + corners(6) + tetrahedron + "3 0 4 1\n3 0 1 5\n3 0 5 4\n3 1 4 5\n";
+    const std::string two =
+        "OFF\n8 8 0\n" + corners(8) + tetrahedron + "3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n";
+    for (const auto& [name, text] : {std::pair{"fins.off", fins}, std::pair{"two.off", two}}) {
+      const CliRun r = run_cli({"triangulate", points, "-o", out.string(), "--topology", "sphere",
+                                "--base", write(name, text)});
+      EXPECT_EQ(r.exit_code, 2) << r.err;
+      const auto lines = r.err_lines();
+      ASSERT_FALSE(lines.empty());
+      // one error naming the base mesh (not a point mismatch), after the mesh reader's repair
+      // warning for the fins (it splits the edge, which maps back onto the same points)
+      EXPECT_EQ(lines.back().rfind("mercator: error: ", 0), 0u) << r.err;
+      EXPECT_NE(lines.back().find("the base mesh"), std::string::npos) << r.err;
+      for (std::size_t i = 0; i + 1 < lines.size(); ++i)
+        EXPECT_EQ(lines[i].rfind("mercator: warning: ", 0), 0u) << r.err;
+      EXPECT_FALSE(fs::exists(out));
+    }
+  }
   // two far copies of a cloud: E has two components
   std::string twice;
   {

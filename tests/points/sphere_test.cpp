@@ -304,9 +304,14 @@ TEST(SpherePartition, RefusesBadBases) {
   outside.base_ids = {0, 1, 2, int(c.points.size())};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, outside), InputError);
 
+  // malformed base meshes are bad input; a well-formed one of genus 1 is unsupported topology
   SphereOptions open;  // two triangles: a disc, not closed
   open.base_triangles = {{0, 1, 2}, {0, 2, 3}};
-  EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), TopologyError);
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), InputError);
+  SphereOptions fins;  // two tetrahedra sharing the edge (0, 1): four faces on it
+  fins.base_triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3},
+                         {0, 4, 1}, {0, 1, 5}, {0, 5, 4}, {1, 4, 5}};
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, fins), InputError);
   SphereOptions torus;  // the 3x3 torus grid: closed but genus 1 (not supported)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
@@ -323,10 +328,10 @@ TEST(SpherePartition, RefusesBadBases) {
   SphereOptions two;  // a tetrahedron and the torus: closed, chi 2, but two components
   two.base_triangles = {{100, 102, 101}, {100, 101, 103}, {100, 103, 102}, {101, 102, 103}};
   for (const auto& t : torus.base_triangles) two.base_triangles.push_back(t);
-  EXPECT_THROW((void)partition_sphere(c.points, c.graph, two), TopologyError);
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, two), InputError);
   SphereOptions twisted;  // a tetrahedron with one face the wrong way round
   twisted.base_triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 3, 2}};
-  EXPECT_THROW((void)partition_sphere(c.points, c.graph, twisted), TopologyError);
+  EXPECT_THROW((void)partition_sphere(c.points, c.graph, twisted), InputError);
 }
 
 TEST(SpherePartition, RefusesDisconnectedGraphAndMismatchedSizes) {

@@ -54,8 +54,9 @@ struct SphereTriangulation {
 //! Paths between base vertices by Dijkstra in E, the partition by growing the paths and
 //! regrowing (Fig. 2.9, 2.10, 2.14), each patch by triangulate_disc_patch, merged along the paths.
 //! The result faces outwards (positive enclosed volume).
-//! \throw InputError for a graph of other size than the points, bad base ids, a disconnected E;
-//!        TopologyError for a base mesh that is not a closed oriented genus-0 manifold;
+//! \throw InputError for a graph of other size than the points, bad base ids, a disconnected E,
+//!        a base mesh that is not a closed, connected, consistently oriented manifold;
+//!        TopologyError for a well-formed base mesh of genus >= 1 (not supported);
 //!        SolverError when no valid paths or partition were found (the message names the fix).
 [[nodiscard]] SphereTriangulation triangulate_sphere(std::span<const Vec3> points,
                                                      const Neighbourhoods& graph,
