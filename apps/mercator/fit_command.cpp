@@ -37,7 +37,7 @@ struct FitArgs {
   std::string smoothing = "auto";
   std::string functional = "thin-plate";
   std::optional<double> tolerance;
-  std::string norm = "l2";
+  std::string norm = "auto";
   int correction = 0;
   int hierarchical = 0;
   std::string indirect;
@@ -117,7 +117,9 @@ FitOptions fit_options(const FitArgs& a) {
   if (a.tolerance && !(*a.tolerance >= 0))
     bad("--tolerance: give a maximum error >= 0 in data units (0: interpolation)");
   o.tolerance = a.tolerance;
-  if (a.norm == "l2") {
+  if (a.norm == "auto") {
+    o.norm = FitNorm::automatic;
+  } else if (a.norm == "l2") {
     o.norm = FitNorm::l2;
   } else if (a.norm == "linf") {
     o.norm = FitNorm::linf;
@@ -130,7 +132,7 @@ FitOptions fit_options(const FitArgs& a) {
       o.irls_iterations = static_cast<int>(k);
     }
   } else {
-    bad("--norm '" + a.norm + "': give l2, linf or irls:K (e.g. irls:4)");
+    bad("--norm '" + a.norm + "': give auto, l2, linf or irls:K (e.g. irls:4)");
   }
   if (a.correction < 0) bad("--correction " + std::to_string(a.correction) + ": give N >= 0");
   o.corrections = a.correction;
@@ -148,7 +150,7 @@ void check_options(const FitArgs& a) {
         ": give 1..8 refinement levels (0: a single lattice)");
   if (a.hierarchical > 0 && !a.indirect.empty())
     bad("--hierarchical and --indirect exclude each other; give --grid MxN for the base lattice");
-  if (a.hierarchical > 0 && a.norm != "l2")
+  if (a.hierarchical > 0 && a.norm != "l2" && a.norm != "auto")
     bad("--hierarchical fits least squares overlays (thesis 4.3.4); drop --norm " + a.norm);
   if (a.hierarchical > 0 && a.tolerance && *a.tolerance == 0)
     bad("--hierarchical with --tolerance 0: give a tolerance > 0 (or none: half the max error "
@@ -260,6 +262,19 @@ std::vector<Vec2> trim_loop(const FitInput& data, const std::vector<Vec2>& param
   return loop;
 }
 
+const char* norm_name(FitNorm n) {
+  switch (n) {
+    case FitNorm::automatic:
+      return "auto";
+    case FitNorm::l2:
+      return "l2";
+    case FitNorm::linf:
+      return "linf";
+    default:
+      return "irls";
+  }
+}
+
 nlohmann::json errors_json(const FitErrors& e) {
   return {{"max", e.max},
           {"rms", e.rms},
@@ -273,7 +288,7 @@ void register_outputs(const FitArgs& a, OutputSet& files) {
   files.add(a.report, "--report", {".json"}, "report");
   if (!a.plots.empty()) {
     files.add_folder(a.plots, "--plots");
-    if (a.norm.rfind("irls", 0) == 0) {
+    if (a.norm.rfind("irls", 0) == 0 || a.norm == "auto") {
       files.add_companion(std::filesystem::path(a.plots) / "irls.csv", "--plots");
       files.add_companion(std::filesystem::path(a.plots) / "irls.png", "--plots");
     }
@@ -443,6 +458,10 @@ int run_fit(const FitArgs& a) {
       irls.push_back(
           {{"max", it.max_error}, {"rms", it.rms_error}, {"zero_weights", it.zero_weights}});
     report["irls"] = irls;
+    report["chosen"] = {{"norm", norm_name(r.norm_used)},
+                        {"mu", r.mu},
+                        {"irls_iteration", r.irls_kept},
+                        {"irls_iterations", r.irls.empty() ? 0 : r.irls.size() - 1}};
     if (options.norm == FitNorm::linf)
       report["chebyshev"] = {
           {"rounds", r.chebyshev.rounds},
@@ -478,7 +497,9 @@ int run_fit(const FitArgs& a) {
     std::cerr << "fit: " << s.size_u << "x" << s.size_v << " lattice, "
               << report["control_points"].get<int>() << " control points, max error "
               << r.errors.max << " (" << 100 * r.errors.max_relative << "% of the diagonal), rms "
-              << r.errors.rms << ", mu " << r.mu << ", " << seconds_total << " s\n";
+              << r.errors.rms << ", " << norm_name(r.norm_used) << " at mu " << r.mu;
+    if (r.norm_used == FitNorm::irls) std::cerr << " (IRLS iteration " << r.irls_kept << ")";
+    std::cerr << ", " << seconds_total << " s\n";
   }
   return kSuccess;
 }
@@ -514,7 +535,9 @@ Command add_fit_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--tolerance", a->tolerance,
                   "maximum error wanted, in data units; 0: smooth interpolation");
-  app->add_option("--norm", a->norm, "l2 | linf (Chebyshev LP) | irls:K (Lawson, K iterations)")
+  app->add_option("--norm", a->norm,
+                  "auto (l2 at mu, then 16 Lawson steps: the iterate of least max error) | l2 | "
+                  "linf (Chebyshev LP) | irls:K (Lawson, K iterations, default 16)")
       ->capture_default_str();
   app->add_option("--correction", a->correction, "parameter correction rounds (thesis 4.3.1)")
       ->capture_default_str();

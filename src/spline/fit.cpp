@@ -36,7 +36,8 @@ SmoothnessFunctional SmoothnessFunctional::order3(double alpha, double beta, dou
 
 namespace {
 
-constexpr double kMuRange = 1e-12;  // the automatic choice stops below mu* * kMuRange
+constexpr double kMuRange = 1e-12;     // the automatic choice stops below mu* * kMuRange
+constexpr double kReproduced = 1e-13;  // max error / diagonal of data the space reproduces
 
 //! Out of line: GCC 12 at -O3 warns falsely (-Warray-bounds) on an inlined literal push_back.
 [[gnu::noinline]] void add_warning(std::vector<std::string>& list, const char* message) {
@@ -68,6 +69,8 @@ void check_input(std::span<const Vec3> points, std::span<const Vec2> params, con
     throw InputError("B-spline fit: corrections, Newton steps and IRLS iterations must be >= 0");
   if (!(o.irls_zero_threshold >= 0 && o.irls_zero_threshold < 1))
     throw InputError("B-spline fit: the IRLS zero-weight threshold must be in [0, 1)");
+  if (!(o.auto_weight_floor >= 0 && o.auto_weight_floor < 1))
+    throw InputError("B-spline fit: the automatic norm's weight floor must be in [0, 1)");
 }
 
 //! The uniform space over the parameters' bounding box (thesis 4.2).
@@ -115,27 +118,44 @@ BSplineSurface solve_weighted(const FitProblem& f, double mu, std::span<const do
   return s;
 }
 
-//! Lawson's algorithm with the product-of-errors weights (thesis 4.3.6); returns the iterate of
-//! least max error and records every iteration.
+//! Lawson's product-of-errors update w_i <- w_i e_i (thesis 4.3.6), rescaled to mean 1 (keeps w
+//! from underflowing and the data term's weight against mu J as in iteration 0). A weight below
+//! `zero_threshold` of the largest becomes 0; with floor > 0, none falls below floor times the
+//! largest instead. Returns the number of zero weights (-1: every error is zero).
+int reweight(std::vector<double>& w, const std::vector<double>& e, double zero_threshold,
+             double floor) {
+  double w_max = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] *= e[i], w_max = std::max(w_max, w[i]);
+  if (w_max == 0) return -1;
+  double w_sum = 0;
+  for (double& x : w) {
+    if (floor > 0)
+      x = std::max(x, floor * w_max);
+    else if (x < zero_threshold * w_max)
+      x = 0;
+    w_sum += x;
+  }
+  int zeros = 0;
+  const double scale = static_cast<double>(w.size()) / w_sum;
+  for (double& x : w) x *= scale, zeros += x == 0;
+  return zeros;
+}
+
+//! Lawson's algorithm (thesis 4.3.6) from the least-squares fit at mu; returns the iterate of
+//! least max error and records every iteration. The automatic norm floors the weights
+//! (FitOptions::auto_weight_floor) instead of zeroing them.
 BSplineSurface fit_irls(const FitProblem& f, double mu, const FitOptions& o, FitResult& result) {
+  const double floor = o.norm == FitNorm::automatic ? o.auto_weight_floor : 0.0;
   std::vector<double> w(f.points.size(), 1.0);
   BSplineSurface best = solve_weighted(f, mu, {});
   std::vector<double> e = point_errors(best, f.points, f.params);
   FitErrors best_errors = summarize(e, f.diagonal);
   result.irls.push_back({best_errors.max, best_errors.rms, 0});
   for (int r = 1; r <= o.irls_iterations; ++r) {
-    double w_max = 0, w_sum = 0;
-    for (std::size_t i = 0; i < w.size(); ++i)
-      w[i] *= e[i], w_max = std::max(w_max, w[i]), w_sum += w[i];
-    if (w_max == 0) break;  // every error zero: interpolated
-    int zeros = 0;
-    // mean 1: keeps w from underflowing and the data term's weight against mu J as in iteration 0
-    const double scale = static_cast<double>(w.size()) / w_sum;
-    for (double& x : w) {
-      if (x < o.irls_zero_threshold * w_max) x = 0;
-      x *= scale;
-      zeros += x == 0;
-    }
+    // data the space reproduces: reweighting rounding errors only loosens the control points
+    if (best_errors.max <= kReproduced * f.diagonal) break;
+    const int zeros = reweight(w, e, o.irls_zero_threshold, floor);
+    if (zeros < 0) break;  // every error zero: interpolated
     BSplineSurface s;
     try {
       s = solve_weighted(f, mu, w);
@@ -147,7 +167,10 @@ BSplineSurface fit_irls(const FitProblem& f, double mu, const FitOptions& o, Fit
     e = point_errors(s, f.points, f.params);
     const FitErrors errs = summarize(e, f.diagonal);
     result.irls.push_back({errs.max, errs.rms, zeros});
-    if (errs.max < best_errors.max) best = std::move(s), best_errors = errs;
+    if (errs.max < best_errors.max) {
+      best = std::move(s), best_errors = errs;
+      result.irls_kept = r;
+    }
     if (o.progress) o.progress("irls", static_cast<double>(r) / o.irls_iterations);
   }
   return best;
@@ -163,6 +186,7 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
     return s;
   }
   if (o.norm == FitNorm::linf) {  // the LP, or with mu > 0 the smooth Chebyshev QP (4.3.5)
+    result.norm_used = FitNorm::linf;
     BSplineSurface s = f.space;
     const spline_detail::Sparse a = spline_detail::to_sparse(f.a, 1.0, nullptr, 0);
     const BSplineSurface l2 = solve_weighted(f, std::max(mu, 1e-3 * result.mu_star), {});
@@ -173,9 +197,13 @@ BSplineSurface fit_once(const FitProblem& f, double mu, const FitOptions& o, Fit
                                           o.chebyshev_simplex_max_unknowns, result.chebyshev));
     return s;
   }
-  if (o.norm == FitNorm::irls) {
+  if (o.norm == FitNorm::irls || o.norm == FitNorm::automatic) {
     result.irls.clear();
-    return fit_irls(f, mu, o, result);
+    result.irls_kept = 0;
+    BSplineSurface s = fit_irls(f, mu, o, result);
+    result.norm_used =
+        o.norm == FitNorm::automatic && result.irls_kept == 0 ? FitNorm::l2 : FitNorm::irls;
+    return s;
   }
   return solve_weighted(f, mu, {});
 }
@@ -241,7 +269,7 @@ FitResult fit_surface(std::span<const Vec3> points, std::span<const Vec2> parame
   const StencilMatrix a = spline_detail::smoothness_matrix(space, options.functional);
   FitResult result;
   result.interpolated = options.tolerance && *options.tolerance == 0;
-  if (result.interpolated && options.norm != FitNorm::l2)
+  if (result.interpolated && options.norm != FitNorm::l2 && options.norm != FitNorm::automatic)
     add_warning(result.warnings, "tolerance 0 asks for interpolation; the norm is not used");
 
   FitProblem problem =

@@ -28,7 +28,7 @@ void check_options(const HierarchicalFitOptions& o) {
   if (o.levels < 1 || o.levels > 8)
     throw InputError("hierarchical fit: " + std::to_string(o.levels) +
                      " levels; give 1..8 (each halves the knot spacing)");
-  if (o.base.norm != FitNorm::l2)
+  if (o.base.norm != FitNorm::l2 && o.base.norm != FitNorm::automatic)
     throw InputError(
         "hierarchical fit: the overlays are least-squares fits (thesis 4.3.4); "
         "use the l2 norm");
@@ -165,6 +165,7 @@ double bbox_diagonal(std::span<const Vec3> points) {
 void compare_with_global(std::span<const Vec3> points, std::span<const Vec2> params,
                          const HierarchicalFitOptions& o, HierarchicalFit& result) {
   FitOptions g = o.base;
+  g.norm = FitNorm::l2;
   g.size_u = result.surface.size_u;
   g.size_v = result.surface.size_v;
   g.smoothing = result.levels.back().mu;
@@ -189,7 +190,8 @@ HierarchicalFit fit_hierarchical(std::span<const Vec3> points, std::span<const V
   check_options(options);
   HierarchicalFit result;
   FitOptions base = options.base;
-  base.tolerance.reset();  // the tolerance flags overlays; level 0 takes the automatic mu
+  base.tolerance.reset();   // the tolerance flags overlays; level 0 takes the automatic mu
+  base.norm = FitNorm::l2;  // least squares on every level (the automatic norm means l2 here)
   result.base = fit_surface(points, parameters, base);
   std::erase_if(result.base.warnings,
                 [](const std::string& w) { return w.rfind("the tolerance", 0) == 0; });

@@ -83,6 +83,35 @@ TEST(CliFit, HeightFieldToJsonAgreesWithTheReport) {
   EXPECT_TRUE(j["seconds"].contains("total"));
 }
 
+TEST(CliFit, DefaultReportsWhatItChoseAndBeatsLeastSquaresMaxError) {
+  // no --norm: l2 at the automatic mu, then Lawson steps; the report names the norm, mu and
+  // iterate kept, and --norm l2 --smoothing 0 (plain least squares) has a larger max error
+  const fs::path dir = scratch_dir("fit-default");
+  write_franke(dir / "franke.xyz", 400, false);
+  const fs::path report = dir / "r.json", plain = dir / "p.json";
+  CliRun r = run_cli({"fit", (dir / "franke.xyz").string(), "-o", (dir / "s.json").string(),
+                      "--grid", "6x6", "--param", "xy", "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["norm"], "auto");
+  EXPECT_EQ(j["chosen"]["norm"], "irls");
+  EXPECT_EQ(j["chosen"]["mu"], j["smoothing"]["mu"]);
+  const int kept = j["chosen"]["irls_iteration"];
+  ASSERT_GE(kept, 1);
+  EXPECT_EQ(j["chosen"]["irls_iterations"].get<std::size_t>() + 1, j["irls"].size());
+  EXPECT_DOUBLE_EQ(j["irls"][kept]["max"].get<double>(), j["errors"]["max"].get<double>());
+  EXPECT_NE(r.err.find("irls at mu"), std::string::npos) << r.err;
+
+  r = run_cli({"fit", (dir / "franke.xyz").string(), "-o", (dir / "l2.json").string(), "--grid",
+               "6x6", "--param", "xy", "--norm", "l2", "--smoothing", "0", "--report",
+               plain.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto p = nlohmann::json::parse(slurp(plain));
+  EXPECT_EQ(p["chosen"]["norm"], "l2");
+  EXPECT_EQ(p["chosen"]["mu"], 0.0);
+  EXPECT_LT(j["errors"]["max"].get<double>(), p["errors"]["max"].get<double>());
+}
+
 TEST(CliFit, ToleranceDrivesTheSmoothingAndZeroInterpolates) {
   const fs::path dir = scratch_dir("fit-tol");
   write_franke(dir / "franke.txt", 60, true);  // x y z u v

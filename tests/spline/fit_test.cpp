@@ -1,8 +1,9 @@
 // Tests of include/mercator/spline/fit.hpp (thesis 4.3): exact reproduction of a bicubic of the
-// same space by l2, linf and interpolation; the smoothness matrix against independent quadrature
-// of evaluate_derivatives; the mu properties of 4.3.2; Chebyshev below l2 on Franke's function
-// (Table 4.5) and its LP optimum against an independent dense dual solve; IRLS below l2 within 4
-// iterations and tending to the Chebyshev value (Fig. 4.19); parameter correction (4.3.1); throws.
+// same space by l2, the default, linf and interpolation; the default below least squares; the
+// smoothness matrix against independent quadrature of evaluate_derivatives; the mu properties
+// of 4.3.2; Chebyshev below l2 on Franke's function (Table 4.5) and its LP optimum against an
+// independent dense dual solve; IRLS below l2 within 4 iterations and tending to the Chebyshev
+// value (Fig. 4.19); parameter correction (4.3.1); throws.
 #include <mercator/error.hpp>
 #include <mercator/io/mesh_io.hpp>
 #include <mercator/param/linear.hpp>
@@ -77,7 +78,17 @@ double max_control_distance(const BSplineSurface& a, const BSplineSurface& b) {
   return d;
 }
 
+//! Least squares (--norm l2) on an m x n grid: the tests of 4.3-4.3.2 check its properties.
 FitOptions grid(int m, int n) {
+  FitOptions o;
+  o.size_u = m;
+  o.size_v = n;
+  o.norm = FitNorm::l2;
+  return o;
+}
+
+//! The default fit (automatic norm and mu) on an m x n grid.
+FitOptions default_grid(int m, int n) {
   FitOptions o;
   o.size_u = m;
   o.size_v = n;
@@ -95,6 +106,17 @@ TEST(Fit, LeastSquaresReproducesABicubicOfTheSameSpace) {
   EXPECT_LT(max_control_distance(r.surface, truth), 1e-10);
   EXPECT_LT(r.errors.max, 1e-10);
   EXPECT_EQ(r.mu, 0.0);
+}
+
+TEST(Fit, DefaultFitReproducesABicubicOfTheSameSpace) {
+  // the automatic mu (the sweep's smallest, ~1e-12 mu*) and the Lawson steps of the default
+  // keep a surface of the space: exact at the data, its control points within 1e-9
+  const BSplineSurface truth = random_surface(7, 6, 21);
+  const Samples s = sample_surface(truth, 400, 22);
+  const FitResult r = fit_surface(s.points, s.params, default_grid(7, 6));
+  EXPECT_LT(r.errors.max, 1e-10);
+  EXPECT_LT(max_control_distance(r.surface, truth), 1e-9);
+  EXPECT_LT(r.mu, 1e-9 * r.mu_star);
 }
 
 TEST(Fit, ChebyshevReproducesABicubicOfTheSameSpace) {
@@ -303,6 +325,7 @@ TEST(Fit, ChebyshevMaxErrorIsBelowLeastSquaresOnFranke) {
     const FitResult l2 = fit_surface(s.points, s.params, o);
     o.norm = FitNorm::linf;
     const FitResult linf = fit_surface(s.points, s.params, o);
+    EXPECT_EQ(linf.norm_used, FitNorm::linf);
     EXPECT_LT(linf.errors.max, l2.errors.max) << m << "x" << m;
     EXPECT_LT(linf.errors.max, 0.8 * l2.errors.max) << m << "x" << m;  // Table 4.5: 0.54, 0.67
   }
@@ -452,6 +475,31 @@ TEST(Fit, IrlsLowersTheMaxErrorWithinFourIterationsAndTendsToChebyshev) {
   EXPECT_LT(irls.errors.max, 1.02 * cheb);
   EXPECT_GT(irls.irls.back().zero_weights, irls.irls[4].zero_weights);  // Fig. 4.19: they grow
   EXPECT_LE(irls.irls.back().zero_weights, 400 - 36);  // a fit needs k non-zero weights
+}
+
+TEST(Fit, DefaultFitHasALowerMaxErrorThanLeastSquaresOnFranke) {
+  // the default: l2 at the automatic mu, then Lawson steps (4.3.6) on the same smoothed system,
+  // the iterate of least max error; strictly below mu = 0 least squares (= FITPACK's
+  // LSQBivariateSpline on the same knots) and the l2 fit at the same mu, at a bounded RMS
+  const Samples s = franke_samples(400, 11);
+  for (int m : {6, 10}) {
+    const FitResult fit = fit_surface(s.points, s.params, default_grid(m, m));
+    FitOptions plain = grid(m, m);
+    const FitResult l2_auto = fit_surface(s.points, s.params, plain);
+    plain.smoothing = 0.0;
+    const FitResult l2 = fit_surface(s.points, s.params, plain);
+    EXPECT_LT(fit.errors.max, l2.errors.max) << m;
+    EXPECT_LT(fit.errors.max, l2_auto.errors.max) << m;
+    EXPECT_LT(fit.errors.rms, 2 * l2.errors.rms) << m;
+    // what was chosen: the automatic mu of the l2 sweep, the kept IRLS iterate's errors
+    EXPECT_EQ(fit.mu, l2_auto.mu);
+    EXPECT_EQ(fit.norm_used, FitNorm::irls);
+    ASSERT_EQ(fit.irls.size(), static_cast<std::size_t>(FitOptions{}.irls_iterations) + 1);
+    EXPECT_NEAR(fit.irls[0].max_error, l2_auto.errors.max, 1e-12);
+    ASSERT_GE(fit.irls_kept, 1);
+    EXPECT_NEAR(fit.irls[fit.irls_kept].max_error, fit.errors.max, 1e-15);
+    for (const IrlsIteration& it : fit.irls) EXPECT_GE(it.max_error, fit.errors.max);
+  }
 }
 
 // ---------------------------------------------------------------- parameter correction (4.3.1)

@@ -96,7 +96,8 @@ TEST(Hierarchical, BumpNeedsFewerControlPointsThanGlobalRefinementForALowerMaxEr
   FitOptions global = o.base;
   global.size_u = global.size_v = g;
   global.tolerance.reset();
-  global.smoothing.reset();  // the knee rule of its own lattice
+  global.smoothing.reset();   // the knee rule of its own lattice
+  global.norm = FitNorm::l2;  // least squares, as the overlays
   const FitResult uniform = fit_surface(s.points, s.params, global);
   EXPECT_LT(h.errors.max, uniform.errors.max) << g << "x" << g;
   ASSERT_TRUE(h.global.has_value());

@@ -37,6 +37,11 @@ struct SmoothnessFunctional {
 
 //! How the approximation error is measured.
 enum class FitNorm {
+  //! The default: the least-squares fit at the smoothing weight mu (automatic or given), then
+  //! Lawson's reweighting (4.3.6) of the same smoothed system for `irls_iterations` steps; the
+  //! iterate of least max error, so never above the l2 fit's (iteration 0). FitResult says which
+  //! (`norm_used`, `irls_kept`).
+  automatic,
   l2,    //!< least squares (4.3)-(4.6)
   linf,  //!< Chebyshev: min max_i |F(p_i) - P_i| per coordinate, a sparse LP (4.3.5) solved on
          //!< a growing active set of points; with a smoothing weight the QP of 4.3.5
@@ -60,11 +65,19 @@ struct FitOptions {
   //! Maximum error |F(p_i) - P_i| wanted, in data units; empty: none. 0 asks for smooth
   //! interpolation by Lagrange multipliers (4.2) with the functional.
   std::optional<double> tolerance{};
-  FitNorm norm = FitNorm::l2;
-  int irls_iterations = 4;  //!< K of --norm irls:K (thesis Table 4.6 uses 4)
+  FitNorm norm = FitNorm::automatic;
+  //! K of --norm irls:K and of the automatic norm (thesis Table 4.6 uses 4; the automatic
+  //! norm's max error after 16 steps against 8: Franke 10^4 points 30x30 7.00e-5 vs 7.25e-5,
+  //! 10^5 points 32x33 5.76e-5 vs 5.82e-5, at 0.41 CPU s for 10^5 points 30x30).
+  int irls_iterations = 16;
   //! A weight below this fraction of the largest weight is set to zero (thesis 4.3.6, tau); the
   //! weights are rescaled to mean 1 each iteration (the balance against mu J of the first fit).
   double irls_zero_threshold = 1e-10;
+  //! The automatic norm's Lawson steps keep every weight at least this fraction of the largest
+  //! (no zero weights): it damps Lawson's transients, where zeroed weights leave control points
+  //! undetermined (Franke 400 points 11x9: max error 0.0166 after 8 steps against 0.0213 with
+  //! the zero threshold, whose iterates jump to 0.105 before settling).
+  double auto_weight_floor = 1e-2;
   //! linf without smoothing: up to this many control points the LP is solved exactly by Clp's
   //! simplex on a growing active set; above, by a primal-dual interior-point method (duality
   //! gap 1e-12 t, then the optimal vertex where its active rows determine one; within ~1e-6 of
@@ -112,9 +125,13 @@ struct FitResult {
   double mu = 0;                                //!< the smoothing weight of the returned surface
   std::vector<SmoothingTrial> smoothing_tried;  //!< every mu of the automatic choice, in order
   std::vector<IrlsIteration> irls;              //!< iteration 0 is the least-squares fit
-  std::vector<FitErrors> corrections;           //!< errors after each correction round's fit
-  ChebyshevStats chebyshev;                     //!< linf only
-  bool interpolated = false;                    //!< solved (4.2) (tolerance 0)
+  //! The norm the returned surface minimizes: l2 or linf as asked; irls, or l2 where no
+  //! reweighting lowered the max error, for the automatic norm.
+  FitNorm norm_used = FitNorm::l2;
+  int irls_kept = 0;  //!< irls / automatic: the index in `irls` of the returned iterate
+  std::vector<FitErrors> corrections;  //!< errors after each correction round's fit
+  ChebyshevStats chebyshev;            //!< linf only
+  bool interpolated = false;           //!< solved (4.2) (tolerance 0)
   bool tolerance_met = true;
   double seconds = 0;
   std::vector<std::string> warnings;

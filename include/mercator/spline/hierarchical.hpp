@@ -16,7 +16,8 @@ namespace mercator {
 struct HierarchicalFitOptions {
   //! Level 0: grid, functional, smoothing (scaled per level by mu*_l / mu*_0), corrections,
   //! progress. `tolerance` is the error above which a
-  //! point asks for an overlay; empty: half the current max error on each level. Norm l2 only.
+  //! point asks for an overlay; empty: half the current max error on each level. Norm l2 (automatic
+  //! means l2 here).
   FitOptions base{};
   int levels = 2;               //!< refinement levels above the base, 1..8
   bool compare_global = false;  //!< also fit in the globally refined space of the finest level
