@@ -480,19 +480,29 @@ constexpr double kGluedFillSlack = 0.94;
 //! flatten.cpp's share of min_hull_fill for a chart bounded only by blocked edges.
 constexpr double kCreaseBoundedFill = 0.75;
 
-//! Hull fill (uv area over convex hull area) of charts a and b glued rigidly along their shared
-//! vertices; sets crease_bounded when every boundary edge of the union is blocked. Returns 1
-//! (no evidence against the merge) when the charts share fewer than two vertices.
-double glued_hull_fill(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& a,
-                       const FlatChart& b, int ia, int ib, bool& crease_bounded) {
-  crease_bounded = true;
+//! Chart b laid onto chart a by the rotation and translation that fit their shared vertices best
+//! (2D Procrustes; both charts are at 3D-area scale).
+struct Glue {
+  bool ok = false;             //!< the charts share at least two vertices
+  bool crease_bounded = true;  //!< every boundary edge of the union is blocked
+  double cos = 1.0, sin = 0.0;
+  Vec2 from = Vec2::Zero(), to = Vec2::Zero();  //!< centroids of the shared vertices in b, a
+  [[nodiscard]] Vec2 apply(const Vec2& p) const {
+    const Vec2 u = p - from;
+    return {to.x() + cos * u.x() - sin * u.y(), to.y() + sin * u.x() + cos * u.y()};
+  }
+};
+
+Glue glue_pair(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& a,
+               const FlatChart& b, int ia, int ib) {
+  Glue glue;
   std::unordered_map<int, Vec2> uv_a;  // shared vertex -> uv in a
   for (std::size_t i = 0; i < a.faces.size(); ++i) {
     const int f = a.faces[i];
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
       if (o >= 0 && owner[o] == ia) continue;
-      if (o >= 0 && owner[o] != ib && !g.blocked[3 * f + k]) crease_bounded = false;
+      if (o >= 0 && owner[o] != ib && !g.blocked[3 * f + k]) glue.crease_bounded = false;
       if (o < 0 || owner[o] != ib) continue;
       uv_a.emplace(g.tri[3 * f + k], a.uv[i][k]);
       uv_a.emplace(g.tri[3 * f + (k + 1) % 3], a.uv[i][(k + 1) % 3]);
@@ -505,35 +515,41 @@ double glued_hull_fill(const FaceGraph& g, const std::vector<int>& owner, const 
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
       if (o >= 0 && owner[o] != ib && owner[o] != ia && !g.blocked[3 * f + k])
-        crease_bounded = false;
+        glue.crease_bounded = false;
       const auto it = uv_a.find(g.tri[3 * f + k]);
       if (it != uv_a.end() && matched.insert(it->first).second)
         matches.emplace_back(b.uv[i][k], it->second);
     }
   }
-  if (matches.size() < 2) return 1.0;
-  Vec2 cb = Vec2::Zero(), ca = Vec2::Zero();
+  if (matches.size() < 2) return glue;
   for (const auto& [pb, pa] : matches) {
-    cb += pb;
-    ca += pa;
+    glue.from += pb;
+    glue.to += pa;
   }
-  cb /= static_cast<double>(matches.size());
-  ca /= static_cast<double>(matches.size());
+  glue.from /= static_cast<double>(matches.size());
+  glue.to /= static_cast<double>(matches.size());
   double dot = 0.0, cross = 0.0;
   for (const auto& [pb, pa] : matches) {
-    const Vec2 u = pb - cb, v = pa - ca;
+    const Vec2 u = pb - glue.from, v = pa - glue.to;
     dot += u.dot(v);
     cross += u.x() * v.y() - u.y() * v.x();
   }
-  const double angle = std::atan2(cross, dot), c = std::cos(angle), s = std::sin(angle);
+  const double angle = std::atan2(cross, dot);
+  glue.cos = std::cos(angle);
+  glue.sin = std::sin(angle);
+  glue.ok = true;
+  return glue;
+}
+
+//! Hull fill (uv area over convex hull area) of charts a and b glued rigidly; 1 (no evidence
+//! against the merge) when they could not be glued.
+double glued_hull_fill(const FlatChart& a, const FlatChart& b, const Glue& glue) {
+  if (!glue.ok) return 1.0;
   std::vector<Vec2> points;
   points.reserve(3 * (a.faces.size() + b.faces.size()));
   for (const auto& tri : a.uv) points.insert(points.end(), tri.begin(), tri.end());
   for (const auto& tri : b.uv)
-    for (const Vec2& p : tri) {
-      const Vec2 u = p - cb;
-      points.emplace_back(ca.x() + c * u.x() - s * u.y(), ca.y() + s * u.x() + c * u.y());
-    }
+    for (const Vec2& p : tri) points.push_back(glue.apply(p));
   const std::vector<Vec2> hull = convex_hull(std::move(points));
   double hull_area = 0.0;
   for (std::size_t i = 0; i < hull.size(); ++i) {
@@ -546,13 +562,116 @@ double glued_hull_fill(const FaceGraph& g, const std::vector<int>& owner, const 
 
 //! True when the glued layout of the pair already fills its hull so badly that the union would
 //! fail flatten_chart's shape check (the same thresholds as there, times kGluedFillSlack).
-bool glued_shape_fails(const FaceGraph& g, const std::vector<int>& owner,
-                       const std::vector<FlatChart>& charts, int a, int b, double min_hull_fill) {
+bool glued_shape_fails(const FlatChart& a, const FlatChart& b, const Glue& glue,
+                       double min_hull_fill) {
   if (!(min_hull_fill > 0.0)) return false;
-  bool crease_bounded = false;
-  const double fill = glued_hull_fill(g, owner, charts[a], charts[b], a, b, crease_bounded);
-  const double need = (crease_bounded ? kCreaseBoundedFill : 1.0) * min_hull_fill;
-  return fill < kGluedFillSlack * need;
+  const double need = (glue.crease_bounded ? kCreaseBoundedFill : 1.0) * min_hull_fill;
+  return glued_hull_fill(a, b, glue) < kGluedFillSlack * need;
+}
+
+//! Rings over which the mismatch of the glued charts at their shared vertices is spread, per
+//! mismatch over the mean uv edge length (the spread deforms each triangle by about 1/6 of it).
+constexpr double kFeatherRingsPerMismatch = 6.0;
+constexpr int kMaxFeatherRings = 128;
+
+//! The glued layout with its seam closed: each shared vertex goes to the midpoint of its two
+//! positions, and every vertex of either chart moves by its side's displacement, propagated ring
+//! by ring from the seam and fading linearly to zero at the last ring, so that no triangle is
+//! squeezed (the start of the union's MIPS must flip no face). corner_uv: per corner of the
+//! faces of both charts (a's faces first), overwritten.
+void close_seam(const FaceGraph& g, const std::vector<std::vector<int>>& side_faces,
+                std::vector<std::array<Vec2, 3>>& corner_uv) {
+  std::unordered_map<int, int> id;  // mesh vertex -> local vertex
+  for (const auto& faces : side_faces)
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k) id.emplace(g.tri[3 * f + k], static_cast<int>(id.size()));
+  const std::size_t n = id.size();
+  std::array<std::vector<Vec2>, 2> pos{std::vector<Vec2>(n), std::vector<Vec2>(n)};
+  std::array<std::vector<char>, 2> has{std::vector<char>(n, 0), std::vector<char>(n, 0)};
+  std::size_t corner = 0;
+  for (int s = 0; s < 2; ++s)
+    for (int f : side_faces[s])
+      for (int k = 0; k < 3; ++k, ++corner) {
+        const int v = id[g.tri[3 * f + k]];
+        pos[s][v] = corner_uv[corner / 3][corner % 3];
+        has[s][v] = 1;
+      }
+  corner = 0;
+  for (int s = 0; s < 2; ++s) {
+    std::vector<Vec2> shift(n, Vec2::Zero());
+    std::vector<int> ring(n, -1);
+    double max_shift = 0.0, edge_sum = 0.0;
+    const double share = static_cast<double>(side_faces[s].size()) /
+                         static_cast<double>(side_faces[0].size() + side_faces[1].size());
+    for (std::size_t v = 0; v < n; ++v)
+      if (has[0][v] && has[1][v]) {
+        shift[v] = share * (pos[1 - s][v] - pos[s][v]);
+        ring[v] = 0;
+        max_shift = std::max(max_shift, shift[v].norm());
+      }
+    for (int f : side_faces[s])
+      edge_sum += (pos[s][id[g.tri[3 * f]]] - pos[s][id[g.tri[3 * f + 1]]]).norm();
+    const double edge = edge_sum / std::max<std::size_t>(side_faces[s].size(), 1);
+    const int rings =
+        edge > 0.0
+            ? std::clamp(static_cast<int>(std::ceil(kFeatherRingsPerMismatch * max_shift / edge)),
+                         1, kMaxFeatherRings)
+            : 1;
+    std::vector<Vec2> sum(n, Vec2::Zero());
+    std::vector<int> count(n, 0);
+    for (int r = 1; r < rings; ++r) {
+      bool grew = false;
+      for (int f : side_faces[s])
+        for (int k = 0; k < 3; ++k)
+          for (int j = 1; j < 3; ++j) {
+            const int u = id[g.tri[3 * f + k]], v = id[g.tri[3 * f + (k + j) % 3]];
+            if (ring[u] != r - 1 || (ring[v] >= 0 && ring[v] < r)) continue;
+            ring[v] = r;
+            sum[v] += shift[u];
+            ++count[v];
+            grew = true;
+          }
+      for (std::size_t v = 0; v < n; ++v)
+        if (ring[v] == r) shift[v] = sum[v] / count[v];
+      if (!grew) break;
+    }
+    for (int f : side_faces[s])
+      for (int k = 0; k < 3; ++k, ++corner) {
+        const int v = id[g.tri[3 * f + k]];
+        const double fade = ring[v] < 0 ? 0.0 : 1.0 - static_cast<double>(ring[v]) / rings;
+        corner_uv[corner / 3][corner % 3] = pos[s][v] + fade * shift[v];
+      }
+  }
+}
+
+//! The union's faces (ascending) and, when the pair could be glued, the glued layout per corner
+//! with its seam closed: the start of the union's MIPS.
+struct GluedUnion {
+  std::vector<int> faces;
+  std::vector<std::array<Vec2, 3>> start;
+};
+
+GluedUnion glued_union(const FaceGraph& g, const FlatChart& a, const FlatChart& b,
+                       const Glue& glue) {
+  std::vector<std::array<Vec2, 3>> uv(a.uv);
+  uv.reserve(a.faces.size() + b.faces.size());
+  for (const auto& tri : b.uv)
+    uv.push_back({glue.apply(tri[0]), glue.apply(tri[1]), glue.apply(tri[2])});
+  if (glue.ok) close_seam(g, {a.faces, b.faces}, uv);
+  std::vector<std::pair<int, int>> order;  // (face, index into a's faces then b's)
+  order.reserve(uv.size());
+  for (std::size_t i = 0; i < a.faces.size(); ++i) order.emplace_back(a.faces[i], i);
+  for (std::size_t i = 0; i < b.faces.size(); ++i)
+    order.emplace_back(b.faces[i], a.faces.size() + i);
+  std::sort(order.begin(), order.end());
+  GluedUnion u;
+  u.faces.reserve(order.size());
+  for (const auto& [f, i] : order) u.faces.push_back(f);
+  if (glue.ok) {
+    u.start.reserve(order.size());
+    for (const auto& [f, i] : order) u.start.push_back(uv[i]);
+  }
+  return u;
 }
 
 }  // namespace
@@ -577,16 +696,16 @@ int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
     if (pairs.empty()) break;
     std::vector<FlatChart> merged(pairs.size());
     tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
-      if (glued_shape_fails(g, owner, charts, pairs[i][0], pairs[i][1],
-                            merge_options.min_hull_fill)) {
+      const FlatChart& a = charts[pairs[i][0]];
+      const FlatChart& b = charts[pairs[i][1]];
+      const Glue glue = glue_pair(g, owner, a, b, pairs[i][0], pairs[i][1]);
+      if (glued_shape_fails(a, b, glue, merge_options.min_hull_fill)) {
         merged[i].failure = "shape";
         return;
       }
-      std::vector<int> faces = charts[pairs[i][0]].faces;
-      const auto& more = charts[pairs[i][1]].faces;
-      faces.insert(faces.end(), more.begin(), more.end());
-      std::sort(faces.begin(), faces.end());
-      merged[i] = flatten_chart(g, std::move(faces), merge_options);
+      GluedUnion u = glued_union(g, a, b, glue);
+      merged[i] =
+          flatten_chart(g, std::move(u.faces), merge_options, u.start.empty() ? nullptr : &u.start);
     });
     std::vector<char> gone(charts.size(), 0);
     std::vector<FlatChart> kept;

@@ -144,6 +144,47 @@ double hull_area(const std::vector<Vec2>& uv) {
   return area;
 }
 
+//! A start map given per corner, averaged per vertex (corners of one vertex may disagree).
+std::vector<Vec2> average_corners(const LocalMesh& local,
+                                  const std::vector<std::array<Vec2, 3>>& corner_uv) {
+  std::vector<Vec2> uv(local.global.size(), Vec2::Zero());
+  std::vector<int> count(local.global.size(), 0);
+  for (std::size_t i = 0; i < local.corners.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      uv[local.corners[i][k]] += corner_uv[i][k];
+      ++count[local.corners[i][k]];
+    }
+  for (std::size_t v = 0; v < uv.size(); ++v) uv[v] /= std::max(count[v], 1);
+  return uv;
+}
+
+//! Free-boundary MIPS of the chart. From a flip-free warm start (two flattened charts glued
+//! together, close to the minimum of E_M but for a band along their seam) projected Newton alone
+//! converges in a few iterations; otherwise the shape-preserving map onto a circle (eq. 1.17)
+//! starts the hierarchical optimizer (thesis 1.3.3). Throws Error when neither can start.
+std::vector<Vec2> mips_map(const LocalMesh& local, const UnwrapOptions& options,
+                           const std::vector<std::array<Vec2, 3>>* start) {
+  MipsOptions mips;
+  mips.seed = options.seed;
+  mips.tolerance = options.mips_tolerance;
+  mips.free_boundary = true;
+  if (start) {
+    std::vector<Vec2> uv = average_corners(local, *start);
+    if (!any_flipped(local, uv)) {
+      mips.optimizer = MipsOptimizer::global;
+      try {
+        return optimize_mips(local.mesh, uv, mips).uv;
+      } catch (const Error&) {
+        // not flip-free in floating point after all: start cold
+      }
+      mips.optimizer = MipsOptimizer::hierarchical;
+    }
+  }
+  std::vector<Vec2> uv = parameterize_linear(local.mesh).uv;
+  if (!any_flipped(local, uv)) uv = optimize_mips(local.mesh, uv, mips).uv;
+  return uv;
+}
+
 }  // namespace
 
 bool boundary_overlaps(const std::vector<Vec2>& points,
@@ -191,7 +232,8 @@ bool boundary_overlaps(const std::vector<Vec2>& points,
   return false;
 }
 
-FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const UnwrapOptions& options) {
+FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const UnwrapOptions& options,
+                        const std::vector<std::array<Vec2, 3>>* start) {
   FlatChart chart;
   chart.faces = std::move(faces);
   for (int f : chart.faces) chart.area += g.area[f];
@@ -210,12 +252,7 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   }
   std::vector<Vec2> uv;
   try {
-    uv = parameterize_linear(local.mesh).uv;  // shape-preserving onto a circle (eq. 1.17)
-    MipsOptions mips;
-    mips.seed = options.seed;
-    mips.tolerance = options.mips_tolerance;
-    mips.free_boundary = true;
-    if (!any_flipped(local, uv)) uv = optimize_mips(local.mesh, uv, mips).uv;
+    uv = mips_map(local, options, start);
   } catch (const Error&) {
     chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
     return chart;

@@ -46,6 +46,18 @@ SurfaceMesh planar_grid(int n) {
   return mesh_of(points, tris);
 }
 
+//! The n x n grid lifted to the saddle z = 0.05 (x^2 - y^2): not developable, so that E_M stays
+//! above 2 and MIPS has work to do.
+SurfaceMesh saddle_grid(int n) {
+  SurfaceMesh m = planar_grid(n);
+  for (const Vertex v : m.vertices()) {
+    const Point3 p = m.point(v);
+    const double x = p.x() - 0.5 * n, y = p.y() - 0.35 * n;
+    m.point(v) = Point3(p.x(), p.y(), 0.05 * (x * x - y * y));
+  }
+  return m;
+}
+
 std::vector<int> all_faces(const FaceGraph& g) {
   std::vector<int> faces(g.num_faces);
   for (int f = 0; f < g.num_faces; ++f) faces[f] = f;
@@ -106,6 +118,68 @@ TEST(UnwrapCharts, PlanarPatchFlattensIsometrically) {
       EXPECT_NEAR((chart.uv[i][k] - chart.uv[i][(k + 1) % 3]).norm(), len3, 1e-4 * len3);
     }
   EXPECT_EQ(chart.boundary_edges, 4 * 6);
+}
+
+//! Start maps per corner: the mesh's (x, y), a flip-free projection of the saddle.
+std::vector<std::array<Vec2, 3>> projection_start(const FaceGraph& g,
+                                                  const std::vector<int>& faces) {
+  std::vector<std::array<Vec2, 3>> start(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = g.point(g.tri[3 * faces[i] + k]);
+      start[i][k] = Vec2(p.x(), p.y());
+    }
+  return start;
+}
+
+TEST(UnwrapCharts, WarmStartReachesTheColdMinimum) {
+  // Projected Newton from a flip-free start and the hierarchical optimizer from the
+  // shape-preserving map minimize the same E_M: the same mean E_2 at a tight tolerance.
+  const SurfaceMesh saddle = saddle_grid(10);
+  const FaceGraph g = build_face_graph(saddle, {});
+  UnwrapOptions options;
+  options.mips_tolerance = 1e-9;
+  const FlatChart cold = flatten_chart(g, all_faces(g), options);
+  ASSERT_TRUE(cold.ok) << cold.failure;
+  ASSERT_GT(cold.mips_mean, 2.0 + 1e-6);
+  const auto start = projection_start(g, all_faces(g));
+  const FlatChart warm = flatten_chart(g, all_faces(g), options, &start);
+  ASSERT_TRUE(warm.ok) << warm.failure;
+  EXPECT_NEAR(warm.mips_mean, cold.mips_mean, 1e-6 * cold.mips_mean);
+  // A start that flips faces (one interior vertex thrown far out) falls back to the cold start.
+  auto flipped = start;
+  const int moved = g.tri[3 * 50];
+  for (std::size_t i = 0; i < flipped.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (g.tri[3 * i + k] == moved) flipped[i][k] += Vec2(40.0, 40.0);
+  const FlatChart fallback = flatten_chart(g, all_faces(g), options, &flipped);
+  ASSERT_TRUE(fallback.ok) << fallback.failure;
+  EXPECT_NEAR(fallback.mips_mean, cold.mips_mean, 1e-6 * cold.mips_mean);
+}
+
+TEST(UnwrapCharts, MergeOfGluedHalvesReachesTheWholeChartsMinimum) {
+  // Two flattened halves of the saddle, the second turned and moved away in uv: the merge glues
+  // them back (rigid fit, seam closed), and the union's MIPS from there ends where the whole
+  // patch's cold flattening does.
+  const SurfaceMesh saddle = saddle_grid(10);
+  UnwrapOptions options;
+  options.mips_tolerance = 1e-9;
+  const FaceGraph g = build_face_graph(saddle, options);
+  const FlatChart whole = flatten_chart(g, all_faces(g), options);
+  ASSERT_TRUE(whole.ok) << whole.failure;
+  std::array<std::vector<int>, 2> halves;
+  for (int f = 0; f < g.num_faces; ++f) halves[g.centroid[f].x() < 4.3 ? 0 : 1].push_back(f);
+  std::vector<FlatChart> charts;
+  for (const auto& half : halves) {
+    charts.push_back(flatten_chart(g, half, options));
+    ASSERT_TRUE(charts.back().ok) << charts.back().failure;
+  }
+  const double c = std::cos(2.0), s = std::sin(2.0);
+  for (auto& tri : charts[1].uv)
+    for (Vec2& p : tri) p = Vec2(c * p.x() - s * p.y() + 5.0, s * p.x() + c * p.y() - 3.0);
+  ASSERT_EQ(merge_flat_charts(g, charts, options), 1);
+  ASSERT_EQ(charts.size(), 1u);
+  EXPECT_NEAR(charts[0].mips_mean, whole.mips_mean, 1e-6 * whole.mips_mean);
 }
 
 //! Flattens the grown charts, splitting failures as unwrap() does, so that merging starts from

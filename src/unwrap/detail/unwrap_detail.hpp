@@ -71,8 +71,11 @@ struct FlatChart {
 
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
 //! boundary self-overlap (exact segment tests) and the mean E_2 against max_distortion.
+//! start (optional): uv per corner of faces (faces[i] has corners (*start)[i]; a vertex's corners
+//! are averaged); when that map flips no face, projected Newton starts from it instead.
 [[nodiscard]] FlatChart flatten_chart(const FaceGraph& graph, std::vector<int> faces,
-                                      const UnwrapOptions& options);
+                                      const UnwrapOptions& options,
+                                      const std::vector<std::array<Vec2, 3>>* start = nullptr);
 
 //! Merges neighbouring good charts while their union still flattens (every check of
 //! flatten_chart): rounds of disjoint pairs across unblocked edges, the pair whose shared edge
