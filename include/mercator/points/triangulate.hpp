@@ -20,7 +20,8 @@
 namespace mercator {
 
 enum class CloudTopology {
-  automatic,  //!< disc if Floater-Reimers boundary points form a loop, else sphere
+  automatic,  //!< disc if the widest connected set of boundary candidates spans >= 1/5 of the
+              //!< bounding-box diagonal, else sphere
   disc,       //!< thesis 2.2.2: one boundary loop
   sphere,     //!< thesis 2.2.3: closed, genus 0
 };
@@ -100,7 +101,8 @@ struct PointTriangulation {
 //! Triangulates the points (thesis 2.2): duplicates within 1e-12 of the bounding box diagonal
 //! merged (a warning gives the count), neighbourhoods and E (2.2.1), then
 //! - disc (2.2.2): boundary points by Floater-Reimers (v' on the hull of its local Delaunay
-//!   triangulation), their largest connected set in E ordered by a dividing plane and the
+//!   triangulation), the connected set in E of the largest extent, grown by the candidates
+//!   two steps in E from it, ordered by a dividing plane and the
 //!   univariate meshless parameterization of each half, mapped by `boundary`; the interior by
 //!   (1.15) with `weights`; the constrained 2D Delaunay triangulation of the parameter points,
 //!   lifted to the points;
