@@ -159,9 +159,10 @@ std::vector<Vec2> average_corners(const LocalMesh& local,
 }
 
 //! Free-boundary MIPS of the chart. From a flip-free warm start (two flattened charts glued
-//! together, close to the minimum of E_M but for a band along their seam) projected Newton alone
-//! converges in a few iterations; otherwise the shape-preserving map onto a circle (eq. 1.17)
-//! starts the hierarchical optimizer (thesis 1.3.3). Throws Error when neither can start.
+//! together, or the map of the failed chart this one is half of: near the minimum of E_M)
+//! projected Newton alone converges in a few iterations; otherwise the shape-preserving map onto a
+//! circle (eq. 1.17) starts the hierarchical optimizer (thesis 1.3.3). Throws Error when neither
+//! can start.
 std::vector<Vec2> mips_map(const LocalMesh& local, const UnwrapOptions& options,
                            const std::vector<std::array<Vec2, 3>>* start) {
   MipsOptions mips;
@@ -261,6 +262,9 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
     chart.failure = "flip";
     return chart;
   }
+  chart.uv.resize(chart.faces.size());  // flip-free: kept on a failure as the halves' start
+  for (std::size_t i = 0; i < chart.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) chart.uv[i][k] = uv[local.corners[i][k]];
   const auto segments = boundary_segments(g, chart.faces, local);
   chart.boundary_edges = static_cast<int>(segments.size());
   if (boundary_overlaps(uv, segments)) {
@@ -300,9 +304,8 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
     return chart;
   }
   const double scale = uv_area > 0.0 && chart.area > 0.0 ? std::sqrt(chart.area / uv_area) : 1.0;
-  chart.uv.resize(chart.faces.size());
-  for (std::size_t i = 0; i < chart.faces.size(); ++i)
-    for (int k = 0; k < 3; ++k) chart.uv[i][k] = uv[local.corners[i][k]] * scale;
+  for (auto& tri : chart.uv)
+    for (Vec2& p : tri) p *= scale;
   chart.ok = true;
   return chart;
 }

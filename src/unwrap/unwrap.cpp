@@ -67,9 +67,35 @@ struct FlattenStats {
   int splits_not_disc = 0, splits_flatten = 0, degenerate = 0, merges = 0;
 };
 
-//! Flattens all charts in parallel, splitting every failed one in two and trying again.
-std::vector<FlatChart> flatten_all(const FaceGraph& g, std::vector<std::vector<int>> pending,
+//! A chart to flatten and, for a half of a failed chart, the failed chart's flip-free map on its
+//! faces as the start (empty otherwise).
+struct PendingChart {
+  std::vector<int> faces;
+  std::vector<std::array<Vec2, 3>> start;
+};
+
+//! The halves of a failed chart, each with the failed map as its start when there is one.
+std::array<PendingChart, 2> halves_of(const FaceGraph& g, const FlatChart& failed) {
+  auto halves = split_in_two(g, failed.faces);
+  std::array<PendingChart, 2> out;
+  std::unordered_map<int, int> index;  // face -> position in the failed chart
+  if (!failed.uv.empty())
+    for (std::size_t i = 0; i < failed.faces.size(); ++i)
+      index.emplace(failed.faces[i], static_cast<int>(i));
+  for (int h = 0; h < 2; ++h) {
+    if (!failed.uv.empty())
+      for (int f : halves[h]) out[h].start.push_back(failed.uv[index.at(f)]);
+    out[h].faces = std::move(halves[h]);
+  }
+  return out;
+}
+
+//! Flattens all charts in parallel, splitting every failed one in two and trying again; a half
+//! starts its MIPS from the failed chart's map (projected Newton from near its minimum).
+std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
                                    const UnwrapOptions& options, FlattenStats& stats) {
+  std::vector<PendingChart> pending;
+  for (const auto& faces : grown) pending.push_back({faces, {}});
   // The charts' MIPS solves run side by side on TBB threads; OpenBLAS threads inside each of
   // them would only oversubscribe the cores (restored on return).
   const numerics_detail::SingleThreadedBlas single_threaded_blas;
@@ -79,9 +105,10 @@ std::vector<FlatChart> flatten_all(const FaceGraph& g, std::vector<std::vector<i
   while (!pending.empty()) {
     std::vector<FlatChart> results(pending.size());
     tbb::parallel_for(std::size_t(0), pending.size(), [&](std::size_t i) {
-      results[i] = flatten_chart(g, std::move(pending[i]), options);
+      const auto* start = pending[i].start.empty() ? nullptr : &pending[i].start;
+      results[i] = flatten_chart(g, std::move(pending[i].faces), options, start);
     });
-    std::vector<std::vector<int>> next;
+    std::vector<PendingChart> next;
     for (FlatChart& r : results) {
       if (r.ok) {
         finished_faces += static_cast<double>(r.faces.size());
@@ -92,7 +119,7 @@ std::vector<FlatChart> flatten_all(const FaceGraph& g, std::vector<std::vector<i
         done.push_back(isometric_triangle(g, r.faces[0]));
       } else {
         ++(r.failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
-        auto halves = split_in_two(g, r.faces);
+        auto halves = halves_of(g, r);
         next.push_back(std::move(halves[0]));
         next.push_back(std::move(halves[1]));
       }

@@ -61,6 +61,7 @@ int merge_tiny_charts(const FaceGraph& graph, std::vector<int>& chart_of_face, i
 //! scaled so that its uv area equals its 3D area.
 struct FlatChart {
   std::vector<int> faces;
+  //! Also kept (unscaled, flip-free) when a check after MIPS failed: the start of the halves.
   std::vector<std::array<Vec2, 3>> uv;
   bool ok = false;
   std::string failure;  //!< why not ok: "disc", "flip", "overlap", "distortion", "shape", "seam"
