@@ -28,24 +28,24 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 //! Bisection steps of the scale search (the scale is then within 0.2% of the largest found).
 constexpr int kBisections = 6;
-//! A placement's score is its top plus this times the mean height of the free cells it leaves
-//! right under its columns (the gaps it closes off), so that a chart that rests on others wins
-//! over a slightly lower one that leaves a gap. On the chart sets of fandisk, elephant, bunny00
-//! and lion-head loop1/loop2 (packed alone, 4 resolutions each) 1 gave mean coverage 67.4-71.7%
-//! against 67.1-71.5% for 0 (the lowest top alone), 0.5 and 2 lower on some.
-constexpr double kWasteWeight = 1.0;
 //! Charts of at least this share of the total area are also tried with each of their kHullEdges
 //! longest hull edges on the floor, the walls and the ceiling.
 constexpr double kEdgeChartShare = 0.05;
 constexpr int kHullEdges = 10;
 //! The tries at one scale, until one fits: turns of 360 / turns degrees from the minimum-area
-//! box, with or without the large charts' edge angles (the greedy packing is not monotone in the
-//! angles tried; each of these alone leaves a benchmark mesh below 70% coverage).
+//! box, with or without the large charts' edge angles, and the placement score: the top plus
+//! waste_weight times the mean height of the free cells left right under the chart's columns
+//! (the gaps it closes off). The greedy packing is not monotone in either: the score raises the
+//! coverage of the benchmark meshes' charts (fandisk 67.1 -> 70.6%) and of acute triangles but
+//! lowers that of trapezoids and parallelograms, which the lowest top alone (the last try)
+//! packs as well as before.
 struct Variant {
   int turns;
   bool edge_angles;
+  double waste_weight;
 };
-constexpr Variant kVariants[] = {{8, true}, {8, false}, {16, false}};
+constexpr Variant kVariants[] = {
+    {8, true, 1.0}, {8, false, 1.0}, {16, false, 1.0}, {8, false, 0.0}};
 
 }  // namespace
 
@@ -386,10 +386,10 @@ class Occupancy {
 
 //! Bottom-left fill: for every column offset the lowest height where the footprint's column
 //! spans meet no occupied cell (holes under earlier charts included); the lowest score (top plus
-//! kWasteWeight times the mean free height left under the columns) wins, then the leftmost.
+//! waste_weight times the mean free height left under the columns) wins, then the leftmost.
 //! Placements whose top is above `bound` (the best score of other turns) are skipped.
 Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height,
-                       std::atomic<double>& bound) {
+                       double waste_weight, std::atomic<double>& bound) {
   Placement best;
   const int fp_top = fp.top_max;
   const int last_x = occupied.width() - fp.width;
@@ -420,9 +420,11 @@ Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int heigh
     }
     const long top = static_cast<long>(y) + fp_top + 1;
     double score = double(top);
-    long waste = 0;
-    for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
-    score += kWasteWeight * double(waste) / double(fp.probe.size());
+    if (waste_weight > 0) {
+      long waste = 0;
+      for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
+      score += waste_weight * double(waste) / double(fp.probe.size());
+    }
     if (score < best.score || (score == best.score && x < best.x)) {
       best = {x, y, top, score};
       double seen = bound.load(std::memory_order_relaxed);
@@ -466,7 +468,7 @@ Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
       const double angle = angles[turn];
       turned[turn] = rasterize(boundary[c], scale, angle, dilation + tolerance * scale);
       if (turned[turn].width <= usable && turned[turn].height <= usable)
-        placed[turn] = place_lowest(occupied, turned[turn], usable, bound);
+        placed[turn] = place_lowest(occupied, turned[turn], usable, variant.waste_weight, bound);
     });
     Placement best;
     Footprint chosen;
