@@ -5,15 +5,19 @@
 // write_iges of the 129 x 129 interpolant (untrimmed and trimmed to a disc), read back with
 // OpenCASCADE and compared. Times are medians of in-process repetitions inside one forked child
 // per row (its peak memory). The STEP/IGES files stay in OUT for bench/fit_check.tcl (DRAW).
-// Scattered data: Franke at 400 / 1000 / 1e5 seeded random points (--param xy), fit_surface's l2
-// (mu = 0 and automatic), Chebyshev and IRLS fits next to scipy's FITPACK (bench/fit_peers.py:
-// LSQBivariateSpline on the same knots, SmoothBivariateSpline) on the same points.
+// Scattered data: Franke at 400 / 1000 / 1e4 / 1e5 seeded random points (--param xy),
+// fit_surface's default (--norm auto), l2 (mu = 0 and automatic), Chebyshev and IRLS fits next
+// to scipy's FITPACK (bench/fit_peers.py: LSQBivariateSpline on the same knots,
+// SmoothBivariateSpline) on the same points, and the default again on SmoothBivariateSpline's
+// own grid size (equal control points).
 // Meshes: lion-head and nefertiti with the CLI's default parameters (shape-preserving, equalized),
-// l2 auto / linf / irls next to FITPACK per coordinate on the same (u, v).
+// default / l2 auto / linf / irls next to FITPACK per coordinate on the same (u, v), and the
+// default at SmoothBivariateSpline's mean coefficient count.
 // Then OpenCASCADE's interpolation of the meshes' quad remesh at equal control points against our
 // automatic fit, both by the distance of the vertices to the surface.
 // Usage: bench_fit [out-dir=bench-out] [repetitions=21] [peers=bench/fit_peers.py]
-//                  [meshes=../shared/data/meshes] [occt-only: that last table alone]
+//                  [meshes=../shared/data/meshes]
+//                  [occt-only: that last table alone | meshes-only: the two mesh tables]
 #include "bench_util.hpp"
 
 #include "spline/detail/cad_export_occt.hpp"
@@ -221,7 +225,61 @@ Errors height_errors(const BSplineSurface& s, const std::vector<Vec3>& points) {
   return e;
 }
 
-//! mercator's fits of Franke samples with --param xy, then the FITPACK peers on the same file.
+//! One fit_surface method of a table.
+struct Method {
+  const char* name;
+  FitNorm norm;
+  std::optional<double> mu;
+  int simplex_max_unknowns = FitOptions{}.chebyshev_simplex_max_unknowns;
+  int irls_iterations = FitOptions{}.irls_iterations;
+};
+
+//! The fit in a forked child: {median wall s, max error, RMS error, CPU s}, peak memory. With
+//! `heights` the errors are |F(p_i).z - z_i| (function fitting), else |F(p_i) - P_i|.
+bench::ChildResult fit_in_child(const std::vector<Vec3>& points, const std::vector<Vec2>& uv,
+                                int size_u, int size_v, const Method& method, int runs,
+                                bool heights) {
+  FitOptions options;
+  options.size_u = size_u;
+  options.size_v = size_v;
+  options.norm = method.norm;
+  options.smoothing = method.mu;
+  options.chebyshev_simplex_max_unknowns = method.simplex_max_unknowns;
+  options.irls_iterations = method.irls_iterations;
+  return bench::run_values_in_child(4, [&] {
+    FitResult fit;
+    const std::clock_t cpu = std::clock();
+    const double t = median_seconds(runs, [&] { fit = fit_surface(points, uv, options); });
+    const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC / runs;
+    const Errors e =
+        heights ? height_errors(fit.surface, points) : Errors{fit.errors.max, fit.errors.rms};
+    return std::vector<double>{t, e.max, e.rms, cpu_s};
+  });
+}
+
+//! Runs bench/fit_peers.py, prints its table rows and returns the grid it names for our fit at
+//! SmoothBivariateSpline's coefficient count (its `# equal-count M N` line), if any.
+std::optional<std::pair<int, int>> run_peers(const std::string& command) {
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return std::nullopt;
+  std::optional<std::pair<int, int>> grid;
+  char line[4096];
+  while (std::fgets(line, sizeof line, pipe)) {
+    int m = 0, n = 0;
+    if (std::sscanf(line, "# equal-count %d %d", &m, &n) == 2)
+      grid = {m, n};
+    else
+      std::fputs(line, stdout);
+  }
+  if (pclose(pipe) != 0) return std::nullopt;
+  std::fflush(stdout);
+  return grid;
+}
+
+constexpr const char* kDefault = "mercator default (--norm auto, --smoothing auto)";
+
+//! mercator's fits of Franke samples with --param xy, then the FITPACK peers on the same file,
+//! then our default fit on the M x N grid of SmoothBivariateSpline's own knots (equal counts).
 void scattered_rows(const fs::path& out, const std::string& peers, int repetitions) {
   std::printf(
       "\n| points | grid | method | control points | median time (ms) | peak RSS (MB) | "
@@ -236,42 +294,29 @@ void scattered_rows(const fs::path& out, const std::string& peers, int repetitio
     for (const Vec3& p : points) uv.emplace_back(p.x(), p.y());
     const int runs =
         c.points >= 10000 ? std::max(1, repetitions / 7) : std::max(1, repetitions / 4);
-    struct Method {
-      const char* name;
-      FitNorm norm;
-      std::optional<double> mu;
-      int simplex_max_unknowns = FitOptions{}.chebyshev_simplex_max_unknowns;
+    const auto print = [&](int m, int n, const char* name, const bench::ChildResult& r) {
+      std::printf("| %d | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.10g | %.4g |\n", c.points,
+                  m, n, name, m * n, 1e3 * r.values[0], 1e3 * r.values[3], r.peak_rss_mb,
+                  r.values[1], r.values[2]);
     };
-    double auto_rms = 0.0;
+    double l2_auto_rms = 0.0;
     for (const Method method :
-         {Method{"mercator l2, mu = 0", FitNorm::l2, 0.0},
+         {Method{kDefault, FitNorm::automatic, {}}, Method{"mercator l2, mu = 0", FitNorm::l2, 0.0},
           Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
           Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
           Method{"mercator linf, Clp simplex (exact optimum)", FitNorm::linf, {}, 1 << 30},
-          Method{"mercator irls:4", FitNorm::irls, {}}}) {
+          Method{"mercator irls:4",
+                 FitNorm::irls,
+                 {},
+                 FitOptions{}.chebyshev_simplex_max_unknowns,
+                 4}}) {
       // the exact simplex is the default up to 144 control points; above, a reference at 1e4
       const bool reference =
           method.simplex_max_unknowns > FitOptions{}.chebyshev_simplex_max_unknowns;
       if (reference && (c.size * c.size <= 144 || c.points > 10000)) continue;
-      FitOptions options;
-      options.size_u = options.size_v = c.size;
-      options.norm = method.norm;
-      options.smoothing = method.mu;
-      options.chebyshev_simplex_max_unknowns = method.simplex_max_unknowns;
-      const int method_runs = reference ? 1 : runs;
-      const auto r = bench::run_values_in_child(4, [&] {
-        FitResult fit;
-        const std::clock_t cpu = std::clock();
-        const double t =
-            median_seconds(method_runs, [&] { fit = fit_surface(points, uv, options); });
-        const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC / method_runs;
-        const Errors e = height_errors(fit.surface, points);
-        return std::vector<double>{t, e.max, e.rms, cpu_s};
-      });
-      if (method.norm == FitNorm::l2 && !method.mu) auto_rms = r.values[2];
-      std::printf("| %d | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.10g | %.4g |\n", c.points,
-                  c.size, c.size, method.name, c.size * c.size, 1e3 * r.values[0],
-                  1e3 * r.values[3], r.peak_rss_mb, r.values[1], r.values[2]);
+      const auto r = fit_in_child(points, uv, c.size, c.size, method, reference ? 1 : runs, true);
+      if (method.norm == FitNorm::l2 && !method.mu) l2_auto_rms = r.values[2];
+      print(c.size, c.size, method.name, r);
     }
     std::fflush(stdout);
     const fs::path file = out / ("franke_" + std::to_string(c.points) + ".txt");
@@ -281,17 +326,24 @@ void scattered_rows(const fs::path& out, const std::string& peers, int repetitio
       for (const Vec3& p : points) text << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
     }
     const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
-                                std::to_string(c.size) + " " + std::to_string(auto_rms) + " " +
+                                std::to_string(c.size) + " " + std::to_string(l2_auto_rms) + " " +
                                 std::to_string(runs);
-    if (std::system(command.c_str()) != 0)
+    const auto grid = run_peers(command);
+    if (!grid) {
       std::printf("| %d | %d x %d | scipy peers failed (%s) | | | | | |\n", c.points, c.size,
                   c.size, command.c_str());
+      continue;
+    }
+    const auto [m, n] = *grid;
+    print(m, n, "mercator default at SmoothBivariateSpline's grid",
+          fit_in_child(points, uv, m, n, Method{kDefault, FitNorm::automatic, {}}, runs, true));
   }
 }
 
 //! lion-head and nefertiti through the CLI's default parameters (shape-preserving, equalized):
 //! fit_surface next to scipy's FITPACK per coordinate on the same (u, v) (bench/fit_peers.py
-//! with x y z u v), errors |F(u_i, v_i) - P_i| at the vertices.
+//! with x y z u v), errors |F(u_i, v_i) - P_i| at the vertices; then our default fit on the
+//! nearest grid at most SmoothBivariateSpline's mean coefficient count per coordinate.
 void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& peers,
                int repetitions) {
   std::printf(
@@ -311,30 +363,23 @@ void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& p
       points.emplace_back(q.x(), q.y(), q.z());
     }
     const int runs = std::max(1, repetitions / 4);
-    struct Method {
-      const char* name;
-      FitNorm norm;
-      std::optional<double> mu;
+    const auto print = [&](int m, int n, const char* name, const bench::ChildResult& r) {
+      std::printf("| %s | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.4g | %.4g |\n", c.mesh, m,
+                  n, name, m * n, 1e3 * r.values[0], 1e3 * r.values[3], r.peak_rss_mb, r.values[1],
+                  r.values[2]);
     };
-    double auto_rms = 0.0;
-    for (const Method method : {Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
+    double l2_auto_rms = 0.0;
+    for (const Method method : {Method{kDefault, FitNorm::automatic, {}},
+                                Method{"mercator l2, --smoothing auto", FitNorm::l2, {}},
                                 Method{"mercator linf (Chebyshev LP)", FitNorm::linf, {}},
-                                Method{"mercator irls:4", FitNorm::irls, {}}}) {
-      FitOptions options;
-      options.size_u = options.size_v = c.size;
-      options.norm = method.norm;
-      options.smoothing = method.mu;
-      const auto r = bench::run_values_in_child(4, [&] {
-        FitResult fit;
-        const std::clock_t cpu = std::clock();
-        const double t = median_seconds(runs, [&] { fit = fit_surface(points, uv, options); });
-        const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC / runs;
-        return std::vector<double>{t, fit.errors.max, fit.errors.rms, cpu_s};
-      });
-      if (method.norm == FitNorm::l2) auto_rms = r.values[2];
-      std::printf("| %s | %d x %d | %s | %d | %.1f (%.1f CPU) | %.1f | %.4g | %.4g |\n", c.mesh,
-                  c.size, c.size, method.name, c.size * c.size, 1e3 * r.values[0],
-                  1e3 * r.values[3], r.peak_rss_mb, r.values[1], r.values[2]);
+                                Method{"mercator irls:4",
+                                       FitNorm::irls,
+                                       {},
+                                       FitOptions{}.chebyshev_simplex_max_unknowns,
+                                       4}}) {
+      const auto r = fit_in_child(points, uv, c.size, c.size, method, runs, false);
+      if (method.norm == FitNorm::l2) l2_auto_rms = r.values[2];
+      print(c.size, c.size, method.name, r);
     }
     std::fflush(stdout);
     const fs::path file = out / (std::string(c.mesh) + ".xyzuv");
@@ -346,11 +391,17 @@ void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& p
              << ' ' << uv[i].y() << '\n';
     }
     const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
-                                std::to_string(c.size) + " " + std::to_string(auto_rms) + " " +
+                                std::to_string(c.size) + " " + std::to_string(l2_auto_rms) + " " +
                                 std::to_string(runs) + " " + c.mesh;
-    if (std::system(command.c_str()) != 0)
+    const auto grid = run_peers(command);
+    if (!grid) {
       std::printf("| %s | %d x %d | scipy peers failed (%s) | | | | | |\n", c.mesh, c.size, c.size,
                   command.c_str());
+      continue;
+    }
+    const auto [m, n] = *grid;
+    print(m, n, "mercator default at SmoothBivariateSpline's mean count",
+          fit_in_child(points, uv, m, n, Method{kDefault, FitNorm::automatic, {}}, runs, false));
   }
 }
 
@@ -391,8 +442,8 @@ void occt_mesh_rows(const fs::path& meshes) {
         fit_surface(points, equalize_parameters(parameterize_linear(read.mesh, {}).uv), options);
     const double ours_s = bench::seconds_since(start);
     const Errors ours = surface_distances(spline_detail::to_occt_surface(fit.surface), points);
-    std::printf("| %s | %d x %d | mercator l2, --smoothing auto | %d | %.1f | %.4g | %.4g |\n",
-                mesh, size, size, size * size, 1e3 * ours_s, ours.max, ours.rms);
+    std::printf("| %s | %d x %d | %s | %d | %.1f | %.4g | %.4g |\n", mesh, size, size, kDefault,
+                size * size, 1e3 * ours_s, ours.max, ours.rms);
     start = std::chrono::steady_clock::now();
     QuadRemeshOptions qo;
     qo.base_u = qo.base_v = size - 3;  // C2 interpolation of p points has p + 2 poles
@@ -426,6 +477,11 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   const fs::path meshes = argc > 4 ? argv[4] : "../shared/data/meshes";
   if (argc > 5 && std::string(argv[5]) == "occt-only") {  // the last table alone
+    occt_mesh_rows(meshes);
+    return 0;
+  }
+  if (argc > 5 && std::string(argv[5]) == "meshes-only") {  // the mesh tables alone
+    mesh_rows(out, meshes, peers, repetitions);
     occt_mesh_rows(meshes);
     return 0;
   }

@@ -1,12 +1,15 @@
 #!/usr/bin/python3
 """FITPACK peers of bench_fit (scipy): LSQBivariateSpline on the uniform knots of a size x size
 bicubic grid over the data's bounding box (the same spline space as mercator's fit), and
-SmoothBivariateSpline asked for the residual sum N * rms^2 of mercator's automatic fit (it picks
-its own knots). Errors |s(x_i, y_i) - z_i| at the data points; time is the median of `runs`;
-peak memory is this interpreter's (numpy and scipy loaded).
+SmoothBivariateSpline asked for the residual sum N * rms^2 of mercator's least-squares fit at the
+automatic mu (TARGET_RMS; it picks its own knots). Errors |s(x_i, y_i) - z_i| at the data points;
+time is the median of `runs`; peak memory is this interpreter's (numpy and scipy loaded).
 With `x y z u v` lines (a parameterized mesh, MESH names it in the rows) each coordinate is
 fitted over (u, v) and the error is the distance |S(u_i, v_i) - P_i|; SmoothBivariateSpline gets
-s = N rms^2 / 3 per coordinate.
+s = N rms^2 / 3 per coordinate, and its control points are given as x/y/z counts.
+Last line `# equal-count M N`: the grid for mercator's fit at SmoothBivariateSpline's count, its
+own (nx - 4) x (ny - 4) for heights; for meshes the grid of most control points, M <= N <= M + 2,
+at most the mean count of the three coordinates.
 Usage: fit_peers.py POINTS.txt SIZE TARGET_RMS [runs=5] [MESH]
        (POINTS: one `x y z` or `x y z u v` per line)"""
 import resource
@@ -33,6 +36,16 @@ def timed(runs, make):
     return statistics.median(times), result
 
 
+def grid_at_most(count):
+    """The M x N grid (4 <= M <= N <= M + 2) of most control points not above count."""
+    best = (4, 4)
+    for m in range(4, int(np.sqrt(count)) + 1):
+        for n in range(m, m + 3):
+            if best[0] * best[1] < m * n <= count:
+                best = (m, n)
+    return best
+
+
 def mesh_rows(data, size, target_rms, runs, name):
     x, y, z, u, v = data
     n = len(u)
@@ -49,10 +62,12 @@ def mesh_rows(data, size, target_rms, runs, name):
                                              s=n * target_rms ** 2 / 3))):
         t, splines = timed(runs, lambda: [make(c) for c in (x, y, z)])
         d = np.sqrt(sum((s.ev(u, v) - c) ** 2 for s, c in zip(splines, (x, y, z))))
-        coefficients = len(splines[0].get_coeffs())
+        counts = [len(s.get_coeffs()) for s in splines]
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        print(f"{label} | {title} | {coefficients} | {1e3 * t:.1f} | {peak:.0f} |"
+        print(f"{label} | {title} | {'/'.join(map(str, counts))} | {1e3 * t:.1f} | {peak:.0f} |"
               f" {d.max():.4g} | {np.sqrt(np.mean(d * d)):.4g} |")
+    m, n = grid_at_most(sum(counts) / 3)
+    print(f"# equal-count {m} {n}")
 
 
 def main():
@@ -87,6 +102,8 @@ def main():
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         print(f"{label} | scipy SmoothBivariateSpline (s = N rms^2) | {coefficients} |"
               f" {1e3 * t:.1f} | {peak:.0f} | {mx:.4g} | {rms:.4g} |")
+        knots_x, knots_y = s.get_knots()
+        print(f"# equal-count {len(knots_x) - 4} {len(knots_y) - 4}")
     sys.stdout.flush()
 
 
