@@ -10,10 +10,12 @@
 //! tiny charts merge into a neighbour. (2) Each chart is mapped by the shape-preserving linear map
 //! (eq. 1.17) onto a circle and then by free-boundary MIPS; a chart whose map flips a face, whose
 //! boundary overlaps itself (exact segment tests) or whose E_M exceeds max_distortion is split in
-//! two and flattened again. (3) The charts, scaled to equal texel density, are tried in 8 (then
-//! 16) turns from their minimum-area bounding box and packed by their rasterized shape (per texel
-//! column the runs of the footprint, bays left free; bottom-left fill, largest first) with the
-//! padding in texels, at the largest scale that fits.
+//! two and flattened again; flattened neighbours merge where their union passes every check. (3)
+//! The charts, scaled to equal texel density, are tried in 8 (then 16) turns from their
+//! minimum-area bounding box, large ones also with their longest hull edges on the floor, and
+//! packed by their rasterized shape (per texel column the runs of the footprint, bays left free;
+//! largest first, each at the placement of the lowest top plus the free height it closes off)
+//! with the padding in texels, at the largest scale that fits.
 #pragma once
 
 #include <mercator/core/surface_mesh.hpp>
