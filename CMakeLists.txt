@@ -207,6 +207,11 @@ if(MERCATOR_TESTS)
     file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${h}>\n#include <${h}>\n")
     list(APPEND header_tus ${tu})
   endforeach()
+  # ... and all of them in one translation unit: no two modules declare the same name.
+  list(TRANSFORM MERCATOR_PUBLIC_HEADERS REPLACE "(.+)" "#include <\\1>\n" OUTPUT_VARIABLE all_includes)
+  string(JOIN "" all_includes ${all_includes})
+  file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/header_check/all_headers.cpp CONTENT "${all_includes}")
+  list(APPEND header_tus ${CMAKE_BINARY_DIR}/header_check/all_headers.cpp)
   add_library(mercator_header_check OBJECT ${header_tus})
   target_link_libraries(mercator_header_check PRIVATE mercator_pch)
   if(MERCATOR_SANITIZE OR MERCATOR_FUZZ)  # the release build checks them

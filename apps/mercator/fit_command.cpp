@@ -7,6 +7,7 @@
 #include <mercator/error.hpp>
 #include <mercator/param/linear.hpp>
 #include <mercator/param/mips.hpp>
+#include <mercator/points/triangulate.hpp>
 #include <mercator/remesh/quad.hpp>
 #include <mercator/render/plot.hpp>
 #include <mercator/spline/cad_export.hpp>
@@ -90,17 +91,16 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
   return values;
 }
 
-SmoothnessFunctional parse_functional(const std::string& text) {
-  if (text == "thin-plate") return SmoothnessFunctional::thin_plate();
+SmoothingFunctional parse_functional(const std::string& text) {
+  if (text == "thin-plate") return SmoothingFunctional::thin_plate();
   const auto colon = text.find(':');
   const std::string kind = text.substr(0, colon);
   const std::vector<double> c = colon == std::string::npos
                                     ? std::vector<double>{}
                                     : parse_list(text.substr(colon + 1), "--functional");
   if (kind == "order2" && c.size() == 6)
-    return SmoothnessFunctional::order2(c[0], c[1], c[2], c[3], c[4], c[5]);
-  if (kind == "order3" && c.size() == 4)
-    return SmoothnessFunctional::order3(c[0], c[1], c[2], c[3]);
+    return SmoothingFunctional::order2(c[0], c[1], c[2], c[3], c[4], c[5]);
+  if (kind == "order3" && c.size() == 4) return SmoothingFunctional::order3(c[0], c[1], c[2], c[3]);
   bad("--functional '" + text +
       "': give thin-plate, order2:a11,a12,a22,b11,b12,b22 or order3:alpha,beta,gamma,delta "
       "(e.g. order3:20,5,5,500)");
@@ -183,6 +183,8 @@ bool is_text_points(const std::string& path) {
   return ext == ".xyz" || ext == ".txt";
 }
 
+FitInput triangulate_cloud(const FitArgs& a, const FitInput& cloud);
+
 //! x y z or x y z u v per line ('#' comments, blank lines skipped).
 FitInput read_text_points(const FitArgs& a) {
   std::ifstream in(a.input);
@@ -216,23 +218,15 @@ FitInput read_text_points(const FitArgs& a) {
     if (a.param == "xy") data.params.emplace_back(v[0], v[1]);
   }
   if (data.points.empty()) bad(a.input + ": no points; give lines of x y z or x y z u v");
-  if (columns == 3 && a.param != "xy")
-    bad(a.input +
-        ": x y z points have no parameters; give --param xy (a height field) or "
-        "x y z u v columns, or triangulate the cloud into a mesh first");
   data.json = {{"file", a.input}, {"points", data.points.size()}, {"columns", columns}};
+  if (columns == 3 && a.param != "xy") return triangulate_cloud(a, data);
   return data;
 }
 
-FitInput read_mesh_input(const FitArgs& a) {
-  ReadMeshResult read = load_mesh(a.input);
-  FitInput data;
-  data.warnings = read.warnings;
-  const TopologySummary topology = summarize_topology(read.mesh);
-  data.json = input_json(read.mesh, topology);
-  data.json["file"] = a.input;
-  for (Vertex v : read.mesh.vertices()) {
-    const Point3& p = read.mesh.point(v);
+//! The points and parameters of a disc mesh (its vertices; --param over the mesh, thesis 1.2).
+void parameterize_mesh(const FitArgs& a, SurfaceMesh mesh, FitInput& data) {
+  for (Vertex v : mesh.vertices()) {
+    const Point3& p = mesh.point(v);
     data.points.emplace_back(p.x(), p.y(), p.z());
   }
   if (a.param == "xy") {
@@ -242,15 +236,49 @@ FitInput read_mesh_input(const FitArgs& a) {
     lo.weights = weights_from_string(a.param == "mips" ? "shape-preserving" : a.param);
     Parameterization param;
     try {
-      param = parameterize_linear(read.mesh, lo);
+      param = parameterize_linear(mesh, lo);
     } catch (const TopologyError& e) {
       bad(a.input + ": " + e.what() + "; or give --param xy for a height field");
     }
     data.params = std::move(param.uv);
-    if (a.param == "mips") data.params = optimize_mips(read.mesh, data.params, {}).uv;
+    if (a.param == "mips") data.params = optimize_mips(mesh, data.params, {}).uv;
     if (a.equalize == "on") data.params = equalize_parameters(data.params);
   }
-  data.mesh = std::move(read.mesh);
+  data.mesh = std::move(mesh);
+}
+
+FitInput read_mesh_input(const FitArgs& a) {
+  ReadMeshResult read = load_mesh(a.input);
+  FitInput data;
+  data.warnings = read.warnings;
+  const TopologySummary topology = summarize_topology(read.mesh);
+  data.json = input_json(read.mesh, topology);
+  data.json["file"] = a.input;
+  parameterize_mesh(a, std::move(read.mesh), data);
+  return data;
+}
+
+//! x y z points without parameters: triangulated as `mercator triangulate` does (a disc, thesis
+//! 2.2.2; a closed cloud is refused), then parameterized like a mesh INPUT, so that --param and
+//! the equalization apply to clouds too.
+FitInput triangulate_cloud(const FitArgs& a, const FitInput& cloud) {
+  TriangulateOptions o;
+  o.refuse_closed = true;
+  PointTriangulation t;
+  try {
+    t = triangulate_points(cloud.points, o);
+  } catch (const TopologyError& e) {
+    bad(a.input + ": " + e.what() + ", and a B-spline patch needs a disc; give the points of " +
+        "a disc-like part, x y z u v columns or --param xy");
+  }
+  FitInput data;
+  data.warnings = std::move(t.warnings);
+  data.json = cloud.json;
+  data.json["triangulated"] = {{"faces", t.mesh.number_of_faces()},
+                               {"merged_points", t.merged_points},
+                               {"boundary_points", t.boundary_points},
+                               {"height_field", t.height_field}};
+  parameterize_mesh(a, std::move(t.mesh), data);
   return data;
 }
 
@@ -407,10 +435,11 @@ int run_fit(const FitArgs& a) {
   FitOptions options = fit_options(a);
   OutputSet files;
   register_outputs(a, files);
-  if (a.trim && is_text_points(a.input))
-    bad("--trim needs a mesh INPUT: the trimming curve is its boundary's parameter image");
   const auto io_start = std::chrono::steady_clock::now();
   FitInput data = is_text_points(a.input) ? read_text_points(a) : read_mesh_input(a);
+  if (a.trim && !data.mesh)
+    bad("--trim needs a mesh or x y z points: the trimming curve is the boundary's parameter "
+        "image, and x y z u v / --param xy points have no boundary");
   const double seconds_read = seconds_since(io_start);
   for (const std::string& w : data.warnings) warn(w);
 

@@ -630,6 +630,10 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   if (topology == CloudTopology::automatic)
     topology =
         looks_like_disc(points, gaps, boundary.seed) ? CloudTopology::disc : CloudTopology::sphere;
+  if (topology == CloudTopology::sphere && options.refuse_closed)
+    throw TopologyError(
+        "the points sample a closed surface (no boundary loop spans a fifth of "
+        "the bounding box diagonal)");
   result.topology = topology;
   result.seconds.boundary = seconds_since(t);
   const std::vector<std::array<int, 3>> triangles =

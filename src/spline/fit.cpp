@@ -20,16 +20,16 @@ using spline_detail::point_errors;
 using spline_detail::StencilMatrix;
 using spline_detail::summarize;
 
-SmoothnessFunctional SmoothnessFunctional::order2(double a11, double a12, double a22, double b11,
+SmoothingFunctional SmoothingFunctional::order2(double a11, double a12, double a22, double b11,
                                                   double b12, double b22) {
-  SmoothnessFunctional f;
+  SmoothingFunctional f;
   f.a11 = a11, f.a12 = a12, f.a22 = a22, f.b11 = b11, f.b12 = b12, f.b22 = b22;
   return f;
 }
 
-SmoothnessFunctional SmoothnessFunctional::order3(double alpha, double beta, double gamma,
+SmoothingFunctional SmoothingFunctional::order3(double alpha, double beta, double gamma,
                                                   double delta) {
-  SmoothnessFunctional f;
+  SmoothingFunctional f;
   f.c30 = alpha, f.c21 = beta, f.c12 = gamma, f.c03 = delta;
   return f;
 }
@@ -300,7 +300,7 @@ FitResult fit_surface(std::span<const Vec3> points, std::span<const Vec2> parame
   return result;
 }
 
-double smoothness_energy(const BSplineSurface& surface, const SmoothnessFunctional& functional) {
+double smoothness_energy(const BSplineSurface& surface, const SmoothingFunctional& functional) {
   const spline_detail::Sparse a = spline_detail::to_sparse(
       spline_detail::smoothness_matrix(surface, functional), 1.0, nullptr, 0);
   Eigen::MatrixXd c(surface.control_points.size(), 3);

@@ -125,7 +125,7 @@ Eigen::MatrixXd normal_rhs(const Collocation& b, std::span<const Vec3> points,
   return rhs;
 }
 
-StencilMatrix smoothness_matrix(const BSplineSurface& s, const SmoothnessFunctional& f) {
+StencilMatrix smoothness_matrix(const BSplineSurface& s, const SmoothingFunctional& f) {
   StencilMatrix a{
       s.size_u, s.size_v,
       std::vector<double>(static_cast<std::size_t>(s.size_u) * s.size_v * kStencil, 0.0)};

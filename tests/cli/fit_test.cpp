@@ -186,6 +186,47 @@ TEST(CliFit, HierarchicalReportsLevelsAndTheGlobalFitAndWritesTheFinestSurface) 
   EXPECT_NEAR(j["errors"]["max"].get<double>(), max_error, 1e-9);
 }
 
+//! The vertices of a plain `OFF` file (header, counts, then x y z lines) as "x y z" lines.
+int write_off_vertices(const fs::path& off, const fs::path& xyz) {
+  std::ifstream in(off);
+  std::string header;
+  int vertices = 0, faces = 0, edges = 0;
+  in >> header >> vertices >> faces >> edges;
+  std::ofstream out(xyz);
+  out.precision(17);
+  for (int i = 0; i < vertices; ++i) {
+    double x = 0, y = 0, z = 0;
+    in >> x >> y >> z;
+    out << x << ' ' << y << ' ' << z << '\n';
+  }
+  return vertices;
+}
+
+// x y z points without parameters are triangulated (thesis 2.2.2) and fitted like a mesh: the
+// triangulation is a disc over every point (Euler: F = 2V - B - 2), and the fit of three_peaks'
+// vertices is about as close as the fit of three_peaks.off itself on the same grid.
+TEST(CliFit, PointCloudIsTriangulatedAsADiscAndFitsLikeItsMesh) {
+  const fs::path dir = scratch_dir("fit-cloud");
+  const fs::path off = data_dir() / "meshes" / "three_peaks.off";
+  const int points = write_off_vertices(off, dir / "peaks.xyz");
+  const CliRun cloud =
+      run_cli({"fit", (dir / "peaks.xyz").string(), "-o", (dir / "c.json").string(), "--grid",
+               "8x8", "--report", (dir / "rc.json").string()});
+  ASSERT_EQ(cloud.exit_code, 0) << cloud.err;
+  const CliRun mesh = run_cli({"fit", off.string(), "-o", (dir / "m.json").string(), "--grid",
+                               "8x8", "--report", (dir / "rm.json").string()});
+  ASSERT_EQ(mesh.exit_code, 0) << mesh.err;
+  const nlohmann::json rc = nlohmann::json::parse(slurp(dir / "rc.json"));
+  const nlohmann::json rm = nlohmann::json::parse(slurp(dir / "rm.json"));
+  const nlohmann::json& t = rc["input"]["triangulated"];
+  ASSERT_TRUE(t.is_object()) << rc["input"].dump();
+  EXPECT_EQ(t["merged_points"].get<int>(), 0);
+  EXPECT_EQ(t["faces"].get<int>(), 2 * points - t["boundary_points"].get<int>() - 2);
+  const double cloud_max = rc["errors"]["max"], mesh_max = rm["errors"]["max"];
+  EXPECT_LT(cloud_max, 1.5 * mesh_max);
+  EXPECT_LT(rc["errors"]["max_relative"].get<double>(), 0.2);
+}
+
 TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
   const fs::path dir = scratch_dir("fit-bad");
   write_franke(dir / "ok.xyz", 40, false);
@@ -200,6 +241,14 @@ TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
     for (int i = 0; i < 40; ++i) line << i << " 2 " << i % 3 << '\n';
   }
   std::ofstream(dir / "mixed.xyz") << "0 0 0\n1 0 0 1 1\n";
+  {
+    std::ofstream sphere(dir / "sphere.xyz");  // 400 Fibonacci points of the unit sphere
+    sphere.precision(17);
+    for (int i = 0; i < 400; ++i) {
+      const double z = 1 - 2 * (i + 0.5) / 400, r = std::sqrt(1 - z * z), t = 2.39996323 * i;
+      sphere << r * std::cos(t) << ' ' << r * std::sin(t) << ' ' << z << '\n';
+    }
+  }
   const std::string ok = (dir / "ok.xyz").string();
   const std::string out = (dir / "out.json").string();
   const std::vector<BadCase> cases = {
@@ -213,7 +262,7 @@ TEST(CliFit, BadInputExits2WithOneLineAndNoOutput) {
        "degenerate"},
       {{"fit", (dir / "mixed.xyz").string(), "-o", out, "--grid", "6x6", "--param", "xy"},
        "columns"},
-      {{"fit", ok, "-o", out, "--grid", "6x6"}, "--param xy"},
+      {{"fit", (dir / "sphere.xyz").string(), "-o", out, "--grid", "6x6"}, "closed surface"},
       {{"fit", ok, "-o", (dir / "out.stl").string(), "--grid", "6x6", "--param", "xy"}, ".stl"},
       {{"fit", ok, "-o", out, "--grid", "3x6", "--param", "xy"}, "--grid"},
       {{"fit", ok, "-o", out, "--grid", "six", "--param", "xy"}, "--grid"},

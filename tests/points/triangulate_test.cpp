@@ -203,6 +203,23 @@ TEST(TriangulatePoints, AutomaticTopologyFindsTheSphereAndCloses) {
   EXPECT_EQ(r.mesh.number_of_faces(), 2 * points.size() - 4);
 }
 
+// refuse_closed: the same automatic decision, but a closed cloud is refused before any sphere
+// partition runs, and a disc cloud is triangulated as without it.
+TEST(TriangulatePoints, RefuseClosedRefusesTheSphereAndKeepsTheDisc) {
+  const PointCloud cloud = read_point_cloud(testing::points_path("sphere_20k.xyz"));
+  std::vector<Vec3> sphere;
+  for (const Point3& p : cloud.points) sphere.emplace_back(p.x(), p.y(), p.z());
+  TriangulateOptions o;
+  o.refuse_closed = true;
+  EXPECT_THROW((void)triangulate_points(sphere, o), TopologyError);
+  const std::vector<Vec3> disc = vertices_of("three_peaks.off");
+  const PointTriangulation refused = triangulate_points(disc, o);
+  const PointTriangulation plain = triangulate_points(disc);
+  EXPECT_EQ(refused.topology, CloudTopology::disc);
+  EXPECT_EQ(refused.mesh.number_of_faces(), plain.mesh.number_of_faces());
+  EXPECT_EQ(refused.boundary_points, plain.boundary_points);
+}
+
 double mean_spacing(std::span<const Vec3> points) {
   // mean distance to the nearest other point, from a kNN graph of k = 3
   const Neighbourhoods g = build_neighbourhoods(points, {NeighbourhoodKind::knn, 3, 0.0});

@@ -213,22 +213,22 @@ TEST(Fit, SmoothnessEnergyMatchesQuadratureOfTheDerivatives) {
     return ((d(u, v + hv / 1000).f_vv - d(u, v - hv / 1000).f_vv) / (hv / 500)).eval();
   };
   struct Case {
-    SmoothnessFunctional f;
+    SmoothingFunctional f;
     std::function<double(double, double, double, double)> integrand;
   };
-  SmoothnessFunctional none = SmoothnessFunctional::order2(0, 0, 0, 0, 0, 0);
+  SmoothingFunctional none = SmoothingFunctional::order2(0, 0, 0, 0, 0, 0);
   auto with = [&](auto set) {
-    SmoothnessFunctional f = none;
+    SmoothingFunctional f = none;
     set(f);
     return f;
   };
   const std::vector<Case> cases = {
-      {SmoothnessFunctional::thin_plate(),
+      {SmoothingFunctional::thin_plate(),
        [&](double u, double v, double, double) {
          const SurfacePoint p = d(u, v);
          return p.f_uu.squaredNorm() + 2 * p.f_uv.squaredNorm() + p.f_vv.squaredNorm();
        }},
-      {SmoothnessFunctional::order2(1.5, 0.7, 2, 0, 0, 0),
+      {SmoothingFunctional::order2(1.5, 0.7, 2, 0, 0, 0),
        [&](double u, double v, double, double) {
          const SurfacePoint p = d(u, v);
          return 1.5 * p.f_u.squaredNorm() + 0.7 * p.f_u.dot(p.f_v) + 2 * p.f_v.squaredNorm();
@@ -429,7 +429,7 @@ TEST(Fit, SmoothChebyshevQpTradesMaxErrorForSmoothnessAndIsOptimal) {
   FitOptions o = grid(6, 6);
   o.norm = FitNorm::linf;
   const FitResult lp = fit_surface(s.points, s.params, o);
-  const SmoothnessFunctional thin = SmoothnessFunctional::thin_plate();
+  const SmoothingFunctional thin = SmoothingFunctional::thin_plate();
   double previous_error = max_z_error(lp, s), previous_j = smoothness_energy(lp.surface, thin);
   for (double mu : {1e-5, 1e-4}) {
     o.smoothing = mu;

@@ -33,6 +33,9 @@ enum class CloudTopology {
 struct TriangulateOptions {
   NeighbourhoodOptions neighbourhoods{};  //!< default: automatic (k = 10 nearest)
   CloudTopology topology = CloudTopology::automatic;
+  //! automatic: a cloud taken for closed is refused (TopologyError) instead of partitioned as a
+  //! sphere, for callers that need a disc (`mercator fit` of x y z points).
+  bool refuse_closed = false;
   //! Weights of (1.15) over the neighbourhoods: uniform / centripetal / chord over E, harmonic /
   //! shape_preserving / mean_value over the ordered Delaunay neighbourhoods (thesis 2.2.2).
   Weights weights = Weights::shape_preserving;

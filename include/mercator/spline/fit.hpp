@@ -19,19 +19,19 @@ namespace mercator {
 //!   a11 F_u^2 + a12 F_u.F_v + a22 F_v^2 + b11 F_uu^2 + b12 F_uv^2 + b22 F_vv^2
 //!   + c30 F_uuu^2 + c21 F_uuv^2 + c12 F_uvv^2 + c03 F_vvv^2.
 //! The default is the simplified thin-plate energy (4.8): b11 = 1, b12 = 2, b22 = 1.
-struct SmoothnessFunctional {
+struct SmoothingFunctional {
   double a11 = 0, a12 = 0, a22 = 0;           //!< first order
   double b11 = 1, b12 = 2, b22 = 1;           //!< second order
   double c30 = 0, c21 = 0, c12 = 0, c03 = 0;  //!< third order (thesis 4.3.3: alpha..delta)
 
   //! (4.8) F_uu^2 + 2 F_uv^2 + F_vv^2.
-  [[nodiscard]] static SmoothnessFunctional thin_plate() { return {}; }
+  [[nodiscard]] static SmoothingFunctional thin_plate() { return {}; }
   //! The general second-order functional of 4.3.3.
-  [[nodiscard]] static SmoothnessFunctional order2(double a11, double a12, double a22, double b11,
+  [[nodiscard]] static SmoothingFunctional order2(double a11, double a12, double a22, double b11,
                                                    double b12, double b22);
   //! (4.8) plus alpha F_uuu^2 + beta F_uuv^2 + gamma F_uvv^2 + delta F_vvv^2 (thesis 4.3.3,
   //! Fig. 4.11.d-f uses 20, 5, 5, 500).
-  [[nodiscard]] static SmoothnessFunctional order3(double alpha, double beta, double gamma,
+  [[nodiscard]] static SmoothingFunctional order3(double alpha, double beta, double gamma,
                                                    double delta);
 };
 
@@ -54,7 +54,7 @@ using FitProgress = std::function<void(const std::string& stage, double fraction
 struct FitOptions {
   int size_u = 10;  //!< M: control points in u (>= 4); the domain is the parameters' bounding box
   int size_v = 10;  //!< N: control points in v (>= 4)
-  SmoothnessFunctional functional{};  //!< thin plate (4.8)
+  SmoothingFunctional functional{};  //!< thin plate (4.8)
   //! The smoothing weight mu of (4.5); empty: automatic, mu* = ||B^T B||_F / ||A||_F (Floater),
   //! then divided by 10 until `tolerance` holds (thesis 4.3.2); without a tolerance, down to the
   //! least-squares plateau (or the first singular mu) and half decades around the best: the mu
@@ -149,7 +149,7 @@ struct FitResult {
 
 //! J(F) for a surface of the fit's space (the quadratic form c^T A c summed over x, y, z).
 [[nodiscard]] double smoothness_energy(const BSplineSurface& surface,
-                                       const SmoothnessFunctional& functional);
+                                       const SmoothingFunctional& functional);
 
 //! The error of F at the points: |F(p_i) - P_i|.
 [[nodiscard]] FitErrors fit_errors(const BSplineSurface& surface, std::span<const Vec3> points,

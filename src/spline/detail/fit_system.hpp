@@ -45,7 +45,7 @@ struct StencilMatrix {
                                          std::span<const double> weights);
 //! A of J(F) = sum over coordinates c^T A c, integrals exact by Gauss quadrature per knot span.
 [[nodiscard]] StencilMatrix smoothness_matrix(const BSplineSurface& s,
-                                              const SmoothnessFunctional& functional);
+                                              const SmoothingFunctional& functional);
 [[nodiscard]] double frobenius_norm(const StencilMatrix& a);
 //! alpha * a + beta * b as a compressed sparse matrix.
 [[nodiscard]] Sparse to_sparse(const StencilMatrix& a, double alpha, const StencilMatrix* b,
