@@ -346,9 +346,11 @@ TEST(RemeshSubdivision, ClosedAndHigherGenusMeshesGoThroughTheAtlas) {
     expect_nested_levels(r);
     expect_same_topology(input, r.mesh);  // one manifold: no cracks along the base edges
     expect_on_surface(input, r.mesh);
-    for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
-      if (r.base_input_vertex[i] >= 0)
+    for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i) {
+      if (r.base_input_vertex[i] >= 0) {
         EXPECT_EQ(r.mesh.point(Vertex(i)), input.point(Vertex(r.base_input_vertex[i])));
+      }
+    }
   }
 }
 
