@@ -21,14 +21,14 @@ using spline_detail::StencilMatrix;
 using spline_detail::summarize;
 
 SmoothingFunctional SmoothingFunctional::order2(double a11, double a12, double a22, double b11,
-                                                  double b12, double b22) {
+                                                double b12, double b22) {
   SmoothingFunctional f;
   f.a11 = a11, f.a12 = a12, f.a22 = a22, f.b11 = b11, f.b12 = b12, f.b22 = b22;
   return f;
 }
 
 SmoothingFunctional SmoothingFunctional::order3(double alpha, double beta, double gamma,
-                                                  double delta) {
+                                                double delta) {
   SmoothingFunctional f;
   f.c30 = alpha, f.c21 = beta, f.c12 = gamma, f.c03 = delta;
   return f;

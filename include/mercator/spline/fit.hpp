@@ -28,11 +28,11 @@ struct SmoothingFunctional {
   [[nodiscard]] static SmoothingFunctional thin_plate() { return {}; }
   //! The general second-order functional of 4.3.3.
   [[nodiscard]] static SmoothingFunctional order2(double a11, double a12, double a22, double b11,
-                                                   double b12, double b22);
+                                                  double b12, double b22);
   //! (4.8) plus alpha F_uuu^2 + beta F_uuv^2 + gamma F_uvv^2 + delta F_vvv^2 (thesis 4.3.3,
   //! Fig. 4.11.d-f uses 20, 5, 5, 500).
   [[nodiscard]] static SmoothingFunctional order3(double alpha, double beta, double gamma,
-                                                   double delta);
+                                                  double delta);
 };
 
 //! How the approximation error is measured.
