@@ -92,13 +92,18 @@ function(mercator_module name)
     if(tests)
       add_executable(test_${name} ${tests})
       target_include_directories(test_${name} PRIVATE tests src ${CMAKE_BINARY_DIR}/generated)
-      target_link_libraries(test_${name} PRIVATE mercator_${name} GTest::gtest GTest::gtest_main)
+      target_link_libraries(test_${name} PRIVATE mercator_${name} mercator_program GTest::gtest
+                                                 GTest::gtest_main)
       target_precompile_headers(test_${name} REUSE_FROM mercator_pch)
       gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
                            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     endif()
   endif()
 endfunction()
+
+# What mercator's own programs (CLI, tests, benchmarks) set for their process; never the library's.
+add_library(mercator_program OBJECT apps/program/single_threaded_blas.cpp)
+target_link_libraries(mercator_program PRIVATE ${CMAKE_DL_LIBS})
 
 mercator_module(core LIBS TBB::tbb)
 mercator_module(io DEPS core)
@@ -140,7 +145,8 @@ file(GLOB MERCATOR_APP_SOURCES CONFIGURE_DEPENDS apps/mercator/*.cpp)
 add_executable(mercator_cli ${MERCATOR_APP_SOURCES})
 set_target_properties(mercator_cli PROPERTIES OUTPUT_NAME mercator
                                               RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(mercator_cli PRIVATE mercator CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(mercator_cli PRIVATE mercator mercator_program CLI11::CLI11
+                                           nlohmann_json::nlohmann_json)
 target_precompile_headers(mercator_cli REUSE_FROM mercator_pch)
 
 if(MERCATOR_TESTS)
@@ -149,7 +155,7 @@ if(MERCATOR_TESTS)
   if(MERCATOR_CLI_TESTS)
     add_executable(test_cli ${MERCATOR_CLI_TESTS})
     target_include_directories(test_cli PRIVATE tests ${CMAKE_BINARY_DIR}/generated)
-    target_link_libraries(test_cli PRIVATE mercator GTest::gtest GTest::gtest_main
+    target_link_libraries(test_cli PRIVATE mercator mercator_program GTest::gtest GTest::gtest_main
                                            nlohmann_json::nlohmann_json)
     target_precompile_headers(test_cli REUSE_FROM mercator_pch)
     add_dependencies(test_cli mercator_cli)

@@ -18,3 +18,6 @@ target_link_libraries(bench_triangulate PRIVATE mercator)
 add_executable(bench_remesh remesh_bench.cpp)
 target_link_libraries(bench_remesh PRIVATE mercator)
 # bench/unwrap_bench.py (texture atlases next to xatlas and Blender) is a script that scripts/bench runs.
+foreach(b IN ITEMS io param mips atlas optimize fit triangulate remesh)
+  target_link_libraries(bench_${b} PRIVATE mercator_program)  # one BLAS thread (apps/program)
+endforeach()

@@ -6,7 +6,6 @@
 #include <mercator/numerics/ordering.hpp>
 #include <mercator/numerics/sparse_cholesky.hpp>
 
-#include "numerics/blas_threads.hpp"
 #include "numerics/cholmod_factor.hpp"
 #include "numerics/cholmod_view.hpp"
 
@@ -33,7 +32,6 @@ namespace mercator {
 namespace {
 
 using numerics_detail::CholmodFactor;
-using numerics_detail::SingleThreadedBlas;
 using numerics_detail::view_upper;
 
 //! Splits are used when each side has at least this share of the unknowns (below it hardly
@@ -300,7 +298,6 @@ bool SparseCholesky::factorize(const double* values, double shift) {
     m.failed = static_cast<int>(perm ? perm[L->minor] : static_cast<int>(L->minor));
     return false;
   }
-  const SingleThreadedBlas blas;
   std::array<std::vector<double>, 2> gram;
   std::array<bool, 2> ok{};
   on_two_threads([&](int k) {
@@ -337,7 +334,6 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& B) const {
   if (m.whole) return m.whole->solve(CHOLMOD_A, B);
   // x3 = S^-1 (b3 - sum A3k Akk^-1 bk), then xk = Akk^-1 (bk - Ak3 x3): one forward and one back
   // solve per side.
-  const SingleThreadedBlas blas;
   const int ns = static_cast<int>(m.separator.size());
   const int cols = static_cast<int>(B.cols());
   std::array<Eigen::MatrixXd, 2> g = {Eigen::MatrixXd(ns, cols), Eigen::MatrixXd::Zero(ns, cols)};

@@ -4,7 +4,6 @@
 
 #include <mercator/error.hpp>
 
-#include "numerics/blas_threads.hpp"
 #include "numerics/cholmod_factor.hpp"
 #include "numerics/cholmod_view.hpp"
 #include "numerics/solver_detail.hpp"
@@ -326,7 +325,6 @@ void SupernodalLu::factor_forest(const std::vector<int>& tops, const SparseMatri
     if (!heavy.empty()) factor_subtree(heavy[0], A);  // a chain: descend to where it branches
     return;
   }
-  const SingleThreadedBlas blas;  // the cores are busy with subtrees
   tbb::task_group group;
   for (const int t : heavy) group.run([this, t, &A] { factor_subtree(t, A); });
   light();

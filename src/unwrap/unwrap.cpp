@@ -2,7 +2,6 @@
 // charts cut from the mesh along its edges, the chart idea of 1.4 without refining the mesh.
 #include <mercator/unwrap/unwrap.hpp>
 
-#include "numerics/blas_threads.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -96,9 +95,6 @@ std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::ve
                                    const UnwrapOptions& options, FlattenStats& stats) {
   std::vector<PendingChart> pending;
   for (const auto& faces : grown) pending.push_back({faces, {}});
-  // The charts' MIPS solves run side by side on TBB threads; OpenBLAS threads inside each of
-  // them would only oversubscribe the cores (restored on return).
-  const numerics_detail::SingleThreadedBlas single_threaded_blas;
   std::vector<FlatChart> done;
   const double total = g.num_faces;
   double finished_faces = 0;

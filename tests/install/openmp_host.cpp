@@ -1,19 +1,21 @@
 // ctest openmp_host: a host program with OpenMP and SuiteSparse hooks of its own (built with
 // -fopenmp) runs mercator's factorizations, then checks that nothing of its process changed: its
 // `#pragma omp parallel` regions get omp_get_max_threads() threads, SuiteSparse's hooks are its
-// own, OpenBLAS keeps its thread count; and that our factorizations called from inside its
-// parallel regions give the serial answer.
+// own, OpenBLAS keeps its thread count (also while a split factorization runs); and that our
+// factorizations called from inside its parallel regions give the serial answer.
 #include <mercator/numerics/linear_solver.hpp>
 
 #include <SuiteSparse_config.h>
 #include <dlfcn.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -81,6 +83,9 @@ int main() {
   const auto hypot_before = SuiteSparse_config.hypot_func;
   const auto get_blas_threads =
       reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  const auto set_blas_threads =
+      reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (set_blas_threads) set_blas_threads(2);  // the host's choice
   const int blas_before = get_blas_threads ? get_blas_threads() : 0;
 
   // Our factorizations: CHOLMOD whole (3,600 unknowns) and split on two threads (40,000), and
@@ -91,7 +96,16 @@ int main() {
   const Eigen::MatrixXd b_small = Eigen::MatrixXd::Ones(small.rows(), 2);
   const Eigen::MatrixXd b_large = Eigen::MatrixXd::Ones(large.rows(), 1);
   const auto whole = mercator::solve_linear(small, b_small, spd);
+  // A host thread samples OpenBLAS's thread count while the split factorization runs.
+  std::atomic<bool> solving{true};
+  std::atomic<int> least_blas_threads{blas_before};
+  std::thread watcher([&] {
+    while (solving && get_blas_threads)
+      least_blas_threads = std::min(least_blas_threads.load(), get_blas_threads());
+  });
   const auto split = mercator::solve_linear(large, b_large, spd);
+  solving = false;
+  watcher.join();
   const mercator::SparseMatrix convection = grid_laplacian(60, 0.25);
   const auto lu = mercator::solve_linear(convection, b_small);
   check(whole.stats.method == "cholmod-supernodal", "whole method " + whole.stats.method);
@@ -109,6 +123,8 @@ int main() {
   check(SuiteSparse_config.hypot_func == hypot_before, "SuiteSparse hypot_func replaced");
   check(host_allocations > 0, "CHOLMOD allocated through the host's hooks");
   if (get_blas_threads) check(get_blas_threads() == blas_before, "OpenBLAS thread count changed");
+  check(least_blas_threads == blas_before,
+        "OpenBLAS thread count set to " + std::to_string(least_blas_threads) + " during a solve");
   check(omp_get_max_threads() == threads, "omp_get_max_threads changed");
   std::set<int> ranks;
   int team = 0;
