@@ -21,7 +21,7 @@ std::array<double, 3> voronoi_corner_areas(const Vec3& p0, const Vec3& p1, const
 
 namespace optimize_detail {
 
-DiscreteCurvatures curvatures_of(const HalfedgeArrays& m) {
+DiscreteCurvatures curvatures_of(const HalfedgeArrays& m, bool mean_only) {
   const auto n = static_cast<std::size_t>(m.num_vertices);
   DiscreteCurvatures c;
   c.gauss.assign(n, 0.0);
@@ -33,12 +33,17 @@ DiscreteCurvatures curvatures_of(const HalfedgeArrays& m) {
   std::vector<Vec3> normal(m.num_faces());
   for (int f = 0; f < m.num_faces(); ++f) {
     const int* t = &m.tri[3 * f];
-    const TriangleMeasures tm = measure_triangle(m.point(t[0]), m.point(t[1]), m.point(t[2]));
+    const Vec3 p0 = m.point(t[0]), p1 = m.point(t[1]), p2 = m.point(t[2]);
+    for (int k = 0; k < 3; ++k) has_face[t[k]] = 1;
+    if (mean_only) {  // the same normal as measure_triangle's
+      normal[f] = measure_normal(p0, p1, p2).normal;
+      continue;
+    }
+    const TriangleMeasures tm = measure_triangle(p0, p1, p2);
     normal[f] = tm.normal;
     for (int k = 0; k < 3; ++k) {
       angle_sum[t[k]] += tm.angle[k];
       c.voronoi_area[t[k]] += tm.voronoi[k];
-      has_face[t[k]] = 1;
     }
   }
   for (int h = 0; h < static_cast<int>(m.tri.size()); ++h) {
@@ -55,7 +60,8 @@ DiscreteCurvatures curvatures_of(const HalfedgeArrays& m) {
   for (std::size_t v = 0; v < n; ++v) {
     if (!has_face[v]) continue;  // isolated: K̄ = 0
     c.on_boundary[v] = has_border[v];
-    c.gauss[v] = (has_border[v] ? std::numbers::pi : 2.0 * std::numbers::pi) - angle_sum[v];
+    if (!mean_only)
+      c.gauss[v] = (has_border[v] ? std::numbers::pi : 2.0 * std::numbers::pi) - angle_sum[v];
   }
   return c;
 }

@@ -131,8 +131,9 @@ void SwapOptimizer::measure_all() {
   per_vertex_ = f_ != SmoothnessFunctional::mean_curvature_l1;
   const int faces = m_.num_faces(), n = m_.num_vertices;
   normal_.assign(faces, Vec3::Zero());
-  angle_.assign(m_.tri.size(), 0.0);
-  voronoi_.assign(m_.tri.size(), 0.0);
+  // F2 reads normals only: no angles and Voronoi areas (three atan2 per face)
+  angle_.assign(per_vertex_ ? m_.tri.size() : 0, 0.0);
+  voronoi_.assign(per_vertex_ ? m_.tri.size() : 0, 0.0);
   mean_.assign(n, 0.0);
   gauss_.assign(n, 0.0);
   area_.assign(n, 0.0);
@@ -141,7 +142,12 @@ void SwapOptimizer::measure_all() {
   std::vector<double> angle_sum(n, 0.0);
   for (int f = 0; f < faces; ++f) {
     const int* t = &m_.tri[3 * f];
-    const TriangleMeasures tm = measure_triangle(m_.point(t[0]), m_.point(t[1]), m_.point(t[2]));
+    const Vec3 p0 = m_.point(t[0]), p1 = m_.point(t[1]), p2 = m_.point(t[2]);
+    if (!per_vertex_) {
+      normal_[f] = measure_normal(p0, p1, p2).normal;
+      continue;
+    }
+    const TriangleMeasures tm = measure_triangle(p0, p1, p2);
     normal_[f] = tm.normal;
     for (int k = 0; k < 3; ++k) {
       angle_[3 * f + k] = tm.angle[k];
@@ -276,7 +282,7 @@ void SwapOptimizer::apply(const SwapCandidate& s) {
   normal_[h / 3] = s.t1.normal;
   normal_[g / 3] = s.t2.normal;
   const int t1[3] = {h, next_half(h), prev_half(h)}, t2[3] = {g, next_half(g), prev_half(g)};
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; per_vertex_ && k < 3; ++k) {
     angle_[t1[k]] = s.t1.angle[k], voronoi_[t1[k]] = s.t1.voronoi[k];
     angle_[t2[k]] = s.t2.angle[k], voronoi_[t2[k]] = s.t2.voronoi[k];
   }
@@ -361,8 +367,12 @@ void initial_swap_values(const SwapOptimizer& opt, int edges, SwapHeap& heap) {
                       [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
   else
     body(0, edges);
-  for (int e = 0; e < edges; ++e)
-    if (gain[e] > 0.0) heap.set(e, gain[e]);
+  heap.assign_positive(gain);
+}
+
+//! The functional of m's triangles; F2 reads |H̄| alone (no angles).
+double functional_of(const HalfedgeArrays& m, SmoothnessFunctional f) {
+  return smoothness_functional(curvatures_of(m, f == SmoothnessFunctional::mean_curvature_l1), f);
 }
 
 //! Renumbers the vertices of m in the order the triangles first use them (isolated vertices
@@ -393,7 +403,7 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   HalfedgeArrays m = halfedges_from_mesh(mesh);
   renumber_vertices_by_triangles(m);
   EdgeSwapResult result;
-  result.functional_before = smoothness_functional(curvatures_of(m), options.functional);
+  result.functional_before = functional_of(m, options.functional);
   SwapOptimizer opt(m, options.functional);
   const int edges = m.num_edges();
   SwapHeap heap(edges);
@@ -436,7 +446,7 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   for (int e : swapped)  // write back: the same swaps, in order, on the same edge indices
     CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(e))), mesh);
   result.swaps = swapped.size();
-  result.functional_after = smoothness_functional(curvatures_of(m), options.functional);
+  result.functional_after = functional_of(m, options.functional);
   if (options.progress) options.progress(1.0);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -5,11 +5,13 @@
 #include <mercator/error.hpp>
 #include <mercator/optimize/edge_swap.hpp>
 
+#include "optimize/detail/swap_heap.hpp"
 #include "optimize/optimize_test_util.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 namespace mercator::testing {
 namespace {
@@ -17,6 +19,45 @@ namespace {
 constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2,
                                          SmoothnessFunctional::mean_curvature_l1,
                                          SmoothnessFunctional::gauss_curvature_l1};
+
+// The swap queue against a brute-force maximum: built at once (Floyd) or by insertions, then
+// random changes and removals; ties (few distinct values) go to the smaller edge id.
+TEST(SwapHeap, TopIsTheLargestValueThenTheSmallestEdge) {
+  constexpr int kEdges = 500;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> level(0, 20), edge(0, kEdges - 1);
+  std::vector<double> values(kEdges);
+  for (double& v : values) v = 0.5 * level(rng) - 2.0;  // about 40% not positive: left out
+  optimize_detail::SwapHeap built(kEdges), inserted(kEdges);
+  built.assign_positive(values);
+  std::vector<double> truth(kEdges, -1.0);  // -1: not queued
+  for (int e = 0; e < kEdges; ++e)
+    if (values[e] > 0.0) {
+      inserted.set(e, values[e]);
+      truth[e] = values[e];
+    }
+  auto best = [&] {
+    int b = -1;
+    for (int e = 0; e < kEdges; ++e)
+      if (truth[e] > 0.0 && (b < 0 || truth[e] > truth[b])) b = e;
+    return b;
+  };
+  for (int step = 0; step < 3000; ++step) {
+    const int b = best();
+    if (b < 0) break;
+    ASSERT_EQ(built.top(), b) << "step " << step;
+    ASSERT_EQ(inserted.top(), b) << "step " << step;
+    const int e = step % 3 == 0 ? b : edge(rng);  // the top or any edge changes
+    const double v = 0.5 * level(rng) - 2.0;
+    for (auto* heap : {&built, &inserted})
+      if (v > 0.0)
+        heap->set(e, v);
+      else
+        heap->remove(e);
+    truth[e] = v > 0.0 ? v : -1.0;
+  }
+  EXPECT_EQ(built.size(), inserted.size());
+}
 
 TEST(EdgeSwap, FunctionalNamesRoundTrip) {
   for (SmoothnessFunctional f : kAll) EXPECT_EQ(functional_from_string(to_string(f)), f);

@@ -50,8 +50,9 @@ struct HalfedgeArrays {
 //! edge_half(e) becomes (c, d, b), the other (d, c, a); edge e keeps its id.
 void swap_edge(HalfedgeArrays& m, int e);
 
-//! Curvatures (thesis 2.3.1) of the current triangles of m.
-[[nodiscard]] DiscreteCurvatures curvatures_of(const HalfedgeArrays& m);
+//! Curvatures (thesis 2.3.1) of the current triangles of m. mean_only: |H̄| alone (all F2
+//! reads), K̄ and the Voronoi areas left 0: no angles (three atan2 per face) computed.
+[[nodiscard]] DiscreteCurvatures curvatures_of(const HalfedgeArrays& m, bool mean_only = false);
 
 //! Angles, Voronoi corner areas (thesis Fig. 2.17) and unit normal (zero if degenerate).
 struct TriangleMeasures {
