@@ -4,9 +4,11 @@
 #include <mercator/param/boundary.hpp>
 #include <mercator/param/linear.hpp>
 
+#include "core/parallel.hpp"
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <Eigen/Geometry>
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
@@ -134,17 +136,28 @@ WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p,
   }
   const int n = mesh.num_vertices;
   std::vector<std::vector<int>> rings(n);
-  std::vector<int> global_candidates, ring;
-  RingScratch scratch;
+  struct Scratch {
+    std::vector<int> global_candidates, ring;
+    RingScratch ring_scratch;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  core_detail::for_range(  // each point's ring on its own (thesis 2.2.1)
+      n,
+      [&](const tbb::blocked_range<int>& range) {
+        Scratch& s = scratch.local();
+        for (int v = range.begin(); v < range.end(); ++v) {
+          s.global_candidates.clear();
+          for (const int w : rows[v]) s.global_candidates.push_back(p.global[w]);
+          const bool open =
+              delaunay_ring(points, p.global[v], s.global_candidates, s.ring, s.ring_scratch);
+          rings[v].reserve(s.ring.size());
+          for (const int g : s.ring) rings[v].push_back(p.local_of[g]);
+          mesh.on_boundary[v] = open ? 1 : 0;
+        }
+      },
+      1024);
   int open_free = 0;
-  for (int v = 0; v < n; ++v) {
-    global_candidates.clear();
-    for (const int w : rows[v]) global_candidates.push_back(p.global[w]);
-    const bool open = delaunay_ring(points, p.global[v], global_candidates, ring, scratch);
-    for (const int g : ring) rings[v].push_back(p.local_of[g]);
-    mesh.on_boundary[v] = open ? 1 : 0;
-    if (open && !p.fixed[v]) ++open_free;
-  }
+  for (int v = 0; v < n; ++v) open_free += mesh.on_boundary[v] && !p.fixed[v];
   set_rows(mesh, rings);
   WeightRows w = compute_weights(mesh, kind);
   for (int v = 0; v < n; ++v) {  // open rings of free points: normalized chord weights

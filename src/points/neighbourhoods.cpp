@@ -28,44 +28,75 @@ void check_points(std::span<const Vec3> points) {
                        " has a non-finite coordinate; remove it from the cloud");
 }
 
-// Directed neighbourhoods N_v (kNN or ball), one row per point.
-std::vector<std::vector<int>> directed_neighbourhoods(std::span<const Vec3> points,
-                                                      const points_detail::KdTree& tree,
-                                                      NeighbourhoodKind kind, int k,
-                                                      double radius) {
+// Directed neighbourhoods N_v (kNN or ball) as CSR rows, one per point. The queries run in the
+// tree's leaf order (a cloud's order is often shuffled: lion-head samples are random subsets),
+// so consecutive queries share nodes and points in the cache; each row is the same as in any
+// order. kNN rows have min(k, n - 1) entries each, written in place.
+struct DirectedRows {
+  std::vector<int> offsets, ids;
+  [[nodiscard]] std::span<const int> of(int v) const {
+    return {ids.data() + offsets[v], ids.data() + offsets[v + 1]};
+  }
+};
+
+DirectedRows directed_neighbourhoods(std::span<const Vec3> points,
+                                     const points_detail::KdTree& tree, NeighbourhoodKind kind,
+                                     int k, double radius) {
   const int n = static_cast<int>(points.size());
-  std::vector<std::vector<int>> rows(n);
+  const std::vector<std::uint32_t>& order = tree.leaf_order();
   struct Buffers {
     std::vector<std::uint32_t> ids;
     std::vector<double> d2;
     std::vector<std::pair<std::uint32_t, double>> hits;
   };
   tbb::enumerable_thread_specific<Buffers> buffers;
+  DirectedRows rows;
+  if (kind == NeighbourhoodKind::knn) {
+    const int width = std::min(k, n - 1);
+    rows.offsets.resize(n + 1);
+    for (int v = 0; v <= n; ++v) rows.offsets[v] = v * width;
+    rows.ids.resize(static_cast<std::size_t>(n) * width);
+    core_detail::for_range(
+        n,
+        [&](const tbb::blocked_range<int>& range) {
+          Buffers& b = buffers.local();
+          for (int i = range.begin(); i < range.end(); ++i) {
+            const int v = static_cast<int>(order[i]);
+            tree.nearest(points[v], std::min(k + 1, n), b.ids, b.d2);
+            int* row = rows.ids.data() + rows.offsets[v];
+            // min(k + 1, n) found, v among them at most once: the row fills up
+            int filled = 0;
+            for (const std::uint32_t w : b.ids)
+              if (static_cast<int>(w) != v && filled < width) row[filled++] = static_cast<int>(w);
+          }
+        },
+        1024);
+    return rows;
+  }
+  std::vector<std::vector<int>> lists(n);
   core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
     Buffers& b = buffers.local();
-    for (int v = range.begin(); v < range.end(); ++v) {
-      auto& row = rows[v];
-      if (kind == NeighbourhoodKind::knn) {
-        tree.nearest(points[v], std::min(k + 1, n), b.ids, b.d2);
-        for (const std::uint32_t w : b.ids)
-          if (static_cast<int>(w) != v && static_cast<int>(row.size()) < k)
-            row.push_back(static_cast<int>(w));
-      } else {
-        tree.within(points[v], radius * radius, b.hits);
-        for (const auto& [w, d2] : b.hits)
-          if (static_cast<int>(w) != v) row.push_back(static_cast<int>(w));
-      }
+    for (int i = range.begin(); i < range.end(); ++i) {
+      const int v = static_cast<int>(order[i]);
+      tree.within(points[v], radius * radius, b.hits);
+      for (const auto& [w, d2] : b.hits)
+        if (static_cast<int>(w) != v) lists[v].push_back(static_cast<int>(w));
     }
   });
+  rows.offsets.assign(n + 1, 0);
+  for (int v = 0; v < n; ++v)
+    rows.offsets[v + 1] = rows.offsets[v] + static_cast<int>(lists[v].size());
+  rows.ids.reserve(rows.offsets[n]);
+  for (const auto& l : lists) rows.ids.insert(rows.ids.end(), l.begin(), l.end());
   return rows;
 }
 
 // E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id.
-void symmetrize(const std::vector<std::vector<int>>& rows, Neighbourhoods& graph) {
-  const int n = static_cast<int>(rows.size());
+void symmetrize(const DirectedRows& rows, Neighbourhoods& graph) {
+  const int n = static_cast<int>(rows.offsets.size()) - 1;
   std::vector<int> degree(n, 0);
   for (int v = 0; v < n; ++v)
-    for (const int w : rows[v]) {
+    for (const int w : rows.of(v)) {
       ++degree[v];
       ++degree[w];
     }
@@ -74,7 +105,7 @@ void symmetrize(const std::vector<std::vector<int>>& rows, Neighbourhoods& graph
   std::vector<int> fill(graph.offsets.begin(), graph.offsets.end() - 1);
   std::vector<int> ids(graph.offsets[n]);
   for (int v = 0; v < n; ++v)
-    for (const int w : rows[v]) {
+    for (const int w : rows.of(v)) {
       ids[fill[v]++] = w;
       ids[fill[w]++] = v;
     }

@@ -47,6 +47,10 @@ class KdTree {
     squared_distances.resize(found);
   }
 
+  //! The point ids in the tree's leaf order: consecutive ids lie in the same or neighbouring
+  //! leaves, so queries made in this order touch the same nodes and points (cache-friendly).
+  [[nodiscard]] const std::vector<std::uint32_t>& leaf_order() const { return index_->vAcc; }
+
   //! Every point with |p - q|^2 < squared_radius, unsorted.
   void within(const Vec3& q, double squared_radius,
               std::vector<std::pair<std::uint32_t, double>>& hits) const {
