@@ -12,6 +12,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -152,18 +153,18 @@ std::string kind_name(NeighbourhoodKind k) {
 
 //! Vertices where more than one boundary gap meets (two fans touching at a point). A
 //! SurfaceMesh cannot hold a non-manifold edge, so this is the one non-manifold element left.
+//! One pass over the halfedges: each border halfedge is one gap at its target.
 int non_manifold_vertices(const SurfaceMesh& mesh) {
+  std::vector<std::uint8_t> gaps(mesh.num_vertices(), 0);
   int count = 0;
-  for (const Vertex v : mesh.vertices()) {
-    int gaps = 0;
-    for (const Halfedge h : CGAL::halfedges_around_target(v, mesh)) gaps += mesh.is_border(h);
-    count += gaps > 1;
-  }
+  for (const Halfedge h : mesh.halfedges())
+    if (mesh.is_border(h) && ++gaps[mesh.target(h).idx()] == 2) ++count;
   return count;
 }
 
 nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r,
-                           const TopologySummary& topo, const std::vector<std::string>& warnings) {
+                           const TopologySummary& topo, int non_manifold,
+                           const std::vector<std::string>& warnings) {
   nlohmann::json j;
   j["input"] = {{"file", a.points}, {"points", r.input_points}};
   j["points"] = r.input_points;
@@ -174,7 +175,7 @@ nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r
   j["genus"] = topo.genus;
   j["components"] = topo.components;
   j["non_manifold_edges"] = 0;  // add_face refuses them
-  j["non_manifold_vertices"] = non_manifold_vertices(r.mesh);
+  j["non_manifold_vertices"] = non_manifold;
   j["topology"] = to_string(r.topology);
   j["topology_chosen"] = a.topology == "auto" ? "automatically" : "given";
   j["neighbourhoods"] = {{"option", a.neighbours},
@@ -246,12 +247,12 @@ int run_triangulate(const TriangulateArgs& a) {
     warnings.push_back(w);
   }
   const TopologySummary topo = summarize_topology(result.mesh);
-  if (non_manifold_vertices(result.mesh) > 0 ||
-      result.mesh.number_of_vertices() != points.size() - result.merged_points)
+  const int non_manifold = non_manifold_vertices(result.mesh);
+  if (non_manifold > 0 || result.mesh.number_of_vertices() != points.size() - result.merged_points)
     throw ExitError{kAlgorithmFailed, a.points +
                                           ": the triangulation is not manifold; please "
                                           "report this cloud"};
-  nlohmann::json report = report_json(a, result, topo, warnings);
+  nlohmann::json report = report_json(a, result, topo, non_manifold, warnings);
   const auto write_start = std::chrono::steady_clock::now();
   files.commit([&] {
     writing([&] { write_mesh(a.output, result.mesh); });
