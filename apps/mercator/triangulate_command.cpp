@@ -191,9 +191,13 @@ nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r
                                            : "meshless (thesis 2.2.2)";
   j["patches"] = r.patches;
   j["base_ids"] = r.base_ids;
-  if (r.topology == CloudTopology::sphere)
-    j["base_chosen"] =
-        a.base != "auto" ? "given" : "automatically: a tetrahedron of farthest points";
+  if (r.topology == CloudTopology::sphere) {
+    j["base_chosen"] = a.base != "auto" ? "given"
+                       : r.surface_base ? "automatically: disc regions of the points' "
+                                          "advancing-front surface (no tetrahedron partitions them)"
+                                        : "automatically: a tetrahedron of farthest points";
+    j["base_genus"] = r.base_genus;
+  }
   j["delaunay_flips"] = r.delaunay_flips;
   j["folded_edges"] = r.folded_edges;
   j["seed"] = a.seed;

@@ -139,28 +139,20 @@ std::vector<std::vector<int>> patch_members(const SpherePartition& part) {
 
 }  // namespace
 
-SphereTriangulation triangulate_sphere(std::span<const Vec3> points, const Neighbourhoods& graph,
-                                       const SphereOptions& options) {
-  const SpherePartition part = partition_sphere(points, graph, options);
+SphereTriangulation triangulate_patches(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                        const std::vector<std::vector<int>>& members,
+                                        const std::vector<std::vector<int>>& boundaries,
+                                        Weights weights) {
   SphereTriangulation out;
-  out.base_ids = part.base_ids;
-  out.patches = int(part.base_triangles.size());
-  out.band_rings = part.band_rings;
-  out.moved_base = part.moved_base;
-  out.warnings = part.warnings;
-  out.seconds = part.seconds;
-
+  out.patches = int(members.size());
   auto clock = std::chrono::steady_clock::now();
-  const auto members = patch_members(part);
   std::vector<PatchTriangulation> patches(members.size());
   const auto triangulate = [&](int f) {
     try {
-      patches[f] =
-          triangulate_disc_patch(points, graph, members[f], part.boundaries[f], options.weights);
+      patches[f] = triangulate_disc_patch(points, graph, members[f], boundaries[f], weights);
     } catch (const Error& e) {  // e.g. shape-preserving rows on a noisy shell: chord is convex
-      if (options.weights == Weights::chord) throw;
-      patches[f] =
-          triangulate_disc_patch(points, graph, members[f], part.boundaries[f], Weights::chord);
+      if (weights == Weights::chord) throw;
+      patches[f] = triangulate_disc_patch(points, graph, members[f], boundaries[f], Weights::chord);
       out.warnings.push_back("patch " + std::to_string(f) + ": " + e.what() +
                              "; triangulated with chord weights instead");
     }
@@ -195,6 +187,21 @@ SphereTriangulation triangulate_sphere(std::span<const Vec3> points, const Neigh
     for (auto& t : out.triangles) std::swap(t[1], t[2]);
   }
   out.seconds.merge = seconds_since(clock);
+  return out;
+}
+
+SphereTriangulation triangulate_sphere(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                       const SphereOptions& options) {
+  const SpherePartition part = partition_sphere(points, graph, options);
+  SphereTriangulation out =
+      triangulate_patches(points, graph, patch_members(part), part.boundaries, options.weights);
+  out.base_ids = part.base_ids;
+  out.band_rings = part.band_rings;
+  out.moved_base = part.moved_base;
+  out.warnings.insert(out.warnings.begin(), part.warnings.begin(), part.warnings.end());
+  out.seconds.base = part.seconds.base;
+  out.seconds.paths = part.seconds.paths;
+  out.seconds.partition = part.seconds.partition;
   return out;
 }
 

@@ -184,10 +184,12 @@ void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point
   if (const int parts = base_components(links); parts != 1)
     throw InputError(base_error("has " + std::to_string(parts) + " components"));
   const int chi = vertices - edges + int(triangles.size());
-  if (chi != 2)  // a well-formed base of another genus: the partition supports genus 0 only
-    throw TopologyError(base_error("has Euler characteristic " + std::to_string(chi) + " (genus " +
-                                   std::to_string((2 - chi) / 2) +
-                                   "; genus 0 needs 2, higher genus is not supported)"));
+  if (chi != 2)  // a well-formed base of another genus: paths in E keep no edge order (2.2.3)
+    throw InputError(
+        "sphere triangulation: the base mesh has Euler characteristic " + std::to_string(chi) +
+        " (genus " + std::to_string((2 - chi) / 2) +
+        "); a given base mesh must have genus 0. For a closed cloud of genus >= 1 give no base "
+        "(--base auto): it is cut into disc patches over its advancing-front surface");
 }
 
 std::vector<std::array<int, 3>> base_from_options(std::span<const Vec3> points,

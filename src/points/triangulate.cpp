@@ -9,9 +9,9 @@
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 #include "points/detail/kd_tree.hpp"
+#include "points/detail/mesh_partition.hpp"
 #include "points/detail/sphere.hpp"
 
-#include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <Eigen/Geometry>
 
@@ -499,21 +499,30 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
   return patch.triangles;
 }
 
-// The genus of the cloud's surface when CGAL's advancing front makes one closed manifold of its
-// points, else -1 (used only to explain why no tetrahedron partitions a cloud).
-int advancing_front_genus(std::span<const Vec3> points) {
-  PolygonSoup soup;
-  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
-  std::vector<std::array<std::size_t, 3>> facets;
-  CGAL::advancing_front_surface_reconstruction(soup.points.begin(), soup.points.end(),
-                                               std::back_inserter(facets));
-  if (facets.empty()) return -1;
-  for (const auto& f : facets) soup.triangles.push_back({int(f[0]), int(f[1]), int(f[2])});
-  const BuiltMesh rough = build_mesh(std::move(soup), {.remove_isolated_vertices = true});
-  if (rough.repairs.duplicated_vertices > 0 || !boundary_loops(rough.mesh).empty() ||
-      connected_components(rough.mesh) != 1)
-    return -1;
-  return genus(rough.mesh);
+// Closed clouds no tetrahedron partitions (genus >= 1, or a genus-0 shell whose paths wall a
+// base edge in): the disc regions of CGAL's advancing-front surface of the points are the patches
+// (points_detail::triangulate_over_surface); `failure` stands when that surface is no closed
+// manifold.
+points_detail::SphereTriangulation surface_triangles(std::span<const Vec3> points,
+                                                     const Neighbourhoods& graph,
+                                                     const points_detail::SphereOptions& o,
+                                                     const SolverError& failure,
+                                                     PointTriangulation& result) {
+  const std::optional<points_detail::ClosedSurface> surface =
+      points_detail::advancing_front_surface(points);
+  if (!surface)
+    throw SolverError(std::string(failure.what()) +
+                      " (CGAL's advancing front of the points is no closed manifold either)");
+  points_detail::SphereTriangulation sphere =
+      points_detail::triangulate_over_surface(points, graph, *surface, o.weights, {.seed = o.seed});
+  result.base_genus = surface->genus;
+  result.surface_base = true;
+  sphere.warnings.insert(
+      sphere.warnings.begin(),
+      "no tetrahedron partitions the cloud; its advancing-front surface (genus " +
+          std::to_string(surface->genus) + ") was cut into " + std::to_string(sphere.patches) +
+          " disc patches");
+  return sphere;
 }
 
 // Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere).
@@ -539,12 +548,7 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
     sphere = points_detail::triangulate_sphere(points, graph, o);
   } catch (const SolverError& e) {
     if (!o.base_ids.empty() || !o.base_triangles.empty()) throw;
-    if (const int g = advancing_front_genus(points); g >= 1)
-      throw TopologyError("the cloud is a closed surface of genus " + std::to_string(g) +
-                          " (CGAL's advancing front of its points), and no tetrahedron "
-                          "partitions it; only genus 0 is supported (a tetrahedron of "
-                          "--base i,j,k,l or a genus-0 --base FILE)");
-    throw;
+    sphere = surface_triangles(points, graph, o, e, result);
   }
   result.base_ids = sphere.base_ids;
   result.patches = sphere.patches;

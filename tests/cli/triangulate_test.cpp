@@ -1,5 +1,6 @@
 // `mercator triangulate` through the real binary: a disc from the lion-head vertices with the
-// report's fields, a genus-1 cloud refused with exit 1, and every bad input refused with exit 2,
+// report's fields, a genus-1 cloud closed over its surface, and every bad input (a genus-1
+// --base FILE too) refused with exit 2,
 // one line, no output file.
 #include "cli/cli_runner.hpp"
 
@@ -11,6 +12,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace mercator::testing {
@@ -76,17 +78,34 @@ TEST(CliTriangulate, ThreePeaksIsTriangulatedAsAHeightField) {
   fs::remove_all(dir);
 }
 
-// kitten.xyz is a genus-1 cloud: exit 1 (the algorithm cannot), one line naming the genus and
-// the --base option, no output file; the report of a lion-head run counts the folds it left.
-TEST(CliTriangulate, GenusOneKittenIsExitOneNamingTheGenus) {
+// kitten.xyz is a genus-1 cloud: no tetrahedron partitions it, so its advancing-front surface is
+// cut into disc patches (thesis 2.2.3 over a genus-1 base): a closed genus-1 manifold of every
+// point with F = 2V, the report naming the base's genus and the patches; the same seed writes
+// the same file (also with other arguments: CGAL's facet order depends on heap addresses).
+TEST(CliTriangulate, GenusOneKittenIsAClosedGenusOneManifold) {
   const fs::path dir = scratch_dir("triangulate-kitten");
-  const fs::path out = dir / "t.off";
-  const CliRun r = run_cli({"triangulate", points_path("kitten.xyz").string(), "-o", out.string()});
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
-  EXPECT_NE(r.err.find("genus 1"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--base"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out));
+  const fs::path out = dir / "t.off", again = dir / "u.off", report = dir / "r.json";
+  const std::string kitten = points_path("kitten.xyz").string();
+  const CliRun r =
+      run_cli({"triangulate", kitten, "-o", out.string(), "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j;
+  std::ifstream(report) >> j;
+  EXPECT_EQ(j["topology"], "sphere");
+  EXPECT_EQ(j["genus"], 1);
+  EXPECT_EQ(j["base_genus"], 1);
+  EXPECT_GT(j["patches"].get<int>(), 1);
+  EXPECT_EQ(j["points_used"], 5210);
+  EXPECT_EQ(j["faces"], 2 * 5210);  // closed genus 1: F = 2V
+  EXPECT_EQ(j["boundary_loops"], 0);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["non_manifold_edges"], 0);
+  EXPECT_EQ(j["non_manifold_vertices"], 0);
+  EXPECT_NE(j["base_chosen"].get<std::string>().find("advancing-front"), std::string::npos);
+  ASSERT_EQ(run_cli({"triangulate", kitten, "-o", again.string()}).exit_code, 0);
+  std::ifstream a(out), b(again);
+  EXPECT_TRUE(std::string(std::istreambuf_iterator<char>(a), {}) ==
+              std::string(std::istreambuf_iterator<char>(b), {}));  // not printed: 400 kB
   fs::remove_all(dir);
 }
 
@@ -140,7 +159,15 @@ TEST(CliTriangulate, BadInputIsExitTwoWithOneLineAndNoOutput) {
         "OFF\n6 8 0\n" + corners(6) + tetrahedron + "3 0 4 1\n3 0 1 5\n3 0 5 4\n3 1 4 5\n";
     const std::string two =
         "OFF\n8 8 0\n" + corners(8) + tetrahedron + "3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n";
-    for (const auto& [name, text] : {std::pair{"fins.off", fins}, std::pair{"two.off", two}}) {
+    std::string torus = "OFF\n9 18 0\n" + corners(9);  // the 3x3 torus grid: genus 1
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const auto id = [](int a, int b) { return std::to_string(3 * (a % 3) + b % 3); };
+        torus += "3 " + id(i, k) + " " + id(i + 1, k) + " " + id(i + 1, k + 1) + "\n3 " + id(i, k) +
+                 " " + id(i + 1, k + 1) + " " + id(i, k + 1) + "\n";
+      }
+    for (const auto& [name, text] :
+         {std::pair{"fins.off", fins}, std::pair{"two.off", two}, std::pair{"torus.off", torus}}) {
       const CliRun r = run_cli({"triangulate", points, "-o", out.string(), "--topology", "sphere",
                                 "--base", write(name, text)});
       EXPECT_EQ(r.exit_code, 2) << r.err;

@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 #include <test_data.hpp>
 
+#include <mercator/points/triangulate.hpp>
+#include "points/detail/mesh_partition.hpp"
 #include "points/detail/sphere.hpp"
 
 #include <algorithm>
@@ -204,8 +206,9 @@ INSTANTIATE_TEST_SUITE_P(Clouds, SpherePartitionOnCloud,
                          });
 
 // kitten.xyz is sampled from a genus-1 surface (CGAL's advancing front gives a closed mesh with
-// Euler characteristic 0 on it): no four paths cut it into four discs.
-TEST(SpherePartition, RefusesTheGenusOneKitten) {
+// Euler characteristic 0 on it): no four paths cut it into four discs (the surface partition
+// below triangulates it).
+TEST(SpherePartition, NoTetrahedronPartitionsTheGenusOneKitten) {
   const Cloud& c = shared_cloud("kitten.xyz");
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, {}), SolverError);
 }
@@ -304,7 +307,7 @@ TEST(SpherePartition, RefusesBadBases) {
   outside.base_ids = {0, 1, 2, int(c.points.size())};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, outside), InputError);
 
-  // malformed base meshes are bad input; a well-formed one of genus 1 is unsupported topology
+  // malformed base meshes are bad input, and so is a well-formed one of genus 1 (unsupported)
   SphereOptions open;  // two triangles: a disc, not closed
   open.base_triangles = {{0, 1, 2}, {0, 2, 3}};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), InputError);
@@ -312,7 +315,7 @@ TEST(SpherePartition, RefusesBadBases) {
   fins.base_triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3},
                          {0, 4, 1}, {0, 1, 5}, {0, 5, 4}, {1, 4, 5}};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, fins), InputError);
-  SphereOptions torus;  // the 3x3 torus grid: closed but genus 1 (not supported)
+  SphereOptions torus;  // the 3x3 torus grid: closed but genus 1 (not supported as a base)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       const auto id = [](int a, int b) { return 3 * (a % 3) + b % 3; };
@@ -322,8 +325,9 @@ TEST(SpherePartition, RefusesBadBases) {
   try {
     (void)partition_sphere(c.points, c.graph, torus);
     ADD_FAILURE() << "no throw";
-  } catch (const TopologyError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--base auto"), std::string::npos) << e.what();
   }
   SphereOptions two;  // a tetrahedron and the torus: closed, chi 2, but two components
   two.base_triangles = {{100, 102, 101}, {100, 101, 103}, {100, 103, 102}, {101, 102, 103}};
@@ -358,25 +362,30 @@ SurfaceMesh as_mesh(const std::vector<Vec3>& points, const std::vector<std::arra
   return mesh;
 }
 
-//! Closed, consistently oriented (outwards), manifold, genus 0, every point used exactly once.
-void expect_closed_sphere(const std::vector<Vec3>& points, const SphereTriangulation& result) {
+//! Closed, consistently oriented (outwards), manifold, of genus g, every point used exactly once.
+void expect_closed(const std::vector<Vec3>& points, const std::vector<std::array<int, 3>>& tris,
+                   int g) {
   const int n = int(points.size());
-  EXPECT_EQ(int(result.triangles.size()), 2 * n - 4);  // Euler: genus 0, closed
+  EXPECT_EQ(int(tris.size()), 2 * n + 4 * g - 4);  // Euler: V - E + F = 2 - 2g, closed
   PolygonSoup soup;
   for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
-  soup.triangles = result.triangles;
+  soup.triangles = tris;
   const ValidationReport report = validate(soup);
   EXPECT_EQ(report.non_manifold_edges.count, 0u);
   EXPECT_EQ(report.non_manifold_vertices.count, 0u);
   EXPECT_EQ(report.inconsistent_orientation.count, 0u);
   EXPECT_EQ(report.isolated_vertices.count, 0u);  // every point in a triangle
   EXPECT_EQ(report.out_of_range_indices.count, 0u);
-  const SurfaceMesh mesh = as_mesh(points, result.triangles);
-  EXPECT_EQ(int(mesh.number_of_faces()), int(result.triangles.size()));  // CGAL took every face
+  const SurfaceMesh mesh = as_mesh(points, tris);
+  EXPECT_EQ(int(mesh.number_of_faces()), int(tris.size()));  // CGAL took every face
   EXPECT_TRUE(boundary_loops(mesh).empty());
   EXPECT_EQ(connected_components(mesh), 1);
-  EXPECT_EQ(genus(mesh), 0);
-  EXPECT_GT(signed_volume(points, result.triangles), 0.0);  // faces outwards
+  EXPECT_EQ(genus(mesh), g);
+  EXPECT_GT(signed_volume(points, tris), 0.0);  // faces outwards
+}
+
+void expect_closed_sphere(const std::vector<Vec3>& points, const SphereTriangulation& result) {
+  expect_closed(points, result.triangles, 0);
 }
 
 using Tree = CGAL::AABB_tree<
@@ -448,6 +457,123 @@ TEST(SphereTriangulation, OctahedronBaseGivesEightPatchesOfOneSphere) {
       triangulate_sphere(c.points, c.graph, octahedron_base(c.points));
   EXPECT_EQ(result.patches, 8);
   expect_closed_sphere(c.points, result);
+}
+
+// ------------------------------------------------------------------ surface partition (any genus)
+
+std::vector<std::array<int, 3>> sorted_corners(std::vector<std::array<int, 3>> tris) {
+  for (auto& t : tris) std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+  std::sort(tris.begin(), tris.end());
+  return tris;
+}
+
+//! Every region a disc bounded by one simple loop of surface edges (the region on its left), the
+//! loops of two regions running opposite ways along their shared edges, every point interior to
+//! exactly one region or on loops only.
+void expect_disc_regions(const std::vector<Vec3>& points, const ClosedSurface& surface,
+                         const SurfacePartition& part) {
+  const int regions = int(part.boundaries.size());
+  ASSERT_EQ(int(part.members.size()), regions);
+  std::map<std::pair<int, int>, int> region_of_edge;  // directed surface edge -> its face's region
+  for (std::size_t f = 0; f < surface.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      region_of_edge[{surface.triangles[f][k], surface.triangles[f][(k + 1) % 3]}] =
+          part.region_of_face[f];
+  std::vector<int> interior_of(points.size(), 0), on_loop(points.size(), 0);
+  for (int r = 0; r < regions; ++r) {
+    const auto& loop = part.boundaries[r];
+    ASSERT_GE(loop.size(), 3u);
+    EXPECT_EQ(std::set<int>(loop.begin(), loop.end()).size(), loop.size()) << "region " << r;
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      const int a = loop[i], b = loop[(i + 1) % loop.size()];
+      ++on_loop[a];
+      EXPECT_EQ(region_of_edge[std::pair(a, b)], r) << "region " << r << " step " << i;
+      EXPECT_NE(region_of_edge[std::pair(b, a)], r) << "region " << r << " step " << i;
+    }
+    const std::set<int> loop_set(loop.begin(), loop.end());
+    for (const int v : part.members[r])
+      if (!loop_set.count(v)) ++interior_of[v];
+  }
+  for (std::size_t v = 0; v < points.size(); ++v)
+    EXPECT_TRUE(interior_of[v] == 1 ? on_loop[v] == 0 : interior_of[v] == 0 && on_loop[v] >= 2)
+        << "point " << v;
+  // disc: chi = 1 per region (V - E + F of its faces)
+  std::vector<std::set<int>> vs(regions);
+  std::vector<std::set<std::pair<int, int>>> es(regions);
+  std::vector<int> fs(regions, 0);
+  for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
+    const int r = part.region_of_face[f];
+    ++fs[r];
+    for (int k = 0; k < 3; ++k) {
+      const int a = surface.triangles[f][k], b = surface.triangles[f][(k + 1) % 3];
+      vs[r].insert(a);
+      es[r].insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  for (int r = 0; r < regions; ++r)
+    EXPECT_EQ(int(vs[r].size()) - int(es[r].size()) + fs[r], 1) << "region " << r;
+}
+
+// Thesis 2.2.3 over a base of genus 1: kitten's advancing-front surface (genus 1) cut into disc
+// regions, each re-triangulated by the meshless parameterization: a closed genus-1 manifold of
+// every point with F = 2V, not the surface's own triangles, the same for the same seed.
+TEST(SurfacePartition, KittenGivesAClosedGenusOneManifoldOfEveryPoint) {
+  const Cloud& c = shared_cloud("kitten.xyz");
+  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points);
+  ASSERT_TRUE(surface);
+  EXPECT_EQ(surface->genus, 1);
+  EXPECT_EQ(advancing_front_surface(c.points)->triangles, surface->triangles);  // same order
+  const SurfacePartition part = partition_surface(c.points, *surface);
+  EXPECT_GE(int(part.boundaries.size()), part.seeded_regions);
+  expect_disc_regions(c.points, *surface, part);
+  const SphereTriangulation result =
+      triangulate_over_surface(c.points, c.graph, *surface, Weights::shape_preserving);
+  EXPECT_EQ(result.patches, int(part.boundaries.size()));
+  expect_closed(c.points, result.triangles, 1);
+  const auto ours = sorted_corners(result.triangles), theirs = sorted_corners(surface->triangles);
+  std::vector<std::array<int, 3>> common;
+  std::set_intersection(ours.begin(), ours.end(), theirs.begin(), theirs.end(),
+                        std::back_inserter(common));
+  EXPECT_LT(common.size(), ours.size() * 9 / 10) << "the patches were not triangulated anew";
+  EXPECT_EQ(
+      triangulate_over_surface(c.points, c.graph, *surface, Weights::shape_preserving).triangles,
+      result.triangles);
+}
+
+//! Closed cloud of a mesh's vertices through triangulate_points: genus g, every point once, and
+//! the two one-sided Hausdorff distances below 1% of the mesh's diagonal.
+void expect_close_closed_triangulation(const std::string& mesh_name, int g) {
+  const Cloud& c = shared_cloud(mesh_name);
+  const PointTriangulation result = triangulate_points(c.points);
+  EXPECT_EQ(result.topology, CloudTopology::sphere);
+  EXPECT_TRUE(result.surface_base);
+  EXPECT_EQ(result.base_genus, g);
+  std::vector<std::array<int, 3>> tris;
+  for (const Face f : result.mesh.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (const Vertex v : vertices_around_face(result.mesh.halfedge(f), result.mesh))
+      t[k++] = int(v.idx());
+    tris.push_back(t);
+  }
+  expect_closed(c.points, tris, g);
+  const SurfaceMesh truth = read_mesh(testing::mesh_path(mesh_name)).mesh;
+  const double diagonal = bounding_box(truth).diagonal();
+  const double to_truth = one_sided_hausdorff(result.mesh, truth);
+  const double from_truth = one_sided_hausdorff(truth, result.mesh);
+  EXPECT_LT(to_truth, 0.01 * diagonal);
+  EXPECT_LT(from_truth, 0.01 * diagonal);
+}
+
+// knot1's vertices: genus 1, no tetrahedron partitions them; the surface partition does.
+TEST(SurfacePartition, KnotVerticesCloseToTheKnot) {
+  expect_close_closed_triangulation("knot1.off", 1);
+}
+
+// sphere966's vertices: genus 0, but the automatic tetrahedron's paths fail; the surface
+// partition gives the closed sphere (F = 2V - 4).
+TEST(SurfacePartition, Sphere966VerticesAClosedSphere) {
+  expect_close_closed_triangulation("sphere966.off", 0);
 }
 
 }  // namespace

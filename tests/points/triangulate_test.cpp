@@ -287,17 +287,20 @@ std::vector<Vec3> kitten() {
 }
 
 // kitten.xyz is sampled from a genus-1 surface (the data README calls it a sphere): no
-// tetrahedron partitions it, and the refusal names the genus (from CGAL's advancing front, an
-// independent reconstruction) and the supported base meshes.
-TEST(TriangulatePoints, GenusOneKittenIsRefusedNamingItsGenusAndTheBaseOption) {
-  try {
-    (void)triangulate_points(kitten());
-    FAIL() << "no throw";
-  } catch (const TopologyError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("genus 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("--base FILE"), std::string::npos) << m;
-  }
+// tetrahedron partitions it, so its advancing-front surface (CGAL, an independent
+// reconstruction, genus 1) is cut into disc patches: a closed genus-1 manifold, F = 2V.
+TEST(TriangulatePoints, GenusOneKittenClosesOverItsSurface) {
+  const std::vector<Vec3> points = kitten();
+  const PointTriangulation result = triangulate_points(points);
+  EXPECT_EQ(result.topology, CloudTopology::sphere);
+  EXPECT_TRUE(result.surface_base);
+  EXPECT_EQ(result.base_genus, 1);
+  EXPECT_GT(result.patches, 1);
+  EXPECT_EQ(result.mesh.number_of_vertices(), points.size());
+  EXPECT_EQ(result.mesh.number_of_faces(), 2 * points.size());
+  EXPECT_TRUE(boundary_loops(result.mesh).empty());
+  EXPECT_EQ(connected_components(result.mesh), 1);
+  EXPECT_EQ(genus(result.mesh), 1);
 }
 
 // Edges whose two triangles are more than 120 degrees apart, counted here independently.

@@ -23,7 +23,7 @@ enum class CloudTopology {
   automatic,  //!< disc if the widest connected set of boundary candidates spans >= 1/5 of the
               //!< bounding-box diagonal, else sphere
   disc,       //!< thesis 2.2.2: one boundary loop
-  sphere,     //!< thesis 2.2.3: closed, genus 0
+  sphere,     //!< thesis 2.2.3: closed (genus 0 over a base mesh, any genus over the surface)
 };
 
 [[nodiscard]] std::string to_string(CloudTopology t);
@@ -44,8 +44,9 @@ struct TriangulateOptions {
   BoundaryMap boundary = BoundaryMap::circle;
   //! sphere: base vertices as input point ids (four: a tetrahedron), empty: automatic.
   std::vector<int> base_ids{};
-  //! sphere: a closed, connected, oriented genus-0 base mesh over input point ids; empty: the
-  //! tetrahedron on base_ids (automatic: farthest points).
+  //! sphere: a closed, connected, oriented genus-0 base mesh over input point ids (another genus
+  //! is InputError); empty: the tetrahedron on base_ids (automatic: farthest points, then the
+  //! advancing-front surface's disc regions when no tetrahedron partitions the cloud).
   std::vector<std::array<int, 3>> base_triangles{};
   //! Edge swaps after the triangulation (thesis 2.3, optimize_edge_swaps); nullopt: none.
   //! Before the swaps: flip edges of the lifted triangulation whose opposite angles in 3D sum to
@@ -92,7 +93,11 @@ struct PointTriangulation {
   int boundary_candidates = 0;  //!< Floater-Reimers boundary points found
   bool height_field = false;    //!< disc: the projection was used, not the meshless map
   int patches = 1;
-  std::vector<int> base_ids;       //!< sphere: the base vertices used (mesh vertex ids)
+  std::vector<int> base_ids;  //!< sphere: the base vertices used (mesh vertex ids)
+  //! sphere: the partition's regions came from the advancing-front surface of the points (no
+  //! tetrahedron partitioned them), not from a base mesh's paths; base_ids is then empty.
+  bool surface_base = false;
+  int base_genus = 0;  //!< sphere: genus of the base (the surface's, or 0: tetrahedron / mesh)
   std::size_t delaunay_flips = 0;  //!< 3D Delaunay flips done before the swaps
   std::size_t fold_flips = 0;      //!< flips of the fold repair
   int folded_edges = 0;  //!< edges whose two triangles fold by more than 120 degrees (reported)
@@ -110,13 +115,15 @@ struct PointTriangulation {
 //!   (1.15) with `weights`; the constrained 2D Delaunay triangulation of the parameter points,
 //!   lifted to the points;
 //! - sphere (2.2.3): the partition over a genus-0 base mesh, each patch as a disc
-//!   (points_detail). A closed cloud of higher genus is refused: when no automatic tetrahedron
-//!   partitions it, CGAL's advancing front of the points gives its genus for the message.
-//! \throw InputError on fewer than 4 points, non-finite coordinates, bad options, or a
-//!        disconnected connectivity graph (the message gives the number of components and the
-//!        fix: larger k or radius); TopologyError when the boundary cannot be found or ordered,
-//!        or a closed cloud has genus >= 1 (the message gives it);
-//!        SolverError when the sparse system fails.
+//!   (points_detail). When no automatic tetrahedron partitions the cloud (genus >= 1, or paths
+//!   that wall a base edge in), CGAL's advancing-front surface of the points, when it is one
+//!   closed manifold, is cut into disc regions of about 100 points whose loops and points are
+//!   the patches, triangulated anew by the meshless parameterization: any genus.
+//! \throw InputError on fewer than 4 points, non-finite coordinates, bad options (a base mesh of
+//!        genus >= 1 too), or a disconnected connectivity graph (the message gives the number of
+//!        components and the fix: larger k or radius); TopologyError when the boundary cannot be
+//!        found or ordered; SolverError when the sparse system fails, or a closed cloud that no
+//!        tetrahedron partitions has no closed advancing-front surface either.
 [[nodiscard]] PointTriangulation triangulate_points(std::span<const Vec3> points,
                                                     const TriangulateOptions& options = {});
 

@@ -17,7 +17,9 @@ struct SphereOptions {
   //! empty: chosen automatically (farthest points in E, seeded).
   std::vector<int> base_ids;
   //! A base mesh over point ids (closed, any genus the implementation supports); empty: the
-  //! tetrahedron on base_ids. Supported: closed, consistently oriented, manifold, genus 0.
+  //! tetrahedron on base_ids. Supported: closed, consistently oriented, manifold, genus 0 (paths
+  //! in E keep no base edge order around a vertex of higher genus; mesh_partition.hpp cuts such
+  //! clouds over their surface instead).
   std::vector<std::array<int, 3>> base_triangles;
   Weights weights = Weights::shape_preserving;
   std::uint64_t seed = 1;
@@ -55,12 +57,25 @@ struct SphereTriangulation {
 //! regrowing (Fig. 2.9, 2.10, 2.14), each patch by triangulate_disc_patch, merged along the paths.
 //! The result faces outwards (positive enclosed volume).
 //! \throw InputError for a graph of other size than the points, bad base ids, a disconnected E,
-//!        a base mesh that is not a closed, connected, consistently oriented manifold;
-//!        TopologyError for a well-formed base mesh of genus >= 1 (not supported);
+//!        a base mesh that is not a closed, connected, consistently oriented manifold of genus 0
+//!        (a genus >= 1 cloud is partitioned over its surface: mesh_partition.hpp);
 //!        SolverError when no valid paths or partition were found (the message names the fix).
 [[nodiscard]] SphereTriangulation triangulate_sphere(std::span<const Vec3> points,
                                                      const Neighbourhoods& graph,
                                                      const SphereOptions& options);
+
+//! Each patch (its points `members[f]`, its ordered boundary loop `boundaries[f]` with the patch
+//! on its left) by triangulate_disc_patch (chord weights where `weights` fail), merged along the
+//! shared loops (chords two patches both drew are flipped in one), checked to be one closed
+//! manifold using every point and turned to face outwards. Any partition into disc patches
+//! meeting along shared ordered paths works: the base-mesh one (2.2.3) or a surface's
+//! (mesh_partition.hpp). Fills triangles, patches, warnings, chord_flips, flipped and the
+//! patches / merge seconds.
+//! \throw SolverError when the merge is no closed manifold (names the counts).
+[[nodiscard]] SphereTriangulation triangulate_patches(
+    std::span<const Vec3> points, const Neighbourhoods& graph,
+    const std::vector<std::vector<int>>& members, const std::vector<std::vector<int>>& boundaries,
+    Weights weights);
 
 // ------------------------------------------------------------------ the steps, for tests
 

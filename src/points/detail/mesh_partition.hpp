@@ -1,0 +1,65 @@
+// Internal: closed clouds of any genus (thesis 2.2.3 over a base of any genus): the partition of
+// the points into disc patches taken from a closed manifold mesh of them (CGAL's advancing front),
+// each patch then triangulated anew by the meshless parameterization (triangulate_patches).
+#pragma once
+
+#include <mercator/param/weights.hpp>
+#include <mercator/points/neighbourhoods.hpp>
+
+#include "points/detail/sphere.hpp"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace mercator::points_detail {
+
+//! A closed, connected, consistently oriented manifold over point ids (points in no triangle are
+//! allowed: they are the ones the reconstruction dropped).
+struct ClosedSurface {
+  std::vector<std::array<int, 3>> triangles;
+  int genus = 0;
+};
+
+//! CGAL's advancing front surface reconstruction of the points, oriented; nullopt unless it is
+//! one closed manifold.
+[[nodiscard]] std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points);
+
+struct SurfacePartitionOptions {
+  //! The surface's vertices per region seed (at least one seed). knot1's 3200 vertices,
+  //! Hausdorff to the knot (result to knot / knot to result, % of the diagonal): 50: 0.36 / 0.18,
+  //! 100: 0.15 / 0.16, 200: 0.70 / 0.42, 500: 6.1 / 1.1 (large regions bend far from a plane).
+  int points_per_patch = 100;
+  std::uint64_t seed = 1;  //!< for the first region seed
+};
+
+//! Disc patches of the points over a closed surface: face regions grown at once from
+//! farthest-apart seed faces (breadth first in the dual graph), a face joining a region only
+//! where that keeps the region a disc with one simple boundary loop (it shares one edge and its
+//! third corner is new to the region, or two edges); faces no region can take seed new regions.
+struct SurfacePartition {
+  //! Per region: its boundary loop over point ids, the region on its left (the surface's
+  //! orientation), and its points (loop first, then the interior ones and the dropped points
+  //! whose nearest surface face it holds).
+  std::vector<std::vector<int>> boundaries, members;
+  std::vector<int> region_of_face;  //!< per surface triangle
+  int seeded_regions = 0;           //!< regions grown from the farthest-point seeds
+  int dropped_points = 0;           //!< points in no surface triangle
+};
+
+[[nodiscard]] SurfacePartition partition_surface(std::span<const Vec3> points,
+                                                 const ClosedSurface& surface,
+                                                 const SurfacePartitionOptions& options = {});
+
+//! The partition of `surface`, every patch triangulated by the meshless parameterization over E
+//! joined with the surface's edges (so that every patch point reaches its loop inside the patch)
+//! and merged: a closed manifold of the surface's genus on every point. patches and base_ids
+//! (empty) are filled as by triangulate_sphere.
+//! \throw SolverError as triangulate_patches.
+[[nodiscard]] SphereTriangulation triangulate_over_surface(
+    std::span<const Vec3> points, const Neighbourhoods& graph, const ClosedSurface& surface,
+    Weights weights, const SurfacePartitionOptions& options = {});
+
+}  // namespace mercator::points_detail

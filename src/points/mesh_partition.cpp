@@ -1,0 +1,303 @@
+// Closed clouds of any genus (thesis 2.2.3; the method "extends to a base of any genus"): the
+// points' advancing-front surface cut into disc regions, each region's loop and points a patch of
+// the meshless parameterization (2.2.2), the patches merged along their shared loops.
+#include "points/detail/mesh_partition.hpp"
+#include "points/detail/kd_tree.hpp"
+
+#include <mercator/core/polygon_soup.hpp>
+#include <mercator/core/topology.hpp>
+#include <mercator/error.hpp>
+
+#include <CGAL/Advancing_front_surface_reconstruction.h>
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <queue>
+#include <random>
+#include <tuple>
+
+namespace mercator::points_detail {
+namespace {
+
+using Triangle = std::array<int, 3>;
+
+std::uint64_t directed_key(int a, int b) {
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+//! Dual adjacency of a closed oriented manifold and its faces per point.
+struct FaceGraph {
+  std::vector<std::array<int, 3>> across;  //!< across[f][k]: the face beyond (t[k], t[k + 1])
+  std::vector<int> offsets, faces;         //!< CSR: point -> its faces
+  [[nodiscard]] std::span<const int> faces_of(int v) const {
+    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
+  }
+};
+
+FaceGraph face_graph(const std::vector<Triangle>& tris, int n) {
+  std::vector<std::pair<std::uint64_t, int>> directed;
+  directed.reserve(3 * tris.size());
+  for (int f = 0; f < int(tris.size()); ++f)
+    for (int k = 0; k < 3; ++k)
+      directed.emplace_back(directed_key(tris[f][k], tris[f][(k + 1) % 3]), f);
+  std::sort(directed.begin(), directed.end());
+  FaceGraph g;
+  g.across.resize(tris.size());
+  for (int f = 0; f < int(tris.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto it = std::lower_bound(
+          directed.begin(), directed.end(),
+          std::pair<std::uint64_t, int>{directed_key(tris[f][(k + 1) % 3], tris[f][k]), -1});
+      g.across[f][k] = it->second;  // closed and oriented: the reverse edge exists
+    }
+  g.offsets.assign(n + 1, 0);
+  for (const auto& t : tris)
+    for (const int v : t) ++g.offsets[v + 1];
+  for (int v = 0; v < n; ++v) g.offsets[v + 1] += g.offsets[v];
+  g.faces.resize(3 * tris.size());
+  std::vector<int> fill(g.offsets.begin(), g.offsets.end() - 1);
+  for (int f = 0; f < int(tris.size()); ++f)
+    for (const int v : tris[f]) g.faces[fill[v]++] = f;
+  return g;
+}
+
+//! `count` seed faces: the farthest from a face drawn with `seed`, then each the farthest (in
+//! dual-graph steps) from those before.
+std::vector<int> farthest_faces(const FaceGraph& g, int count, std::uint64_t seed) {
+  const int nf = int(g.across.size());
+  std::vector<int> dist(nf, INT_MAX), seeds, queue;
+  auto spread = [&](int from) {  // breadth first, only where distances shrink
+    dist[from] = 0;
+    queue.assign(1, from);
+    for (std::size_t i = 0; i < queue.size(); ++i)
+      for (const int h : g.across[queue[i]])
+        if (dist[h] > dist[queue[i]] + 1) {
+          dist[h] = dist[queue[i]] + 1;
+          queue.push_back(h);
+        }
+  };
+  std::mt19937_64 rng(seed);
+  spread(int(rng() % std::uint64_t(nf)));
+  for (int s = 0; s < std::min(count, nf); ++s) {
+    const int next = int(std::max_element(dist.begin(), dist.end()) - dist.begin());
+    if (s > 0 && dist[next] == 0) break;
+    if (s == 0) std::fill(dist.begin(), dist.end(), INT_MAX);
+    seeds.push_back(next);
+    spread(next);
+  }
+  return seeds;
+}
+
+//! Regions grown from the seeds at once, nearest faces first; a face joins a region only where
+//! the region stays a disc with a simple boundary loop: it shares two edges with the region (the
+//! corner between them becomes interior), or one edge and its third corner is not yet in the
+//! region. Faces left over seed regions of their own, grown alone.
+std::vector<int> grow_disc_regions(const std::vector<Triangle>& tris, const FaceGraph& g,
+                                   const std::vector<int>& seeds, int& regions) {
+  std::vector<int> region(tris.size(), -1);
+  auto joins = [&](int f, int r) {
+    int shared = 0, edge = -1;
+    for (int k = 0; k < 3; ++k)
+      if (region[g.across[f][k]] == r) ++shared, edge = k;
+    if (shared == 2) return true;
+    if (shared != 1) return false;
+    for (const int h : g.faces_of(tris[f][(edge + 2) % 3]))
+      if (region[h] == r) return false;
+    return true;
+  };
+  using Item = std::tuple<int, int, int>;  // steps from the seed, face, region
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  auto take = [&](int f, int r, int steps) {
+    region[f] = r;
+    for (const int h : g.across[f])
+      if (region[h] < 0) queue.emplace(steps + 1, h, r);
+  };
+  auto grow = [&] {
+    while (!queue.empty()) {
+      const auto [steps, f, r] = queue.top();
+      queue.pop();
+      if (region[f] < 0 && joins(f, r)) take(f, r, steps);
+    }
+  };
+  regions = 0;
+  for (const int f : seeds) region[f] = regions++;
+  for (int r = 0; r < regions; ++r) take(seeds[r], r, 0);
+  grow();
+  for (int f = 0; f < int(tris.size()); ++f)
+    if (region[f] < 0) {
+      take(f, regions++, 0);
+      grow();
+    }
+  return region;
+}
+
+//! The loop of region r: its boundary edges (the region on their left) chained.
+std::vector<int> region_loop(const std::vector<Triangle>& tris, const FaceGraph& g,
+                             const std::vector<int>& region, const std::vector<int>& faces, int r) {
+  std::vector<std::pair<int, int>> next;  // boundary edge (a, b), sorted by a
+  for (const int f : faces)
+    for (int k = 0; k < 3; ++k)
+      if (region[g.across[f][k]] != r) next.emplace_back(tris[f][k], tris[f][(k + 1) % 3]);
+  std::sort(next.begin(), next.end());
+  std::vector<int> loop;
+  int v = next.front().first;
+  do {
+    loop.push_back(v);
+    const auto it = std::lower_bound(next.begin(), next.end(), std::pair<int, int>{v, INT_MIN});
+    if (it == next.end() || it->first != v || (it + 1 != next.end() && (it + 1)->first == v))
+      throw SolverError("surface partition: region " + std::to_string(r) +
+                        " has no simple boundary loop");
+    v = it->second;
+  } while (v != loop.front() && loop.size() <= next.size());
+  if (loop.size() != next.size())
+    throw SolverError("surface partition: region " + std::to_string(r) +
+                      " has more than one boundary loop");
+  return loop;
+}
+
+//! Each point in no triangle goes to the region of the face (around its nearest surface vertex)
+//! whose centroid is nearest; returns (point, nearest surface vertex) per such point.
+std::vector<std::pair<int, int>> place_dropped(std::span<const Vec3> points,
+                                               const std::vector<Triangle>& tris,
+                                               const FaceGraph& g, const std::vector<int>& region,
+                                               std::vector<std::vector<int>>& members) {
+  std::vector<int> on_surface;
+  std::vector<Vec3> surface_points;
+  for (int v = 0; v < int(points.size()); ++v)
+    if (g.offsets[v + 1] > g.offsets[v]) {
+      on_surface.push_back(v);
+      surface_points.push_back(points[v]);
+    }
+  std::vector<std::pair<int, int>> links;
+  if (on_surface.size() == points.size()) return links;
+  const KdTree tree(surface_points);
+  std::vector<std::uint32_t> ids;
+  std::vector<double> d2;
+  for (int p = 0; p < int(points.size()); ++p) {
+    if (g.offsets[p + 1] > g.offsets[p]) continue;
+    tree.nearest(points[p], 1, ids, d2);
+    const int v = on_surface[ids[0]];
+    int best = -1;
+    double best_d2 = 0.0;
+    for (const int f : g.faces_of(v)) {
+      const Vec3 c = (points[tris[f][0]] + points[tris[f][1]] + points[tris[f][2]]) / 3.0;
+      if (const double d = (c - points[p]).squaredNorm(); best < 0 || d < best_d2)
+        best = f, best_d2 = d;
+    }
+    members[region[best]].push_back(p);
+    links.emplace_back(p, v);
+  }
+  return links;
+}
+
+//! E with the surface's edges and the dropped points' links added (both ways).
+Neighbourhoods join_surface_edges(const Neighbourhoods& graph, const std::vector<Triangle>& tris,
+                                  const std::vector<std::pair<int, int>>& links) {
+  const int n = graph.size();
+  std::vector<std::vector<int>> rows(n);
+  for (int v = 0; v < n; ++v) rows[v].assign(graph.of(v).begin(), graph.of(v).end());
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k)
+      rows[t[k]].push_back(t[(k + 1) % 3]), rows[t[(k + 1) % 3]].push_back(t[k]);
+  for (const auto& [p, v] : links) rows[p].push_back(v), rows[v].push_back(p);
+  Neighbourhoods joined = graph;
+  joined.ids.clear();
+  for (int v = 0; v < n; ++v) {
+    std::sort(rows[v].begin(), rows[v].end());
+    rows[v].erase(std::unique(rows[v].begin(), rows[v].end()), rows[v].end());
+    joined.ids.insert(joined.ids.end(), rows[v].begin(), rows[v].end());
+    joined.offsets[v + 1] = int(joined.ids.size());
+  }
+  return joined;
+}
+
+SurfacePartition partition_with_links(std::span<const Vec3> points, const ClosedSurface& surface,
+                                      const SurfacePartitionOptions& options,
+                                      std::vector<std::pair<int, int>>& links) {
+  const auto& tris = surface.triangles;
+  if (tris.empty()) throw InputError("partition_surface: the surface has no triangles");
+  const FaceGraph g = face_graph(tris, int(points.size()));
+  int surface_vertices = 0;
+  for (int v = 0; v < int(points.size()); ++v) surface_vertices += g.offsets[v + 1] > g.offsets[v];
+  const int seeds = std::max(1, surface_vertices / std::max(1, options.points_per_patch));
+  SurfacePartition part;
+  const std::vector<int> seed_faces = farthest_faces(g, seeds, options.seed);
+  part.seeded_regions = int(seed_faces.size());
+  int regions = 0;
+  part.region_of_face = grow_disc_regions(tris, g, seed_faces, regions);
+  std::vector<std::vector<int>> faces(regions);
+  for (int f = 0; f < int(tris.size()); ++f) faces[part.region_of_face[f]].push_back(f);
+  std::vector<int> stamp(points.size(), -1);
+  for (int r = 0; r < regions; ++r) {
+    part.boundaries.push_back(region_loop(tris, g, part.region_of_face, faces[r], r));
+    std::vector<int> members = part.boundaries.back();
+    for (const int v : members) stamp[v] = r;
+    for (const int f : faces[r])
+      for (const int v : tris[f])
+        if (stamp[v] != r) stamp[v] = r, members.push_back(v);
+    part.members.push_back(std::move(members));
+  }
+  links = place_dropped(points, tris, g, part.region_of_face, part.members);
+  part.dropped_points = int(links.size());
+  return part;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points) {
+  PolygonSoup soup;
+  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::array<std::size_t, 3>> facets;
+  CGAL::advancing_front_surface_reconstruction(soup.points.begin(), soup.points.end(),
+                                               std::back_inserter(facets));
+  if (facets.empty()) return std::nullopt;
+  // its facets come in an order that depends on the heap's addresses (kitten: another order in
+  // a second run in one process): smallest corner first, sorted, for the same seed's same output
+  for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  std::sort(facets.begin(), facets.end());
+  for (const auto& f : facets) soup.triangles.push_back({int(f[0]), int(f[1]), int(f[2])});
+  const BuiltMesh built = build_mesh(std::move(soup), {});  // vertex i stays point i
+  const SurfaceMesh& mesh = built.mesh;
+  int isolated = 0;
+  for (const Vertex v : mesh.vertices()) isolated += mesh.is_isolated(v);
+  if (built.repairs.duplicated_vertices > 0 || built.repairs.removed_faces > 0 ||
+      !boundary_loops(mesh).empty() || connected_components(mesh) - isolated != 1)
+    return std::nullopt;
+  ClosedSurface surface;
+  surface.genus = genus(mesh);
+  for (const Face f : mesh.faces()) {
+    Triangle t{};
+    int k = 0;
+    for (const Vertex v : vertices_around_face(mesh.halfedge(f), mesh)) t[k++] = int(v.idx());
+    surface.triangles.push_back(t);
+  }
+  return surface;
+}
+
+SurfacePartition partition_surface(std::span<const Vec3> points, const ClosedSurface& surface,
+                                   const SurfacePartitionOptions& options) {
+  std::vector<std::pair<int, int>> links;
+  return partition_with_links(points, surface, options, links);
+}
+
+SphereTriangulation triangulate_over_surface(std::span<const Vec3> points,
+                                             const Neighbourhoods& graph,
+                                             const ClosedSurface& surface, Weights weights,
+                                             const SurfacePartitionOptions& options) {
+  const auto clock = std::chrono::steady_clock::now();
+  std::vector<std::pair<int, int>> links;
+  const SurfacePartition part = partition_with_links(points, surface, options, links);
+  const Neighbourhoods joined = join_surface_edges(graph, surface.triangles, links);
+  const double partition_seconds = seconds_since(clock);
+  SphereTriangulation out =
+      triangulate_patches(points, joined, part.members, part.boundaries, weights);
+  out.seconds.partition = partition_seconds;
+  return out;
+}
+
+}  // namespace mercator::points_detail
