@@ -1,10 +1,12 @@
 // Packing of unwrap(): all charts at one texel density, largest first, each tried in 8 turns
 // from its minimum-area bounding box (the largest charts also with their long hull edges on the
-// floor and walls; then without them, then 16 turns, when they do not fit), placed where its
-// top plus the gaps it leaves under it is lowest (then leftmost), by its rasterized footprint (per
-// texel column the runs of cells within half the padding of the chart, from its boundary segments)
-// into the free texels of a bitset, holes and other charts' bays included, so that charts nest by
-// shape. The scale is the largest that fits, by bisection.
+// floor and walls), placed where its top plus the gaps it leaves under it is lowest (then
+// leftmost), by its rasterized footprint (per texel column the runs of cells within half the
+// padding of the chart, from its boundary segments) into the free texels of a bitset, holes and
+// other charts' bays included, so that charts nest by shape. Placements are searched coarse to
+// fine (blocks of a few texels first, then texels near the best block offsets). The scale comes
+// from the height a packing uses; the packing of the largest scale, stretched to the padding,
+// wins.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -12,7 +14,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -26,17 +27,15 @@ namespace mercator::unwrap_detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-//! Bisection steps of the scale search (the scale is then within 0.2% of the largest found).
-constexpr int kBisections = 6;
 //! Charts of at least this share of the total area are also tried with each of their kHullEdges
 //! longest hull edges on the floor, the walls and the ceiling.
 constexpr double kEdgeChartShare = 0.05;
 constexpr int kHullEdges = 10;
-//! The tries at one scale, until one fits: turns of 360 / turns degrees from the minimum-area
-//! box, with or without the large charts' edge angles, and the placement score: the top plus
-//! waste_weight times the mean height of the free cells left right under the chart's columns
-//! (the gaps it closes off). The greedy packing is not monotone in either: the score raises the
-//! coverage of the benchmark meshes' charts (fandisk 67.1 -> 70.6%) and of acute triangles but
+//! The packings searched (each its own scale search): turns of 360 / turns degrees from the
+//! minimum-area box, with or without the large charts' edge angles, and the placement score: the
+//! top plus waste_weight times the mean height of the free cells left right under the chart's
+//! columns (the gaps it closes off). The greedy packing is not monotone in either: the score raises
+//! the coverage of the benchmark meshes' charts (fandisk 67.1 -> 70.6%) and of acute triangles but
 //! lowers that of trapezoids and parallelograms, which the lowest top alone (the last try)
 //! packs as well as before.
 struct Variant {
@@ -46,6 +45,22 @@ struct Variant {
 };
 constexpr Variant kVariants[] = {
     {8, true, 1.0}, {8, false, 1.0}, {16, false, 1.0}, {8, false, 0.0}};
+//! The scale search per variant: kPackings coarse packings from the scale of kStartCoverage.
+constexpr double kStartCoverage = 0.70;
+constexpr int kPackings = 5;
+//! Then kPolish packings in texels (no coarse grid) at 0.6% steps above the best scale found.
+constexpr int kPolish = 3;
+constexpr double kPolishStep = 0.006;
+//! Added to the score of a placement above the square (a packing with room above it, whose
+//! height tells the next scale, still keeps charts inside where they fit).
+constexpr double kOverflow = 1e9;
+//! Coarse placement: blocks of g x g texels with about kBlocks blocks per side; the best
+//! kCandidates block offsets are refined texel by texel.
+constexpr int kBlocks = 256;
+constexpr std::size_t kCandidates = 3;
+int block_size(int usable) {
+  return std::max(1, usable / kBlocks);
+}
 
 }  // namespace
 
@@ -250,6 +265,29 @@ struct Footprint {
   [[nodiscard]] bool empty(int i) const { return run_start[i] == run_start[i + 1]; }
 };
 
+//! Fills fp's runs, top and probe order from cells (column, lowest, highest cell), which may
+//! overlap.
+void set_runs(Footprint& fp, std::vector<std::array<int, 3>>& cells) {
+  std::sort(cells.begin(), cells.end());
+  fp.run_start.assign(fp.width + 1, 0);
+  fp.runs.clear();
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const auto [i, j0, j1] = cells[k];
+    if (!fp.runs.empty() && k > 0 && cells[k - 1][0] == i && j0 <= fp.runs.back()[1] + 1) {
+      fp.runs.back()[1] = std::max(fp.runs.back()[1], j1);  // overlaps or touches the last run
+    } else {
+      fp.runs.push_back({j0, j1});
+      ++fp.run_start[i + 1];
+    }
+    fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
+  }
+  for (int i = 0; i < fp.width; ++i) fp.run_start[i + 1] += fp.run_start[i];
+  for (int i = 0; i < fp.width; ++i)
+    if (!fp.empty(i)) fp.probe.push_back(i);
+  std::stable_sort(fp.probe.begin(), fp.probe.end(),
+                   [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
+}
+
 //! The cells whose centre lies within `dilation` + sqrt(1/2) of the turned and scaled chart:
 //! per column the centres within that reach of a boundary segment (capsules) and those inside
 //! the chart (between pairs of boundary crossings of the column's centre line).
@@ -302,23 +340,7 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
         add(crossings[m].first, crossings[m].second, crossings[m + 1].second);
     k = end;
   }
-  std::sort(cells.begin(), cells.end());
-  fp.run_start.assign(fp.width + 1, 0);
-  for (std::size_t k = 0; k < cells.size(); ++k) {
-    const auto [i, j0, j1] = cells[k];
-    if (!fp.runs.empty() && k > 0 && cells[k - 1][0] == i && j0 <= fp.runs.back()[1] + 1) {
-      fp.runs.back()[1] = std::max(fp.runs.back()[1], j1);  // overlaps or touches the last run
-    } else {
-      fp.runs.push_back({j0, j1});
-      ++fp.run_start[i + 1];
-    }
-    fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
-  }
-  for (int i = 0; i < fp.width; ++i) fp.run_start[i + 1] += fp.run_start[i];
-  for (int i = 0; i < fp.width; ++i)
-    if (!fp.empty(i)) fp.probe.push_back(i);
-  std::stable_sort(fp.probe.begin(), fp.probe.end(),
-                   [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
+  set_runs(fp, cells);
   return fp;
 }
 
@@ -384,158 +406,271 @@ class Occupancy {
   std::vector<int> first_free_;
 };
 
-//! Bottom-left fill: for every column offset the lowest height where the footprint's column
-//! spans meet no occupied cell (holes under earlier charts included); the lowest score (top plus
-//! waste_weight times the mean free height left under the columns) wins, then the leftmost.
-//! Placements whose top is above `bound` (the best score of other turns) are skipped.
-Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height,
-                       double waste_weight, std::atomic<double>& bound) {
+//! The lowest placement of fp at column offset x, where its runs meet no occupied cell (holes
+//! under earlier charts included), and its score: the top plus waste_weight times the mean free
+//! height left right under its columns; none (x = -1) when the score cannot be below
+//! score_bound.
+Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int height,
+                    int fit_height, double waste_weight, double score_bound) {
+  // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
+  // beat the bound.
+  const long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
+  int y = 0;
+  for (int i : fp.probe) {
+    y = std::max(y, occupied.first_free(x + i) - fp.bottom(i));
+    if (y > y_max) return {};
+  }
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (int i : fp.probe)
+      for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
+        const int end = occupied.conflict(x + i, y + fp.runs[r][0], y + fp.runs[r][1]);
+        if (end < 0) continue;
+        y = end + 1 - fp.runs[r][0];
+        moved = true;
+        if (y > y_max) return {};
+      }
+  }
+  const long top = static_cast<long>(y) + fp.top_max + 1;
+  double score = double(top);
+  if (waste_weight > 0) {
+    long waste = 0;
+    for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
+    score += waste_weight * double(waste) / double(fp.probe.size());
+  }
+  if (top > fit_height) score += kOverflow;
+  return {x, y, top, score};
+}
+
+//! The texture's occupied cells, and the same on the grid of blocks of g x g cells (a block is
+//! occupied when one of its cells is).
+struct Texture {
+  Texture(int width, int height, int block)
+      : fine(width, height),
+        coarse(block > 1 ? (width + block - 1) / block : 1,
+               block > 1 ? (height + block - 1) / block : 1),
+        g(block) {}
+  Occupancy fine, coarse;
+  int g;
+  void fill(const Footprint& fp, const Placement& at) {
+    for (int i = 0; i < fp.width; ++i)
+      for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
+        const int x = at.x + i, y0 = at.y + fp.runs[r][0], y1 = at.y + fp.runs[r][1];
+        fine.fill(x, y0, y1);
+        if (g > 1) coarse.fill(x / g, y0 / g, y1 / g);
+      }
+  }
+};
+
+//! Bottom-left fill of fp over the column offsets xs: the lowest score wins, then the
+//! leftmost; placements whose score is not below `bound` are skipped (and bound lowered).
+Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height, int fit_height,
+                       double waste_weight, double& bound, const std::vector<int>& xs) {
   Placement best;
-  const int fp_top = fp.top_max;
-  const int last_x = occupied.width() - fp.width;
-  auto try_at = [&](int x) {
-    // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
-    // beat the best top found so far.
-    const double score_bound = std::min(best.score, bound.load(std::memory_order_relaxed));
-    long y_max = std::min(double(height), std::floor(score_bound)) - fp_top - 1;
-    int y = 0;
-    for (int i : fp.probe) {
-      y = std::max(y, occupied.first_free(x + i) - fp.bottom(i));
-      if (y > y_max) return;
-    }
-    bool moved = true;
-    while (moved) {
-      moved = false;
-      for (int i : fp.probe) {
-        for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
-          const auto [r0, r1] = fp.runs[r];
-          const int end = occupied.conflict(x + i, y + r0, y + r1);
-          if (end >= 0) {
-            y = end + 1 - r0;
-            moved = true;
-            if (y > y_max) return;
-          }
-        }
-      }
-    }
-    const long top = static_cast<long>(y) + fp_top + 1;
-    double score = double(top);
-    if (waste_weight > 0) {
-      long waste = 0;
-      for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
-      score += waste_weight * double(waste) / double(fp.probe.size());
-    }
-    if (score < best.score || (score == best.score && x < best.x)) {
-      best = {x, y, top, score};
-      double seen = bound.load(std::memory_order_relaxed);
-      while (score < seen && !bound.compare_exchange_weak(seen, score, std::memory_order_relaxed)) {
-      }
-    }
-  };
-  // A coarse pass finds a low top early, so that the full pass stops climbing sooner.
-  constexpr int kStride = 8;
-  for (int x = 0; x <= last_x; x += kStride) try_at(x);
-  for (int x = 0; x <= last_x; ++x)
-    if (x % kStride != 0) try_at(x);
+  for (int x : xs) {
+    const Placement p = lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound);
+    if (p.x < 0 || !(p.score < best.score || (p.score == best.score && x < best.x))) continue;
+    best = p;
+    bound = std::min(bound, p.score);
+  }
   return best;
 }
 
-struct Packed {
-  bool fits = false;
-  std::vector<Footprint> footprints;
-  std::vector<Placement> placements;
+//! Column offsets 0 .. last, every 8th first (a low score found early bounds the rest).
+std::vector<int> all_offsets(int last) {
+  constexpr int kStride = 8;
+  std::vector<int> xs;
+  for (int x = 0; x <= last; x += kStride) xs.push_back(x);
+  for (int x = 0; x <= last; ++x)
+    if (x % kStride != 0) xs.push_back(x);
+  return xs;
+}
+
+//! What every packing of the same charts shares.
+struct ChartShapes {
+  std::vector<std::vector<std::array<Vec2, 2>>> boundary;  //!< simplified
+  std::vector<std::vector<Vec2>> hull;                     //!< of the unsimplified boundary
+  std::vector<double> box_angle;
+  std::vector<std::vector<double>> edge_angle;
+  std::vector<int> order;  //!< largest first
+  int usable = 0;          //!< texels per side inside the margin
+  double dilation = 0.0, tolerance = 0.0;
 };
 
-Packed try_pack(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
-                const std::vector<int>& order, const std::vector<double>& box_angle,
-                const std::vector<std::vector<double>>& edge_angle, const Variant& variant,
-                double scale, int usable, double dilation, double tolerance) {
+struct Packed {
+  bool placed = false;  //!< every chart placed below the height limit
+  long top = 0;         //!< height used: the highest placement's top
+  std::vector<Footprint> footprints;
+  std::vector<Placement> placements;
+  [[nodiscard]] bool fits(int usable) const { return placed && top <= usable; }
+};
+
+//! The chart at its best turn and placement, coarse to fine: every turn rasterized on the
+//! block grid (each block that holds a texel of the fine footprint; blocks of g x g texels)
+//! and placed in the coarse texture, the kCandidates best (turn, block offset) of all turns
+//! rasterized in texels and tried at every texel offset within a block of theirs. Turns are
+//! scanned in order, each bounded by the candidates so far (deterministic). Without a coarse
+//! candidate, every turn at every texel offset. False when the chart does not fit.
+bool place_chart(const ChartShapes& shapes, int c, const std::vector<double>& angles, double scale,
+                 int limit, double waste_weight, const Texture& texture, Placement& best,
+                 Footprint& chosen) {
+  const int g = texture.g;
+  const double dilation = shapes.dilation + shapes.tolerance * scale;
+  const double reach = dilation + std::sqrt(0.5);  // of the fine footprint, texels
+  // Block centres within reach + (g - 1) sqrt(1/2) texels of the chart hold all its texels.
+  const double block_dilation = (reach + (g - 1) * std::sqrt(0.5)) / g - std::sqrt(0.5);
+  struct Candidate {
+    Placement at;  // in blocks
+    int turn;
+    Vec2 origin;  // of the block footprint, blocks
+  };
+  std::vector<Candidate> candidates;  // best first
+  const int block_limit = (limit + g - 1) / g, block_fit = (shapes.usable + g - 1) / g;
+  for (int turn = 0; g > 1 && turn < static_cast<int>(angles.size()); ++turn) {
+    const Footprint blocks = rasterize(shapes.boundary[c], scale / g, angles[turn], block_dilation);
+    if (blocks.width > texture.coarse.width() || blocks.height > block_limit) continue;
+    double bound = candidates.size() < kCandidates ? std::numeric_limits<double>::infinity()
+                                                   : candidates.back().at.score;
+    for (int x : all_offsets(texture.coarse.width() - blocks.width)) {
+      const Placement p =
+          lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight, bound);
+      if (p.x < 0) continue;
+      // One candidate per turn and neighbourhood: the better of two offsets a block apart.
+      auto near = std::find_if(candidates.begin(), candidates.end(), [&](const Candidate& k) {
+        return k.turn == turn && std::abs(k.at.x - p.x) <= 1;
+      });
+      if (near != candidates.end()) {
+        if (near->at.score <= p.score) continue;
+        candidates.erase(near);
+      }
+      auto at =
+          std::upper_bound(candidates.begin(), candidates.end(), p.score,
+                           [](double score, const Candidate& k) { return score < k.at.score; });
+      candidates.insert(at, Candidate{p, turn, blocks.origin});
+      if (candidates.size() > kCandidates) candidates.pop_back();
+      if (candidates.size() == kCandidates) bound = candidates.back().at.score;
+    }
+  }
+  double bound = std::numeric_limits<double>::infinity();
+  auto consider = [&](Footprint&& fp, const std::vector<int>& xs) {
+    const Placement p =
+        place_lowest(texture.fine, fp, limit, shapes.usable, waste_weight, bound, xs);
+    if (p.x >= 0 && p.score < best.score) best = p, chosen = std::move(fp);
+  };
+  if (candidates.empty()) {  // every turn at every offset
+    for (double angle : angles) {
+      Footprint fp = rasterize(shapes.boundary[c], scale, angle, dilation);
+      if (fp.width > shapes.usable || fp.height > limit) continue;
+      const std::vector<int> xs = all_offsets(shapes.usable - fp.width);
+      consider(std::move(fp), xs);
+    }
+  }
+  for (const Candidate& k : candidates) {
+    Footprint fp = rasterize(shapes.boundary[c], scale, angles[k.turn], dilation);
+    if (fp.width > shapes.usable || fp.height > limit) continue;
+    // Texel offset of fp where the block footprint's placement puts the chart.
+    const int x0 = g * k.at.x + static_cast<int>(fp.origin.x() - g * k.origin.x());
+    std::vector<int> xs;
+    for (int x = std::max(0, x0 - g); x <= std::min(shapes.usable - fp.width, x0 + g); ++x)
+      xs.push_back(x);
+    consider(std::move(fp), xs);
+  }
+  return best.x >= 0 && best.top <= limit;
+}
+
+//! Places the charts largest first into a texture usable texels wide and `limit` high.
+Packed try_pack(const ChartShapes& shapes, const Variant& variant, double scale, int limit, int g) {
+  const std::size_t n = shapes.boundary.size();
   Packed packed;
-  packed.footprints.resize(boundary.size());
-  packed.placements.resize(boundary.size());
-  Occupancy occupied(usable, usable);
-  for (int c : order) {
+  packed.footprints.resize(n);
+  packed.placements.resize(n);
+  Texture texture(shapes.usable, limit, g);
+  for (int c : shapes.order) {
     std::vector<double> angles;
     for (int turn = 0; turn < variant.turns; ++turn)
-      angles.push_back(box_angle[c] + turn * (2 * kPi / variant.turns));
+      angles.push_back(shapes.box_angle[c] + turn * (2 * kPi / variant.turns));
     if (variant.edge_angles)
-      angles.insert(angles.end(), edge_angle[c].begin(), edge_angle[c].end());
-    const int tries = static_cast<int>(angles.size());
-    std::vector<Footprint> turned(tries);
-    std::vector<Placement> placed(tries);
-    std::atomic<double> bound = std::numeric_limits<double>::infinity();
-    tbb::parallel_for(0, tries, [&](int turn) {
-      const double angle = angles[turn];
-      turned[turn] = rasterize(boundary[c], scale, angle, dilation + tolerance * scale);
-      if (turned[turn].width <= usable && turned[turn].height <= usable)
-        placed[turn] = place_lowest(occupied, turned[turn], usable, variant.waste_weight, bound);
-    });
+      angles.insert(angles.end(), shapes.edge_angle[c].begin(), shapes.edge_angle[c].end());
     Placement best;
     Footprint chosen;
-    for (int turn = 0; turn < tries; ++turn)
-      if (placed[turn].x >= 0 && placed[turn].score < best.score) {
-        best = placed[turn];
-        chosen = std::move(turned[turn]);
-      }
-    if (best.x < 0 || best.top > usable) return packed;
-    for (int i = 0; i < chosen.width; ++i)
-      for (int r = chosen.run_start[i]; r < chosen.run_start[i + 1]; ++r)
-        occupied.fill(best.x + i, best.y + chosen.runs[r][0], best.y + chosen.runs[r][1]);
+    if (!place_chart(shapes, c, angles, scale, limit, variant.waste_weight, texture, best, chosen))
+      return packed;
+    texture.fill(chosen, best);
+    packed.top = std::max(packed.top, best.top);
     packed.footprints[c] = std::move(chosen);
     packed.placements[c] = best;
   }
-  packed.fits = true;
+  packed.placed = true;
   return packed;
 }
 
+//! Texel coordinates of chart point p in a packing at `scale` (margin: the usable square's offset).
+Vec2 texel_point(const Footprint& fp, const Placement& pl, double scale, int margin,
+                 const Vec2& p) {
+  const double cs = std::cos(fp.angle) * scale, sn = std::sin(fp.angle) * scale;
+  return Vec2(cs * p.x() - sn * p.y(), sn * p.x() + cs * p.y()) +
+         Vec2(pl.x + margin, pl.y + margin) - fp.origin;
+}
+
+//! The final similarity of a packing: texel point q goes to target + factor (q - lower).
+struct Stretch {
+  double factor = 1.0;
+  Vec2 lower = Vec2::Zero(), target = Vec2::Zero();
+};
+
+//! The largest uniform stretch of the whole packing that keeps every chart `padding` texels
+//! inside the texture (distances between charts only grow): the charts' exact extent, moved to
+//! the padding corner, scaled to the room left.
+Stretch stretch_to_fit(const ChartShapes& shapes, const Packed& packed, double scale, int margin,
+                       int resolution, double padding) {
+  Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (std::size_t c = 0; c < shapes.hull.size(); ++c)
+    for (const Vec2& p : shapes.hull[c]) {
+      const Vec2 q = texel_point(packed.footprints[c], packed.placements[c], scale, margin, p);
+      lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    }
+  const Vec2 extent = hi - lo;
+  const double room = resolution - 2 * padding;
+  const double factor =
+      std::min(room / std::max(extent.x(), 1e-300), room / std::max(extent.y(), 1e-300));
+  if (!(factor >= 1.0)) return {};  // cannot happen: the packing keeps the padding
+  return {factor * (1 - 1e-12), lo, Vec2(padding, padding)};
+}
+
 struct ScaledPack {
-  double scale = 0.0;  //!< 0: nothing fits
+  double scale = 0.0;     //!< the packing's scale (texels per uv unit); 0: nothing fits
+  double achieved = 0.0;  //!< scale * stretch.factor
+  Stretch stretch;
   Packed packed;
 };
 
-//! Packs with each of kVariants until one fits (the first that fits is kept).
-Packed try_pack_turns(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
-                      const std::vector<int>& order, const std::vector<double>& box_angle,
-                      const std::vector<std::vector<double>>& edge_angle, double scale, int usable,
-                      double dilation, double tolerance) {
-  Packed p;
-  for (const Variant& variant : kVariants) {
-    p = try_pack(boundary, order, box_angle, edge_angle, variant, scale, usable, dilation,
-                 tolerance);
-    if (p.fits) break;
-  }
-  return p;
-}
-
-//! The largest scale (texels per uv unit) at which the charts fit, found by `steps` halvings
-//! of [lo, hi] (hi assumed not to fit; lo shrunk first while nothing fits).
-ScaledPack largest_fitting_scale(const std::vector<std::vector<std::array<Vec2, 2>>>& boundary,
-                                 const std::vector<int>& order,
-                                 const std::vector<double>& box_angle,
-                                 const std::vector<std::vector<double>>& edge_angle, double lo,
-                                 double hi, int steps, int usable, double dilation,
-                                 double tolerance) {
+//! The best packing (largest scale after the stretch) of kPackings with the variant, from
+//! scale s: each next scale from the height the last one used (with room above the square; the
+//! height grows with the square of the scale at the square's width), kept between the largest
+//! scale that fitted and the smallest that did not; scales shrunk by 0.85 while a chart does not
+//! fit the square alone.
+ScaledPack search_scale(const ChartShapes& shapes, const Variant& variant, double s, int margin,
+                        int resolution, double padding) {
+  const int usable = shapes.usable;
   ScaledPack best;
-  best.packed =
-      try_pack_turns(boundary, order, box_angle, edge_angle, lo, usable, dilation, tolerance);
-  for (int i = 0; !best.packed.fits && i < 60; ++i) {
-    hi = lo;
-    lo *= 0.85;
-    best.packed =
-        try_pack_turns(boundary, order, box_angle, edge_angle, lo, usable, dilation, tolerance);
-  }
-  if (!best.packed.fits) return {};
-  best.scale = lo;
-  for (int i = 0; i < steps; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    Packed p =
-        try_pack_turns(boundary, order, box_angle, edge_angle, mid, usable, dilation, tolerance);
-    if (p.fits) {
-      lo = mid;
-      best = {mid, std::move(p)};
-    } else {
-      hi = mid;
+  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kPackings || (best.achieved == 0.0 && i < 60); ++i) {
+    Packed p = try_pack(shapes, variant, s, 2 * usable, block_size(usable));
+    if (!p.placed) {
+      hi = s;
+      s *= 0.85;
+      continue;
     }
+    double next = s * std::sqrt(double(usable) / double(p.top)) * (1 - 1e-3);
+    if (p.fits(usable)) {
+      lo = std::max(lo, s);
+      const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding);
+      if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+    } else {
+      hi = std::min(hi, s);
+    }
+    if ((next <= lo || next >= hi) && lo > 0 && std::isfinite(hi)) next = 0.5 * (lo + hi);
+    s = next;
   }
   return best;
 }
@@ -546,9 +681,11 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
                        std::vector<std::array<Vec2, 3>>& corner_uv) {
   PackResult result;
   result.rotation.assign(charts.size(), 0.0);
-  const double dilation = 0.5 * padding_texels;
-  const int margin = static_cast<int>(std::ceil(dilation));
-  const int usable = resolution - 2 * margin;
+  ChartShapes shapes;
+  shapes.dilation = 0.5 * padding_texels;
+  const int margin = static_cast<int>(std::ceil(shapes.dilation));
+  shapes.usable = resolution - 2 * margin;
+  const int usable = shapes.usable;
   if (usable < 4)
     throw InputError("unwrap: resolution " + std::to_string(resolution) + " leaves no room with " +
                      "padding " + std::to_string(padding_texels) + "; raise the resolution");
@@ -557,46 +694,65 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   const double full = std::sqrt(double(usable) * usable / std::max(total_area, 1e-300));
   // Boundaries simplified to within a tenth of a texel at full coverage (the scales tried are
   // below), the footprints widened by as much.
-  const double tolerance = 0.1 / full;
-  std::vector<double> box_angle(charts.size());
-  std::vector<std::vector<double>> edge_angle(charts.size());
-  std::vector<std::vector<std::array<Vec2, 2>>> boundary(charts.size());
-  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
-    boundary[c] = simplify_boundary(boundary_segments(charts[c]), tolerance);
+  shapes.tolerance = 0.1 / full;
+  const std::size_t n = charts.size();
+  shapes.box_angle.resize(n);
+  shapes.edge_angle.resize(n);
+  shapes.boundary.resize(n);
+  shapes.hull.resize(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
+    const auto segments = boundary_segments(charts[c]);
     std::vector<Vec2> points;  // the chart's hull is its boundary's
-    for (const auto& e : boundary[c]) points.push_back(e[0]);
-    const std::vector<Vec2> hull = convex_hull(points);
-    box_angle[c] = min_area_box_angle(hull);
+    for (const auto& e : segments) points.push_back(e[0]);
+    shapes.hull[c] = convex_hull(points);
+    shapes.boundary[c] = simplify_boundary(segments, shapes.tolerance);
+    shapes.box_angle[c] = min_area_box_angle(shapes.hull[c]);
     if (charts[c].area >= kEdgeChartShare * total_area)
-      edge_angle[c] = edge_angles(hull, box_angle[c]);
+      shapes.edge_angle[c] = edge_angles(shapes.hull[c], shapes.box_angle[c]);
   });
-  std::vector<int> order(charts.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
+  shapes.order.resize(n);
+  std::iota(shapes.order.begin(), shapes.order.end(), 0);
+  std::stable_sort(shapes.order.begin(), shapes.order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
-  ScaledPack best =
-      largest_fitting_scale(boundary, order, box_angle, edge_angle, full * 0.8,
-                            full * std::sqrt(0.85), kBisections, usable, dilation, tolerance);
-  if (best.scale == 0.0)
+
+  // The kVariants' searches are independent (in parallel); the best wins, then the first.
+  constexpr int kCount = static_cast<int>(std::size(kVariants));
+  std::vector<ScaledPack> found(kCount);
+  tbb::parallel_for(0, kCount, [&](int v) {
+    found[v] = search_scale(shapes, kVariants[v], full * std::sqrt(kStartCoverage), margin,
+                            resolution, padding_texels);
+  });
+  ScaledPack best;
+  for (ScaledPack& f : found)
+    if (f.achieved > best.achieved) best = std::move(f);
+  // The coarse grid misses gaps of a few texels: packings in texels at and above the best scale
+  // (the first variant, in a square of the texture's height: a failure stops early).
+  for (int j = 0; best.achieved > 0 && j < kPolish; ++j) {
+    const double s = best.achieved * (1 + kPolishStep * j);
+    Packed p = try_pack(shapes, kVariants[0], s, usable, 1);
+    if (!p.fits(usable)) continue;
+    const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
+    if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+  }
+  if (best.achieved == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "
         "resolution or lower the padding");
   const double scale = best.scale;
-  for (std::size_t c = 0; c < charts.size(); ++c) {
+  const Stretch& st = best.stretch;
+  for (std::size_t c = 0; c < n; ++c) {
     const Footprint& fp = best.packed.footprints[c];
     const Placement& pl = best.packed.placements[c];
-    const double cs = std::cos(fp.angle) * scale, sn = std::sin(fp.angle) * scale;
-    const Vec2 shift = Vec2(pl.x + margin, pl.y + margin) - fp.origin;
     for (std::size_t i = 0; i < charts[c].faces.size(); ++i) {
       auto& out = corner_uv[charts[c].faces[i]];
-      for (int k = 0; k < 3; ++k) {
-        const Vec2& p = charts[c].uv[i][k];
-        out[k] = (Vec2(cs * p.x() - sn * p.y(), sn * p.x() + cs * p.y()) + shift) / resolution;
-      }
+      for (int k = 0; k < 3; ++k)
+        out[k] = (st.target +
+                  st.factor * (texel_point(fp, pl, scale, margin, charts[c].uv[i][k]) - st.lower)) /
+                 resolution;
     }
     result.rotation[c] = std::fmod(fp.angle, 2 * kPi);
   }
-  result.texel_density = scale * scale / (double(resolution) * resolution);
+  result.texel_density = best.achieved * best.achieved / (double(resolution) * resolution);
   result.coverage = total_area * result.texel_density;
   return result;
 }

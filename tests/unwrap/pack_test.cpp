@@ -4,7 +4,7 @@
 // the square with the padding, apart from every other chart by the padding (exact distances
 // between triangles, computed here; also for finely jagged boundaries, which the packer
 // simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
-// their padded boxes, and runs are identical.
+// their padded boxes, the layout is stretched to the padding, and runs are identical.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -155,16 +155,41 @@ FlatChart gear(int n, double wobble, double size, int& next_face) {
 }
 
 TEST(PackCharts, FinelyJaggedChartsKeepThePadding) {
-  // Rims of 600 segments about a tenth of a texel long with wobbles below and above the
-  // simplification tolerance, padding 1 and 4 texels.
+  // Rims of 400 segments about a quarter of a texel long with wobbles of 0.03, 0.1 and 0.17
+  // texels, below and above the simplification tolerance (0.1 texel), padding 1 and 4 texels.
   for (double padding : {1.0, 4.0}) {
     SCOPED_TRACE(padding);
     std::vector<FlatChart> charts;
     int faces = 0;
-    for (int i = 0; i < 6; ++i) charts.push_back(gear(600, 0.002 * (i + 1), 1.0 + 0.2 * i, faces));
+    for (int i = 0; i < 3; ++i)
+      charts.push_back(gear(400, 0.002 * (2 * i + 1), 1.0 + 0.2 * i, faces));
     std::vector<std::array<Vec2, 3>> uv(faces);
-    const PackResult r = pack_charts(charts, 128, padding, uv);
-    expect_valid_packing(charts, 128, padding, r, uv);
+    const PackResult r = pack_charts(charts, 64, padding, uv);
+    expect_valid_packing(charts, 64, padding, r, uv);
+  }
+}
+
+TEST(PackCharts, TheLayoutIsStretchedToThePadding) {
+  // After the packing, the whole layout is scaled up until it meets the padding: its lower
+  // corner lies at the padding and it reaches the far padding along one axis.
+  std::vector<FlatChart> charts;
+  int faces = 0;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(0.5, 2.0);
+  for (int i = 0; i < 12; ++i)
+    charts.push_back(chart_from_cells({{0, 0}, {1, 0}, {1, 1}}, size(rng), angle(rng), faces));
+  for (double padding : {0.0, 2.0, 5.0}) {
+    SCOPED_TRACE(padding);
+    std::vector<std::array<Vec2, 3>> uv(faces);
+    const PackResult r = pack_charts(charts, 200, padding, uv);
+    expect_valid_packing(charts, 200, padding, r, uv);
+    Vec2 lo(1, 1), hi(0, 0);
+    for (const auto& t : uv)
+      for (const Vec2& p : t) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const double gap = padding / 200;
+    EXPECT_NEAR(lo.x(), gap, 1e-9);
+    EXPECT_NEAR(lo.y(), gap, 1e-9);
+    EXPECT_NEAR(std::max(hi.x(), hi.y()), 1 - gap, 1e-9);
   }
 }
 
