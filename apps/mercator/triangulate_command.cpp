@@ -300,8 +300,8 @@ Command add_triangulate_command(CLI::App& parent) {
                   "disc: circle | circle-uniform | square | rectangle | project")
       ->capture_default_str();
   app->add_option("--base", a->base,
-                  "sphere: i,j,k,l (tetrahedron over point ids) | BASE.off (closed, genus 0; "
-                  "vertices are input points) | auto")
+                  "sphere: i,j,k,l (tetrahedron over point ids) | BASE.off (closed, vertices "
+                  "are input points; genus >= 1: one surface region per triangle) | auto")
       ->capture_default_str();
   app->add_option("--optimize", a->optimize, "edge swaps after (thesis 2.3): F1 | F2 | F3 | none")
       ->capture_default_str();

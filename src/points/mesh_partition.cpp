@@ -89,6 +89,24 @@ std::vector<int> farthest_faces(const FaceGraph& g, int count, std::uint64_t see
   return seeds;
 }
 
+//! The face of the nearest centroid to each point, each face once (first come).
+std::vector<int> nearest_faces(std::span<const Vec3> points, const std::vector<Triangle>& tris,
+                               const std::vector<Vec3>& targets) {
+  std::vector<Vec3> centroids;
+  for (const auto& t : tris)
+    centroids.push_back((points[t[0]] + points[t[1]] + points[t[2]]) / 3.0);
+  const KdTree tree(centroids);
+  std::vector<std::uint32_t> ids;
+  std::vector<double> d2;
+  std::vector<int> faces;
+  for (const Vec3& p : targets) {
+    tree.nearest(p, 1, ids, d2);
+    if (std::find(faces.begin(), faces.end(), int(ids[0])) == faces.end())
+      faces.push_back(int(ids[0]));
+  }
+  return faces;
+}
+
 //! Regions grown from the seeds at once, nearest faces first; a face joins a region only where
 //! the region stays a disc with a simple boundary loop: it shares two edges with the region (the
 //! corner between them becomes interior), or one edge and its third corner is not yet in the
@@ -222,7 +240,9 @@ SurfacePartition partition_with_links(std::span<const Vec3> points, const Closed
   for (int v = 0; v < int(points.size()); ++v) surface_vertices += g.offsets[v + 1] > g.offsets[v];
   const int seeds = std::max(1, surface_vertices / std::max(1, options.points_per_patch));
   SurfacePartition part;
-  const std::vector<int> seed_faces = farthest_faces(g, seeds, options.seed);
+  const std::vector<int> seed_faces = options.seed_points.empty()
+                                          ? farthest_faces(g, seeds, options.seed)
+                                          : nearest_faces(points, tris, options.seed_points);
   part.seeded_regions = int(seed_faces.size());
   int regions = 0;
   part.region_of_face = grow_disc_regions(tris, g, seed_faces, regions);

@@ -148,9 +148,9 @@ int base_components(const std::map<int, std::vector<std::pair<int, int>>>& links
   return parts;
 }
 
-//! Checks that `triangles` (over point ids) is a closed, oriented, connected manifold (else
-//! InputError: a malformed base) of genus 0 (else TopologyError).
-void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point_count) {
+}  // namespace
+
+int base_mesh_genus(const std::vector<std::array<int, 3>>& triangles, int point_count) {
   std::map<std::pair<int, int>, int> directed;
   std::map<int, std::vector<std::pair<int, int>>> links;  // vertex -> link edges
   for (const auto& t : triangles) {
@@ -183,21 +183,21 @@ void check_base_mesh(const std::vector<std::array<int, 3>>& triangles, int point
   const int vertices = int(links.size()), edges = int(directed.size()) / 2;
   if (const int parts = base_components(links); parts != 1)
     throw InputError(base_error("has " + std::to_string(parts) + " components"));
-  const int chi = vertices - edges + int(triangles.size());
-  if (chi != 2)  // a well-formed base of another genus: paths in E keep no edge order (2.2.3)
-    throw InputError(
-        "sphere triangulation: the base mesh has Euler characteristic " + std::to_string(chi) +
-        " (genus " + std::to_string((2 - chi) / 2) +
-        "); a given base mesh must have genus 0. For a closed cloud of genus >= 1 give no base "
-        "(--base auto): it is cut into disc patches over its advancing-front surface");
+  return (2 - (vertices - edges + int(triangles.size()))) / 2;
 }
+
+namespace {
 
 std::vector<std::array<int, 3>> base_from_options(std::span<const Vec3> points,
                                                   const Neighbourhoods& graph,
                                                   const SphereOptions& options) {
   const int n = int(points.size());
   if (!options.base_triangles.empty()) {
-    check_base_mesh(options.base_triangles, n);
+    // another genus: paths in E keep no base edge order around a vertex (2.2.3)
+    if (const int g = base_mesh_genus(options.base_triangles, n); g != 0)
+      throw InputError("sphere triangulation: the base mesh has genus " + std::to_string(g) +
+                       "; the paths need genus 0 (triangulate_points seeds the regions of the "
+                       "points' advancing-front surface with a base of higher genus)");
     return options.base_triangles;
   }
   std::vector<int> ids = options.base_ids;

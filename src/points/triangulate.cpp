@@ -525,6 +525,30 @@ points_detail::SphereTriangulation surface_triangles(std::span<const Vec3> point
   return sphere;
 }
 
+// A base mesh of genus >= 1 (thesis 2.2.3 "extends" to it): its triangles seed the regions of
+// the advancing-front surface (one each, at the face nearest its centroid), which must be closed
+// and of the base's genus.
+points_detail::SphereTriangulation seeded_surface_triangles(std::span<const Vec3> points,
+                                                            const Neighbourhoods& graph,
+                                                            const points_detail::SphereOptions& o,
+                                                            int base_genus,
+                                                            PointTriangulation& result) {
+  const std::optional<points_detail::ClosedSurface> surface =
+      points_detail::advancing_front_surface(points);
+  if (!surface || surface->genus != base_genus)
+    throw InputError("the base mesh has genus " + std::to_string(base_genus) +
+                     " but CGAL's advancing-front surface of the points " +
+                     (surface ? "has genus " + std::to_string(surface->genus)
+                              : std::string("is no closed manifold")) +
+                     "; give a base of the cloud's genus, or none (--base auto)");
+  points_detail::SurfacePartitionOptions partition;
+  for (const auto& t : o.base_triangles)
+    partition.seed_points.push_back((points[t[0]] + points[t[1]] + points[t[2]]) / 3.0);
+  result.base_genus = base_genus;
+  result.surface_base = true;
+  return points_detail::triangulate_over_surface(points, graph, *surface, o.weights, partition);
+}
+
 // Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere).
 std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
                                                  const Neighbourhoods& graph,
@@ -544,11 +568,18 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
   o.weights = options.weights;
   o.seed = options.seed;
   points_detail::SphereTriangulation sphere;
-  try {
-    sphere = points_detail::triangulate_sphere(points, graph, o);
-  } catch (const SolverError& e) {
-    if (!o.base_ids.empty() || !o.base_triangles.empty()) throw;
-    sphere = surface_triangles(points, graph, o, e, result);
+  const int base_genus = o.base_triangles.empty()
+                             ? 0
+                             : points_detail::base_mesh_genus(o.base_triangles, int(points.size()));
+  if (base_genus > 0) {
+    sphere = seeded_surface_triangles(points, graph, o, base_genus, result);
+  } else {
+    try {
+      sphere = points_detail::triangulate_sphere(points, graph, o);
+    } catch (const SolverError& e) {
+      if (!o.base_ids.empty() || !o.base_triangles.empty()) throw;
+      sphere = surface_triangles(points, graph, o, e, result);
+    }
   }
   result.base_ids = sphere.base_ids;
   result.patches = sphere.patches;

@@ -307,7 +307,8 @@ TEST(SpherePartition, RefusesBadBases) {
   outside.base_ids = {0, 1, 2, int(c.points.size())};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, outside), InputError);
 
-  // malformed base meshes are bad input, and so is a well-formed one of genus 1 (unsupported)
+  // malformed base meshes are bad input, and so is a well-formed one of genus 1 for the paths
+  // (triangulate_points takes it to the surface partition instead)
   SphereOptions open;  // two triangles: a disc, not closed
   open.base_triangles = {{0, 1, 2}, {0, 2, 3}};
   EXPECT_THROW((void)partition_sphere(c.points, c.graph, open), InputError);
@@ -327,7 +328,6 @@ TEST(SpherePartition, RefusesBadBases) {
     ADD_FAILURE() << "no throw";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("--base auto"), std::string::npos) << e.what();
   }
   SphereOptions two;  // a tetrahedron and the torus: closed, chi 2, but two components
   two.base_triangles = {{100, 102, 101}, {100, 101, 103}, {100, 103, 102}, {101, 102, 103}};
@@ -538,6 +538,70 @@ TEST(SurfacePartition, KittenGivesAClosedGenusOneManifoldOfEveryPoint) {
   EXPECT_EQ(
       triangulate_over_surface(c.points, c.graph, *surface, Weights::shape_preserving).triangles,
       result.triangles);
+}
+
+// Points the reconstruction left out (here: 40 points beside kitten's, 1% of the mean edge off a
+// vertex, not in the surface) join the patch of their nearest face as interior points: still a
+// closed genus-1 manifold, now of every point.
+TEST(SurfacePartition, PointsOffTheSurfaceJoinTheirNearestRegion) {
+  const Cloud& c = shared_cloud("kitten.xyz");
+  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points);
+  ASSERT_TRUE(surface);
+  std::vector<Vec3> points = c.points;
+  const auto& t0 = surface->triangles.front();
+  const double step = 0.01 * (c.points[t0[0]] - c.points[t0[1]]).norm();
+  for (int i = 0; i < 40; ++i) {
+    const auto& t = surface->triangles[std::size_t(i) * 250];
+    points.push_back((points[t[0]] * 0.5 + points[t[1]] * 0.3 + points[t[2]] * 0.2) +
+                     Vec3(step, -step, step));
+  }
+  const SurfacePartition part = partition_surface(points, *surface);
+  EXPECT_EQ(part.dropped_points, 40);
+  expect_disc_regions(points, *surface, part);
+  const Neighbourhoods graph = build_neighbourhoods(points);
+  const SphereTriangulation result =
+      triangulate_over_surface(points, graph, *surface, Weights::shape_preserving);
+  expect_closed(points, result.triangles, 1);
+}
+
+// A base mesh of genus 1 through triangulate_points: a torus cloud (40 x 16 points, R = 2,
+// r = 0.7, every other ring turned by half a step) and a 4 x 4 torus grid over its points (32
+// triangles) seed one region each of the advancing-front surface: a closed genus-1 manifold.
+TEST(SurfacePartition, GenusOneBaseMeshSeedsTheSurfaceRegions) {
+  const int nu = 40, nv = 16;
+  std::vector<Vec3> points;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * std::numbers::pi * (i + 0.5 * (j % 2)) / nu;
+      const double v = 2 * std::numbers::pi * j / nv;
+      points.emplace_back((2 + 0.7 * std::cos(v)) * std::cos(u),
+                          (2 + 0.7 * std::cos(v)) * std::sin(u), 0.7 * std::sin(v));
+    }
+  TriangulateOptions options;
+  options.topology = CloudTopology::sphere;
+  const auto id = [&](int a, int b) { return (10 * (a % 4)) * nv + 4 * (b % 4); };
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      options.base_triangles.push_back({id(a, b), id(a + 1, b), id(a + 1, b + 1)});
+      options.base_triangles.push_back({id(a, b), id(a + 1, b + 1), id(a, b + 1)});
+    }
+  const PointTriangulation result = triangulate_points(points, options);
+  EXPECT_TRUE(result.surface_base);
+  EXPECT_EQ(result.base_genus, 1);
+  EXPECT_EQ(result.patches, 32);
+  EXPECT_EQ(result.mesh.number_of_faces(), 2 * points.size());
+  EXPECT_TRUE(boundary_loops(result.mesh).empty());
+  EXPECT_EQ(genus(result.mesh), 1);
+  // a base of genus 1 over a cloud whose surface has genus 0 is refused naming both
+  TriangulateOptions wrong = options;
+  const Cloud& sphere = shared_cloud("sphere966.off");
+  try {
+    (void)triangulate_points(sphere.points, wrong);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("genus 0"), std::string::npos) << e.what();
+  }
 }
 
 //! Closed cloud of a mesh's vertices through triangulate_points: genus g, every point once, and

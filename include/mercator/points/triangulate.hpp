@@ -44,9 +44,11 @@ struct TriangulateOptions {
   BoundaryMap boundary = BoundaryMap::circle;
   //! sphere: base vertices as input point ids (four: a tetrahedron), empty: automatic.
   std::vector<int> base_ids{};
-  //! sphere: a closed, connected, oriented genus-0 base mesh over input point ids (another genus
-  //! is InputError); empty: the tetrahedron on base_ids (automatic: farthest points, then the
-  //! advancing-front surface's disc regions when no tetrahedron partitions the cloud).
+  //! sphere: a closed, connected, oriented base mesh over input point ids: genus 0, paths between
+  //! its vertices; genus >= 1, one advancing-front surface region seeded per triangle (the
+  //! surface must have its genus, else InputError). Empty: the tetrahedron on base_ids
+  //! (automatic: farthest points, then the surface's disc regions when no tetrahedron partitions
+  //! the cloud).
   std::vector<std::array<int, 3>> base_triangles{};
   //! Edge swaps after the triangulation (thesis 2.3, optimize_edge_swaps); nullopt: none.
   //! Before the swaps: flip edges of the lifted triangulation whose opposite angles in 3D sum to
@@ -120,10 +122,11 @@ struct PointTriangulation {
 //!   closed manifold, is cut into disc regions of about 100 points whose loops and points are
 //!   the patches, triangulated anew by the meshless parameterization: any genus.
 //! \throw InputError on fewer than 4 points, non-finite coordinates, bad options (a base mesh of
-//!        genus >= 1 too), or a disconnected connectivity graph (the message gives the number of
-//!        components and the fix: larger k or radius); TopologyError when the boundary cannot be
-//!        found or ordered; SolverError when the sparse system fails, or a closed cloud that no
-//!        tetrahedron partitions has no closed advancing-front surface either.
+//!        genus >= 1 over a cloud whose surface has another genus too), or a disconnected
+//!        connectivity graph (the message gives the number of components and the fix: larger k or
+//!        radius); TopologyError when the boundary cannot be found or ordered; SolverError when the
+//!        sparse system fails, or a closed cloud that no tetrahedron partitions has no closed
+//!        advancing-front surface either.
 [[nodiscard]] PointTriangulation triangulate_points(std::span<const Vec3> points,
                                                     const TriangulateOptions& options = {});
 

@@ -33,6 +33,9 @@ struct SurfacePartitionOptions {
   //! 100: 0.15 / 0.16, 200: 0.70 / 0.42, 500: 6.1 / 1.1 (large regions bend far from a plane).
   int points_per_patch = 100;
   std::uint64_t seed = 1;  //!< for the first region seed
+  //! Non-empty: one region seed per point instead, the surface face of the nearest centroid (a
+  //! base mesh's triangle centroids); points_per_patch and seed are then unused.
+  std::vector<Vec3> seed_points{};
 };
 
 //! Disc patches of the points over a closed surface: face regions grown at once from

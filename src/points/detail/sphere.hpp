@@ -98,6 +98,12 @@ struct SpherePartition {
   std::vector<std::string> warnings;
 };
 
+//! The genus of a base mesh over point ids.
+//! \throw InputError unless it is a closed, consistently oriented, connected manifold over ids
+//!        0..point_count-1 (the message names the edge, vertex or component count).
+[[nodiscard]] int base_mesh_genus(const std::vector<std::array<int, 3>>& triangles,
+                                  int point_count);
+
 //! `count` base vertices by farthest-point sampling with graph distances (Dijkstra, Euclidean
 //! edge lengths) in E, from a start point drawn with `seed`.
 //! \throw InputError if E is disconnected or has fewer than `count` points.
