@@ -10,9 +10,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <numbers>
 #include <sstream>
 
 namespace mercator::testing {
@@ -106,6 +108,52 @@ TEST(CliTriangulate, GenusOneKittenIsAClosedGenusOneManifold) {
   std::ifstream a(out), b(again);
   EXPECT_TRUE(std::string(std::istreambuf_iterator<char>(a), {}) ==
               std::string(std::istreambuf_iterator<char>(b), {}));  // not printed: 400 kB
+  fs::remove_all(dir);
+}
+
+// --base FILE of genus 1 over a torus cloud (40 x 16 points, every other ring turned by half a
+// step): a 4 x 4 torus grid of its points seeds one surface region per triangle.
+TEST(CliTriangulate, GenusOneBaseFileSeedsOneRegionPerTriangle) {
+  const fs::path dir = scratch_dir("triangulate-torus");
+  const fs::path cloud = dir / "torus.xyz", base = dir / "base.off", out = dir / "t.off",
+                 report = dir / "r.json";
+  const int nu = 40, nv = 16;
+  std::ostringstream xyz, off;
+  xyz.precision(17);
+  off.precision(17);
+  std::vector<std::array<double, 3>> points;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * std::numbers::pi * (i + 0.5 * (j % 2)) / nu,
+                   v = 2 * std::numbers::pi * j / nv;
+      points.push_back({(2 + 0.7 * std::cos(v)) * std::cos(u),
+                        (2 + 0.7 * std::cos(v)) * std::sin(u), 0.7 * std::sin(v)});
+      xyz << points.back()[0] << " " << points.back()[1] << " " << points.back()[2] << "\n";
+    }
+  std::ofstream(cloud) << xyz.str();
+  off << "OFF\n16 32 0\n";
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      const auto& p = points[std::size_t(10 * a * nv + 4 * b)];
+      off << p[0] << " " << p[1] << " " << p[2] << "\n";
+    }
+  const auto id = [](int a, int b) { return std::to_string(4 * (a % 4) + b % 4); };
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      off << "3 " << id(a, b) << " " << id(a + 1, b) << " " << id(a + 1, b + 1) << "\n3 "
+          << id(a, b) << " " << id(a + 1, b + 1) << " " << id(a, b + 1) << "\n";
+  std::ofstream(base) << off.str();
+  const CliRun r = run_cli({"triangulate", cloud.string(), "-o", out.string(), "--topology",
+                            "sphere", "--base", base.string(), "--report", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j;
+  std::ifstream(report) >> j;
+  EXPECT_EQ(j["base_chosen"], "given");
+  EXPECT_EQ(j["base_genus"], 1);
+  EXPECT_EQ(j["patches"], 32);
+  EXPECT_EQ(j["genus"], 1);
+  EXPECT_EQ(j["faces"], 2 * nu * nv);
+  EXPECT_EQ(j["boundary_loops"], 0);
   fs::remove_all(dir);
 }
 
