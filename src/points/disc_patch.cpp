@@ -78,12 +78,16 @@ LocalPatch make_local(std::span<const Vec3> points, std::span<const int> patch,
   return p;
 }
 
-// Rows of E restricted to the patch, as local ids.
-std::vector<std::vector<int>> restricted_rows(const Neighbourhoods& graph, const LocalPatch& p) {
-  std::vector<std::vector<int>> rows(p.global.size());
-  for (std::size_t i = 0; i < p.global.size(); ++i)
+// Rows of E restricted to the patch, as local ids (flat: one allocation, not one per point).
+Neighbourhoods restricted_rows(const Neighbourhoods& graph, const LocalPatch& p) {
+  Neighbourhoods rows;
+  const int n = static_cast<int>(p.global.size());
+  rows.offsets.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
     for (const int w : graph.of(p.global[i]))
-      if (const int l = p.local_of[w]; l >= 0) rows[i].push_back(l);
+      if (const int l = p.local_of[w]; l >= 0) rows.ids.push_back(l);
+    rows.offsets[i + 1] = static_cast<int>(rows.ids.size());
+  }
   return rows;
 }
 
@@ -97,7 +101,7 @@ void set_rows(FlatMesh& mesh, const std::vector<std::vector<int>>& rows) {
 }
 
 // Every patch point must reach the boundary in E inside the patch (else (1.15) is singular).
-void check_reaches_boundary(const std::vector<std::vector<int>>& rows, const LocalPatch& p) {
+void check_reaches_boundary(const Neighbourhoods& rows, const LocalPatch& p) {
   std::vector<std::uint8_t> seen(p.fixed);
   std::vector<int> stack;
   for (std::size_t i = 0; i < seen.size(); ++i)
@@ -105,7 +109,7 @@ void check_reaches_boundary(const std::vector<std::vector<int>>& rows, const Loc
   while (!stack.empty()) {
     const int v = stack.back();
     stack.pop_back();
-    for (const int w : rows[v])
+    for (const int w : rows.of(v))
       if (!seen[w]) {
         seen[w] = 1;
         stack.push_back(w);
@@ -126,12 +130,12 @@ void check_reaches_boundary(const std::vector<std::vector<int>>& rows, const Loc
 // point whose Delaunay ring is open (v' on its local hull) takes normalized chord weights.
 // The rows are returned on `mesh`, its adjacency made symmetric (solve_linear_map reads w(u, v)
 // from u's row) by zero-weight entries.
-WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p,
-                         const std::vector<std::vector<int>>& rows, Weights kind,
-                         std::vector<std::string>& warnings) {
+WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p, const Neighbourhoods& rows,
+                         Weights kind, std::vector<std::string>& warnings) {
   FlatMesh& mesh = p.mesh;
   if (is_symmetric(kind) && kind != Weights::harmonic) {
-    set_rows(mesh, rows);
+    mesh.adjacency_offsets = rows.offsets;
+    mesh.adjacency = rows.ids;
     return compute_weights(mesh, kind);
   }
   const int n = mesh.num_vertices;
@@ -147,7 +151,7 @@ WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p,
         Scratch& s = scratch.local();
         for (int v = range.begin(); v < range.end(); ++v) {
           s.global_candidates.clear();
-          for (const int w : rows[v]) s.global_candidates.push_back(p.global[w]);
+          for (const int w : rows.of(v)) s.global_candidates.push_back(p.global[w]);
           const bool open =
               delaunay_ring(points, p.global[v], s.global_candidates, s.ring, s.ring_scratch);
           rings[v].reserve(s.ring.size());
@@ -368,7 +372,7 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
   for (int attempt = 0; attempt < 3 && !unused.empty(); ++attempt) {
     for (const int v : unused) {
       Vec2 mean = Vec2::Zero();
-      for (const int w : rows[v]) mean += result.uv[w] / static_cast<double>(rows[v].size());
+      for (const int w : rows.of(v)) mean += result.uv[w] / static_cast<double>(rows.of(v).size());
       result.uv[v] = (1.0 - 1e-3) * mean + 1e-3 * centre;
     }
     repaired += static_cast<int>(unused.size());
