@@ -46,7 +46,7 @@ struct Variant {
 constexpr Variant kVariants[] = {
     {8, true, 1.0}, {8, false, 1.0}, {16, false, 1.0}, {8, false, 0.0}};
 //! The scale search per variant: kPackings coarse packings from the scale of kStartCoverage.
-constexpr double kStartCoverage = 0.70;
+constexpr double kStartCoverage = 0.74;
 constexpr int kPackings = 5;
 //! Then kPolish packings in texels (no coarse grid) at 0.6% steps above the best scale found.
 constexpr int kPolish = 3;
