@@ -214,7 +214,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   report["curvature_adaptation"] = o.curvature_adaptation;
   report["iterations"] = r.iterations;
   report["converged"] = r.converged;
-  if (r.base == RemeshBase::atlas) report["snapped"] = r.snapped;
+  report["snapped"] = r.snapped;
   report["quality"] = quality_json(q);
   report["warnings"] = r.warnings;
   nlohmann::json chosen = nlohmann::json::object();
@@ -347,8 +347,8 @@ Command add_remesh_command(CLI::App& parent) {
                   "subdivision disc: circle | circle-uniform | square | rectangle | project")
       ->capture_default_str();
   app->add_option("--curvature", a->curvature,
-                  "area weights: scale (3.2)'s areas by 1 + B curvature / mean, so triangles "
-                  "shrink where the surface bends (default " +
+                  "disc, area weights: scale (3.2)'s areas by 1 + B curvature / mean, so "
+                  "triangles shrink where the surface bends (default " +
                       std::to_string(SubdivisionRemeshOptions{}.curvature_adaptation).substr(0, 3) +
                       "; 0: thesis 3.2)");
   app->add_option("--space", a->space, "planar | spatial (thesis 3.2.1 / 3.2.2)")

@@ -5,15 +5,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace mercator::remesh_detail {
 namespace {
 
+// Orientation of (a, b, c): the floating-point determinant where its sign is certain (Shewchuk's
+// error bound of orient2d, a little widened), else CGAL's exact predicate.
 CGAL::Orientation orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double l = (b.x() - a.x()) * (c.y() - a.y()), r = (b.y() - a.y()) * (c.x() - a.x());
+  const double det = l - r, bound = 1e-15 * (std::abs(l) + std::abs(r));
+  if (det > bound) return CGAL::LEFT_TURN;
+  if (-det > bound) return CGAL::RIGHT_TURN;
   return CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()),
                            Kernel::Point_2(c.x(), c.y()));
 }
+
+// Walk steps before locate(p, hint) falls back to the grid.
+constexpr int kMaxWalk = 64;
 
 // Closest point of segment ab to p as the parameter s in [0, 1].
 double segment_parameter(const Vec2& a, const Vec2& b, const Vec2& p) {
@@ -64,6 +74,29 @@ TriangleLocator::TriangleLocator(std::span<const Vec2> uv, std::span<const int> 
   cell_offsets_ = count;
   cell_triangles_.resize(count.back());
   for (int t = 0; t < nt; ++t) for_cells(t, [&](int c) { cell_triangles_[count[c]++] = t; });
+  link_neighbours();
+}
+
+// neighbour_[3 t + e]: the triangle across edge e of t (corner e to e + 1), sharing the two
+// vertex ids the other way round; -1 on the boundary.
+void TriangleLocator::link_neighbours() {
+  const std::size_t corners = triangles_.size();
+  std::vector<std::pair<std::uint64_t, int>> edges(corners);  // (from << 32 | to, corner)
+  const auto key = [](int a, int b) {
+    return std::uint64_t(std::uint32_t(a)) << 32 | std::uint32_t(b);
+  };
+  for (std::size_t c = 0; c < corners; ++c) {
+    const std::size_t t = c / 3 * 3;
+    edges[c] = {key(triangles_[c], triangles_[t + (c + 1) % 3]), static_cast<int>(c)};
+  }
+  std::sort(edges.begin(), edges.end());
+  neighbour_.assign(corners, -1);
+  for (std::size_t c = 0; c < corners; ++c) {
+    const std::size_t t = c / 3 * 3;
+    const std::uint64_t twin = key(triangles_[t + (c + 1) % 3], triangles_[c]);
+    const auto it = std::lower_bound(edges.begin(), edges.end(), std::make_pair(twin, -1));
+    if (it != edges.end() && it->first == twin) neighbour_[c] = it->second / 3;
+  }
 }
 
 std::array<int, 2> TriangleLocator::cell_of(const Vec2& p) const {
@@ -91,9 +124,24 @@ Location TriangleLocator::locate(const Vec2& p) const {
   return nearest(p);
 }
 
+// From the hint, step across an edge that has p on its right until a triangle contains p (a
+// visibility walk, bounded by kMaxWalk steps); the grid where the walk leaves the domain.
 Location TriangleLocator::locate(const Vec2& p, int hint) const {
-  if (hint >= 0 && hint < static_cast<int>(triangles_.size() / 3) && contains(hint, p))
-    return inside(hint, p);
+  if (hint < 0 || hint >= static_cast<int>(triangles_.size() / 3)) return locate(p);
+  int t = hint;
+  for (int step = 0; step < kMaxWalk; ++step) {
+    const int* v = &triangles_[3 * t];
+    if (orientation(uv_[v[0]], uv_[v[1]], uv_[v[2]]) != CGAL::LEFT_TURN) break;
+    int across = -2;  // -2: p is inside t
+    for (int k = 0; k < 3 && across == -2; ++k) {
+      const int e = (k + step) % 3;  // rotate the first edge tried so that the walk cannot cycle
+      if (orientation(uv_[v[e]], uv_[v[(e + 1) % 3]], p) == CGAL::RIGHT_TURN)
+        across = neighbour_[3 * t + e];
+    }
+    if (across == -2) return inside(t, p);
+    if (across < 0) break;
+    t = across;
+  }
   return locate(p);
 }
 

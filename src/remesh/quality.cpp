@@ -9,6 +9,8 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -33,6 +35,10 @@ std::vector<Vec3> samples(const FlatMesh& m) {
                  m.position(m.triangles[3 * f + 2])) /
                 3.0);
   return s;
+}
+
+Point3 point_of(const Vec3& p) {
+  return Point3(p.x(), p.y(), p.z());
 }
 
 double min_angle(const FlatMesh& m) {
@@ -64,10 +70,20 @@ void mean_and_stddev(const std::vector<double>& x, double& mean, double& sd) {
 
 double max_distance_to_surface(const SurfaceMesh& mesh, const std::vector<Vec3>& points) {
   Tree tree(faces(mesh).first, faces(mesh).second, mesh);
+  tree.build();
   tree.accelerate_distance_queries();
-  double d2 = 0.0;
-  for (const Vec3& p : points)
-    d2 = std::max(d2, tree.squared_distance(Point3(p.x(), p.y(), p.z())));
+  if (points.empty()) return 0.0;
+  (void)tree.squared_distance(point_of(points[0]));  // any lazy construction happens here
+  // Queries of the built tree are read-only: parallel over the points, largest distance kept.
+  const double d2 = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, points.size(), 2048), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& range, double best) {
+        for (std::size_t i = range.begin(); i < range.end(); ++i)
+          best = std::max(
+              best, tree.squared_distance(Point3(points[i].x(), points[i].y(), points[i].z())));
+        return best;
+      },
+      [](double a, double b) { return std::max(a, b); });
   return std::sqrt(d2);
 }
 

@@ -227,11 +227,15 @@ void refine(PlanarMesh& s, const BoundaryCurve& c, int levels, SubdivisionRemesh
   }
 }
 
-std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc,
-                           std::span<const Vec2> uv) {
-  std::vector<Vec3> p(uv.size());
-  for (std::size_t i = 0; i < uv.size(); ++i)
-    p[i] = interpolate(loc.locate(uv[i]), disc.flat.triangles, disc.positions);
+// phi at every vertex of S^J, walking from the triangle each was last found in (face_hint).
+std::vector<Vec3> lift_all(const TriangleLocator& loc, const DiscParam& disc, const PlanarMesh& s) {
+  std::vector<Vec3> p(s.uv.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.uv.size(), 4096), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      const int hint = i < s.face_hint.size() ? s.face_hint[i] : -1;
+      p[i] = interpolate(loc.locate(s.uv[i], hint), disc.flat.triangles, disc.positions);
+    }
+  });
   return p;
 }
 
@@ -255,14 +259,19 @@ std::vector<double> level_areas(PlanarMesh& s, const Level& l, const DiscParam& 
     std::vector<int>& hint = s.face_hint;
     hint.resize(s.uv.size(), -1);
     if (!disc.density.empty()) density.resize(l.nv);
-    for (int v = 0; v < l.nv; ++v) {
-      const Location at = loc.locate(uv[v], hint[v]);
-      hint[v] = at.face;
-      p[v] = interpolate(at, disc.flat.triangles, disc.positions);
-      if (density.empty()) continue;
-      for (int k = 0; k < 3; ++k)
-        density[v] += at.bary[k] * disc.density[disc.flat.triangles[3 * at.face + k]];
-    }
+    // New vertices of a level start their walk where their edge's first end was found.
+    for (int v = 0; v < l.nv; ++v)
+      if (hint[v] < 0 && s.parents[v][0] >= 0) hint[v] = hint[s.parents[v][0]];
+    tbb::parallel_for(tbb::blocked_range<int>(0, l.nv, 4096), [&](const auto& range) {
+      for (int v = range.begin(); v < range.end(); ++v) {
+        const Location at = loc.locate(uv[v], hint[v]);
+        hint[v] = at.face;
+        p[v] = interpolate(at, disc.flat.triangles, disc.positions);
+        if (density.empty()) continue;
+        for (int k = 0; k < 3; ++k)
+          density[v] += at.bary[k] * disc.density[disc.flat.triangles[3 * at.face + k]];
+      }
+    });
     r.seconds_lift += seconds_since(t0);
   }
   std::vector<std::uint8_t> on_boundary(l.nv);
@@ -404,9 +413,135 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
                            " iterations on some level; the last positions are used");
   }
   const auto t_lift = Clock::now();
-  std::vector<Vec3> p = lift_all(loc, disc, s.uv);
+  std::vector<Vec3> p = lift_all(loc, disc, s);
   r.seconds_lift += seconds_since(t_lift);
   return p;
+}
+
+// The mean edge length of a triangle list (each triangle's first edge).
+double mean_edge_length(const std::vector<Vec3>& points, const std::vector<int>& tris) {
+  double h = 0.0;
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
+    h += (points[tris[3 * f]] - points[tris[3 * f + 1]]).norm();
+  return tris.empty() ? 0.0 : h / double(tris.size() / 3);
+}
+
+// Moving vertex v of S^J to q keeps every triangle of its fan counter-clockwise with at least
+// kKeptArea of its area.
+constexpr double kKeptArea = 0.25;
+bool keeps_planar_fan(const PlanarMesh& s, const std::vector<int>& fan_off,
+                      const std::vector<int>& fan, int v, const Vec2& q) {
+  const auto area = [](const Vec2& a, const Vec2& b, const Vec2& c) {
+    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  };
+  for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+    const int* t = &s.triangles[3 * fan[k]];
+    const auto at = [&](int i) { return t[i] == v ? q : s.uv[t[i]]; };
+    if (!(area(at(0), at(1), at(2)) >= kKeptArea * area(s.uv[t[0]], s.uv[t[1]], s.uv[t[2]])))
+      return false;
+  }
+  return true;
+}
+
+// Input vertices farther than this times the remesh's mean edge length from the remesh triangle
+// at their parameter point get a remesh vertex (snap_to_input).
+constexpr double kDiscSnapDistance = 0.25;
+constexpr int kSnapPasses = 3;
+
+// The remesh of a disc cuts across tips and ridges of the input that fall between its vertices
+// (lion-head's mane: vertices of degree 3 and 4 standing 0.3-0.6% of the diagonal off their
+// ring). Each input vertex u whose point phi^-1(u) lifts, through the remesh triangle that
+// contains it in S^J, farther than kDiscSnapDistance mean edges from u (farthest first) gets
+// the nearest interior corner of that triangle moved onto phi^-1(u) in S, where the move keeps
+// its planar fan counter-clockwise (keeps_planar_fan), so that the vertex sits on u exactly.
+int snap_to_input(PlanarMesh& s, const DiscParam& disc, std::vector<Vec3>& points) {
+  // Targets: the interior input vertices and the midpoints of the input edges with an interior
+  // end (phi is linear on an edge, so its midpoint's parameter point is the uv midpoint).
+  std::vector<Vec2> target_uv;
+  std::vector<Vec3> target;
+  const FlatMesh& in = disc.flat;
+  for (int u = 0; u < in.num_vertices; ++u) {
+    if (!in.on_boundary[u]) {
+      target_uv.push_back(disc.uv[u]);
+      target.push_back(disc.positions[u]);
+    }
+    for (int k = in.adjacency_offsets[u]; k < in.adjacency_offsets[u + 1]; ++k) {
+      const int w = in.adjacency[k];
+      if (w < u || (in.on_boundary[u] && in.on_boundary[w])) continue;
+      target_uv.push_back(0.5 * (disc.uv[u] + disc.uv[w]));
+      target.push_back(0.5 * (disc.positions[u] + disc.positions[w]));
+    }
+  }
+  const TriangleLocator in_remesh(s.uv, s.triangles);
+  const int nu = static_cast<int>(target.size());
+  std::vector<double> off_by(nu, 0.0);
+  std::vector<int> face(nu, -1);
+  const auto distance = [&](int u, int hint) {
+    const Location at = in_remesh.locate(target_uv[u], hint);
+    face[u] = at.face;
+    return (interpolate(at, s.triangles, points) - target[u]).norm();
+  };
+  const double threshold = kDiscSnapDistance * mean_edge_length(points, s.triangles);
+  const int nv = static_cast<int>(s.uv.size());
+  std::vector<int> fan_off(nv + 1, 0), fan(s.triangles.size());
+  for (int v : s.triangles) ++fan_off[v + 1];
+  for (int v = 0; v < nv; ++v) fan_off[v + 1] += fan_off[v];
+  std::vector<int> fill(fan_off.begin(), fan_off.end() - 1);
+  for (std::size_t c = 0; c < s.triangles.size(); ++c) fan[fill[s.triangles[c]]++] = int(c / 3);
+  std::vector<std::uint8_t> snapped(nv, 0);
+  int moved = 0;
+  // A snapped vertex leaves its old place, which can take the remesh away from other targets:
+  // the next pass measures again.
+  const auto measure = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, nu, 4096), [&](const auto& range) {
+      for (int u = range.begin(); u < range.end(); ++u) off_by[u] = distance(u, face[u]);
+    });
+    return nu ? *std::max_element(off_by.begin(), off_by.end()) : 0.0;
+  };
+  const std::vector<Vec2> uv_before = s.uv;
+  const std::vector<Vec3> points_before = points;
+  const double worst_before = measure();
+  for (int pass = 0; pass < kSnapPasses; ++pass) {
+    if (pass > 0) measure();
+    std::vector<int> far;
+    for (int u = 0; u < nu; ++u)
+      if (off_by[u] > threshold) far.push_back(u);
+    std::sort(far.begin(), far.end(), [&](int a, int b) { return off_by[a] > off_by[b]; });
+    const int before = moved;
+    for (int u : far) {
+      if (distance(u, face[u]) <= threshold) continue;  // an earlier snap came close enough
+      const Vec2& q = target_uv[u];
+      int best = -1;
+      double best_d = std::numeric_limits<double>::infinity();
+      const auto consider = [&](int v) {
+        const double d = (s.uv[v] - q).squaredNorm();
+        if (s.t[v] == kNoT && !snapped[v] && d < best_d &&
+            keeps_planar_fan(s, fan_off, fan, v, q)) {
+          best = v;
+          best_d = d;
+        }
+      };
+      for (int k = 0; k < 3; ++k) consider(s.triangles[3 * face[u] + k]);
+      for (int k = 0; k < 3 && best < 0; ++k) {  // else the corners of the triangles around them
+        const int c = s.triangles[3 * face[u] + k];
+        for (int f = fan_off[c]; f < fan_off[c + 1]; ++f)
+          for (int i = 0; i < 3; ++i) consider(s.triangles[3 * fan[f] + i]);
+      }
+      if (best < 0) continue;
+      s.uv[best] = q;
+      points[best] = target[u];
+      snapped[best] = 1;
+      ++moved;
+    }
+    if (moved == before) break;
+  }
+  // Where the remesh is too coarse for the surface, snapping only moves the gaps around.
+  if (moved > 0 && measure() >= worst_before) {
+    s.uv = uv_before;
+    points = points_before;
+    return 0;
+  }
+  return moved;
 }
 
 SurfaceMesh build_mesh(const std::vector<Vec3>& points, const std::vector<int>& tris) {
@@ -462,7 +597,10 @@ SubdivisionRemesh remesh_disc(const SurfaceMesh& mesh, const SubdivisionRemeshOp
   const auto t_loc = Clock::now();
   const TriangleLocator locator(disc.uv, disc.flat.triangles);
   r.seconds_lift += seconds_since(t_loc);
-  const std::vector<Vec3> points = place_interior(s, disc, locator, o, r);
+  std::vector<Vec3> points = place_interior(s, disc, locator, o, r);
+  const auto t_snap = Clock::now();
+  if (o.snap && o.weights == RemeshWeights::area) r.snapped = snap_to_input(s, disc, points);
+  r.seconds_lift += seconds_since(t_snap);
   report(o, "mesh", 0.9);
   r.mesh = build_mesh(points, s.triangles);
   r.uv = std::move(s.uv);
@@ -580,14 +718,6 @@ int atlas_base_target(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o
   return static_cast<int>(std::clamp<long long>(o.target_faces / 64, 100, cap));
 }
 
-// The mean edge length of a triangle list (each triangle's first edge).
-double mean_edge_length(const std::vector<Vec3>& points, const std::vector<int>& tris) {
-  double h = 0.0;
-  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
-    h += (points[tris[3 * f]] - points[tris[3 * f + 1]]).norm();
-  return tris.empty() ? 0.0 : h / double(tris.size() / 3);
-}
-
 // Input vertices farther from the remesh than this times its mean edge length get a remesh
 // vertex snapped onto them (snap_to_input_vertices; camel 100k faces: 0.25 leaves the tail's tip
 // uncovered, 1.0 snaps too few; 0.5 measured best).
@@ -620,7 +750,7 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
   };
   SurfaceRelaxation relax;
   relax.iterations = o.surface_relaxation;
-  relax.beta = o.weights == RemeshWeights::area ? o.curvature_adaptation : 0.0;
+  relax.beta = o.weights == RemeshWeights::area ? o.relaxation_curvature : 0.0;
   snap();
   (void)relax_on_surface(input, tris, fixed, relax, points);
   store();

@@ -199,6 +199,8 @@ TEST(RemeshSubdivision, AreaWeightsConvergeAndEvenOutTheTriangleSizes) {
     const SurfaceMesh input = load_mesh(name);
     SubdivisionRemeshOptions o;
     o.levels = 4;
+    o.curvature_adaptation = 0.0;  // the thesis's weights (3.2) as solved; the default adds
+    o.snap = false;                // curvature and snapping
     o.weights = RemeshWeights::uniform;
     const SubdivisionRemesh uniform = remesh_subdivision(input, o);
     o.weights = RemeshWeights::area;
@@ -243,6 +245,7 @@ TEST(RemeshSubdivision, AreaWeightsReachTheFixedPointOfEquation3_2OnTheFinestLev
   SubdivisionRemeshOptions o;
   o.levels = 6;
   o.curvature_adaptation = 0.0;  // (3.2) itself
+  o.snap = false;
   const SubdivisionRemesh r = remesh_subdivision(input, o);
   ASSERT_EQ(o.weights, RemeshWeights::area);  // the default
   EXPECT_TRUE(r.converged);
@@ -293,6 +296,7 @@ TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceB
   (void)loop_subdivide(input, {1});
   SubdivisionRemeshOptions o;
   o.levels = 6;
+  o.snap = false;  // the curvature density alone
   o.curvature_adaptation = 0.0;
   const RemeshQuality plain = measure_remesh_quality(input, remesh_subdivision(input, o).mesh);
   o.curvature_adaptation = 3.0;
@@ -306,6 +310,36 @@ TEST(RemeshSubdivision, CurvatureAdaptationBringsTheRemeshCloserWhereTheSurfaceB
   EXPECT_LT(adapted.iterations, 6 * o.area_iteration.max_iterations);
   o.curvature_adaptation = -1.0;
   EXPECT_THROW((void)remesh_subdivision(input, o), InputError);
+}
+
+TEST(RemeshSubdivision, DiscRemeshSnapsOntoATipBetweenItsVertices) {
+  // A planar grid with one interior vertex raised into a tip: the remesh's vertices, placed by
+  // (3.1) and lifted, fall beside the tip and cut it off; the snap moves the nearest remesh
+  // vertex onto the tip's parameter point, so that the remesh passes through it exactly, with
+  // the connectivity (valence 6) and every vertex on the surface kept.
+  PlanarMesh grid = jittered_square(12, 7);
+  int tip = -1;
+  for (std::size_t v = 0; v < grid.points.size(); ++v)
+    if (tip < 0 || (grid.points[v] - Vec3(0.37, 0.41, 0)).norm() <
+                       (grid.points[tip] - Vec3(0.37, 0.41, 0)).norm())
+      tip = static_cast<int>(v);
+  grid.points[tip].z() = 0.2;
+  const SurfaceMesh input = make_mesh(grid.points, grid.triangles);
+  SubdivisionRemeshOptions o;
+  o.levels = 3;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  EXPECT_GE(r.snapped, 1);
+  EXPECT_LE(max_distance_to_surface(r.mesh, {grid.points[tip]}), 1e-9 * diagonal(input));
+  expect_on_surface(input, r.mesh);
+  expect_subdivision_connectivity(r);
+  expect_same_topology(input, r.mesh);
+  o.curvature_adaptation = 0.0;
+  const SubdivisionRemesh plain = remesh_subdivision(input, o);
+  EXPECT_LE(max_distance_to_surface(plain.mesh, {grid.points[tip]}), 1e-9 * diagonal(input));
+  o.snap = false;  // the vertices where (3.1) puts them cut the tip off
+  const SubdivisionRemesh unsnapped = remesh_subdivision(input, o);
+  EXPECT_EQ(unsnapped.snapped, 0);
+  EXPECT_GT(max_distance_to_surface(unsnapped.mesh, {grid.points[tip]}), 1e-3 * diagonal(input));
 }
 
 TEST(RemeshSubdivision, PlanarEqualsSpatialForAPlanarMeshMappedByProjection) {

@@ -42,12 +42,17 @@ struct SubdivisionRemeshOptions {
   RemeshSpace space = RemeshSpace::spatial;  //!< discs: where spacing and areas are measured
   //! Area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa (kappa:
   //! the turn of the input's vertex normals per unit length), so that triangles shrink where the
-  //! surface bends; through the atlas it weights surface_relaxation. 0 is the thesis's (3.2).
-  //! Hausdorff both ways at 98k faces (% of the diagonal), beta 0 / 1 / 3: lion-head loop1
-  //! 0.47, 0.51 / 0.32, 0.31 / 0.18, 0.18; lion-head 0.47, 0.48 / 0.21, 0.35 / 0.18, 0.26;
-  //! nefertiti 0.08, 0.13 / 0.08, 0.11 / 0.10, 0.14. Default 1: above 1.5 nefertiti's relative
-  //! triangle sizes spread wider than with uniform weights (the thesis's finding, Fig. 3.14).
-  double curvature_adaptation = 1.0;
+  //! surface bends (discs; the atlas path has relaxation_curvature). 0 is the thesis's (3.2).
+  //! Default 2, with snap: Hausdorff both ways at 98k faces in bench_remesh (docs/BENCHMARKS.md).
+  //! The thesis's finding that area weights give a narrower relative-size histogram than
+  //! uniform weights (Fig. 3.14) holds for beta 0 (its weights), not above 1.5 on nefertiti.
+  double curvature_adaptation = 2.0;
+  //! Discs, area weights: input vertices and edge midpoints farther than a quarter of the mean
+  //! edge from the remesh get the nearest remesh vertex moved onto their parameter point
+  //! (within its planar fan), so that the remesh passes through tips and ridges that fall
+  //! between its vertices; kept only where it lowers the largest such distance. Lion-head at
+  //! 98k faces (beta 2): Hausdorff input -> remesh 0.20% -> 0.14%. false: (3.1) as solved.
+  bool snap = true;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
   int corners = 4;                             //!< delaunay base: the k sharpest boundary vertices
@@ -68,6 +73,9 @@ struct SubdivisionRemeshOptions {
   //! boundary vertices stay. Camel at 100k faces: Hausdorff 0.44% / 0.81% -> 0.30% / 0.24%,
   //! minimum angle 0.04 -> 1.3 degrees. 0: the vertices where the patch maps put them.
   int surface_relaxation = 10;
+  //! atlas, area weights: beta of curvature_adaptation in surface_relaxation's weights. Camel at
+  //! 100k faces: minimum angle 1.25 degrees with 1, 0.03 with 2 (Hausdorff 0.30% both ways).
+  double relaxation_curvature = 1.0;
   std::uint64_t seed = 1;  //!< atlas: collapse order and path ties
   //! Refuse (InputError) before allocating when the remesh would need more memory than this.
   double max_memory_bytes = 8e9;
@@ -95,7 +103,8 @@ struct SubdivisionRemesh {
   //! The area iteration settled on every level (and patch): its largest move fell below the
   //! tolerance or stopped shrinking (AreaIterationOptions), before max_iterations.
   bool converged = true;
-  int snapped = 0;  //!< atlas: remesh vertices snapped onto input vertices (surface_relaxation)
+  //! Remesh vertices snapped onto input points (discs: snap; atlas: surface_relaxation).
+  int snapped = 0;
   double seconds_param = 0.0, seconds_base = 0.0, seconds_refine = 0.0, seconds_solve = 0.0,
          seconds_lift = 0.0, seconds_relax = 0.0, seconds_total = 0.0;
   std::vector<std::string> warnings;

@@ -26,7 +26,8 @@ class TriangleLocator {
   //! uv: the points; triangles: 3 ids per triangle, counter-clockwise.
   TriangleLocator(std::span<const Vec2> uv, std::span<const int> triangles);
   [[nodiscard]] Location locate(const Vec2& p) const;
-  //! As locate, trying triangle `hint` first (a point that moved a little since it was found).
+  //! As locate, walking from triangle `hint` (a point that moved a little since it was found,
+  //! or a new point next to one found there); the grid where the walk leaves the domain.
   [[nodiscard]] Location locate(const Vec2& p, int hint) const;
 
  private:
@@ -34,12 +35,15 @@ class TriangleLocator {
   [[nodiscard]] Location nearest(const Vec2& p) const;
   [[nodiscard]] Location inside(int t, const Vec2& p) const;
   [[nodiscard]] std::array<int, 2> cell_of(const Vec2& p) const;
+  void link_neighbours();
   std::span<const Vec2> uv_;
   std::span<const int> triangles_;
   Vec2 min_ = Vec2::Zero();
   double inv_cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
-  std::vector<int> cell_offsets_, cell_triangles_;  // CSR: triangles overlapping each cell
+  std::vector<int> cell_offsets_, cell_triangles_;
+  std::vector<int> neighbour_;  // per triangle edge: the triangle across it, -1 on the boundary  //
+                                // CSR: triangles overlapping each cell
 };
 
 //! Barycentric coordinates of p in the triangle (a, b, c) (unclamped).
