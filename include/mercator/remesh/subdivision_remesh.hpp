@@ -51,7 +51,7 @@ struct SubdivisionRemeshOptions {
   //! edge from the remesh get the nearest remesh vertex moved onto their parameter point
   //! (within its planar fan), so that the remesh passes through tips and ridges that fall
   //! between its vertices; kept only where it lowers the largest such distance. Lion-head at
-  //! 98k faces (beta 2): Hausdorff input -> remesh 0.20% -> 0.14%. false: (3.1) as solved.
+  //! 98k faces (beta 2): Hausdorff input -> remesh 0.24% -> 0.19%. false: (3.1) as solved.
   bool snap = true;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)
