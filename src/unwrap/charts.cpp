@@ -572,7 +572,55 @@ bool glued_shape_fails(const FlatChart& a, const FlatChart& b, const Glue& glue,
 //! Rings over which the mismatch of the glued charts at their shared vertices is spread, per
 //! mismatch over the mean uv edge length (the spread deforms each triangle by about 1/6 of it).
 constexpr double kFeatherRingsPerMismatch = 6.0;
-constexpr int kMaxFeatherRings = 128;
+constexpr int kMaxFeatherRings = 4096;
+
+//! Per local vertex, its neighbours over the faces (once per face they share), compressed rows.
+struct Adjacency {
+  std::vector<int> start, next;
+};
+
+Adjacency side_adjacency(const FaceGraph& g, const std::vector<int>& faces,
+                         const std::unordered_map<int, int>& id, std::size_t n) {
+  std::vector<int> corner_ids;
+  corner_ids.reserve(3 * faces.size());
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k) corner_ids.push_back(id.at(g.tri[3 * f + k]));
+  Adjacency adj;
+  adj.start.assign(n + 1, 0);
+  for (int v : corner_ids) adj.start[v + 1] += 2;
+  for (std::size_t v = 0; v < n; ++v) adj.start[v + 1] += adj.start[v];
+  adj.next.resize(adj.start[n]);
+  std::vector<int> fill(adj.start.begin(), adj.start.end() - 1);
+  for (std::size_t c = 0; c < corner_ids.size(); c += 3)
+    for (int k = 0; k < 3; ++k)
+      for (int j = 1; j < 3; ++j) adj.next[fill[corner_ids[c + k]]++] = corner_ids[c + (k + j) % 3];
+  return adj;
+}
+
+//! Rings 1 .. rings - 1 around the ring-0 vertices (breadth first): each vertex of ring r takes
+//! the mean shift of its ring r - 1 neighbours (counted once per shared face).
+void spread_by_rings(const Adjacency& adj, int rings, std::vector<int>& ring,
+                     std::vector<Vec2>& shift) {
+  std::vector<int> frontier, next;
+  for (std::size_t v = 0; v < ring.size(); ++v)
+    if (ring[v] == 0) frontier.push_back(static_cast<int>(v));
+  std::vector<Vec2> sum(ring.size(), Vec2::Zero());
+  std::vector<int> count(ring.size(), 0);
+  for (int r = 1; r < rings && !frontier.empty(); ++r) {
+    next.clear();
+    for (int u : frontier)
+      for (int i = adj.start[u]; i < adj.start[u + 1]; ++i) {
+        const int v = adj.next[i];
+        if (ring[v] >= 0 && ring[v] < r) continue;
+        if (ring[v] < 0) next.push_back(v);
+        ring[v] = r;
+        sum[v] += shift[u];
+        ++count[v];
+      }
+    for (int v : next) shift[v] = sum[v] / count[v];
+    frontier.swap(next);
+  }
+}
 
 //! The glued layout with its seam closed: each shared vertex goes to the midpoint of its two
 //! positions, and every vertex of either chart moves by its side's displacement, propagated ring
@@ -617,24 +665,7 @@ void close_seam(const FaceGraph& g, const std::vector<std::vector<int>>& side_fa
             ? std::clamp(static_cast<int>(std::ceil(kFeatherRingsPerMismatch * max_shift / edge)),
                          1, kMaxFeatherRings)
             : 1;
-    std::vector<Vec2> sum(n, Vec2::Zero());
-    std::vector<int> count(n, 0);
-    for (int r = 1; r < rings; ++r) {
-      bool grew = false;
-      for (int f : side_faces[s])
-        for (int k = 0; k < 3; ++k)
-          for (int j = 1; j < 3; ++j) {
-            const int u = id[g.tri[3 * f + k]], v = id[g.tri[3 * f + (k + j) % 3]];
-            if (ring[u] != r - 1 || (ring[v] >= 0 && ring[v] < r)) continue;
-            ring[v] = r;
-            sum[v] += shift[u];
-            ++count[v];
-            grew = true;
-          }
-      for (std::size_t v = 0; v < n; ++v)
-        if (ring[v] == r) shift[v] = sum[v] / count[v];
-      if (!grew) break;
-    }
+    spread_by_rings(side_adjacency(g, side_faces[s], id, n), rings, ring, shift);
     for (int f : side_faces[s])
       for (int k = 0; k < 3; ++k, ++corner) {
         const int v = id[g.tri[3 * f + k]];
@@ -704,8 +735,8 @@ int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
         return;
       }
       GluedUnion u = glued_union(g, a, b, glue);
-      merged[i] =
-          flatten_chart(g, std::move(u.faces), merge_options, u.start.empty() ? nullptr : &u.start);
+      merged[i] = flatten_chart(g, std::move(u.faces), merge_options,
+                                u.start.empty() ? nullptr : &u.start, StartUse::pretest);
     });
     std::vector<char> gone(charts.size(), 0);
     std::vector<FlatChart> kept;

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -22,41 +23,45 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using P2 = K::Point_2;
 
+//! A chart's vertices numbered locally and its faces' corners in those numbers.
 struct LocalMesh {
-  SurfaceMesh mesh;
   std::vector<int> global;                  //!< local vertex -> mesh vertex
   std::vector<std::array<int, 3>> corners;  //!< per chart face, local vertex ids
-  bool ok = true;
 };
 
-//! Faces are added in breadth-first order so that every new face touches the ones before.
-LocalMesh build_local_mesh(const FaceGraph& g, const std::vector<int>& faces) {
+LocalMesh number_vertices(const FaceGraph& g, const std::vector<int>& faces) {
   LocalMesh local;
   std::unordered_map<int, int> id;
-  std::unordered_map<int, int> position;  // face -> index in faces
-  for (std::size_t i = 0; i < faces.size(); ++i) position[faces[i]] = static_cast<int>(i);
+  id.reserve(faces.size());
   local.corners.resize(faces.size());
   for (std::size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const int v = g.tri[3 * faces[i] + k];
       auto [it, inserted] = id.emplace(v, static_cast<int>(local.global.size()));
-      if (inserted) {
-        local.global.push_back(v);
-        const Vec3 p = g.point(v);
-        local.mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
-      }
+      if (inserted) local.global.push_back(v);
       local.corners[i][k] = it->second;
     }
+  return local;
+}
+
+//! The chart as a SurfaceMesh for MIPS, faces added in breadth-first order so that every new
+//! face touches the ones before; false when a face cannot be added (no disc after all).
+bool build_surface(const FaceGraph& g, const std::vector<int>& faces, const LocalMesh& local,
+                   SurfaceMesh& mesh) {
+  for (int v : local.global) {
+    const Vec3 p = g.point(v);
+    mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
+  }
+  std::unordered_map<int, int> position;  // face -> index in faces
+  position.reserve(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) position[faces[i]] = static_cast<int>(i);
   std::vector<char> added(faces.size(), 0);
   std::vector<int> queue{0};
   added[0] = 1;
   for (std::size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     const auto& c = local.corners[i];
-    if (local.mesh.add_face(Vertex(c[0]), Vertex(c[1]), Vertex(c[2])) == local.mesh.null_face()) {
-      local.ok = false;
-      return local;
-    }
+    if (mesh.add_face(Vertex(c[0]), Vertex(c[1]), Vertex(c[2])) == mesh.null_face()) return false;
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * faces[i] + k];
       const auto it = o < 0 ? position.end() : position.find(o);
@@ -66,8 +71,7 @@ LocalMesh build_local_mesh(const FaceGraph& g, const std::vector<int>& faces) {
       }
     }
   }
-  if (queue.size() != faces.size()) local.ok = false;
-  return local;
+  return queue.size() == faces.size();
 }
 
 bool any_flipped(const LocalMesh& local, const std::vector<Vec2>& uv) {
@@ -133,6 +137,11 @@ bool bounded_by_blocked_edges(const FaceGraph& g, const std::vector<int>& faces)
   return true;
 }
 
+//! With StartUse::pretest, a start whose hull fill is below this share of the fill the chart needs
+//! is refused without MIPS: on lion-head loop1's merge trials MIPS from the start changed the
+//! ratio by -0.025 to +0.024, and no trial whose start was below 0.995 passed.
+constexpr double kStartFillSlack = 0.97;
+
 double hull_area(const std::vector<Vec2>& uv) {
   const std::vector<Vec2> hull = convex_hull(uv);
   double area = 0.0;
@@ -163,7 +172,8 @@ std::vector<Vec2> average_corners(const LocalMesh& local,
 //! projected Newton alone converges in a few iterations; otherwise the shape-preserving map onto a
 //! circle (eq. 1.17) starts the hierarchical optimizer (thesis 1.3.3). Throws Error when neither
 //! can start.
-std::vector<Vec2> mips_map(const LocalMesh& local, const UnwrapOptions& options,
+std::vector<Vec2> mips_map(const LocalMesh& local, const SurfaceMesh& mesh,
+                           const UnwrapOptions& options,
                            const std::vector<std::array<Vec2, 3>>* start) {
   MipsOptions mips;
   mips.seed = options.seed;
@@ -174,15 +184,15 @@ std::vector<Vec2> mips_map(const LocalMesh& local, const UnwrapOptions& options,
     if (!any_flipped(local, uv)) {
       mips.optimizer = MipsOptimizer::global;
       try {
-        return optimize_mips(local.mesh, uv, mips).uv;
+        return optimize_mips(mesh, uv, mips).uv;
       } catch (const Error&) {
         // not flip-free in floating point after all: start cold
       }
       mips.optimizer = MipsOptimizer::hierarchical;
     }
   }
-  std::vector<Vec2> uv = parameterize_linear(local.mesh).uv;
-  if (!any_flipped(local, uv)) uv = optimize_mips(local.mesh, uv, mips).uv;
+  std::vector<Vec2> uv = parameterize_linear(mesh).uv;
+  if (!any_flipped(local, uv)) uv = optimize_mips(mesh, uv, mips).uv;
   return uv;
 }
 
@@ -233,35 +243,13 @@ bool boundary_overlaps(const std::vector<Vec2>& points,
   return false;
 }
 
-FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const UnwrapOptions& options,
-                        const std::vector<std::array<Vec2, 3>>* start) {
-  FlatChart chart;
-  chart.faces = std::move(faces);
-  for (int f : chart.faces) chart.area += g.area[f];
-  if (!is_disc(g, chart.faces)) {
-    chart.failure = "disc";
-    return chart;
-  }
-  if (blocked_edge_inside(g, chart.faces)[0] >= 0) {
-    chart.failure = "seam";  // the chart went around the end of a crease or user seam
-    return chart;
-  }
-  LocalMesh local = build_local_mesh(g, chart.faces);
-  if (!local.ok) {
-    chart.failure = "disc";
-    return chart;
-  }
-  std::vector<Vec2> uv;
-  try {
-    uv = mips_map(local, options, start);
-  } catch (const Error&) {
-    chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
-    return chart;
-  }
-  if (any_flipped(local, uv)) {
-    chart.failure = "flip";
-    return chart;
-  }
+namespace {
+
+//! The checks after MIPS on a flip-free map uv of the chart (simple boundary, distortion, area
+//! distortion, hull fill): fills chart's uv (scaled to 3D area when ok), energies and failure.
+//! Returns the hull fill over the fill the chart needs (1 when the check was not reached).
+double judge_map(const FaceGraph& g, const LocalMesh& local, const std::vector<Vec2>& uv,
+                 const UnwrapOptions& options, FlatChart& chart) {
   chart.uv.resize(chart.faces.size());  // flip-free: kept on a failure as the halves' start
   for (std::size_t i = 0; i < chart.faces.size(); ++i)
     for (int k = 0; k < 3; ++k) chart.uv[i][k] = uv[local.corners[i][k]];
@@ -269,10 +257,11 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   chart.boundary_edges = static_cast<int>(segments.size());
   if (boundary_overlaps(uv, segments)) {
     chart.failure = "overlap";
-    return chart;
+    return 1.0;
   }
   // Energies and the scale that makes the uv area equal the 3D area.
   double uv_area = 0.0, weighted = 0.0, weight = 0.0;
+  chart.mips_max = 0.0;
   for (std::size_t i = 0; i < chart.faces.size(); ++i) {
     const auto& c = local.corners[i];
     const Vec2 e1 = uv[c[1]] - uv[c[0]], e2 = uv[c[2]] - uv[c[0]];
@@ -290,23 +279,72 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
       area_distortion_p99(g, chart.faces, local, uv, uv_area, chart.area) >
           options.max_area_distortion) {
     chart.failure = "distortion";  // texel density would vary too much inside the chart
-    return chart;
+    return 1.0;
   }
   if (chart.mips_mean > options.max_distortion && chart.faces.size() > 1) {
     chart.failure = "distortion";
-    return chart;
+    return 1.0;
   }
   const double fill = bounded_by_blocked_edges(g, chart.faces)
                           ? kCreaseBoundedFill * options.min_hull_fill
                           : options.min_hull_fill;
-  if (chart.faces.size() > 1 && uv_area < fill * hull_area(uv)) {
+  const double fill_ratio = chart.faces.size() > 1 && fill > 0.0
+                                ? uv_area / (fill * hull_area(uv))
+                                : std::numeric_limits<double>::infinity();
+  if (fill_ratio < 1.0) {
     chart.failure = "shape";  // a banana or a star packs badly: two halves pack better
-    return chart;
+    return fill_ratio;
   }
   const double scale = uv_area > 0.0 && chart.area > 0.0 ? std::sqrt(chart.area / uv_area) : 1.0;
   for (auto& tri : chart.uv)
     for (Vec2& p : tri) p *= scale;
   chart.ok = true;
+  return fill_ratio;
+}
+
+}  // namespace
+
+FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const UnwrapOptions& options,
+                        const std::vector<std::array<Vec2, 3>>* start, StartUse use) {
+  FlatChart chart;
+  chart.faces = std::move(faces);
+  for (int f : chart.faces) chart.area += g.area[f];
+  if (!is_disc(g, chart.faces)) {
+    chart.failure = "disc";
+    return chart;
+  }
+  if (blocked_edge_inside(g, chart.faces)[0] >= 0) {
+    chart.failure = "seam";  // the chart went around the end of a crease or user seam
+    return chart;
+  }
+  const LocalMesh local = number_vertices(g, chart.faces);
+  if (start && use == StartUse::pretest) {
+    const std::vector<Vec2> uv = average_corners(local, *start);
+    if (!any_flipped(local, uv)) {
+      FlatChart judged;
+      judged.faces = chart.faces;
+      judged.area = chart.area;
+      // MIPS from the start moves the hull fill by a few percent at most.
+      if (judge_map(g, local, uv, options, judged) < kStartFillSlack) return judged;
+    }
+  }
+  SurfaceMesh mesh;
+  if (!build_surface(g, chart.faces, local, mesh)) {
+    chart.failure = "disc";
+    return chart;
+  }
+  std::vector<Vec2> uv;
+  try {
+    uv = mips_map(local, mesh, options, start);
+  } catch (const Error&) {
+    chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
+    return chart;
+  }
+  if (any_flipped(local, uv)) {
+    chart.failure = "flip";
+    return chart;
+  }
+  judge_map(g, local, uv, options, chart);
   return chart;
 }
 

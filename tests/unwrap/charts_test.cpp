@@ -182,6 +182,38 @@ TEST(UnwrapCharts, MergeOfGluedHalvesReachesTheWholeChartsMinimum) {
   EXPECT_NEAR(charts[0].mips_mean, whole.mips_mean, 1e-6 * whole.mips_mean);
 }
 
+TEST(UnwrapCharts, StartRefusedForItsHullFillFailsAfterMipsToo) {
+  // A planar annulus sector of 206 degrees (a banana: uv area / hull area 0.50 at radii 4..6):
+  // its own coordinates are MIPS's minimum (an isometry), so the refusal of that start for its
+  // hull fill without MIPS agrees with the full flattening, which fails "shape" as well.
+  std::vector<Point3> points;
+  std::vector<std::array<int, 3>> tris;
+  const int na = 30, nr = 4;
+  for (int j = 0; j <= nr; ++j)
+    for (int i = 0; i <= na; ++i) {
+      const double a = 3.6 * i / na, r = 6.0 - 2.0 * j / nr;  // counter-clockwise faces
+      points.emplace_back(r * std::cos(a), r * std::sin(a), 0.0);
+    }
+  auto id = [&](int i, int j) { return j * (na + 1) + i; };
+  for (int j = 0; j < nr; ++j)
+    for (int i = 0; i < na; ++i) {
+      tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const SurfaceMesh sector = mesh_of(points, tris);
+  const FaceGraph g = build_face_graph(sector, {});
+  const UnwrapOptions options;
+  const auto start = projection_start(g, all_faces(g));
+  const FlatChart refused = flatten_chart(g, all_faces(g), options, &start, StartUse::pretest);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.failure, "shape");
+  ASSERT_EQ(refused.uv.size(), start.size());
+  EXPECT_EQ(refused.uv[7][1], start[7][1]);  // the start itself was judged, no MIPS ran
+  const FlatChart full = flatten_chart(g, all_faces(g), options, &start);
+  EXPECT_FALSE(full.ok);
+  EXPECT_EQ(full.failure, "shape");
+}
+
 //! Flattens the grown charts, splitting failures as unwrap() does, so that merging starts from
 //! good charts.
 std::vector<FlatChart> flattened_charts(const FaceGraph& g, const UnwrapOptions& options) {

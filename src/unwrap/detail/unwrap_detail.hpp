@@ -70,13 +70,19 @@ struct FlatChart {
   int boundary_edges = 0;
 };
 
+//! How flatten_chart uses a start map: as MIPS's start (polish), or first judged as it is and
+//! refused without MIPS when its hull fill is far below the chart's bound (pretest; merge trials,
+//! whose glued start is near the union's minimum).
+enum class StartUse { polish, pretest };
+
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
 //! boundary self-overlap (exact segment tests) and the mean E_2 against max_distortion.
 //! start (optional): uv per corner of faces (faces[i] has corners (*start)[i]; a vertex's corners
 //! are averaged); when that map flips no face, projected Newton starts from it instead.
 [[nodiscard]] FlatChart flatten_chart(const FaceGraph& graph, std::vector<int> faces,
                                       const UnwrapOptions& options,
-                                      const std::vector<std::array<Vec2, 3>>* start = nullptr);
+                                      const std::vector<std::array<Vec2, 3>>* start = nullptr,
+                                      StartUse use = StartUse::polish);
 
 //! Merges neighbouring good charts while their union still flattens (every check of
 //! flatten_chart): rounds of disjoint pairs across unblocked edges, the pair whose shared edge
