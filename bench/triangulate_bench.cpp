@@ -348,6 +348,7 @@ int main(int argc, char** argv) {
       "edges / "
       "vertices | boundary loops | genus | components | Hausdorff %% of diagonal (result to "
       "truth / truth to result) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);  // before the first fork: a child's exit would print the buffer again
   for (const CloudCase& c : cases) {
     if (c.name.find(only) == std::string::npos) continue;
     const std::size_t n = read_point_cloud(c.cloud).points.size();
