@@ -263,6 +263,24 @@ SurfacePartition partition_with_links(std::span<const Vec3> points, const Closed
   return part;
 }
 
+//! Each facet with its smallest corner first, the set sorted and oriented so that the facet of
+//! the smallest sorted corners reads (a, b, c) with b < c: the same facets in either global
+//! orientation or any order give the same list (AFSR's facets are consistently oriented).
+void canonicalize_facets(std::vector<std::array<std::size_t, 3>>& facets) {
+  const auto rotate_smallest_first = [&facets] {
+    for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  };
+  rotate_smallest_first();
+  std::sort(facets.begin(), facets.end(), [](const auto& a, const auto& b) {
+    return std::array{a[0], std::min(a[1], a[2]), std::max(a[1], a[2])} <
+           std::array{b[0], std::min(b[1], b[2]), std::max(b[1], b[2])};
+  });
+  if (!facets.empty() && facets.front()[1] > facets.front()[2]) {
+    for (auto& f : facets) std::swap(f[1], f[2]);
+  }
+  std::sort(facets.begin(), facets.end());
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -276,10 +294,11 @@ std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> point
   CGAL::advancing_front_surface_reconstruction(soup.points.begin(), soup.points.end(),
                                                std::back_inserter(facets));
   if (facets.empty()) return std::nullopt;
-  // its facets come in an order that depends on the heap's addresses (kitten: another order in
-  // a second run in one process): smallest corner first, sorted, for the same seed's same output
-  for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
-  std::sort(facets.begin(), facets.end());
+  // its facets come in an order, and with a global orientation, that depend on the heap's
+  // addresses (kitten: another order in a second run in one process, and the other orientation
+  // once in seven test runs): smallest corner first, one orientation, sorted, for the same seed's
+  // same output
+  canonicalize_facets(facets);
   for (const auto& f : facets) soup.triangles.push_back({int(f[0]), int(f[1]), int(f[2])});
   const BuiltMesh built = build_mesh(std::move(soup), {});  // vertex i stays point i
   const SurfaceMesh& mesh = built.mesh;
