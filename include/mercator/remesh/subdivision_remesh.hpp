@@ -43,10 +43,10 @@ struct SubdivisionRemeshOptions {
   //! Area weights, spatial: beta >= 0; a_u of (3.2) times 1 + beta kappa_u / mean kappa (kappa:
   //! the turn of the input's vertex normals per unit length), so that triangles shrink where the
   //! surface bends (discs; the atlas path has relaxation_curvature). 0 is the thesis's (3.2).
-  //! Default 2, with snap: Hausdorff both ways at 98k faces in bench_remesh (docs/BENCHMARKS.md).
+  //! Default 2.5, with snap: Hausdorff both ways at 98k faces in bench_remesh (docs/BENCHMARKS.md).
   //! The thesis's finding that area weights give a narrower relative-size histogram than
   //! uniform weights (Fig. 3.14) holds for beta 0 (its weights), not above 1.5 on nefertiti.
-  double curvature_adaptation = 2.0;
+  double curvature_adaptation = 2.5;
   //! Discs, area weights: input vertices and edge midpoints farther than a quarter of the mean
   //! edge from the remesh get the nearest remesh vertex moved onto their parameter point
   //! (within its planar fan), so that the remesh passes through tips and ridges that fall
