@@ -6,6 +6,7 @@
 
 #include <mercator/core/topology.hpp>
 #include <mercator/io/mesh_io.hpp>
+#include <mercator/remesh/subdivision_remesh.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -43,6 +44,9 @@ TEST(CliRemesh, DiscSubdivisionWithHierarchyHistogramsAndReport) {
   EXPECT_EQ(j["chosen"]["base"], "hexagon");
   ASSERT_EQ(j["faces_per_level"].size(), 4u);
   EXPECT_EQ(j["faces_per_level"][3]["faces"], 384);
+  EXPECT_EQ(j["curvature_adaptation"], SubdivisionRemeshOptions{}.curvature_adaptation);
+  ASSERT_TRUE(j.contains("snapped"));  // the disc's snap onto input points it cuts off
+  EXPECT_GE(j["snapped"].get<int>(), 0);
   for (const char* k :
        {"hausdorff_remesh_to_input", "hausdorff_input_to_remesh", "min_angle_degrees",
         "relative_size_spread", "shape_spread", "valence6_share"})
