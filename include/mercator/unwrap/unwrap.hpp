@@ -11,11 +11,13 @@
 //! (eq. 1.17) onto a circle and then by free-boundary MIPS; a chart whose map flips a face, whose
 //! boundary overlaps itself (exact segment tests) or whose E_M exceeds max_distortion is split in
 //! two and flattened again; flattened neighbours merge where their union passes every check. (3)
-//! The charts, scaled to equal texel density, are tried in 8 (then 16) turns from their
-//! minimum-area bounding box, large ones also with their longest hull edges on the floor, and
-//! packed by their rasterized shape (per texel column the runs of the footprint, bays left free;
-//! largest first, each at the placement of the lowest top plus the free height it closes off)
-//! with the padding in texels, at the largest scale that fits.
+//! The charts, scaled to equal texel density, are tried in turns from their minimum-area
+//! bounding box (multiples of 45 or 22.5 degrees; large ones also with their longest hull edges
+//! on the floor) and packed by their rasterized shape (per texel column the runs of the
+//! footprint, bays left free; largest first, each at the placement of the lowest top plus the
+//! free height it closes off), coarse to fine (blocks of texels first, then texels near the best
+//! block offsets), with the padding in texels; a scale search per variant of turns and score,
+//! the best packing then stretched uniformly until it meets the padding (docs/ALGORITHMS.md).
 #pragma once
 
 #include <mercator/core/surface_mesh.hpp>
