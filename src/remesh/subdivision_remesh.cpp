@@ -722,6 +722,11 @@ int atlas_base_target(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o
 // vertex snapped onto them (snap_to_input_vertices; camel 100k faces: 0.25 leaves the tail's tip
 // uncovered, 1.0 snaps too few; 0.5 measured best).
 constexpr double kSnapDistance = 0.5;
+// After the relaxation (snap): input vertices and edge midpoints farther than this times the mean
+// edge (the disc snap's quarter edge). Camel 100k faces: Hausdorff input -> remesh 0.29% -> 0.20%
+// (the ears' and feet's ridges), elephant 0.20% -> 0.11%; the midpoints snapped before the
+// relaxation leave vertices fixed where the relaxation needs them (camel 0.28%).
+constexpr double kFinalSnapDistance = 0.25;
 
 // The lifted vertices relaxed on the input surface (relax_on_surface): the patch maps squeeze the
 // surface near their base paths and inside protrusions, where the uniform split's triangles get
@@ -744,20 +749,26 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
     for (Vertex v : r.mesh.vertices())
       r.mesh.point(v) = Point3(points[v.idx()].x(), points[v.idx()].y(), points[v.idx()].z());
   };
-  const auto snap = [&] {
-    r.snapped += snap_to_input_vertices(
-        input, r.mesh, tris, kSnapDistance * mean_edge_length(points, tris), fixed, points);
+  const auto snap = [&](double distance, bool edge_midpoints) {
+    SurfaceSnap s;
+    s.threshold = distance * mean_edge_length(points, tris);
+    s.edge_midpoints = edge_midpoints;
+    r.snapped += snap_to_input_vertices(input, r.mesh, tris, s, fixed, points);
   };
   SurfaceRelaxation relax;
   relax.iterations = o.surface_relaxation;
   relax.beta = o.weights == RemeshWeights::area ? o.relaxation_curvature : 0.0;
-  snap();
+  snap(kSnapDistance, false);
   (void)relax_on_surface(input, tris, fixed, relax, points);
   store();
-  snap();
+  snap(kSnapDistance, false);
   relax.iterations = (o.surface_relaxation + 1) / 2;
   (void)relax_on_surface(input, tris, fixed, relax, points);
   store();
+  if (o.snap) {
+    snap(kFinalSnapDistance, true);
+    store();
+  }
   // Base vertices moved off the input vertices they started on.
   for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
     if (r.base_input_vertex[i] >= 0 &&

@@ -245,21 +245,25 @@ double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
 }
 
 int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
-                           const std::vector<int>& tris, double threshold,
+                           const std::vector<int>& tris, const SurfaceSnap& options,
                            std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points) {
   Tree tree(faces(remesh).first, faces(remesh).second, remesh);
   tree.build();
   tree.accelerate_distance_queries();
   std::vector<std::pair<double, Hit>> far;  // (distance, closest remesh point) per input vertex
   std::vector<Vec3> target;
-  for (Vertex v : input.vertices()) {
-    const Hit h = tree.closest_point_and_primitive(input.point(v));
-    const double d = std::sqrt(CGAL::squared_distance(h.first, input.point(v)));
-    if (d > threshold) {
+  const auto add_if_far = [&](const Point3& p) {
+    const Hit h = tree.closest_point_and_primitive(p);
+    const double d = std::sqrt(CGAL::squared_distance(h.first, p));
+    if (d > options.threshold) {
       far.push_back({d, h});
-      target.push_back(vec(input.point(v)));
+      target.push_back(vec(p));
     }
-  }
+  };
+  for (Vertex v : input.vertices()) add_if_far(input.point(v));
+  if (options.edge_midpoints)
+    for (Edge e : input.edges())
+      add_if_far(CGAL::midpoint(input.point(input.vertex(e, 0)), input.point(input.vertex(e, 1))));
   std::vector<int> order(far.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return far[a].first > far[b].first; });
@@ -274,7 +278,34 @@ int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
     std::vector<int> fill(fan_off.begin(), fan_off.end() - 1);
     for (std::size_t c = 0; c < tris.size(); ++c) fan[fill[tris[c]]++] = static_cast<int>(c / 3);
   }
-  // Moving v to q keeps every triangle of its fan within 60 degrees of its orientation.
+  const auto fan_min_angle = [&](int v, const Vec3& q) {
+    double smallest = std::numbers::pi;
+    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * fan[k]];
+      const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
+      for (int i = 0; i < 3; ++i)
+        smallest = std::min(smallest, corner_angle(at(i), at((i + 1) % 3), at((i + 2) % 3)));
+    }
+    return smallest;
+  };
+  Tree input_tree(faces(input).first, faces(input).second, input);
+  input_tree.build();
+  input_tree.accelerate_distance_queries();
+  // The largest distance to the input of v's fan's edge midpoints and centroids with v at q.
+  const auto fan_gap = [&](int v, const Vec3& q) {
+    double gap = 0.0;
+    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * fan[k]];
+      const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
+      const Vec3 samples[4] = {0.5 * (at(0) + at(1)), 0.5 * (at(1) + at(2)), 0.5 * (at(2) + at(0)),
+                               (at(0) + at(1) + at(2)) / 3.0};
+      for (const Vec3& x : samples) gap = std::max(gap, input_tree.squared_distance(point(x)));
+    }
+    return std::sqrt(gap);
+  };
+  const double min_angle = options.min_angle_degrees * std::numbers::pi / 180.0;
+  // Moving v to q keeps every triangle of its fan within 60 degrees of its orientation and opens
+  // no angle below min_angle (one already below may not get smaller).
   const auto keeps_fan = [&](int v, const Vec3& q) {
     for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
       const int* t = &tris[3 * fan[k]];
@@ -283,7 +314,9 @@ int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
       const Vec3 after = (at(1) - at(0)).cross(at(2) - at(0));
       if (!(after.dot(before) > 0.5 * after.norm() * before.norm())) return false;
     }
-    return true;
+    if (fan_min_angle(v, q) < std::min(min_angle, fan_min_angle(v, points[v]))) return false;
+    return !options.keep_gaps ||
+           fan_gap(v, q) <= std::max(options.threshold, fan_gap(v, points[v]));
   };
   int moved = 0;
   for (int i : order) {

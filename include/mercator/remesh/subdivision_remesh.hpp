@@ -51,7 +51,9 @@ struct SubdivisionRemeshOptions {
   //! edge from the remesh get the nearest remesh vertex moved onto their parameter point
   //! (within its planar fan), so that the remesh passes through tips and ridges that fall
   //! between its vertices; kept only where it lowers the largest such distance. Lion-head at
-  //! 98k faces (beta 2): Hausdorff input -> remesh 0.24% -> 0.19%. false: (3.1) as solved.
+  //! 98k faces (beta 2): Hausdorff input -> remesh 0.24% -> 0.19%. Atlas: after
+  //! surface_relaxation, the same targets get the nearest free remesh vertex moved onto them
+  //! (camel 100k faces: 0.29% -> 0.20%). false: (3.1) as solved, the atlas as relaxed.
   bool snap = true;
   RemeshParamOptions param{};                  //!< discs: phi
   BoundaryMap boundary = BoundaryMap::circle;  //!< discs: boundary of phi (thesis 1.2.5)

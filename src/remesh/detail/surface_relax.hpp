@@ -36,12 +36,22 @@ double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
                         const std::vector<std::uint8_t>& fixed, const SurfaceRelaxation& options,
                         std::vector<Vec3>& points);
 
-//! Moves, for each input vertex farther than `threshold` from `remesh` (farthest first), the
-//! nearest free vertex of the closest remesh triangle's two-ring onto it and fixes it there, so
-//! that the remesh does not cut across tips and ridges that fall between its vertices. `points`
-//! are the remesh's vertex positions (also in `remesh`). Returns the vertices moved.
+struct SurfaceSnap {
+  double threshold = 0.0;       //!< input points farther than this from the remesh are snapped to
+  bool edge_midpoints = false;  //!< the input's edge midpoints are targets too (on thin ridges)
+  //! a move may not make its fan's smallest angle smaller than this unless it already was
+  double min_angle_degrees = 3.0;
+  //! a move may not take its fan's edge midpoints and centroids farther from the input than the
+  //! threshold unless they already were, and then no farther
+  bool keep_gaps = true;
+};
+//! Moves, for each input vertex (and edge midpoint) farther than `threshold` from `remesh`
+//! (farthest first), the nearest free vertex of the closest remesh triangle's two-ring onto it and
+//! fixes it there, so that the remesh does not cut across tips and ridges that fall between its
+//! vertices. `points` are the remesh's vertex positions (also in `remesh`). Returns the vertices
+//! moved.
 int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
-                           const std::vector<int>& tris, double threshold,
+                           const std::vector<int>& tris, const SurfaceSnap& options,
                            std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points);
 
 }  // namespace mercator::remesh_detail
