@@ -40,7 +40,7 @@ struct SurfaceSnap {
   double threshold = 0.0;       //!< input points farther than this from the remesh are snapped to
   bool edge_midpoints = false;  //!< the input's edge midpoints are targets too (on thin ridges)
   //! a move may not make its fan's smallest angle smaller than this unless it already was
-  double min_angle_degrees = 3.0;
+  double min_angle_degrees = 4.0;
   //! a move may not take its fan's edge midpoints and centroids farther from the input than the
   //! threshold unless they already were, and then no farther
   bool keep_gaps = true;
