@@ -2,6 +2,8 @@
 // surface edges over the base edges (1.2.1), the shape-preserving map of each surface triangle's
 // interior over its base triangle (1.2.4, eq. 1.17; bijective by Cor. 1.3), and the charts packed
 // into the unit square.
+#include "core/stopwatch.hpp"
+
 #include <mercator/atlas/atlas.hpp>
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/topology.hpp>
@@ -30,9 +32,6 @@ namespace mercator {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 double cross2(const Vec2& a, const Vec2& b) {
   return a.x() * b.y() - a.y() * b.x();

@@ -2,6 +2,8 @@
 // (Fig. 1.33), so that V0 is a subset of V and T0 has the input's genus and boundary loops, in an
 // order that keeps the base triangles compact and well spread; or a user-given base matched to
 // the mesh's vertices.
+#include "core/stopwatch.hpp"
+
 #include <mercator/atlas/atlas.hpp>
 #include <mercator/core/flat_mesh.hpp>
 #include <mercator/core/topology.hpp>
@@ -27,9 +29,6 @@ namespace mercator {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Collapse rules and cost (docs/ALGORITHMS.md "Base mesh")

@@ -2,6 +2,8 @@
 //! Internals shared by the direct and the iterative solvers of linear_solver.hpp (not public).
 #pragma once
 
+#include "core/stopwatch.hpp"
+
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/numerics/ordering.hpp>
 
@@ -30,12 +32,6 @@ void advise_huge_pages(void* p, size_t bytes);
 //! malloc for large blocks (our own factors): from 2 MB on aligned to huge pages and advised to
 //! use them. Released by std::free.
 void* huge_page_malloc(size_t size);
-
-//! Seconds since `start`.
-
-inline double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 //! ||B - A X||_F / ||B||_F (||B||_F replaced by 1 when B = 0). symmetric: A = A^T, so A X is
 //! formed row by row from A's columns, in parallel.

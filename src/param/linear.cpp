@@ -5,6 +5,7 @@
 #include <mercator/param/linear.hpp>
 
 #include "core/parallel.hpp"
+#include "core/stopwatch.hpp"
 
 #include <CGAL/boost/graph/Euler_operations.h>
 
@@ -19,9 +20,6 @@ namespace mercator {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 bool is_iterative(SolverKind k) {
   return k != SolverKind::direct;

@@ -5,6 +5,7 @@
 #include <mercator/param/linear.hpp>
 
 #include "core/parallel.hpp"
+#include "core/stopwatch.hpp"
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 
@@ -328,9 +329,6 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
     throw InputError("triangulate_disc_patch: the graph has " + std::to_string(graph.size()) +
                      " points, the cloud " + std::to_string(points.size()));
   const auto t_start = std::chrono::steady_clock::now();
-  auto seconds_since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   PatchTriangulation result;
   LocalPatch p = make_local(points, patch, boundary);
   const auto rows = restricted_rows(graph, p);

@@ -2,6 +2,7 @@
 // points' advancing-front surface cut into disc regions, each region's loop and points a patch of
 // the meshless parameterization (2.2.2), the patches merged along their shared loops.
 #include "points/detail/mesh_partition.hpp"
+#include "core/stopwatch.hpp"
 #include "points/detail/kd_tree.hpp"
 
 #include <mercator/core/polygon_soup.hpp>
@@ -279,10 +280,6 @@ void canonicalize_facets(std::vector<std::array<std::size_t, 3>>& facets) {
     for (auto& f : facets) std::swap(f[1], f[2]);
   }
   std::sort(facets.begin(), facets.end());
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Spherical topology (thesis 2.2.3): each patch of the partition triangulated as a disc over its
 // ordered path loop, the patches merged along the shared paths into one closed manifold.
 #include "points/detail/sphere.hpp"
+#include "core/stopwatch.hpp"
 #include "points/detail/disc_patch.hpp"
 
 #include <mercator/error.hpp>
@@ -16,10 +17,6 @@ namespace mercator::points_detail {
 namespace {
 
 using Triangle = std::array<int, 3>;
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 std::uint64_t edge_key(int a, int b) {
   if (a > b) std::swap(a, b);

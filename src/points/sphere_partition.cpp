@@ -1,5 +1,6 @@
 // Base mesh, shortest paths and the partition of a point cloud into disc patches for spherical
 // topology (thesis 2.2.3, Fig. 2.7-2.10, 2.14).
+#include "core/stopwatch.hpp"
 #include "points/detail/sphere.hpp"
 
 #include <mercator/error.hpp>
@@ -23,10 +24,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kNoPath = -1;    // path_of: the point is on no path
 constexpr int kBasePath = -2;  // path_of: the point is a base vertex
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 bool contains(std::span<const int> ids, int v) {
   return std::find(ids.begin(), ids.end(), v) != ids.end();

@@ -6,6 +6,7 @@
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/points/triangulate.hpp>
 
+#include "core/stopwatch.hpp"
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
 #include "points/detail/kd_tree.hpp"
@@ -26,9 +27,6 @@ namespace mercator {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 struct Merged {
   std::vector<Vec3> points;

@@ -5,6 +5,7 @@
 #include <mercator/error.hpp>
 #include <mercator/remesh/quad.hpp>
 
+#include "core/stopwatch.hpp"
 #include "remesh/detail/disc.hpp"
 #include "remesh/detail/locator.hpp"
 
@@ -21,9 +22,6 @@ using namespace remesh_detail;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 struct Grid {
   int m = 0, n = 0;

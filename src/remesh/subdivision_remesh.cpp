@@ -7,6 +7,7 @@
 #include <mercator/error.hpp>
 #include <mercator/remesh/subdivision_remesh.hpp>
 
+#include "core/stopwatch.hpp"
 #include "remesh/detail/disc.hpp"
 #include "remesh/detail/locator.hpp"
 #include "remesh/detail/split.hpp"
@@ -36,9 +37,6 @@ using namespace remesh_detail;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 constexpr double kNoT = -1.0;  // boundary parameter of an interior vertex
 
 //! S0 and everything refined from it: uv, triangles, boundary parameter t (kNoT inside).

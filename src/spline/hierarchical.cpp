@@ -3,6 +3,7 @@
 #include <mercator/error.hpp>
 #include <mercator/spline/hierarchical.hpp>
 
+#include "core/stopwatch.hpp"
 #include "spline/detail/fit_system.hpp"
 
 #include <algorithm>
@@ -19,10 +20,6 @@ using spline_detail::point_errors;
 using spline_detail::Sparse;
 using spline_detail::StencilMatrix;
 using spline_detail::summarize;
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 void check_options(const HierarchicalFitOptions& o) {
   if (o.levels < 1 || o.levels > 8)

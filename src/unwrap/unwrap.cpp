@@ -2,6 +2,7 @@
 // charts cut from the mesh along its edges, the chart idea of 1.4 without refining the mesh.
 #include <mercator/unwrap/unwrap.hpp>
 
+#include "core/stopwatch.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -17,10 +18,6 @@ namespace mercator {
 namespace {
 
 using namespace unwrap_detail;
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 void check_options(const UnwrapOptions& o) {
   auto bad = [](const std::string& what) { throw InputError("unwrap: " + what); };
