@@ -231,54 +231,19 @@ Neighbourhoods join_surface_edges(const Neighbourhoods& graph, const std::vector
   return joined;
 }
 
-SurfacePartition partition_with_links(std::span<const Vec3> points, const ClosedSurface& surface,
-                                      const SurfacePartitionOptions& options,
-                                      std::vector<std::pair<int, int>>& links) {
-  const auto& tris = surface.triangles;
-  if (tris.empty()) throw InputError("partition_surface: the surface has no triangles");
-  const FaceGraph g = face_graph(tris, int(points.size()));
-  int surface_vertices = 0;
-  for (int v = 0; v < int(points.size()); ++v) surface_vertices += g.offsets[v + 1] > g.offsets[v];
-  const int seeds = std::max(1, surface_vertices / std::max(1, options.points_per_patch));
-  SurfacePartition part;
-  const std::vector<int> seed_faces = options.seed_points.empty()
-                                          ? farthest_faces(g, seeds, options.seed)
-                                          : nearest_faces(points, tris, options.seed_points);
-  part.seeded_regions = int(seed_faces.size());
-  int regions = 0;
-  part.region_of_face = grow_disc_regions(tris, g, seed_faces, regions);
-  std::vector<std::vector<int>> faces(regions);
-  for (int f = 0; f < int(tris.size()); ++f) faces[part.region_of_face[f]].push_back(f);
-  std::vector<int> stamp(points.size(), -1);
-  for (int r = 0; r < regions; ++r) {
-    part.boundaries.push_back(region_loop(tris, g, part.region_of_face, faces[r], r));
-    std::vector<int> members = part.boundaries.back();
-    for (const int v : members) stamp[v] = r;
-    for (const int f : faces[r])
-      for (const int v : tris[f])
-        if (stamp[v] != r) stamp[v] = r, members.push_back(v);
-    part.members.push_back(std::move(members));
-  }
-  links = place_dropped(points, tris, g, part.region_of_face, part.members);
-  part.dropped_points = int(links.size());
-  return part;
-}
-
 //! Each facet with its smallest corner first, the set sorted and oriented so that the facet of
 //! the smallest sorted corners reads (a, b, c) with b < c: the same facets in either global
 //! orientation or any order give the same list (AFSR's facets are consistently oriented).
 void canonicalize_facets(std::vector<std::array<std::size_t, 3>>& facets) {
-  const auto rotate_smallest_first = [&facets] {
-    for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  const auto sorted_corners = [](const std::array<std::size_t, 3>& f) {
+    return std::array{f[0], std::min(f[1], f[2]), std::max(f[1], f[2])};
   };
-  rotate_smallest_first();
-  std::sort(facets.begin(), facets.end(), [](const auto& a, const auto& b) {
-    return std::array{a[0], std::min(a[1], a[2]), std::max(a[1], a[2])} <
-           std::array{b[0], std::min(b[1], b[2]), std::max(b[1], b[2])};
-  });
-  if (!facets.empty() && facets.front()[1] > facets.front()[2]) {
+  const auto first = std::min_element(
+      facets.begin(), facets.end(),
+      [&](const auto& a, const auto& b) { return sorted_corners(a) < sorted_corners(b); });
+  if (first != facets.end() && (*first)[1] > (*first)[2])
     for (auto& f : facets) std::swap(f[1], f[2]);
-  }
   std::sort(facets.begin(), facets.end());
 }
 
@@ -317,8 +282,33 @@ std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> point
 
 SurfacePartition partition_surface(std::span<const Vec3> points, const ClosedSurface& surface,
                                    const SurfacePartitionOptions& options) {
-  std::vector<std::pair<int, int>> links;
-  return partition_with_links(points, surface, options, links);
+  const auto& tris = surface.triangles;
+  if (tris.empty()) throw InputError("partition_surface: the surface has no triangles");
+  const FaceGraph g = face_graph(tris, int(points.size()));
+  int surface_vertices = 0;
+  for (int v = 0; v < int(points.size()); ++v) surface_vertices += g.offsets[v + 1] > g.offsets[v];
+  const int seeds = std::max(1, surface_vertices / std::max(1, options.points_per_patch));
+  SurfacePartition part;
+  const std::vector<int> seed_faces = options.seed_points.empty()
+                                          ? farthest_faces(g, seeds, options.seed)
+                                          : nearest_faces(points, tris, options.seed_points);
+  part.seeded_regions = int(seed_faces.size());
+  int regions = 0;
+  part.region_of_face = grow_disc_regions(tris, g, seed_faces, regions);
+  std::vector<std::vector<int>> faces(regions);
+  for (int f = 0; f < int(tris.size()); ++f) faces[part.region_of_face[f]].push_back(f);
+  std::vector<int> stamp(points.size(), -1);
+  for (int r = 0; r < regions; ++r) {
+    part.boundaries.push_back(region_loop(tris, g, part.region_of_face, faces[r], r));
+    std::vector<int> members = part.boundaries.back();
+    for (const int v : members) stamp[v] = r;
+    for (const int f : faces[r])
+      for (const int v : tris[f])
+        if (stamp[v] != r) stamp[v] = r, members.push_back(v);
+    part.members.push_back(std::move(members));
+  }
+  part.dropped_links = place_dropped(points, tris, g, part.region_of_face, part.members);
+  return part;
 }
 
 SphereTriangulation triangulate_over_surface(std::span<const Vec3> points,
@@ -326,9 +316,8 @@ SphereTriangulation triangulate_over_surface(std::span<const Vec3> points,
                                              const ClosedSurface& surface, Weights weights,
                                              const SurfacePartitionOptions& options) {
   const auto clock = std::chrono::steady_clock::now();
-  std::vector<std::pair<int, int>> links;
-  const SurfacePartition part = partition_with_links(points, surface, options, links);
-  const Neighbourhoods joined = join_surface_edges(graph, surface.triangles, links);
+  const SurfacePartition part = partition_surface(points, surface, options);
+  const Neighbourhoods joined = join_surface_edges(graph, surface.triangles, part.dropped_links);
   const double partition_seconds = seconds_since(clock);
   SphereTriangulation out =
       triangulate_patches(points, joined, part.members, part.boundaries, weights);

@@ -556,7 +556,7 @@ TEST(SurfacePartition, PointsOffTheSurfaceJoinTheirNearestRegion) {
                      Vec3(step, -step, step));
   }
   const SurfacePartition part = partition_surface(points, *surface);
-  EXPECT_EQ(part.dropped_points, 40);
+  EXPECT_EQ(part.dropped_links.size(), 40u);
   expect_disc_regions(points, *surface, part);
   const Neighbourhoods graph = build_neighbourhoods(points);
   const SphereTriangulation result =

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace mercator::points_detail {
@@ -49,7 +50,8 @@ struct SurfacePartition {
   std::vector<std::vector<int>> boundaries, members;
   std::vector<int> region_of_face;  //!< per surface triangle
   int seeded_regions = 0;           //!< regions grown from the farthest-point seeds
-  int dropped_points = 0;           //!< points in no surface triangle
+  //! (point, nearest surface vertex) per point in no surface triangle
+  std::vector<std::pair<int, int>> dropped_links;
 };
 
 [[nodiscard]] SurfacePartition partition_surface(std::span<const Vec3> points,
