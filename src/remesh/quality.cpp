@@ -79,8 +79,7 @@ double max_distance_to_surface(const SurfaceMesh& mesh, const std::vector<Vec3>&
       tbb::blocked_range<std::size_t>(0, points.size(), 2048), 0.0,
       [&](const tbb::blocked_range<std::size_t>& range, double best) {
         for (std::size_t i = range.begin(); i < range.end(); ++i)
-          best = std::max(
-              best, tree.squared_distance(Point3(points[i].x(), points[i].y(), points[i].z())));
+          best = std::max(best, tree.squared_distance(point_of(points[i])));
         return best;
       },
       [](double a, double b) { return std::max(a, b); });

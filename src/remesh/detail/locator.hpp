@@ -41,9 +41,8 @@ class TriangleLocator {
   Vec2 min_ = Vec2::Zero();
   double inv_cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
-  std::vector<int> cell_offsets_, cell_triangles_;
-  std::vector<int> neighbour_;  // per triangle edge: the triangle across it, -1 on the boundary  //
-                                // CSR: triangles overlapping each cell
+  std::vector<int> cell_offsets_, cell_triangles_;  // CSR: triangles overlapping each cell
+  std::vector<int> neighbour_;  // per triangle edge: the triangle across it, -1 on the boundary
 };
 
 //! Barycentric coordinates of p in the triangle (a, b, c) (unclamped).
