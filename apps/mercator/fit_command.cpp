@@ -183,8 +183,6 @@ bool is_text_points(const std::string& path) {
   return ext == ".xyz" || ext == ".txt";
 }
 
-FitInput triangulate_cloud(const FitArgs& a, const FitInput& cloud);
-
 //! x y z or x y z u v per line ('#' comments, blank lines skipped).
 FitInput read_text_points(const FitArgs& a) {
   std::ifstream in(a.input);
@@ -219,7 +217,6 @@ FitInput read_text_points(const FitArgs& a) {
   }
   if (data.points.empty()) bad(a.input + ": no points; give lines of x y z or x y z u v");
   data.json = {{"file", a.input}, {"points", data.points.size()}, {"columns", columns}};
-  if (columns == 3 && a.param != "xy") return triangulate_cloud(a, data);
   return data;
 }
 
@@ -275,7 +272,7 @@ FitInput triangulate_cloud(const FitArgs& a, const FitInput& cloud) {
   data.warnings = std::move(t.warnings);
   data.json = cloud.json;
   data.json["triangulated"] = {{"faces", t.mesh.number_of_faces()},
-                               {"merged_points", t.merged_points},
+                               {"points_merged", t.merged_points},
                                {"boundary_points", t.boundary_points},
                                {"height_field", t.height_field}};
   parameterize_mesh(a, std::move(t.mesh), data);
@@ -366,7 +363,9 @@ void write_smoothing_csv(const std::filesystem::path& dir, const FitResult& r) {
 
 //! --indirect BUxBV,LEVELS: quad remesh, then interpolation at the knots (thesis 4.4).
 BSplineSurface run_indirect(const FitArgs& a, const FitInput& data, nlohmann::json& report) {
-  if (!data.mesh) bad("--indirect needs a mesh INPUT (it remeshes it with a regular quad grid)");
+  if (!data.mesh)
+    bad("--indirect needs a mesh or x y z points (it remeshes the surface with a regular quad "
+        "grid); x y z u v / --param xy points have no surface");
   const auto comma = a.indirect.find(',');
   if (comma == std::string::npos)
     bad("--indirect '" + a.indirect + "': give BUxBV,LEVELS, e.g. 1x1,5");
@@ -437,6 +436,7 @@ int run_fit(const FitArgs& a) {
   register_outputs(a, files);
   const auto io_start = std::chrono::steady_clock::now();
   FitInput data = is_text_points(a.input) ? read_text_points(a) : read_mesh_input(a);
+  if (!data.mesh && data.params.empty()) data = triangulate_cloud(a, data);
   if (a.trim && !data.mesh)
     bad("--trim needs a mesh or x y z points: the trimming curve is the boundary's parameter "
         "image, and x y z u v / --param xy points have no boundary");

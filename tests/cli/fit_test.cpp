@@ -220,7 +220,7 @@ TEST(CliFit, PointCloudIsTriangulatedAsADiscAndFitsLikeItsMesh) {
   const nlohmann::json rm = nlohmann::json::parse(slurp(dir / "rm.json"));
   const nlohmann::json& t = rc["input"]["triangulated"];
   ASSERT_TRUE(t.is_object()) << rc["input"].dump();
-  EXPECT_EQ(t["merged_points"].get<int>(), 0);
+  EXPECT_EQ(t["points_merged"].get<int>(), 0);
   EXPECT_EQ(t["faces"].get<int>(), 2 * points - t["boundary_points"].get<int>() - 2);
   const double cloud_max = rc["errors"]["max"], mesh_max = rm["errors"]["max"];
   EXPECT_LT(cloud_max, 1.5 * mesh_max);
