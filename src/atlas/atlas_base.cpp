@@ -2,6 +2,7 @@
 // (Fig. 1.33), so that V0 is a subset of V and T0 has the input's genus and boundary loops, in an
 // order that keeps the base triangles compact and well spread; or a user-given base matched to
 // the mesh's vertices.
+#include "core/collapsible_faces.hpp"
 #include "core/stopwatch.hpp"
 
 #include <mercator/atlas/atlas.hpp>
@@ -117,16 +118,10 @@ class BaseSimplifier {
                  std::uint64_t seed)
       : n_(flat.num_vertices),
         pos_(flat.positions),
-        tris_(flat.triangles),
+        faces_(flat.num_vertices, flat.triangles),
         boundary_(flat.on_boundary),
         loop_of_(loop_of),
         seed_(seed) {
-    const int nf = flat.num_faces;
-    face_alive_.assign(nf, 1);
-    live_faces_ = nf;
-    vertex_faces_.resize(n_);
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) vertex_faces_[tris_[3 * f + k]].push_back(f);
     alive_.assign(n_, 1);
     parent_.assign(n_, -1);
     stamp_.assign(n_, 0);
@@ -142,7 +137,7 @@ class BaseSimplifier {
   //! Collapses until at most `target` faces are left or no collapse is allowed.
   void run(int target) {
     for (int v = 0; v < n_; ++v) push_best(v);
-    while (live_faces_ > target) {
+    while (faces_.live > target) {
       if (heap_.empty()) {
         // A refusal can depend on the two-ring (the link condition of a neighbour's edge), which
         // is not re-evaluated after every collapse: look at every vertex once more.
@@ -163,7 +158,7 @@ class BaseSimplifier {
     }
   }
 
-  [[nodiscard]] int live_faces() const { return live_faces_; }
+  [[nodiscard]] int live_faces() const { return faces_.live; }
   [[nodiscard]] int collapses() const { return collapses_; }
   [[nodiscard]] int rejected() const { return rejected_; }
   //! Refusals per rule in the last look at every vertex (all of them when the target was missed).
@@ -177,8 +172,8 @@ class BaseSimplifier {
     return out;
   }
   [[nodiscard]] bool alive(int v) const { return alive_[v] != 0; }
-  [[nodiscard]] bool face_alive(int f) const { return face_alive_[f] != 0; }
-  [[nodiscard]] const std::vector<int>& triangles() const { return tris_; }
+  [[nodiscard]] bool face_alive(int f) const { return faces_.alive[f] != 0; }
+  [[nodiscard]] const std::vector<int>& triangles() const { return faces_.tris; }
 
   //! The surviving vertex each vertex was collapsed into, transitively (itself if it survived).
   [[nodiscard]] int root(int v) {
@@ -210,7 +205,7 @@ class BaseSimplifier {
     area_.assign(n_, 0.0);
     input_normal_.resize(nf);
     for (int f = 0; f < nf; ++f) {
-      const int* t = &tris_[3 * f];
+      const int* t = faces_.corners(f);
       const Vec3 p0 = pos(t[0]), p1 = pos(t[1]), p2 = pos(t[2]);
       const Vec3 cr = (p1 - p0).cross(p2 - p0);
       const double len = cr.norm();
@@ -242,8 +237,8 @@ class BaseSimplifier {
   //! (a, b) is an edge of exactly one face (checked on the initial fan of a).
   [[nodiscard]] bool is_boundary_edge_initial(int a, int b) const {
     int count = 0;
-    for (int f : vertex_faces_[a]) {
-      const int* t = &tris_[3 * f];
+    for (int f : faces_.vertex_faces[a]) {
+      const int* t = faces_.corners(f);
       count += (t[0] == b || t[1] == b || t[2] == b) ? 1 : 0;
     }
     return count == 1;
@@ -255,8 +250,8 @@ class BaseSimplifier {
     fan_normal_.clear();
     nbrs_.clear();
     ++epoch_;
-    for (int f : vertex_faces_[v]) {
-      const int* t = &tris_[3 * f];
+    for (int f : faces_.vertex_faces[v]) {
+      const int* t = faces_.corners(f);
       const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
       const FanEntry e{t[(k + 1) % 3], t[(k + 2) % 3], f};
       fan_.push_back(e);
@@ -288,8 +283,8 @@ class BaseSimplifier {
   [[nodiscard]] bool link_condition(int v, int w) const {
     int opp[2];
     edge_opposites(w, opp);
-    for (int f : vertex_faces_[w]) {
-      const int* t = &tris_[3 * f];
+    for (int f : faces_.vertex_faces[w]) {
+      const int* t = faces_.corners(f);
       for (int k = 0; k < 3; ++k) {
         const int x = t[k];
         if (x == v || x == w || x == opp[0] || x == opp[1]) continue;
@@ -408,28 +403,13 @@ class BaseSimplifier {
   //! Collapses v into w; gather(v) done (nbrs_ are v's neighbours).
   void collapse(int v, int w) {
     ring_ = nbrs_;
-    for (int f : vertex_faces_[v]) {
-      int* t = &tris_[3 * f];
-      if (t[0] == w || t[1] == w || t[2] == w) {
-        face_alive_[f] = 0;
-        --live_faces_;
-        for (int k = 0; k < 3; ++k) {
-          if (t[k] == v) continue;
-          auto& list = vertex_faces_[t[k]];
-          list.erase(std::find(list.begin(), list.end(), f));
-          if (t[k] != w) --valence_[t[k]];
-        }
-      } else {
-        for (int k = 0; k < 3; ++k)
-          if (t[k] == v) t[k] = w;
-        vertex_faces_[w].push_back(f);
-      }
-    }
+    faces_.collapse(v, w, [&](int x) {
+      if (x != w) --valence_[x];
+    });
     // v's neighbours other than w and the common ones become w's (link condition).
     const int common = boundary_[v] ? 1 : 2;  // boundary vertices collapse along boundary edges
     valence_[w] += valence_[v] - 2 - common;
     if (boundary_[v]) --loop_size_[loop_of_[v]];
-    vertex_faces_[v].clear();
     alive_[v] = 0;
     parent_[v] = w;
     quadric_[w] += quadric_[v];
@@ -445,12 +425,11 @@ class BaseSimplifier {
 
   int n_;
   const std::vector<double>& pos_;
-  std::vector<int> tris_;
+  core_detail::CollapsibleFaces faces_;
   const std::vector<std::uint8_t>& boundary_;
   const std::vector<int>& loop_of_;
   std::uint64_t seed_;
-  std::vector<std::uint8_t> face_alive_, alive_;
-  std::vector<std::vector<int>> vertex_faces_;
+  std::vector<std::uint8_t> alive_;
   std::vector<int> parent_, valence_, loop_size_;
   std::vector<std::uint32_t> stamp_, mark_;
   std::uint32_t epoch_ = 0;
@@ -465,7 +444,6 @@ class BaseSimplifier {
   std::priority_queue<Candidate, std::vector<Candidate>, LaterFirst> heap_;
   Rule last_refusal_ = Rule::link;
   std::array<int, static_cast<int>(Rule::count)> refusals_{};
-  int live_faces_ = 0;
   int collapses_ = 0;
   int rejected_ = 0;
 };
@@ -669,7 +647,7 @@ BaseMesh base_mesh_from_mesh(const SurfaceMesh& mesh, const SurfaceMesh& base_me
   }
   if (agreement < 0.0) {
     for (auto& f : base.faces) std::swap(f[1], f[2]);
-    base.warnings.push_back(
+    base.warnings.emplace_back(
         "the base mesh was oriented opposite to the mesh; its faces were flipped");
   }
   base.region.assign(flat.num_vertices, -1);

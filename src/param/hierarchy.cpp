@@ -3,6 +3,8 @@
 // one-ring (Fig. 1.34), and their reinsertion into the parameter domain (Fig. 1.35).
 #include "param/mips_detail.hpp"
 
+#include "core/collapsible_faces.hpp"
+
 #include <mercator/error.hpp>
 
 #include <Eigen/Geometry>
@@ -36,30 +38,18 @@ class Collapser {
  public:
   Collapser(int nv, const std::vector<int>& tris, const std::vector<double>& positions,
             const std::vector<std::uint8_t>& on_boundary, const std::vector<Vec2>& uv)
-      : tris_(tris), positions_(positions), boundary_(on_boundary), uv_(uv) {
-    const std::size_t nf = tris.size() / 3;
-    face_alive_.assign(nf, 1);
-    vertex_faces_.resize(nv);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) vertex_faces_[tris[3 * f + k]].push_back(static_cast<int>(f));
+      : faces_(nv, tris), positions_(positions), boundary_(on_boundary), uv_(uv) {
     alive_.assign(nv, 0);
-    for (int v = 0; v < nv; ++v) alive_[v] = vertex_faces_[v].empty() ? 0 : 1;
+    for (int v = 0; v < nv; ++v) alive_[v] = faces_.vertex_faces[v].empty() ? 0 : 1;
     for (int v = 0; v < nv; ++v)
       if (alive_[v] && boundary_[v]) ++boundary_count_;
-    live_faces_ = nf;
   }
 
-  [[nodiscard]] std::size_t live_faces() const { return live_faces_; }
+  [[nodiscard]] std::size_t live_faces() const { return static_cast<std::size_t>(faces_.live); }
   [[nodiscard]] bool alive(int v) const { return alive_[v] != 0; }
   [[nodiscard]] const std::vector<int>& ring() const { return ring_; }
 
-  [[nodiscard]] std::vector<int> live_triangles() const {
-    std::vector<int> out;
-    out.reserve(3 * live_faces_);
-    for (std::size_t f = 0; f < face_alive_.size(); ++f)
-      if (face_alive_[f]) out.insert(out.end(), tris_.begin() + 3 * f, tris_.begin() + 3 * f + 3);
-    return out;
-  }
+  [[nodiscard]] std::vector<int> live_triangles() const { return faces_.live_triangles(); }
 
   //! Tries the half-edge collapses of v into its neighbours, starting at a random one; performs
   //! the first valid one and fills `record`. The ring of v is left in ring().
@@ -96,8 +86,8 @@ class Collapser {
   bool build_ring(int v) {
     ring_.clear();
     pairs_.clear();
-    for (int f : vertex_faces_[v]) {
-      const int* t = &tris_[3 * f];
+    for (int f : faces_.vertex_faces[v]) {
+      const int* t = faces_.corners(f);
       const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
       pairs_.push_back({t[(k + 1) % 3], t[(k + 2) % 3]});
     }
@@ -148,9 +138,9 @@ class Collapser {
       opp1 = ring_[(j0 + 1) % n];
     }
     if (!border && boundary_[w1] && n <= 3) return false;
-    for (int f : vertex_faces_[w1]) {
+    for (int f : faces_.vertex_faces[w1]) {
       for (int k = 0; k < 3; ++k) {
-        const int x = tris_[3 * f + k];
+        const int x = faces_.corners(f)[k];
         if (x == w1 || x == v || x == opp0 || x == opp1) continue;
         if (std::find(ring_.begin(), ring_.end(), x) != ring_.end()) return false;
       }
@@ -238,33 +228,15 @@ class Collapser {
   }
 
   void perform(int v, int w1) {
-    for (int f : vertex_faces_[v]) {
-      int* t = &tris_[3 * f];
-      if (t[0] == w1 || t[1] == w1 || t[2] == w1) {
-        face_alive_[f] = 0;
-        --live_faces_;
-        for (int k = 0; k < 3; ++k) {
-          if (t[k] == v) continue;
-          auto& list = vertex_faces_[t[k]];
-          list.erase(std::find(list.begin(), list.end(), f));
-        }
-      } else {
-        for (int k = 0; k < 3; ++k)
-          if (t[k] == v) t[k] = w1;
-        vertex_faces_[w1].push_back(f);
-      }
-    }
-    vertex_faces_[v].clear();
+    faces_.collapse(v, w1, [](int) {});
     alive_[v] = 0;
   }
 
-  std::vector<int> tris_;
+  core_detail::CollapsibleFaces faces_;
   const std::vector<double>& positions_;
   const std::vector<std::uint8_t>& boundary_;
   const std::vector<Vec2>& uv_;
-  std::vector<std::uint8_t> face_alive_, alive_;
-  std::vector<std::vector<int>> vertex_faces_;
-  std::size_t live_faces_ = 0;
+  std::vector<std::uint8_t> alive_;
   int boundary_count_ = 0;
   std::vector<int> ring_;
   std::vector<std::pair<int, int>> pairs_;
