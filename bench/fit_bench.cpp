@@ -257,6 +257,17 @@ bench::ChildResult fit_in_child(const std::vector<Vec3>& points, const std::vect
   });
 }
 
+//! The command line of bench/fit_peers.py on `file`: our grid size, our L2 fit's RMS (all 17
+//! digits: the peers' smoothing targets it), the repetitions and an optional label.
+std::string peers_command(const std::string& peers, const fs::path& file, int size, double rms,
+                          int runs, const std::string& label = "") {
+  char value[32];
+  std::snprintf(value, sizeof value, "%.17g", rms);
+  std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
+                        std::to_string(size) + " " + value + " " + std::to_string(runs);
+  return label.empty() ? command : command + " " + label;
+}
+
 //! Runs bench/fit_peers.py, prints its table rows and returns the grid it names for our fit at
 //! SmoothBivariateSpline's coefficient count (its `# equal-count M N` line), if any.
 std::optional<std::pair<int, int>> run_peers(const std::string& command) {
@@ -325,9 +336,7 @@ void scattered_rows(const fs::path& out, const std::string& peers, int repetitio
       text.precision(17);
       for (const Vec3& p : points) text << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
     }
-    const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
-                                std::to_string(c.size) + " " + std::to_string(l2_auto_rms) + " " +
-                                std::to_string(runs);
+    const std::string command = peers_command(peers, file, c.size, l2_auto_rms, runs);
     const auto grid = run_peers(command);
     if (!grid) {
       std::printf("| %d | %d x %d | scipy peers failed (%s) | | | | | |\n", c.points, c.size,
@@ -390,9 +399,7 @@ void mesh_rows(const fs::path& out, const fs::path& meshes, const std::string& p
         text << points[i].x() << ' ' << points[i].y() << ' ' << points[i].z() << ' ' << uv[i].x()
              << ' ' << uv[i].y() << '\n';
     }
-    const std::string command = "/usr/bin/python3 " + peers + " " + file.string() + " " +
-                                std::to_string(c.size) + " " + std::to_string(l2_auto_rms) + " " +
-                                std::to_string(runs) + " " + c.mesh;
+    const std::string command = peers_command(peers, file, c.size, l2_auto_rms, runs, c.mesh);
     const auto grid = run_peers(command);
     if (!grid) {
       std::printf("| %s | %d x %d | scipy peers failed (%s) | | | | | |\n", c.mesh, c.size, c.size,
