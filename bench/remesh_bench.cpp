@@ -9,7 +9,7 @@
 // its Hausdorff distance, measured on the grid split into two triangles per quad.
 // Inputs: lion-head after one Loop subdivision (67k faces, a disc; also the quad rows), lion-head
 // and nefertiti (discs), camel (closed genus 0), elephant (genus 3).
-// Usage: bench_remesh [data-dir] [repetitions=3] [faces=100000]
+// Usage: bench_remesh [data-dir] [repetitions=3] [faces=100000] [mesh-name-filter]
 #include "bench_util.hpp"
 
 #include <mercator/io/mesh_io.hpp>
@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   const fs::path data = argc > 1 ? argv[1] : "../shared/data/meshes";
   const int repetitions = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   const long long faces = argc > 3 ? std::atoll(argv[3]) : 100000;
+  const std::string only = argc > 4 ? argv[4] : "";  // rows whose mesh name contains this
   std::vector<Input> inputs;
   {
     Input lion{"lion-head loop1 (disc)", read_mesh(data / "lion-head.off").mesh};
@@ -183,6 +184,7 @@ int main(int argc, char** argv) {
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);  // before the forks, which would repeat a buffered header
   for (const Input& in : inputs) {
+    if (in.name.find(only) == std::string::npos) continue;
     const std::size_t nf = in.mesh.number_of_faces();
     try {
       double mb = 0.0;

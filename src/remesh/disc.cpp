@@ -191,6 +191,16 @@ void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::v
   for (int v = 0; v < num_vertices; ++v) offsets[v + 1] += offsets[v];
 }
 
+void vertex_fans(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
+                 std::vector<int>& fans) {
+  offsets.assign(num_vertices + 1, 0);
+  for (int v : triangles) ++offsets[v + 1];
+  for (int v = 0; v < num_vertices; ++v) offsets[v + 1] += offsets[v];
+  fans.resize(triangles.size());
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (std::size_t c = 0; c < triangles.size(); ++c) fans[fill[triangles[c]]++] = int(c / 3);
+}
+
 double diameter(std::span<const Vec2> uv) {
   if (uv.empty()) return 0.0;
   Vec2 lo = uv[0], hi = uv[0];

@@ -481,11 +481,8 @@ int snap_to_input(PlanarMesh& s, const DiscParam& disc, std::vector<Vec3>& point
   };
   const double threshold = kDiscSnapDistance * mean_edge_length(points, s.triangles);
   const int nv = static_cast<int>(s.uv.size());
-  std::vector<int> fan_off(nv + 1, 0), fan(s.triangles.size());
-  for (int v : s.triangles) ++fan_off[v + 1];
-  for (int v = 0; v < nv; ++v) fan_off[v + 1] += fan_off[v];
-  std::vector<int> fill(fan_off.begin(), fan_off.end() - 1);
-  for (std::size_t c = 0; c < s.triangles.size(); ++c) fan[fill[s.triangles[c]]++] = int(c / 3);
+  std::vector<int> fan_off, fan;
+  vertex_fans(nv, s.triangles, fan_off, fan);
   std::vector<std::uint8_t> snapped(nv, 0);
   int moved = 0;
   // A snapped vertex leaves its old place, which can take the remesh away from other targets:
@@ -717,7 +714,7 @@ int atlas_base_target(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o
 }
 
 // Input vertices farther from the remesh than this times its mean edge length get a remesh
-// vertex snapped onto them (snap_to_input_vertices; camel 100k faces: 0.25 leaves the tail's tip
+// vertex snapped onto them (SurfaceRelaxer::snap; camel 100k faces: 0.25 leaves the tail's tip
 // uncovered, 1.0 snaps too few; 0.5 measured best).
 constexpr double kSnapDistance = 0.5;
 // After the relaxation (snap): input vertices and edge midpoints farther than this times the mean
@@ -726,7 +723,7 @@ constexpr double kSnapDistance = 0.5;
 // relaxation leave vertices fixed where the relaxation needs them (camel 0.28%).
 constexpr double kFinalSnapDistance = 0.25;
 
-// The lifted vertices relaxed on the input surface (relax_on_surface): the patch maps squeeze the
+// The lifted vertices relaxed on the input surface (SurfaceRelaxer): the patch maps squeeze the
 // surface near their base paths and inside protrusions, where the uniform split's triangles get
 // thin (camel, elephant: minimum angles below 0.1 degree) and cut across tips. First the input
 // vertices the remesh misses are snapped to, then relaxation, snapping and a shorter relaxation
@@ -743,30 +740,24 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
     points[v.idx()] = Vec3(q.x(), q.y(), q.z());
     fixed[v.idx()] = r.mesh.is_border(v);
   }
-  const auto store = [&] {
-    for (Vertex v : r.mesh.vertices())
-      r.mesh.point(v) = Point3(points[v.idx()].x(), points[v.idx()].y(), points[v.idx()].z());
-  };
+  SurfaceRelaxer relaxer(input, tris, static_cast<int>(points.size()),
+                         o.weights == RemeshWeights::area ? o.relaxation_curvature : 0.0);
   const auto snap = [&](double distance, bool edge_midpoints) {
     SurfaceSnap s;
     s.threshold = distance * mean_edge_length(points, tris);
     s.edge_midpoints = edge_midpoints;
-    r.snapped += snap_to_input_vertices(input, r.mesh, tris, s, fixed, points);
+    r.snapped += relaxer.snap(s, fixed, points);
   };
   SurfaceRelaxation relax;
   relax.iterations = o.surface_relaxation;
-  relax.beta = o.weights == RemeshWeights::area ? o.relaxation_curvature : 0.0;
   snap(kSnapDistance, false);
-  (void)relax_on_surface(input, tris, fixed, relax, points);
-  store();
+  (void)relaxer.relax(relax, fixed, points);
   snap(kSnapDistance, false);
   relax.iterations = (o.surface_relaxation + 1) / 2;
-  (void)relax_on_surface(input, tris, fixed, relax, points);
-  store();
-  if (o.snap) {
-    snap(kFinalSnapDistance, true);
-    store();
-  }
+  (void)relaxer.relax(relax, fixed, points);
+  if (o.snap) snap(kFinalSnapDistance, true);
+  for (Vertex v : r.mesh.vertices())
+    r.mesh.point(v) = Point3(points[v.idx()].x(), points[v.idx()].y(), points[v.idx()].z());
   // Base vertices moved off the input vertices they started on.
   for (std::size_t i = 0; i < r.base_input_vertex.size(); ++i)
     if (r.base_input_vertex[i] >= 0 &&

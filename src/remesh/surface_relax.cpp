@@ -10,6 +10,7 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -28,7 +29,9 @@ namespace {
 
 using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-using Hit = Tree::Point_and_primitive_id;
+using RemeshTree = CGAL::AABB_tree<CGAL::AABB_traits<
+    Kernel,
+    CGAL::AABB_triangle_primitive<Kernel, std::vector<Kernel::Triangle_3>::const_iterator>>>;
 
 Vec3 vec(const Point3& p) {
   return {p.x(), p.y(), p.z()};
@@ -181,146 +184,179 @@ std::vector<double> fan_areas(const std::vector<Vec3>& p, const std::vector<int>
   return area;
 }
 
-double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
-                        const std::vector<std::uint8_t>& fixed, const SurfaceRelaxation& options,
-                        std::vector<Vec3>& points) {
-  const int nv = static_cast<int>(points.size());
-  if (options.iterations <= 0 || nv == 0) return 0.0;
-  const FlatMesh flat = flatten(input);
-  std::vector<Vec3> positions(flat.num_vertices);
-  for (int v = 0; v < flat.num_vertices; ++v) positions[v] = flat.position(v);
-  const std::vector<double> input_density = curvature_density(flat, positions, options.beta);
-  Tree tree(faces(input).first, faces(input).second, input);
-  tree.build();
-  tree.accelerate_distance_queries();
-  std::vector<int> off, adj;
-  triangle_adjacency(nv, tris, off, adj);
-  std::vector<std::uint8_t> on_boundary(nv, 0);  // a_w's rho_w (3.2); boundary vertices are fixed
-  const std::vector<std::array<int, 3>> neighbours = face_neighbours(input);
-  const SurfaceWalk walk{flat, neighbours};
-  std::vector<int> face(nv);
-  std::vector<double> density(nv, 1.0);
-  const auto set_density = [&](int v) {
+struct SurfaceRelaxer::Impl {
+  Impl(const SurfaceMesh& input_mesh, const std::vector<int>& triangles, int num_vertices,
+       double beta)
+      : input(input_mesh),
+        tris(triangles),
+        flat(flatten(input_mesh)),
+        tree(faces(input_mesh).first, faces(input_mesh).second, input_mesh),
+        neighbours(face_neighbours(input_mesh)),
+        walk{flat, neighbours},
+        face(num_vertices, -1),
+        density(num_vertices, 1.0),
+        diag(bounding_box(input_mesh).diagonal()) {
+    std::vector<Vec3> positions(flat.num_vertices);
+    for (int v = 0; v < flat.num_vertices; ++v) positions[v] = flat.position(v);
+    input_density = curvature_density(flat, positions, beta);
+    tree.build();
+    tree.accelerate_distance_queries();
+    triangle_adjacency(num_vertices, tris, off, adj);
+    vertex_fans(num_vertices, tris, fan_off, fan);
+  }
+
+  // The input face closest to p.
+  int input_face_at(const Vec3& p) const {
+    return static_cast<int>(tree.closest_point_and_primitive(point(p)).second.idx());
+  }
+
+  // The curvature density of the input at v's point, interpolated over its input face.
+  void set_density(int v, const Vec3& p) {
     const int f = face[v];
-    const Vec3 b = barycentric(flat, f, points[v]);
+    const Vec3 b = barycentric(flat, f, p);
     density[v] = 0.0;
     for (int k = 0; k < 3; ++k) density[v] += b[k] * input_density[flat.triangles[3 * f + k]];
-  };
-  tbb::parallel_for(0, nv, [&](int v) {
-    face[v] = static_cast<int>(tree.closest_point_and_primitive(point(points[v])).second.idx());
-    set_density(v);
+  }
+
+  const SurfaceMesh& input;
+  const std::vector<int>& tris;
+  FlatMesh flat;
+  Tree tree;
+  std::vector<std::array<int, 3>> neighbours;
+  SurfaceWalk walk;
+  std::vector<double> input_density;
+  std::vector<int> off, adj;      // remesh neighbours (CSR)
+  std::vector<int> fan_off, fan;  // remesh triangles around each vertex (CSR)
+  std::vector<int> face;          // per remesh vertex: its input face (-1: to locate)
+  std::vector<double> density;    // per remesh vertex: set_density at its point
+  double diag = 0.0;
+};
+
+SurfaceRelaxer::SurfaceRelaxer(const SurfaceMesh& input, const std::vector<int>& tris,
+                               int num_vertices, double beta)
+    : impl_(std::make_unique<Impl>(input, tris, num_vertices, beta)) {}
+
+SurfaceRelaxer::~SurfaceRelaxer() = default;
+
+double SurfaceRelaxer::relax(const SurfaceRelaxation& options,
+                             const std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points) {
+  Impl& m = *impl_;
+  const int nv = static_cast<int>(points.size());
+  if (options.iterations <= 0 || nv == 0) return 0.0;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      if (m.face[v] < 0) {
+        m.face[v] = m.input_face_at(points[v]);
+        m.set_density(v, points[v]);
+      }
   });
-  const double diag = bounding_box(input).diagonal();
+  std::vector<std::uint8_t> on_boundary(nv, 0);  // a_w's rho_w (3.2); boundary vertices are fixed
   std::vector<Vec3> next = points;
-  double moved = 0.0;
+  std::vector<double> step(nv, 0.0);
   for (int it = 0; it < options.iterations; ++it) {
-    const std::vector<double> area = fan_areas(points, tris, on_boundary);
-    const std::vector<Vec3> normal = vertex_normals(points, tris);
-    std::vector<double> step(nv, 0.0);
+    const std::vector<double> area = fan_areas(points, m.tris, on_boundary);
+    const std::vector<Vec3> normal = vertex_normals(points, m.tris);
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
       for (int v = range.begin(); v < range.end(); ++v) {
         if (fixed[v]) continue;
         Vec3 sum = Vec3::Zero();
         double total = 0.0;
-        for (int k = off[v]; k < off[v + 1]; ++k) {
-          const double w = area[adj[k]] * density[adj[k]];
-          sum += w * points[adj[k]];
+        for (int k = m.off[v]; k < m.off[v + 1]; ++k) {
+          const double w = area[m.adj[k]] * m.density[m.adj[k]];
+          sum += w * points[m.adj[k]];
           total += w;
         }
         if (!(total > 0.0)) continue;
         Vec3 d = options.step * (sum / total - points[v]);
         d -= d.dot(normal[v]) * normal[v];
-        next[v] = walk.project(points[v] + d, face[v]);
+        next[v] = m.walk.project(points[v] + d, m.face[v]);
         step[v] = (next[v] - points[v]).norm();
       }
     });
-    tbb::parallel_for(0, nv, [&](int v) {
-      if (fixed[v]) return;
-      points[v] = next[v];
-      set_density(v);
+    // Jacobi: every vertex moved from the same positions, so the steps ran in any order.
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
+      for (int v = range.begin(); v < range.end(); ++v)
+        if (!fixed[v]) {
+          points[v] = next[v];
+          m.set_density(v, points[v]);
+        }
     });
-    moved = *std::max_element(step.begin(), step.end());
   }
-  return diag > 0.0 ? moved / diag : moved;
+  const double moved = *std::max_element(step.begin(), step.end());
+  return m.diag > 0.0 ? moved / m.diag : moved;
 }
 
-int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
-                           const std::vector<int>& tris, const SurfaceSnap& options,
-                           std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points) {
-  Tree tree(faces(remesh).first, faces(remesh).second, remesh);
-  tree.build();
-  tree.accelerate_distance_queries();
-  std::vector<std::pair<double, Hit>> far;  // (distance, closest remesh point) per input vertex
-  std::vector<Vec3> target;
-  const auto add_if_far = [&](const Point3& p) {
-    const Hit h = tree.closest_point_and_primitive(p);
-    const double d = std::sqrt(CGAL::squared_distance(h.first, p));
-    if (d > options.threshold) {
-      far.push_back({d, h});
-      target.push_back(vec(p));
-    }
+int SurfaceRelaxer::snap(const SurfaceSnap& options, std::vector<std::uint8_t>& fixed,
+                         std::vector<Vec3>& points) {
+  Impl& m = *impl_;
+  const std::vector<int>& tris = m.tris;
+  std::vector<Kernel::Triangle_3> triangles(tris.size() / 3);
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    triangles[f] = {point(points[tris[3 * f]]), point(points[tris[3 * f + 1]]),
+                    point(points[tris[3 * f + 2]])};
+  RemeshTree remesh(triangles.begin(), triangles.end());
+  remesh.build();
+  remesh.accelerate_distance_queries();
+  struct Far {
+    double distance;
+    int triangle;  // the closest remesh triangle
+    Vec3 target;
   };
+  std::vector<Far> far;
+  const auto add_if_far = [&](const Point3& p) {
+    const auto h = remesh.closest_point_and_primitive(p);
+    const double d = std::sqrt(CGAL::squared_distance(h.first, p));
+    if (d > options.threshold)
+      far.push_back({d, static_cast<int>(h.second - triangles.cbegin()), vec(p)});
+  };
+  const SurfaceMesh& input = m.input;
   for (Vertex v : input.vertices()) add_if_far(input.point(v));
   if (options.edge_midpoints)
     for (Edge e : input.edges())
       add_if_far(CGAL::midpoint(input.point(input.vertex(e, 0)), input.point(input.vertex(e, 1))));
-  std::vector<int> order(far.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return far[a].first > far[b].first; });
-  std::vector<int> off, adj;
-  triangle_adjacency(static_cast<int>(points.size()), tris, off, adj);
-  // per remesh vertex: its triangles (CSR)
-  std::vector<int> fan_off(points.size() + 1, 0), fan;
-  for (int v : tris) ++fan_off[v + 1];
-  for (std::size_t v = 0; v < points.size(); ++v) fan_off[v + 1] += fan_off[v];
-  fan.resize(tris.size());
-  {
-    std::vector<int> fill(fan_off.begin(), fan_off.end() - 1);
-    for (std::size_t c = 0; c < tris.size(); ++c) fan[fill[tris[c]]++] = static_cast<int>(c / 3);
-  }
+  std::stable_sort(far.begin(), far.end(),
+                   [](const Far& a, const Far& b) { return a.distance > b.distance; });
   const auto fan_min_angle = [&](int v, const Vec3& q) {
     double smallest = std::numbers::pi;
-    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
-      const int* t = &tris[3 * fan[k]];
+    for (int k = m.fan_off[v]; k < m.fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * m.fan[k]];
       const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
       for (int i = 0; i < 3; ++i)
         smallest = std::min(smallest, corner_angle(at(i), at((i + 1) % 3), at((i + 2) % 3)));
     }
     return smallest;
   };
-  Tree input_tree(faces(input).first, faces(input).second, input);
-  input_tree.build();
-  input_tree.accelerate_distance_queries();
   // The largest distance to the input of v's fan's edge midpoints and centroids with v at q.
   const auto fan_gap = [&](int v, const Vec3& q) {
     double gap = 0.0;
-    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
-      const int* t = &tris[3 * fan[k]];
+    for (int k = m.fan_off[v]; k < m.fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * m.fan[k]];
       const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
       const Vec3 samples[4] = {0.5 * (at(0) + at(1)), 0.5 * (at(1) + at(2)), 0.5 * (at(2) + at(0)),
                                (at(0) + at(1) + at(2)) / 3.0};
-      for (const Vec3& x : samples) gap = std::max(gap, input_tree.squared_distance(point(x)));
+      for (const Vec3& x : samples) gap = std::max(gap, m.tree.squared_distance(point(x)));
     }
     return std::sqrt(gap);
   };
   const double min_angle = options.min_angle_degrees * std::numbers::pi / 180.0;
-  // Moving v to q keeps every triangle of its fan within 60 degrees of its orientation and opens
-  // no angle below min_angle (one already below may not get smaller).
+  const double min_turn_cos = std::cos(options.max_turn_degrees * std::numbers::pi / 180.0);
+  // Moving v to q turns no triangle of its fan by more than max_turn_degrees and opens no angle
+  // below min_angle (one already below may not get smaller).
   const auto keeps_fan = [&](int v, const Vec3& q) {
-    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
-      const int* t = &tris[3 * fan[k]];
+    for (int k = m.fan_off[v]; k < m.fan_off[v + 1]; ++k) {
+      const int* t = &tris[3 * m.fan[k]];
       const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
       const Vec3 before = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]);
       const Vec3 after = (at(1) - at(0)).cross(at(2) - at(0));
-      if (!(after.dot(before) > 0.5 * after.norm() * before.norm())) return false;
+      if (!(after.dot(before) > min_turn_cos * after.norm() * before.norm())) return false;
     }
     if (fan_min_angle(v, q) < std::min(min_angle, fan_min_angle(v, points[v]))) return false;
     return !options.keep_gaps ||
            fan_gap(v, q) <= std::max(options.threshold, fan_gap(v, points[v]));
   };
   int moved = 0;
-  for (int i : order) {
-    const Vec3& q = target[i];
+  for (const Far& f : far) {
+    const Vec3& q = f.target;
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();
     const auto consider = [&](int v) {
@@ -330,14 +366,17 @@ int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
         best_d = d;
       }
     };
-    for (Vertex c : vertices_around_face(remesh.halfedge(far[i].second.second), remesh))
-      for (int k = off[c.idx()]; k < off[c.idx() + 1]; ++k) {
-        consider(adj[k]);
-        for (int l = off[adj[k]]; l < off[adj[k] + 1]; ++l) consider(adj[l]);
+    for (int c = 0; c < 3; ++c) {
+      const int corner = tris[3 * f.triangle + c];
+      for (int k = m.off[corner]; k < m.off[corner + 1]; ++k) {
+        consider(m.adj[k]);
+        for (int l = m.off[m.adj[k]]; l < m.off[m.adj[k] + 1]; ++l) consider(m.adj[l]);
       }
+    }
     if (best < 0) continue;
     points[best] = q;
     fixed[best] = 1;
+    m.face[best] = -1;  // relax locates it again
     ++moved;
   }
   return moved;

@@ -65,6 +65,10 @@ void solve_interior(const std::vector<int>& offsets, const std::vector<int>& adj
 void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
                         std::vector<int>& adjacency);
 
+//! CSR triangles around each vertex of a triangle list: triangles offsets[v] .. offsets[v + 1].
+void vertex_fans(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
+                 std::vector<int>& fans);
+
 //! The largest distance between two points (the bounding box diagonal) of uv.
 [[nodiscard]] double diameter(std::span<const Vec2> uv);
 

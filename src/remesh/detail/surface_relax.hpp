@@ -6,6 +6,7 @@
 #include <mercator/core/surface_mesh.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace mercator::remesh_detail {
@@ -24,17 +25,7 @@ namespace mercator::remesh_detail {
 struct SurfaceRelaxation {
   int iterations = 0;  //!< Jacobi steps
   double step = 0.3;   //!< fraction of the way to the weighted centroid per step
-  double beta = 0.0;   //!< curvature_density's beta for the weights (0: a_w alone)
 };
-
-//! Moves every vertex with fixed[v] == 0 `iterations` times part of the way to the centroid of
-//! its neighbours weighted by a_w (3.2) times the curvature density at w, within the remesh's
-//! tangent plane, and back onto the closest point of `input` (so every vertex stays on the
-//! surface). The connectivity is untouched. Returns the largest last move relative to the
-//! input's bounding-box diagonal.
-double relax_on_surface(const SurfaceMesh& input, const std::vector<int>& tris,
-                        const std::vector<std::uint8_t>& fixed, const SurfaceRelaxation& options,
-                        std::vector<Vec3>& points);
 
 struct SurfaceSnap {
   double threshold = 0.0;       //!< input points farther than this from the remesh are snapped to
@@ -44,14 +35,38 @@ struct SurfaceSnap {
   //! a move may not take its fan's edge midpoints and centroids farther from the input than the
   //! threshold unless they already were, and then no farther
   bool keep_gaps = true;
+  //! a move may not turn a triangle of its fan by more than this
+  double max_turn_degrees = 60.0;
 };
-//! Moves, for each input vertex (and edge midpoint) farther than `threshold` from `remesh`
-//! (farthest first), the nearest free vertex of the closest remesh triangle's two-ring onto it and
-//! fixes it there, so that the remesh does not cut across tips and ridges that fall between its
-//! vertices. `points` are the remesh's vertex positions (also in `remesh`). Returns the vertices
-//! moved.
-int snap_to_input_vertices(const SurfaceMesh& input, const SurfaceMesh& remesh,
-                           const std::vector<int>& tris, const SurfaceSnap& options,
-                           std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points);
+
+//! A remesh (fixed connectivity `tris`, vertex positions passed in) moved on the surface of
+//! `input`: the input's search structures, the remesh's neighbours and fans and the input face
+//! under each remesh vertex are built once and kept between the steps.
+class SurfaceRelaxer {
+ public:
+  //! beta: curvature_density's beta for relax's weights (0: a_w alone).
+  SurfaceRelaxer(const SurfaceMesh& input, const std::vector<int>& tris, int num_vertices,
+                 double beta);
+  ~SurfaceRelaxer();
+  SurfaceRelaxer(const SurfaceRelaxer&) = delete;
+  SurfaceRelaxer& operator=(const SurfaceRelaxer&) = delete;
+
+  //! Moves every vertex with fixed[v] == 0 `iterations` times part of the way to the centroid of
+  //! its neighbours weighted by a_w (3.2) times the curvature density at w, within the remesh's
+  //! tangent plane, and back onto the closest point of the input (so every vertex stays on the
+  //! surface). Returns the largest last move relative to the input's bounding-box diagonal.
+  double relax(const SurfaceRelaxation& options, const std::vector<std::uint8_t>& fixed,
+               std::vector<Vec3>& points);
+
+  //! Moves, for each input vertex (and edge midpoint) farther than `threshold` from the remesh
+  //! (farthest first), the nearest free vertex of the closest remesh triangle's two-ring onto it
+  //! and fixes it there, so that the remesh does not cut across tips and ridges that fall between
+  //! its vertices. Returns the vertices moved.
+  int snap(const SurfaceSnap& options, std::vector<std::uint8_t>& fixed, std::vector<Vec3>& points);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace mercator::remesh_detail
