@@ -48,6 +48,11 @@ using namespace mips_detail;
 //! Default tolerances of the coarse levels (MipsOptions::coarse_tolerance < 0).
 constexpr double kCoarseTolerance = 1e-6;
 constexpr double kNewtonCoarseTolerance = 1e-3;
+//! From this many faces on, the finest level's Newton optimizer is prepared on another thread
+//! while the coarse levels run; below, starting a thread costs about as much as the work it would
+//! overlap (unwrap's charts of a few hundred faces), and it is built when the finest level is
+//! entered.
+constexpr int kAsyncNewtonFaces = 10000;
 //! Levels with at least this many vertices are swept in parallel, colour by colour.
 constexpr std::size_t kColoredSweepVertices = 20000;
 
@@ -127,7 +132,7 @@ class MipsState {
     result_.seconds_per_level.assign(level_tris_.size(), 0.0);
     enter_level(0);
     if (options.optimizer == MipsOptimizer::hierarchical && options.finest_newton &&
-        result_.levels > 1)
+        result_.levels > 1 && flat_.num_faces >= kAsyncNewtonFaces)
       prepare_finest_newton();
     result_.energy_trace.clear();
     if (finest()) result_.energy_trace.push_back(energy_);

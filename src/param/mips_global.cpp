@@ -184,28 +184,38 @@ struct GlobalNewton::Impl {
   }
 
   // The pattern: per column the rows >= it that share a face; every diagonal entry present.
+  // Two passes over the faces into one flat array (count, then fill), each column's rows sorted
+  // and made unique in place: no allocation per column.
   void build_pattern() {
-    std::vector<std::vector<int>> rows(num_vars);
-    for (int i = 0; i < num_vars; ++i) rows[i].push_back(i);
-    for (int f = 0; f < nf; ++f)
-      for (int a = 0; a < 6; ++a)
-        for (int b = 0; b <= a; ++b) {
-          int r = index(f, a), c = index(f, b);
-          if (r < 0 || c < 0) continue;
-          if (r < c) std::swap(r, c);
-          rows[c].push_back(r);
-        }
+    auto for_each_entry = [&](auto&& visit) {
+      for (int f = 0; f < nf; ++f)
+        for (int a = 0; a < 6; ++a)
+          for (int b = 0; b <= a; ++b) {
+            int r = index(f, a), c = index(f, b);
+            if (r < 0 || c < 0) continue;
+            if (r < c) std::swap(r, c);
+            visit(r, c);
+          }
+    };
+    std::vector<int> fill(static_cast<std::size_t>(num_vars) + 1, 1);  // the diagonal
+    fill[0] = 0;
+    for_each_entry([&](int, int c) { ++fill[c + 1]; });
+    for (int c = 0; c < num_vars; ++c) fill[c + 1] += fill[c];
+    std::vector<int> rows(fill[num_vars]);
+    for (int c = 0; c < num_vars; ++c) rows[fill[c]++] = c;
+    for_each_entry([&](int r, int c) { rows[fill[c]++] = r; });
     col_start.assign(static_cast<std::size_t>(num_vars) + 1, 0);
     row_index.clear();
+    row_index.reserve(rows.size());
     diagonal.assign(num_vars, 0);
+    int column_begin = 0;
     for (int c = 0; c < num_vars; ++c) {
-      std::vector<int>& r = rows[c];
-      std::sort(r.begin(), r.end());
-      r.erase(std::unique(r.begin(), r.end()), r.end());
-      diagonal[c] = static_cast<int>(row_index.size());  // r[0] == c
-      row_index.insert(row_index.end(), r.begin(), r.end());
+      const auto first = rows.begin() + column_begin, last = rows.begin() + fill[c];
+      column_begin = fill[c];
+      std::sort(first, last);
+      diagonal[c] = static_cast<int>(row_index.size());  // the smallest row is c itself
+      row_index.insert(row_index.end(), first, std::unique(first, last));
       col_start[c + 1] = static_cast<int>(row_index.size());
-      std::vector<int>().swap(r);
     }
     values.assign(row_index.size(), 0.0);
     slot.assign(21 * static_cast<std::size_t>(nf), -1);
