@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 
 namespace mercator {
@@ -396,11 +397,78 @@ void renumber_vertices_by_triangles(HalfedgeArrays& m) {
   m.positions = std::move(positions);
 }
 
+// Interleaves the low 21 bits of x, y, z (Morton / Z-order code).
+std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  auto spread = [](std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
+
+//! Renumbers the triangles of m in Z-order of their centroids, and the edges in the order the
+//! renumbered halfedges first use them. A triangulation's face and edge order is rarely spatial
+//! (CGAL's face containers reuse freed slots), so the swaps' reads of the faces and edges
+//! around an edge, and the heap's slots, jump through memory; in Z-order they are near each
+//! other. Returns the mesh's edge index of each new edge id (for the write-back).
+std::vector<int> renumber_faces_spatially(HalfedgeArrays& m) {
+  const int faces = m.num_faces();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int v = 0; v < m.num_vertices; ++v) {
+    lo = lo.cwiseMin(m.point(v));
+    hi = hi.cwiseMax(m.point(v));
+  }
+  const Vec3 scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1) / 3.0;
+  std::vector<std::pair<std::uint64_t, int>> keys(faces);
+  for (int f = 0; f < faces; ++f) {
+    const Vec3 c =
+        (m.point(m.tri[3 * f]) + m.point(m.tri[3 * f + 1]) + m.point(m.tri[3 * f + 2]) - 3.0 * lo)
+            .cwiseProduct(scale);
+    keys[f] = {morton_code(std::uint32_t(c.x()), std::uint32_t(c.y()), std::uint32_t(c.z())), f};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<int> new_face(faces);
+  for (int f = 0; f < faces; ++f) new_face[keys[f].second] = f;
+  auto new_slot = [&](int h) { return h < 0 ? -1 : 3 * new_face[h / 3] + h % 3; };
+  const int slots = 3 * faces;
+  std::vector<int> tri(slots), opp(slots), old_edge_of(slots);
+  for (int h = 0; h < slots; ++h) {
+    const int s = new_slot(h);
+    tri[s] = m.tri[h];
+    opp[s] = new_slot(m.opp[h]);
+    old_edge_of[s] = m.edge_of[h];
+  }
+  std::vector<int> new_edge(m.num_edges(), -1), mesh_edge;
+  mesh_edge.reserve(m.num_edges());
+  m.edge_half.assign(m.num_edges(), -1);
+  for (int s = 0; s < slots; ++s) {
+    int& e = new_edge[old_edge_of[s]];
+    if (e < 0) {
+      e = static_cast<int>(mesh_edge.size());
+      mesh_edge.push_back(old_edge_of[s]);
+      m.edge_half[e] = s;
+    }
+    old_edge_of[s] = e;
+  }
+  for (int e = 0; e < m.num_edges(); ++e)  // edges without a triangle keep their place at the end
+    if (new_edge[e] < 0) mesh_edge.push_back(e);
+  m.tri = std::move(tri);
+  m.opp = std::move(opp);
+  m.edge_of = std::move(old_edge_of);
+  return mesh_edge;
+}
+
 }  // namespace
 
 EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   HalfedgeArrays m = halfedges_from_mesh(mesh);
+  const std::vector<int> mesh_edge = renumber_faces_spatially(m);
   renumber_vertices_by_triangles(m);
   EdgeSwapResult result;
   result.functional_before = functional_of(m, options.functional);
@@ -443,8 +511,9 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   if (options.max_swaps != 0 && swapped.size() >= options.max_swaps && !heap.empty())
     result.warnings.push_back("stopped at max_swaps = " + std::to_string(options.max_swaps) +
                               " with swaps left that lower the functional");
-  for (int e : swapped)  // write back: the same swaps, in order, on the same edge indices
-    CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(e))), mesh);
+  for (int e : swapped)  // write back: the same swaps, in order, on the mesh's edges
+    CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(mesh_edge[e]))),
+                           mesh);
   result.swaps = swapped.size();
   result.functional_after = functional_of(m, options.functional);
   if (options.progress) options.progress(1.0);
