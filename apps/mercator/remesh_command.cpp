@@ -33,7 +33,7 @@ struct RemeshArgs {
   std::string base = "auto";
   std::string base_grid = "1x1";
   std::string corners = "auto";
-  std::optional<std::string> weights;  // subdivision: area, quad: uniform
+  std::optional<std::string> weights;  // default area
   std::string param = "shape-preserving";
   std::string boundary = "circle";
   std::string space = "spatial";
@@ -56,10 +56,9 @@ std::pair<int, int> parse_grid(const std::string& text) {
   return {m, n};
 }
 
-// Subdivision: area weights (3.2) even out the triangle sizes (Hausdorff 6x smaller on
-// lion-head); quad: uniform.
+// Area weights (3.2) even out the triangle and quad sizes (Hausdorff 6-7x smaller on lion-head).
 std::string weights_name(const RemeshArgs& a) {
-  return a.weights.value_or(a.type == "quad" ? "uniform" : "area");
+  return a.weights.value_or("area");
 }
 
 RemeshParamOptions param_options(const RemeshArgs& a) {
@@ -336,9 +335,7 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--base-grid", a->base_grid, "quad: base grid MxN")->capture_default_str();
   app->add_option("--corners", a->corners, "quad: auto (angle rule) or four boundary ids i,j,k,l")
       ->capture_default_str();
-  app->add_option("--weights", a->weights,
-                  "uniform | area (thesis eq. 3.1 / 3.2); default area for subdivision, "
-                  "uniform for quad");
+  app->add_option("--weights", a->weights, "uniform | area (thesis eq. 3.1 / 3.2); default area");
   app->add_option("--param", a->param,
                   "phi: uniform | centripetal | chord | harmonic | shape-preserving | mean-value "
                   "| mips")

@@ -167,6 +167,42 @@ void solve_interior(const std::vector<int>& offsets, const std::vector<int>& adj
   uv = std::move(p.uv);
 }
 
+double relaxed_area_solve(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                          const std::vector<double>& a, const std::vector<std::uint8_t>& fixed,
+                          double relaxation, std::vector<Vec2>& uv) {
+  if (std::all_of(fixed.begin(), fixed.end(), [](std::uint8_t f) { return f != 0; })) return 0.0;
+  std::vector<double> w(adjacency.size());
+  for (std::size_t k = 0; k < adjacency.size(); ++k) w[k] = a[adjacency[k]];
+  const std::vector<Vec2> before = uv;
+  solve_interior(offsets, adjacency, w, false, fixed, uv);
+  double moved = 0.0;
+  for (std::size_t v = 0; v < uv.size(); ++v) {
+    uv[v] = before[v] + relaxation * (uv[v] - before[v]);
+    moved = std::max(moved, (uv[v] - before[v]).norm());
+  }
+  return moved;
+}
+
+double area_sweep(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                  const std::vector<double>& a, const std::vector<std::uint8_t>& fixed, double step,
+                  std::span<Vec2> uv) {
+  double moved = 0.0;
+  for (std::size_t v = 0; v < uv.size(); ++v) {
+    if (fixed[v]) continue;
+    Vec2 sum = Vec2::Zero();
+    double total = 0.0;
+    for (int k = offsets[v]; k < offsets[v + 1]; ++k) {
+      sum += a[adjacency[k]] * uv[adjacency[k]];
+      total += a[adjacency[k]];
+    }
+    if (!(total > 0.0)) continue;
+    const Vec2 next = uv[v] + step * (sum / total - uv[v]);
+    moved = std::max(moved, (next - uv[v]).norm());
+    uv[v] = next;
+  }
+  return moved;
+}
+
 void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
                         std::vector<int>& adjacency) {
   // Directed edges (a, b) of every triangle, plus the reverse of boundary ones: collect both

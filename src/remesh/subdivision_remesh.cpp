@@ -279,26 +279,6 @@ std::vector<double> level_areas(PlanarMesh& s, const Level& l, const DiscParam& 
   return a;
 }
 
-// Stopping rule of the area iteration, per level: the largest move is below the tolerance, or it
-// has not shrunk below 0.95 times its smallest value for kStallSteps steps in a row. With the
-// curvature density of curvature_adaptation (piecewise linear over the input's triangles) the
-// moves settle at a floor above the tolerance; further steps only wander (lion-head loop1 98k
-// faces, B = 3: 3 steps 0.21% / 0.21% Hausdorff, 10 steps 0.18% / 0.18%, 100 steps 0.18% / 0.19%).
-constexpr int kStallSteps = 10;
-struct Settling {
-  double tol;
-  double smallest = std::numeric_limits<double>::infinity();
-  int flat = 0;
-  bool done(double moved) {
-    if (moved <= tol) return true;
-    if (moved < 0.95 * smallest) {
-      smallest = moved;
-      flat = 0;
-    }
-    return ++flat > kStallSteps;
-  }
-};
-
 // Area weights on a coarse level: exact solves of (3.1) alternated with the weights (3.2),
 // each step relaxed (AreaIterationOptions), until no vertex moves by more than tol.
 bool iterate_area_exact(PlanarMesh& s, const Level& l, const DiscParam& disc,
@@ -320,15 +300,8 @@ bool iterate_area_exact(PlanarMesh& s, const Level& l, const DiscParam& disc,
     std::copy(uv.begin(), uv.end(), s.uv.begin());
     const std::vector<double> a = level_areas(s, l, disc, loc, o, r);
     const auto t0 = Clock::now();
-    std::vector<double> w(adj.size());
-    for (std::size_t k = 0; k < adj.size(); ++k) w[k] = a[adj[k]];
-    solve_interior(off, adj, w, false, fixed, uv);
+    const double moved = relaxed_area_solve(off, adj, a, fixed, o.area_iteration.relaxation, uv);
     ++r.iterations;
-    double moved = 0.0;
-    for (int v = 0; v < l.nv; ++v) {
-      uv[v] = s.uv[v] + o.area_iteration.relaxation * (uv[v] - s.uv[v]);
-      moved = std::max(moved, (uv[v] - s.uv[v]).norm());
-    }
     r.seconds_solve += seconds_since(t0);
     converged = settling.done(moved);
   }
@@ -344,24 +317,13 @@ bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const Tria
                 const SubdivisionRemeshOptions& o, double tol, SubdivisionRemesh& r) {
   std::vector<int> off, adj;
   triangle_adjacency(l.nv, *l.triangles, off, adj);
+  std::vector<std::uint8_t> fixed(l.nv);
+  for (int v = 0; v < l.nv; ++v) fixed[v] = s.t[v] != kNoT;
   Settling settling{tol};
   for (int sweep = 0; sweep < o.area_iteration.max_iterations; ++sweep) {
     const std::vector<double> a = level_areas(s, l, disc, loc, o, r);
     const auto t0 = Clock::now();
-    double moved = 0.0;
-    for (int v = 0; v < l.nv; ++v) {
-      if (s.t[v] != kNoT) continue;
-      Vec2 sum = Vec2::Zero();
-      double total = 0.0;
-      for (int k = off[v]; k < off[v + 1]; ++k) {
-        sum += a[adj[k]] * s.uv[adj[k]];
-        total += a[adj[k]];
-      }
-      if (!(total > 0.0)) continue;
-      const Vec2 next = sum / total;
-      moved = std::max(moved, (next - s.uv[v]).norm());
-      s.uv[v] = next;
-    }
+    const double moved = area_sweep(off, adj, a, fixed, 1.0, std::span<Vec2>(s.uv.data(), l.nv));
     ++r.iterations;
     r.seconds_solve += seconds_since(t0);
     if (settling.done(moved)) return true;
@@ -369,11 +331,8 @@ bool sweep_area(PlanarMesh& s, const Level& l, const DiscParam& disc, const Tria
   return false;
 }
 
-// Largest level with at most this many vertices is solved exactly, the finer ones by sweeps.
-constexpr int kExactAreaVertices = 4000;
-
 // (3.1) with uniform weights: one solve on S^J. With area weights (3.2): nested iteration from
-// the coarsest level up: the level with at most kExactAreaVertices vertices converged by exact
+// the coarsest level up: the levels with at most exact_vertices vertices converged by exact
 // solves, then each finer level started from the midpoints of the coarser one and converged by
 // sweeps. The fixed point is the same, (3.1) with the weights (3.2) on S^J.
 std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const TriangleLocator& loc,
@@ -400,7 +359,7 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
         for (int v = r.level_vertices[k - 1]; v < r.level_vertices[k]; ++v)
           if (s.t[v] == kNoT) s.uv[v] = 0.5 * (s.uv[s.parents[v][0]] + s.uv[s.parents[v][1]]);
       const Level level{r.level_vertices[k], &r.level_triangles[k]};
-      const bool ok = level.nv <= kExactAreaVertices
+      const bool ok = level.nv <= o.area_iteration.exact_vertices
                           ? iterate_area_exact(s, level, disc, loc, o, tol, k == 0, r)
                           : sweep_area(s, level, disc, loc, o, tol, r);
       r.converged = k == 0 ? ok : r.converged && ok;

@@ -77,6 +77,7 @@ TEST(RemeshQuad, UniformWeightsSolveTheFourNeighbourSystem) {
   const SurfaceMesh input = load_mesh("nefertiti.off");
   QuadRemeshOptions o;
   o.levels = 3;
+  o.weights = RemeshWeights::uniform;
   const QuadRemesh q = remesh_quad(input, o);
   auto uv = [&](int r, int s) { return q.uv[r * (q.n + 1) + s]; };
   for (int r = 1; r < q.m; ++r)
@@ -104,6 +105,7 @@ TEST(RemeshQuad, AreaWeightsConvergeAndEvenOutQuadSizes) {
   const SurfaceMesh input = load_mesh("nefertiti.off");
   QuadRemeshOptions o;
   o.levels = 4;
+  o.weights = RemeshWeights::uniform;
   const QuadRemesh uniform = remesh_quad(input, o);
   o.weights = RemeshWeights::area;
   const QuadRemesh area = remesh_quad(input, o);
@@ -111,6 +113,79 @@ TEST(RemeshQuad, AreaWeightsConvergeAndEvenOutQuadSizes) {
   EXPECT_GT(area.iterations, 1);
   EXPECT_LT(quad_area_spread(area), quad_area_spread(uniform));
   EXPECT_LE(max_distance_to_surface(input, area.points), 1e-9 * diagonal(input));
+}
+
+// a_u of thesis 3.3 from the lifted grid: the triangles [u, next, previous] of the quads at u,
+// times rho = 4 / 2 / 1 at corners / boundary / inside.
+std::vector<double> grid_fan_areas(const QuadRemesh& q) {
+  const auto id = [&](int r, int s) { return r * (q.n + 1) + s; };
+  std::vector<double> a(q.points.size(), 0.0);
+  for (int r = 0; r < q.m; ++r)
+    for (int s = 0; s < q.n; ++s) {
+      const int c[4] = {id(r, s), id(r + 1, s), id(r + 1, s + 1), id(r, s + 1)};
+      for (int k = 0; k < 4; ++k) {
+        const Vec3& u = q.points[c[k]];
+        a[c[k]] += 0.5 * (q.points[c[(k + 1) % 4]] - u).cross(q.points[c[(k + 3) % 4]] - u).norm();
+      }
+    }
+  for (int r = 0; r <= q.m; ++r)
+    for (int s = 0; s <= q.n; ++s)
+      a[id(r, s)] *= double(1 << ((r == 0 || r == q.m) + (s == 0 || s == q.n)));
+  return a;
+}
+
+// The largest distance of an interior uv from the a_w-weighted mean of its four neighbours.
+double area_residual(const QuadRemesh& q) {
+  const std::vector<double> a = grid_fan_areas(q);
+  const auto id = [&](int r, int s) { return r * (q.n + 1) + s; };
+  double worst = 0.0;
+  for (int r = 1; r < q.m; ++r)
+    for (int s = 1; s < q.n; ++s) {
+      const int w[4] = {id(r - 1, s), id(r + 1, s), id(r, s - 1), id(r, s + 1)};
+      Vec2 sum = Vec2::Zero();
+      double total = 0.0;
+      for (int x : w) {
+        sum += a[x] * q.uv[x];
+        total += a[x];
+      }
+      worst = std::max(worst, (sum / total - q.uv[id(r, s)]).norm());
+    }
+  return worst;
+}
+
+double uv_diameter(const QuadRemesh& q) {
+  Eigen::AlignedBox2d box;
+  for (const Vec2& p : q.uv) box.extend(p);
+  return box.diagonal().norm();
+}
+
+// The nested iteration (exact solves on the coarse levels, sweeps on the finer ones) and relaxed
+// exact solves on every level up to the finest both end at a fixed point of (3.1) with the
+// weights (3.2): (3.1) holds at their lifted areas within a few tolerances, and the grids agree
+// within 1% of the domain (the sweeps leave a smooth error that (3.1)'s residual barely sees;
+// measured 0.4%), while the uniform grid is far from satisfying (3.1) with area weights.
+TEST(RemeshQuad, NestedAreaIterationReachesTheExactFinestLevelFixedPoint) {
+  const SurfaceMesh input = load_mesh("lion-head.off");
+  QuadRemeshOptions o;
+  o.levels = 5;
+  o.weights = RemeshWeights::area;
+  o.area_iteration.max_iterations = 300;
+  o.area_iteration.exact_vertices = 100;  // levels 0-3 exact, 4 and 5 by sweeps
+  const QuadRemesh nested = remesh_quad(input, o);
+  o.area_iteration.exact_vertices = 1 << 30;
+  const QuadRemesh exact = remesh_quad(input, o);
+  ASSERT_TRUE(nested.converged);
+  ASSERT_TRUE(exact.converged);
+  ASSERT_EQ(nested.uv.size(), exact.uv.size());
+  const double tol = o.area_iteration.tolerance * uv_diameter(exact);
+  double apart = 0.0;
+  for (std::size_t i = 0; i < exact.uv.size(); ++i)
+    apart = std::max(apart, (nested.uv[i] - exact.uv[i]).norm());
+  EXPECT_LT(apart, 0.01 * uv_diameter(exact));
+  EXPECT_LT(area_residual(nested), 5.0 * tol);
+  EXPECT_LT(area_residual(exact), 5.0 * tol);
+  o.weights = RemeshWeights::uniform;
+  EXPECT_GT(area_residual(remesh_quad(input, o)), 100.0 * tol);
 }
 
 TEST(RemeshQuad, Throws) {

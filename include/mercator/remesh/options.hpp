@@ -41,15 +41,18 @@ struct RemeshParamOptions {
 //! (relaxation 1) amplifies smooth errors by up to 2 per step (linearized on a uniform grid, the
 //! mode of frequency k is multiplied by -(1 + cos k)) and diverges; with relaxation w the factor
 //! is 1 - w (2 + cos k), in [0.1, 0.7] for w = 0.3 (0.5 still oscillated on lion-head). The fixed
-//! point, (3.1) with the weights (3.2), is the same. The subdivision remesher iterates level by
-//! level (nested iteration): relaxed exact solves while a level has at most a few thousand
-//! vertices, then Gauss-Seidel sweeps started from the coarser level; max_iterations bounds
-//! each level. A level stops when no vertex moves more than the tolerance, or when the largest
-//! move has not shrunk for 10 steps (the floor that curvature_adaptation's density leaves).
+//! point, (3.1) with the weights (3.2), is the same. Both remeshers iterate level by level
+//! (nested iteration): relaxed exact solves while a level has at most exact_vertices vertices,
+//! then Gauss-Seidel sweeps started from the coarser level; max_iterations bounds each level. A
+//! level stops when no vertex moves more than the tolerance, or when the largest move has not
+//! shrunk for 10 steps (the floor that curvature_adaptation's density leaves).
 struct AreaIterationOptions {
   double tolerance = 1e-4;
   int max_iterations = 100;
   double relaxation = 0.3;  //!< in (0, 1]
+  //! Levels with at most this many vertices are iterated by relaxed exact solves, finer levels
+  //! by sweeps (a level larger than every level: exact solves on the finest level too).
+  int exact_vertices = 4000;
 };
 
 }  // namespace mercator

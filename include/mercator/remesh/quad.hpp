@@ -15,8 +15,10 @@ struct QuadRemeshOptions {
   int levels = 4;              //!< J dyadic refinements: m = base_u * 2^J, n = base_v * 2^J
   std::vector<int> corners{};  //!< four boundary vertex ids; empty: the angle rule (1.2.5)
   //! Interior vertices: uniform weights 1/4 or area weights with rho = 4 / 2 / 1 at corners /
-  //! boundary / inside (thesis 3.3).
-  RemeshWeights weights = RemeshWeights::uniform;
+  //! boundary / inside (thesis 3.3), iterated nested over the levels (AreaIterationOptions).
+  //! Lion-head loop1, 256 x 256 quads: Hausdorff 0.44% / 0.47% of the diagonal with area
+  //! weights, 3.1% / 3.5% with uniform ones, in about the same CPU time (bench_remesh).
+  RemeshWeights weights = RemeshWeights::area;
   //! Boundary vertices evenly spaced in arc length along the surface's boundary (spatial) or
   //! along the parameter rectangle (planar).
   RemeshSpace space = RemeshSpace::spatial;
@@ -34,8 +36,8 @@ struct QuadRemesh {
   std::vector<Vec2> uv;      //!< their parameter points, same order
   std::vector<std::string> warnings;
   std::vector<int> corners;  //!< the input vertex ids at (0,0), (m,0), (m,n), (0,n)
-  int iterations = 0;        //!< solves of (3.1): 1 for uniform weights
-  bool converged = true;     //!< area weights: the tolerance was reached
+  int iterations = 0;        //!< solves of (3.1) plus sweeps, all levels: 1 for uniform weights
+  bool converged = true;     //!< area weights: every level settled (AreaIterationOptions)
   double seconds_param = 0.0, seconds_solve = 0.0, seconds_lift = 0.0, seconds_total = 0.0;
 
   //! The grid as a mesh of quads (r, s), (r+1, s), (r+1, s+1), (r, s+1).

@@ -8,6 +8,7 @@
 #include <mercator/remesh/options.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,6 +61,42 @@ struct BoundaryCurve {
 void solve_interior(const std::vector<int>& offsets, const std::vector<int>& adjacency,
                     const std::vector<double>& weights, bool symmetric,
                     const std::vector<std::uint8_t>& fixed, std::vector<Vec2>& uv);
+
+//! Stopping rule of the area iteration (AreaIterationOptions), per level: the largest move is
+//! below tol, or it has not shrunk below 0.95 times its smallest value for kStallSteps steps in
+//! a row. With the curvature density of curvature_adaptation (piecewise linear over the input's
+//! triangles) the moves settle at a floor above the tolerance; further steps only wander
+//! (lion-head loop1 98k faces, B = 3: 3 steps 0.21% / 0.21% Hausdorff, 10 steps 0.18% / 0.18%,
+//! 100 steps 0.18% / 0.19%).
+constexpr int kStallSteps = 10;
+struct Settling {
+  double tol;
+  double smallest = std::numeric_limits<double>::infinity();
+  int flat = 0;
+  //! true when the iteration has settled after a step that moved a vertex by `moved`.
+  bool done(double moved) {
+    if (moved <= tol) return true;
+    if (moved < 0.95 * smallest) {
+      smallest = moved;
+      flat = 0;
+    }
+    return ++flat > kStallSteps;
+  }
+};
+
+//! One relaxed exact step of the area iteration: solves (3.1) with D_vw = a[w] (eq. 3.2) and
+//! moves the free vertices `relaxation` of the way there. Returns the largest move.
+//! \throw SolverError if the solve fails.
+double relaxed_area_solve(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                          const std::vector<double>& a, const std::vector<std::uint8_t>& fixed,
+                          double relaxation, std::vector<Vec2>& uv);
+
+//! One Gauss-Seidel sweep of (3.1) with D_vw = a[w] over the vertices with fixed[v] == 0, in
+//! order, each moved `step` of the way to its weighted mean (1: plain Gauss-Seidel). Returns the
+//! largest move.
+double area_sweep(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                  const std::vector<double>& a, const std::vector<std::uint8_t>& fixed, double step,
+                  std::span<Vec2> uv);
 
 //! CSR neighbours of the vertices of a triangle list (each undirected edge in both rows).
 void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
