@@ -1,12 +1,14 @@
 // Packing of unwrap(): all charts at one texel density, largest first, each tried in 8 turns
 // from its minimum-area bounding box (the largest charts also with their long hull edges on the
 // floor and walls), placed where its top plus the gaps it leaves under it is lowest (then
-// leftmost), by its rasterized footprint (per texel column the runs of cells within half the
-// padding of the chart, from its boundary segments) into the free texels of a bitset, holes and
-// other charts' bays included, so that charts nest by shape. Placements are searched coarse to
-// fine (blocks of a few texels first, then texels near the best block offsets). The scale comes
-// from the height a packing uses; the packing of the largest scale, stretched to the padding,
-// wins.
+// leftmost), by its rasterized footprint (per texel column the runs of cells whose square comes
+// within half the padding of the chart, from its boundary segments) into the free texels of a
+// bitset, holes and other charts' bays included, so that charts nest by shape. Placements are
+// searched coarse to fine (blocks of a few texels first, then texels near the best block
+// offsets); per texture column the lowest free gap of each power-of-two size bounds a
+// placement's height from below. The scale comes from the height a packing uses, every variant
+// packing each scale on the same footprints; the packing of the largest scale, stretched to the
+// padding, wins.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -18,6 +20,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <tuple>
 #include <unordered_map>
@@ -43,17 +47,21 @@ struct Variant {
   bool edge_angles;
   double waste_weight;
 };
+//! The most turns a variant tries (the others' are every second or fourth of these).
+constexpr int kMaxTurns = 16;
 constexpr Variant kVariants[] = {
     {8, true, 1.0}, {8, false, 1.0}, {16, false, 1.0}, {8, false, 0.0}};
 //! The scale search per variant: kPackings coarse packings from the scale of kStartCoverage.
 constexpr double kStartCoverage = 0.74;
 constexpr int kPackings = 5;
-//! Then kPolish packings in texels (no coarse grid) at 0.6% steps above the best scale found.
-constexpr int kPolish = 3;
-constexpr double kPolishStep = 0.006;
+//! Then kPolish packings in texels (no coarse grid) at 0.4% steps above the best scale found.
+constexpr int kPolish = 5;
+constexpr double kPolishStep = 0.004;
 //! Added to the score of a placement above the square (a packing with room above it, whose
 //! height tells the next scale, still keeps charts inside where they fit).
 constexpr double kOverflow = 1e9;
+//! Gap sizes 1, 2, 4 .. 2^(kGapLevels - 1) cells tracked per texture column.
+constexpr int kGapLevels = 12;
 //! Coarse placement: blocks of g x g texels with about kBlocks blocks per side; the best
 //! kCandidates block offsets are refined texel by texel.
 constexpr int kBlocks = 256;
@@ -250,6 +258,24 @@ std::pair<double, double> capsule_interval(const Vec2& a, const Vec2& b, double 
   return {lo, hi};
 }
 
+//! The y range [lo, hi] of the capsule of radius r around segment ab over the vertical strip
+//! x0 <= x <= x1: its lower boundary is convex in x and lowest below its lower endpoint, the upper
+//! one concave and highest above its upper endpoint. Empty when lo > hi.
+std::pair<double, double> capsule_strip(const Vec2& a, const Vec2& b, double r, double x0,
+                                        double x1) {
+  const double u0 = std::max(x0, std::min(a.x(), b.x()) - r);
+  const double u1 = std::min(x1, std::max(a.x(), b.x()) + r);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  if (u0 > u1) return {lo, hi};
+  const Vec2& low = a.y() <= b.y() ? a : b;
+  const Vec2& high = a.y() <= b.y() ? b : a;
+  for (double x : {u0, u1, std::clamp(low.x(), u0, u1), std::clamp(high.x(), u0, u1)}) {
+    const auto [l, h] = capsule_interval(a, b, r, x);
+    if (l <= h) lo = std::min(lo, l), hi = std::max(hi, h);
+  }
+  return {lo, hi};
+}
+
 //! A chart turned and scaled to texel units: per column the runs of occupied cells (so that
 //! other charts fit into its bays), and the grid origin.
 struct Footprint {
@@ -260,37 +286,56 @@ struct Footprint {
   int top_max = 0;                       //!< highest occupied cell of all columns
   //! Occupied columns, lowest bottom first (they bound a placement's height early).
   std::vector<int> probe;
+  //! Per probe column: column, bottom, and the gap level its lowest run needs (2^level cells at
+  //! most its length).
+  std::vector<std::array<int, 3>> probe_bottom;
   double angle = 0.0;
   [[nodiscard]] int bottom(int i) const { return runs[run_start[i]][0]; }
   [[nodiscard]] bool empty(int i) const { return run_start[i] == run_start[i + 1]; }
 };
 
-//! Fills fp's runs, top and probe order from cells (column, lowest, highest cell), which may
-//! overlap.
-void set_runs(Footprint& fp, std::vector<std::array<int, 3>>& cells) {
-  std::sort(cells.begin(), cells.end());
+//! Fills fp's runs from per-column cell intervals (spans[start[i] .. start[i + 1]] for column i,
+//! lowest and highest cell, possibly overlapping or empty), then its top and probe order.
+void set_runs(Footprint& fp, const std::vector<int>& start,
+              std::vector<std::array<int, 2>>& spans) {
   fp.run_start.assign(fp.width + 1, 0);
   fp.runs.clear();
-  for (std::size_t k = 0; k < cells.size(); ++k) {
-    const auto [i, j0, j1] = cells[k];
-    if (!fp.runs.empty() && k > 0 && cells[k - 1][0] == i && j0 <= fp.runs.back()[1] + 1) {
-      fp.runs.back()[1] = std::max(fp.runs.back()[1], j1);  // overlaps or touches the last run
-    } else {
-      fp.runs.push_back({j0, j1});
-      ++fp.run_start[i + 1];
+  fp.top_max = 0;
+  for (int i = 0; i < fp.width; ++i) {
+    std::sort(spans.begin() + start[i], spans.begin() + start[i + 1]);
+    const std::size_t first = fp.runs.size();
+    for (int k = start[i]; k < start[i + 1]; ++k) {
+      const auto [j0, j1] = spans[k];
+      if (j0 > j1) continue;
+      if (fp.runs.size() > first && j0 <= fp.runs.back()[1] + 1)
+        fp.runs.back()[1] = std::max(fp.runs.back()[1], j1);  // overlaps or touches the last run
+      else
+        fp.runs.push_back({j0, j1});
     }
-    fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
+    if (fp.runs.size() > first) fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
+    fp.run_start[i + 1] = static_cast<int>(fp.runs.size());
   }
-  for (int i = 0; i < fp.width; ++i) fp.run_start[i + 1] += fp.run_start[i];
+  fp.probe.clear();
   for (int i = 0; i < fp.width; ++i)
     if (!fp.empty(i)) fp.probe.push_back(i);
   std::stable_sort(fp.probe.begin(), fp.probe.end(),
                    [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
+  fp.probe_bottom.clear();
+  for (int i : fp.probe) {
+    const int length = fp.runs[fp.run_start[i]][1] - fp.runs[fp.run_start[i]][0] + 1;
+    const int level =
+        std::min(kGapLevels - 1, static_cast<int>(std::bit_width(unsigned(length))) - 1);
+    fp.probe_bottom.push_back({i, fp.bottom(i), level});
+  }
 }
 
-//! The cells whose centre lies within `dilation` + sqrt(1/2) of the turned and scaled chart:
-//! per column the centres within that reach of a boundary segment (capsules) and those inside
-//! the chart (between pairs of boundary crossings of the column's centre line).
+//! The cells whose square comes within `dilation` of the turned and scaled chart (so that two
+//! disjoint footprints keep their charts 2 dilation apart: the midpoint of two closer points
+//! lies in a cell of both): per column the cells that meet the capsule of a boundary segment
+//! over the column's strip, and those whose centre lies inside the chart (between pairs of
+//! boundary crossings of the column's centre line; a cell meeting the inside without its centre
+//! there holds a boundary point). Intervals are
+//! gathered per column (counted first, then filled), so that only each column's few are sorted.
 Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double scale, double angle,
                     double dilation) {
   Footprint fp;
@@ -309,38 +354,64 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
   fp.origin = Vec2(std::floor(lo.x() - reach), std::floor(lo.y() - reach));
   fp.width = static_cast<int>(std::ceil(hi.x() + reach) - fp.origin.x());
   fp.height = static_cast<int>(std::ceil(hi.y() + reach) - fp.origin.y());
-  std::vector<std::array<int, 3>> cells;           // (column, lowest, highest cell)
-  std::vector<std::pair<int, double>> crossings;   // (column, y of the boundary on its centre line)
-  auto add = [&](int i, double ylo, double yhi) {  // cells (i, j) with centre j + .5 in [ylo, yhi]
-    const int j0 = std::max(0, static_cast<int>(std::ceil(ylo - 0.5)));
-    const int j1 = std::min(fp.height - 1, static_cast<int>(std::floor(yhi - 0.5)));
-    if (j0 <= j1) cells.push_back({i, j0, j1});
+  for (auto& t : seg) t[0] -= fp.origin, t[1] -= fp.origin;  // cell (i, j) has centre (i+.5, j+.5)
+  // Columns of a segment's capsule, and those whose centre line it crosses (half-open in x, so
+  // that a vertex on the line counts once).
+  auto capsule_columns = [&](const std::array<Vec2, 2>& t) {
+    const double x0 = std::min(t[0].x(), t[1].x()), x1 = std::max(t[0].x(), t[1].x());
+    return std::pair(std::max(0, static_cast<int>(std::floor(x0 - reach))),
+                     std::min(fp.width - 1, static_cast<int>(std::ceil(x1 + reach))));
   };
-  for (auto& t : seg) {
-    const Vec2 a = t[0] - fp.origin, b = t[1] - fp.origin;  // cell (i, j) has centre (i+.5, j+.5)
-    const double x0 = std::min(a.x(), b.x()), x1 = std::max(a.x(), b.x());
-    const int i0 = std::max(0, static_cast<int>(std::floor(x0 - reach)));
-    const int i1 = std::min(fp.width - 1, static_cast<int>(std::ceil(x1 + reach)));
+  auto crossed_columns = [&](const std::array<Vec2, 2>& t) {
+    const double x0 = std::min(t[0].x(), t[1].x()), x1 = std::max(t[0].x(), t[1].x());
+    return std::pair(std::max(0, static_cast<int>(std::ceil(x0 - 0.5))),
+                     std::min(fp.width - 1, static_cast<int>(std::ceil(x1 - 0.5)) - 1));
+  };
+  std::vector<int> start(fp.width + 2, 0), cross_start(fp.width + 2, 0);
+  for (const auto& t : seg) {
+    const auto [i0, i1] = capsule_columns(t);
+    for (int i = i0; i <= i1; ++i) ++start[i + 2];
+    const auto [k0, k1] = crossed_columns(t);
+    for (int i = k0; i <= k1; ++i) ++cross_start[i + 2];
+  }
+  for (int i = 0; i < fp.width; ++i) {
+    cross_start[i + 2] += cross_start[i + 1];
+    start[i + 2] += start[i + 1];
+  }
+  // Per column its capsules' intervals and at most (crossings + 1) / 2 inside intervals.
+  std::vector<int> total(fp.width + 1, 0);
+  for (int i = 0; i < fp.width; ++i)
+    total[i + 1] = total[i] + (start[i + 2] - start[i + 1]) +
+                   (cross_start[i + 2] - cross_start[i + 1] + 1) / 2;
+  std::vector<std::array<int, 2>> spans(total.back(), std::array<int, 2>{1, 0});
+  std::vector<double> crossings(cross_start[fp.width + 1]);
+  auto cells = [&](double ylo, double yhi) {  // cells with centre j + .5 in [ylo, yhi]
+    return std::array<int, 2>{std::max(0, static_cast<int>(std::ceil(ylo - 0.5))),
+                              std::min(fp.height - 1, static_cast<int>(std::floor(yhi - 0.5)))};
+  };
+  std::vector<int> fill(total.begin(), total.end() - 1);
+  for (const auto& t : seg) {
+    const auto [i0, i1] = capsule_columns(t);
     for (int i = i0; i <= i1; ++i) {
-      const double x = i + 0.5;
-      const auto [ylo, yhi] = capsule_interval(a, b, reach, x);
-      if (ylo <= yhi) add(i, ylo, yhi);
-      if (x0 <= x && x < x1)  // half-open, so that a vertex on the line counts once
-        crossings.emplace_back(i, a.y() + (b.y() - a.y()) * (x - a.x()) / (b.x() - a.x()));
+      // Cells of column i whose square meets the capsule of radius `dilation`.
+      const auto [ylo, yhi] = capsule_strip(t[0], t[1], dilation, i, i + 1);
+      if (ylo <= yhi) spans[fill[i]++] = cells(ylo - 0.5, yhi + 0.5);
     }
+    const auto [k0, k1] = crossed_columns(t);
+    for (int i = k0; i <= k1; ++i)
+      crossings[cross_start[i + 1]++] =
+          t[0].y() + (t[1].y() - t[0].y()) * (i + 0.5 - t[0].x()) / (t[1].x() - t[0].x());
   }
-  std::sort(crossings.begin(), crossings.end());
-  for (std::size_t k = 0; k < crossings.size();) {
-    std::size_t end = k;
-    while (end < crossings.size() && crossings[end].first == crossings[k].first) ++end;
-    if ((end - k) % 2 == 1)  // cannot happen for a closed boundary; cover the whole span
-      add(crossings[k].first, crossings[k].second, crossings[end - 1].second);
+  for (int i = 0; i < fp.width; ++i) {  // column i's crossings: cross_start[i] .. [i + 1] now
+    const auto first = crossings.begin() + cross_start[i],
+               end = crossings.begin() + cross_start[i + 1];
+    std::sort(first, end);
+    if ((end - first) % 2 == 1)  // cannot happen for a closed boundary; cover the whole span
+      spans[fill[i]++] = cells(*first, *(end - 1));
     else
-      for (std::size_t m = k; m < end; m += 2)
-        add(crossings[m].first, crossings[m].second, crossings[m + 1].second);
-    k = end;
+      for (auto m = first; m != end; m += 2) spans[fill[i]++] = cells(*m, *(m + 1));
   }
-  set_runs(fp, cells);
+  set_runs(fp, total, spans);
   return fp;
 }
 
@@ -357,10 +428,18 @@ class Occupancy {
       : width_(width),
         words_((height + 64) / 64),
         bits_(std::size_t(width) * words_, 0),
-        first_free_(width, 0) {}
+        gap_free_(std::size_t(kGapLevels) * width, 0),
+        ceiling_(width, 0) {}
   [[nodiscard]] int width() const { return width_; }
   //! The lowest free cell of column x.
-  [[nodiscard]] int first_free(int x) const { return first_free_[x]; }
+  //! Per column the lowest cell that starts a free gap of at least 2^level cells (level 0: the
+  //! lowest free cell).
+  [[nodiscard]] const int* gap_free(int level) const {
+    return gap_free_.data() + std::size_t(level) * width_;
+  }
+  //! One above the highest occupied cell of column x (0 when it has none).
+  [[nodiscard]] int ceiling(int x) const { return ceiling_[x]; }
+  [[nodiscard]] const int* ceiling_row() const { return ceiling_.data(); }
   //! The last cell of the first occupied run that meets [lo, hi] in column x, or -1.
   [[nodiscard]] int conflict(int x, int lo, int hi) const {
     const std::uint64_t* col = &bits_[std::size_t(x) * words_];
@@ -390,12 +469,31 @@ class Occupancy {
     if (word == 0) return y;
     return y - 1 - (w * 64 + 63 - std::countl_zero(word));
   }
+  //! Marks cells lo .. hi of column x occupied; refresh(x) after a column's last fill.
   void fill(int x, int lo, int hi) {
     std::uint64_t* col = &bits_[std::size_t(x) * words_];
     for (int c = lo; c <= hi; ++c) col[c >> 6] |= std::uint64_t(1) << (c & 63);
-    if (lo <= first_free_[x]) {
-      const int end = conflict(x, first_free_[x], first_free_[x]);
-      if (end >= 0) first_free_[x] = end + 1;
+    ceiling_[x] = std::max(ceiling_[x], hi + 1);
+  }
+  //! Column x's gap levels, from its free gaps bottom up (the one above the ceiling is endless).
+  void refresh(int x) {
+    const std::uint64_t* col = &bits_[std::size_t(x) * words_];
+    const int cells = words_ * 64;
+    auto next = [&](int from, bool occupied) {  // first cell at or above `from` in that state
+      for (int w = from >> 6; w < words_; ++w) {
+        std::uint64_t word = occupied ? col[w] : ~col[w];
+        if (w == (from >> 6)) word &= ~std::uint64_t(0) << (from & 63);
+        if (word != 0) return w * 64 + std::countr_zero(word);
+      }
+      return cells;
+    };
+    int level = 0;
+    for (int pos = 0; level < kGapLevels;) {
+      const int a = next(pos, false);
+      const int b = a >= ceiling_[x] ? std::numeric_limits<int>::max() : next(a, true);
+      while (level < kGapLevels && (b == std::numeric_limits<int>::max() || (1 << level) <= b - a))
+        gap_free_[std::size_t(level++) * width_ + x] = a;
+      pos = b;
     }
   }
 
@@ -403,7 +501,8 @@ class Occupancy {
   int width_;
   int words_;
   std::vector<std::uint64_t> bits_;
-  std::vector<int> first_free_;
+  std::vector<int> gap_free_;  //!< kGapLevels rows of width_
+  std::vector<int> ceiling_;
 };
 
 //! The lowest placement of fp at column offset x, where its runs meet no occupied cell (holes
@@ -411,19 +510,35 @@ class Occupancy {
 //! height left right under its columns; none (x = -1) when the score cannot be below
 //! score_bound.
 Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int height,
-                    int fit_height, double waste_weight, double score_bound) {
+                    int fit_height, double waste_weight, double score_bound, int& hint) {
   // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
   // beat the bound.
   const long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
   int y = 0;
-  for (int i : fp.probe) {
-    y = std::max(y, occupied.first_free(x + i) - fp.bottom(i));
-    if (y > y_max) return {};
+  const int* ceiling = occupied.ceiling_row() + x;
+  // Column x + i's lowest run needs a free gap of its length; only columns with occupied cells
+  // above the lowest such gap can meet a run there.
+  thread_local std::vector<int> holed;
+  holed.clear();
+  if (fp.probe_bottom.empty()) return {};
+  auto lowest = [&](const std::array<int, 3>& p) { return occupied.gap_free(p[2])[x + p[0]]; };
+  // The column that ruled out the last offset tried first (neighbouring offsets share it).
+  if (const auto& p = fp.probe_bottom[hint]; lowest(p) - p[1] > y_max) return {};
+  for (int k = 0; k < static_cast<int>(fp.probe_bottom.size()); ++k) {
+    const auto& p = fp.probe_bottom[k];
+    const int free = lowest(p);
+    y = std::max(y, free - p[1]);
+    if (y > y_max) {
+      hint = k;
+      return {};
+    }
+    if (ceiling[p[0]] > free) holed.push_back(p[0]);
   }
-  for (bool moved = true; moved;) {
+  for (bool moved = !holed.empty(); moved;) {
     moved = false;
-    for (int i : fp.probe)
+    for (int i : holed)
       for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
+        if (y + fp.runs[r][0] >= occupied.ceiling(x + i)) break;  // free above (runs ascend)
         const int end = occupied.conflict(x + i, y + fp.runs[r][0], y + fp.runs[r][1]);
         if (end < 0) continue;
         y = end + 1 - fp.runs[r][0];
@@ -434,8 +549,13 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   const long top = static_cast<long>(y) + fp.top_max + 1;
   double score = double(top);
   if (waste_weight > 0) {
+    // A partial sum over the score's room (with a cell to spare) cannot end below the bound.
+    const double room = (score_bound - score) * double(fp.probe.size()) / waste_weight + 1;
     long waste = 0;
-    for (int i : fp.probe) waste += occupied.free_below(x + i, y + fp.bottom(i));
+    for (const auto& [i, bottom, level] : fp.probe_bottom) {
+      waste += occupied.free_below(x + i, y + bottom);
+      if (double(waste) > room) return {};
+    }
     score += waste_weight * double(waste) / double(fp.probe.size());
   }
   if (top > fit_height) score += kOverflow;
@@ -453,12 +573,16 @@ struct Texture {
   Occupancy fine, coarse;
   int g;
   void fill(const Footprint& fp, const Placement& at) {
-    for (int i = 0; i < fp.width; ++i)
+    for (int i = 0; i < fp.width; ++i) {
+      const int x = at.x + i;
       for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
-        const int x = at.x + i, y0 = at.y + fp.runs[r][0], y1 = at.y + fp.runs[r][1];
+        const int y0 = at.y + fp.runs[r][0], y1 = at.y + fp.runs[r][1];
         fine.fill(x, y0, y1);
         if (g > 1) coarse.fill(x / g, y0 / g, y1 / g);
       }
+      fine.refresh(x);
+      if (g > 1 && (i == fp.width - 1 || (x + 1) % g == 0)) coarse.refresh(x / g);
+    }
   }
 };
 
@@ -467,8 +591,9 @@ struct Texture {
 Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height, int fit_height,
                        double waste_weight, double& bound, const std::vector<int>& xs) {
   Placement best;
+  int hint = 0;
   for (int x : xs) {
-    const Placement p = lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound);
+    const Placement p = lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound, hint);
     if (p.x < 0 || !(p.score < best.score || (p.score == best.score && x < best.x))) continue;
     best = p;
     bound = std::min(bound, p.score);
@@ -494,7 +619,9 @@ struct ChartShapes {
   std::vector<std::vector<double>> edge_angle;
   std::vector<int> order;  //!< largest first
   int usable = 0;          //!< texels per side inside the margin
-  double dilation = 0.0, tolerance = 0.0;
+  //! For the block footprints: simplified to coarse_tolerance (that of the blocks' size).
+  std::vector<std::vector<std::array<Vec2, 2>>> coarse_boundary;
+  double dilation = 0.0, tolerance = 0.0, coarse_tolerance = 0.0;
 };
 
 struct Packed {
@@ -505,35 +632,91 @@ struct Packed {
   [[nodiscard]] bool fits(int usable) const { return placed && top <= usable; }
 };
 
-//! The chart at its best turn and placement, coarse to fine: every turn rasterized on the
-//! block grid (each block that holds a texel of the fine footprint; blocks of g x g texels)
-//! and placed in the coarse texture, the kCandidates best (turn, block offset) of all turns
-//! rasterized in texels and tried at every texel offset within a block of theirs. Turns are
+//! Every chart in every turn any variant tries, at one scale: in blocks (all), and in texels
+//! (rasterized the first time a packing asks, shared by the variants' packings).
+class Turned {
+ public:
+  Turned(const ChartShapes& shapes, double scale, int g) : shapes_(shapes), scale_(scale) {
+    const std::size_t n = shapes.boundary.size();
+    first_.assign(n + 1, 0);
+    for (std::size_t c = 0; c < n; ++c)
+      first_[c + 1] = first_[c] + kMaxTurns + static_cast<int>(shapes.edge_angle[c].size());
+    fine_.resize(first_[n]);
+    once_ = std::make_unique<std::once_flag[]>(first_[n]);
+    coarse_.resize(first_[n]);
+    if (g == 1) return;
+    // Block centres within reach + (g - 1) sqrt(1/2) texels of the chart hold all texels of its
+    // fine footprint; the coarse boundary is off the fine one by both tolerances.
+    const double reach = dilation(shapes.tolerance + shapes.coarse_tolerance) + std::sqrt(0.5);
+    const double block_dilation = (reach + (g - 1) * std::sqrt(0.5)) / g - std::sqrt(0.5);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
+      for (int turn = first_[c]; turn < first_[c + 1]; ++turn)
+        coarse_[turn] = rasterize(shapes.coarse_boundary[c], scale / g,
+                                  angle(static_cast<int>(c), turn - first_[c]), block_dilation);
+    });
+  }
+  [[nodiscard]] const Footprint& coarse(int c, int turn) const { return coarse_[first_[c] + turn]; }
+  [[nodiscard]] const Footprint& fine(int c, int turn) const {
+    const int k = first_[c] + turn;
+    std::call_once(once_[k], [&] {
+      fine_[k] =
+          rasterize(shapes_.boundary[c], scale_, angle(c, turn), dilation(shapes_.tolerance));
+    });
+    return fine_[k];
+  }
+
+ private:
+  //! Turns 0 .. kMaxTurns - 1 from the minimum-area box, then the edge angles.
+  [[nodiscard]] double angle(int c, int turn) const {
+    return turn < kMaxTurns ? shapes_.box_angle[c] + turn * (2 * kPi / kMaxTurns)
+                            : shapes_.edge_angle[c][turn - kMaxTurns];
+  }
+  [[nodiscard]] double dilation(double tolerance) const {
+    return shapes_.dilation + tolerance * scale_;
+  }
+  const ChartShapes& shapes_;
+  double scale_;
+  std::vector<int> first_;  //!< chart c's turns: first_[c] .. first_[c + 1]
+  mutable std::vector<Footprint> fine_;
+  mutable std::unique_ptr<std::once_flag[]> once_;
+  std::vector<Footprint> coarse_;
+};
+
+//! The turns of chart c that a variant tries (indices into Turned's lists).
+std::vector<int> variant_turns(const ChartShapes& shapes, int c, const Variant& variant) {
+  std::vector<int> turns;
+  for (int turn = 0; turn < kMaxTurns; turn += kMaxTurns / variant.turns) turns.push_back(turn);
+  if (variant.edge_angles)
+    for (std::size_t k = 0; k < shapes.edge_angle[c].size(); ++k)
+      turns.push_back(kMaxTurns + static_cast<int>(k));
+  return turns;
+}
+
+//! The chart at its best turn and placement, coarse to fine: every turn's block footprint
+//! placed in the coarse texture at every block offset, the kCandidates best (turn, block offset)
+//! of all turns then placed in texels at every texel offset within a block of theirs. Turns are
 //! scanned in order, each bounded by the candidates so far (deterministic). Without a coarse
-//! candidate, every turn at every texel offset. False when the chart does not fit.
-bool place_chart(const ChartShapes& shapes, int c, const std::vector<double>& angles, double scale,
-                 int limit, double waste_weight, const Texture& texture, Placement& best,
-                 Footprint& chosen) {
+//! candidate, every turn at every texel offset. The turn placed, or -1 when none fits.
+int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
+                const std::vector<int>& turns, int limit, double waste_weight,
+                const Texture& texture, Placement& best) {
   const int g = texture.g;
-  const double dilation = shapes.dilation + shapes.tolerance * scale;
-  const double reach = dilation + std::sqrt(0.5);  // of the fine footprint, texels
-  // Block centres within reach + (g - 1) sqrt(1/2) texels of the chart hold all its texels.
-  const double block_dilation = (reach + (g - 1) * std::sqrt(0.5)) / g - std::sqrt(0.5);
   struct Candidate {
     Placement at;  // in blocks
     int turn;
-    Vec2 origin;  // of the block footprint, blocks
   };
   std::vector<Candidate> candidates;  // best first
   const int block_limit = (limit + g - 1) / g, block_fit = (shapes.usable + g - 1) / g;
-  for (int turn = 0; g > 1 && turn < static_cast<int>(angles.size()); ++turn) {
-    const Footprint blocks = rasterize(shapes.boundary[c], scale / g, angles[turn], block_dilation);
+  for (int turn : turns) {
+    if (g == 1) break;
+    const Footprint& blocks = turned.coarse(c, turn);
     if (blocks.width > texture.coarse.width() || blocks.height > block_limit) continue;
     double bound = candidates.size() < kCandidates ? std::numeric_limits<double>::infinity()
                                                    : candidates.back().at.score;
+    int hint = 0;
     for (int x : all_offsets(texture.coarse.width() - blocks.width)) {
       const Placement p =
-          lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight, bound);
+          lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight, bound, hint);
       if (p.x < 0) continue;
       // One candidate per turn and neighbourhood: the better of two offsets a block apart.
       auto near = std::find_if(candidates.begin(), candidates.end(), [&](const Candidate& k) {
@@ -546,58 +729,54 @@ bool place_chart(const ChartShapes& shapes, int c, const std::vector<double>& an
       auto at =
           std::upper_bound(candidates.begin(), candidates.end(), p.score,
                            [](double score, const Candidate& k) { return score < k.at.score; });
-      candidates.insert(at, Candidate{p, turn, blocks.origin});
+      candidates.insert(at, Candidate{p, turn});
       if (candidates.size() > kCandidates) candidates.pop_back();
       if (candidates.size() == kCandidates) bound = candidates.back().at.score;
     }
   }
   double bound = std::numeric_limits<double>::infinity();
-  auto consider = [&](Footprint&& fp, const std::vector<int>& xs) {
-    const Placement p =
-        place_lowest(texture.fine, fp, limit, shapes.usable, waste_weight, bound, xs);
-    if (p.x >= 0 && p.score < best.score) best = p, chosen = std::move(fp);
+  int chosen = -1;
+  auto consider = [&](int turn, const std::vector<int>& xs) {
+    const Placement p = place_lowest(texture.fine, turned.fine(c, turn), limit, shapes.usable,
+                                     waste_weight, bound, xs);
+    if (p.x >= 0 && p.score < best.score) best = p, chosen = turn;
   };
   if (candidates.empty()) {  // every turn at every offset
-    for (double angle : angles) {
-      Footprint fp = rasterize(shapes.boundary[c], scale, angle, dilation);
+    for (int turn : turns) {
+      const Footprint& fp = turned.fine(c, turn);
       if (fp.width > shapes.usable || fp.height > limit) continue;
-      const std::vector<int> xs = all_offsets(shapes.usable - fp.width);
-      consider(std::move(fp), xs);
+      consider(turn, all_offsets(shapes.usable - fp.width));
     }
   }
   for (const Candidate& k : candidates) {
-    Footprint fp = rasterize(shapes.boundary[c], scale, angles[k.turn], dilation);
+    const Footprint& fp = turned.fine(c, k.turn);
     if (fp.width > shapes.usable || fp.height > limit) continue;
-    // Texel offset of fp where the block footprint's placement puts the chart.
-    const int x0 = g * k.at.x + static_cast<int>(fp.origin.x() - g * k.origin.x());
+    const int x0 = g * k.at.x;  // where the block placement puts the fine footprint
     std::vector<int> xs;
-    for (int x = std::max(0, x0 - g); x <= std::min(shapes.usable - fp.width, x0 + g); ++x)
+    for (int x = std::max(0, x0 - g + 1); x <= std::min(shapes.usable - fp.width, x0 + g - 1); ++x)
       xs.push_back(x);
-    consider(std::move(fp), xs);
+    consider(k.turn, xs);
   }
-  return best.x >= 0 && best.top <= limit;
+  return best.x >= 0 && best.top <= limit ? chosen : -1;
 }
 
 //! Places the charts largest first into a texture usable texels wide and `limit` high.
-Packed try_pack(const ChartShapes& shapes, const Variant& variant, double scale, int limit, int g) {
+Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& variant, int limit,
+                int g) {
   const std::size_t n = shapes.boundary.size();
   Packed packed;
   packed.footprints.resize(n);
   packed.placements.resize(n);
   Texture texture(shapes.usable, limit, g);
   for (int c : shapes.order) {
-    std::vector<double> angles;
-    for (int turn = 0; turn < variant.turns; ++turn)
-      angles.push_back(shapes.box_angle[c] + turn * (2 * kPi / variant.turns));
-    if (variant.edge_angles)
-      angles.insert(angles.end(), shapes.edge_angle[c].begin(), shapes.edge_angle[c].end());
     Placement best;
-    Footprint chosen;
-    if (!place_chart(shapes, c, angles, scale, limit, variant.waste_weight, texture, best, chosen))
-      return packed;
+    const int turn = place_chart(shapes, turned, c, variant_turns(shapes, c, variant), limit,
+                                 variant.waste_weight, texture, best);
+    if (turn < 0) return packed;
+    const Footprint& chosen = turned.fine(c, turn);
     texture.fill(chosen, best);
     packed.top = std::max(packed.top, best.top);
-    packed.footprints[c] = std::move(chosen);
+    packed.footprints[c] = chosen;
     packed.placements[c] = best;
   }
   packed.placed = true;
@@ -644,31 +823,44 @@ struct ScaledPack {
   Packed packed;
 };
 
-//! The best packing (largest scale after the stretch) of kPackings with the variant, from
-//! scale s: each next scale from the height the last one used (with room above the square; the
-//! height grows with the square of the scale at the square's width), kept between the largest
-//! scale that fitted and the smallest that did not; scales shrunk by 0.85 while a chart does not
-//! fit the square alone.
-ScaledPack search_scale(const ChartShapes& shapes, const Variant& variant, double s, int margin,
-                        int resolution, double padding) {
+//! The best packing (largest scale after the stretch) of kPackings scales from s, every variant
+//! at each scale on the same footprints (in parallel): each next scale from the least height a
+//! variant used (with room above the square; the height grows with the square of the scale at
+//! the square's width), kept between the largest scale where one fitted and the smallest where
+//! none did; scales shrunk by 0.85 while a chart does not fit the square alone.
+ScaledPack search_scale(const ChartShapes& shapes, double s, int margin, int resolution,
+                        double padding) {
   const int usable = shapes.usable;
+  const int g = block_size(usable);
   ScaledPack best;
   double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  constexpr int kCount = static_cast<int>(std::size(kVariants));
   for (int i = 0; i < kPackings || (best.achieved == 0.0 && i < 60); ++i) {
-    Packed p = try_pack(shapes, variant, s, 2 * usable, block_size(usable));
-    if (!p.placed) {
+    const Turned turned(shapes, s, g);
+    std::vector<Packed> packs(kCount);
+    tbb::parallel_for(0, kCount, [&](int v) {
+      packs[v] = try_pack(shapes, turned, kVariants[v], 2 * usable, g);
+    });
+    long top = std::numeric_limits<long>::max();
+    bool fits = false;
+    for (Packed& p : packs) {  // the best wins, then the first
+      if (!p.placed) continue;
+      top = std::min(top, p.top);
+      if (!p.fits(usable)) continue;
+      fits = true;
+      const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding);
+      if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+    }
+    if (top == std::numeric_limits<long>::max()) {
       hi = s;
       s *= 0.85;
       continue;
     }
-    double next = s * std::sqrt(double(usable) / double(p.top)) * (1 - 1e-3);
-    if (p.fits(usable)) {
+    double next = s * std::sqrt(double(usable) / double(top)) * (1 - 1e-3);
+    if (fits)
       lo = std::max(lo, s);
-      const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding);
-      if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
-    } else {
+    else
       hi = std::min(hi, s);
-    }
     if ((next <= lo || next >= hi) && lo > 0 && std::isfinite(hi)) next = 0.5 * (lo + hi);
     s = next;
   }
@@ -695,10 +887,12 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   // Boundaries simplified to within a tenth of a texel at full coverage (the scales tried are
   // below), the footprints widened by as much.
   shapes.tolerance = 0.1 / full;
+  shapes.coarse_tolerance = block_size(usable) * shapes.tolerance;
   const std::size_t n = charts.size();
   shapes.box_angle.resize(n);
   shapes.edge_angle.resize(n);
   shapes.boundary.resize(n);
+  shapes.coarse_boundary.resize(n);
   shapes.hull.resize(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
     const auto segments = boundary_segments(charts[c]);
@@ -706,6 +900,7 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
     for (const auto& e : segments) points.push_back(e[0]);
     shapes.hull[c] = convex_hull(points);
     shapes.boundary[c] = simplify_boundary(segments, shapes.tolerance);
+    shapes.coarse_boundary[c] = simplify_boundary(segments, shapes.coarse_tolerance);
     shapes.box_angle[c] = min_area_box_angle(shapes.hull[c]);
     if (charts[c].area >= kEdgeChartShare * total_area)
       shapes.edge_angle[c] = edge_angles(shapes.hull[c], shapes.box_angle[c]);
@@ -715,21 +910,14 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   std::stable_sort(shapes.order.begin(), shapes.order.end(),
                    [&](int a, int b) { return charts[a].area > charts[b].area; });
 
-  // The kVariants' searches are independent (in parallel); the best wins, then the first.
-  constexpr int kCount = static_cast<int>(std::size(kVariants));
-  std::vector<ScaledPack> found(kCount);
-  tbb::parallel_for(0, kCount, [&](int v) {
-    found[v] = search_scale(shapes, kVariants[v], full * std::sqrt(kStartCoverage), margin,
-                            resolution, padding_texels);
-  });
-  ScaledPack best;
-  for (ScaledPack& f : found)
-    if (f.achieved > best.achieved) best = std::move(f);
+  ScaledPack best =
+      search_scale(shapes, full * std::sqrt(kStartCoverage), margin, resolution, padding_texels);
   // The coarse grid misses gaps of a few texels: packings in texels at and above the best scale
   // (the first variant, in a square of the texture's height: a failure stops early).
   for (int j = 0; best.achieved > 0 && j < kPolish; ++j) {
     const double s = best.achieved * (1 + kPolishStep * j);
-    Packed p = try_pack(shapes, kVariants[0], s, usable, 1);
+    const Turned turned(shapes, s, 1);
+    Packed p = try_pack(shapes, turned, kVariants[0], usable, 1);
     if (!p.fits(usable)) continue;
     const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
     if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
