@@ -14,8 +14,10 @@
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Spatial_sort_traits_adapter_2.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/hilbert_sort.h>
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
 
@@ -77,6 +79,39 @@ LocalPatch make_local(std::span<const Vec3> points, std::span<const int> patch,
     for (int c = 0; c < 3; ++c) p.mesh.positions[3 * i + c] = points[patch[i]][c];
   p.mesh.on_boundary.assign(n, 0);
   return p;
+}
+
+// The positions in `patch` in Hilbert order of their points. A cloud's order is often random
+// (the lion-head samples are shuffled subsets); local ids in this order keep the per-point work
+// (rings, weights, the matrix) on neighbouring points and their data in the cache.
+std::vector<std::size_t> hilbert_order(std::span<const Vec3> points, std::span<const int> patch) {
+  std::vector<Point3> pts(patch.size());
+  for (std::size_t i = 0; i < patch.size(); ++i) {
+    const int g = patch[i];
+    if (g < 0 || g >= static_cast<int>(points.size()))
+      throw InputError("patch point id " + std::to_string(g) + " is out of range");
+    pts[i] = Point3(points[g].x(), points[g].y(), points[g].z());
+  }
+  std::vector<std::size_t> order(patch.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  using PointMap = CGAL::Pointer_property_map<Point3>::type;
+  CGAL::hilbert_sort(
+      order.begin(), order.end(),
+      CGAL::Spatial_sort_traits_adapter_3<Kernel, PointMap>(CGAL::make_property_map(pts)),
+      CGAL::Hilbert_sort_middle_policy());
+  return order;
+}
+
+// The triangles by their smallest local id (a counting sort): in the local ids' Hilbert order,
+// so that the mesh built from them has its faces and edges in space order too.
+std::vector<std::array<int, 3>> by_smallest_corner(const std::vector<std::array<int, 3>>& faces,
+                                                   int n) {
+  std::vector<int> start(n + 1, 0);
+  for (const auto& t : faces) ++start[std::min({t[0], t[1], t[2]}) + 1];
+  for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+  std::vector<std::array<int, 3>> sorted(faces.size());
+  for (const auto& t : faces) sorted[start[std::min({t[0], t[1], t[2]})]++] = t;
+  return sorted;
 }
 
 // Rows of E restricted to the patch, as local ids (flat: one allocation, not one per point).
@@ -330,7 +365,11 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
                      " points, the cloud " + std::to_string(points.size()));
   const auto t_start = std::chrono::steady_clock::now();
   PatchTriangulation result;
-  LocalPatch p = make_local(points, patch, boundary);
+  const std::vector<std::size_t> order =
+      hilbert_order(points, patch);  // local id -> position in patch
+  std::vector<int> spatial(patch.size());
+  for (std::size_t i = 0; i < order.size(); ++i) spatial[i] = patch[order[i]];
+  LocalPatch p = make_local(points, spatial, boundary);
   const auto rows = restricted_rows(graph, p);
   check_reaches_boundary(rows, p);
 
@@ -352,8 +391,8 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
   for (const auto& w : rows_w.warnings) result.warnings.push_back(w);
   Parameterization map = solve_linear_map(p.mesh, rows_w, border.vertices, border.uv);
   for (const auto& w : map.warnings) result.warnings.push_back(w);
-  result.uv = std::move(map.uv);
-  if (const int moved = separate_coinciding(result.uv, p.mesh, p.fixed); moved > 0)
+  std::vector<Vec2>& uv = map.uv;  // by local id
+  if (const int moved = separate_coinciding(uv, p.mesh, p.fixed); moved > 0)
     result.warnings.push_back(std::to_string(moved) +
                               " coinciding parameter points were moved apart by 1e-9");
 
@@ -365,16 +404,16 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
   Vec2 centre = Vec2::Zero();
   for (const Vec2& q : border.uv) centre += q / static_cast<double>(border.uv.size());
   std::vector<int> unused;
-  auto faces = delaunay_inside(result.uv, border.vertices, unused);
+  auto faces = delaunay_inside(uv, border.vertices, unused);
   int repaired = 0;
   for (int attempt = 0; attempt < 3 && !unused.empty(); ++attempt) {
     for (const int v : unused) {
       Vec2 mean = Vec2::Zero();
-      for (const int w : rows.of(v)) mean += result.uv[w] / static_cast<double>(rows.of(v).size());
-      result.uv[v] = (1.0 - 1e-3) * mean + 1e-3 * centre;
+      for (const int w : rows.of(v)) mean += uv[w] / static_cast<double>(rows.of(v).size());
+      uv[v] = (1.0 - 1e-3) * mean + 1e-3 * centre;
     }
     repaired += static_cast<int>(unused.size());
-    faces = delaunay_inside(result.uv, border.vertices, unused);
+    faces = delaunay_inside(uv, border.vertices, unused);
   }
   if (!unused.empty())
     throw TopologyError(std::to_string(unused.size()) + " parameter points (e.g. point " +
@@ -386,8 +425,10 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
                               " parameter points outside the boundary or on another point were "
                               "moved to their neighbours' mean");
   result.triangles.reserve(faces.size());
-  for (const auto& t : faces)
+  for (const auto& t : by_smallest_corner(faces, static_cast<int>(uv.size())))
     result.triangles.push_back({p.global[t[0]], p.global[t[1]], p.global[t[2]]});
+  result.uv.resize(uv.size());
+  for (std::size_t i = 0; i < uv.size(); ++i) result.uv[order[i]] = uv[i];
   result.seconds_delaunay = seconds_since(t_delaunay);
   return result;
 }

@@ -9,6 +9,7 @@
 
 #include "points/detail/disc_patch.hpp"
 
+#include <algorithm>
 #include <map>
 #include <numeric>
 #include <random>
@@ -117,6 +118,32 @@ TEST(TriangulateDiscPatch, ShapePreservingAndMeanValueReproduceAPlanarCloud) {
     EXPECT_LT(worst, 1e-9);
     expect_disc(t, patch, g.rim, patch);
   }
+}
+
+TEST(TriangulateDiscPatch, ShuffledPatchOrderGivesTheSameTriangulation) {
+  // The patch is worked on in Hilbert order of its points: uv must still follow `patch`, and the
+  // triangles must not depend on the order the ids are given in.
+  const Grid g = jittered_grid(13, 21);
+  const Neighbourhoods e = build_neighbourhoods(g.points, {NeighbourhoodKind::knn, 10, 0.0});
+  const auto patch = all_ids(static_cast<int>(g.points.size()));
+  std::vector<int> shuffled = patch;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(4));
+  const auto a =
+      points_detail::triangulate_disc_patch(g.points, e, patch, g.rim, Weights::shape_preserving);
+  const auto b = points_detail::triangulate_disc_patch(g.points, e, shuffled, g.rim,
+                                                       Weights::shape_preserving);
+  for (std::size_t i = 0; i < shuffled.size(); ++i)
+    EXPECT_LT((b.uv[i] - a.uv[shuffled[i]]).norm(), 1e-12) << "point " << shuffled[i];
+  auto corner_sets = [](const points_detail::PatchTriangulation& t) {
+    std::vector<std::array<int, 3>> sets;
+    for (auto f : t.triangles) {
+      std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());  // keeps orientation
+      sets.push_back(f);
+    }
+    std::sort(sets.begin(), sets.end());
+    return sets;
+  };
+  EXPECT_EQ(corner_sets(a), corner_sets(b));
 }
 
 TEST(TriangulateDiscPatch, SubsetPatchUsesGlobalIds) {
