@@ -4,7 +4,8 @@
 // the square with the padding, apart from every other chart by the padding (exact distances
 // between triangles, computed here; also for finely jagged boundaries, which the packer
 // simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
-// their padded boxes, the layout is stretched to the padding, and runs are identical.
+// their padded boxes, mixed shapes at least as densely as shelves of their padded minimum-area
+// boxes, the layout is stretched to the padding, and runs are identical.
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace mercator::unwrap_detail {
@@ -135,6 +137,70 @@ TEST(PackCharts, ConcaveAndThinChartsKeepThePadding) {
   ASSERT_EQ(r.rotation.size(), charts.size());
   expect_valid_packing(charts, 256, 3.0, r, uv);
   EXPECT_GT(r.coverage, 0.2);
+}
+
+//! Coverage of the charts packed as their minimum-area boxes (turn sampled every 0.1 degree),
+//! each widened by the padding, in shelves (tallest first, left to right, a new shelf when a box
+//! does not fit the row) into the square less the padding, at the largest scale that fits
+//! (bisection): charts at least the padding apart and from the border, as pack_charts keeps them.
+double box_shelf_coverage(const std::vector<FlatChart>& charts, int resolution, double padding) {
+  std::vector<std::array<double, 2>> boxes;  // height, width in chart units
+  double area = 0;
+  for (const FlatChart& chart : charts) {
+    double best = std::numeric_limits<double>::infinity(), w = 0, h = 0;
+    for (int k = 0; k < 1800; ++k) {
+      const double t = kPi * k / 1800, c = std::cos(t), s = std::sin(t);
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+      for (const auto& tri : chart.uv)
+        for (const Vec2& p : tri) {
+          const double x = c * p.x() - s * p.y(), y = s * p.x() + c * p.y();
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+      if ((x1 - x0) * (y1 - y0) < best)
+        best = (x1 - x0) * (y1 - y0), w = std::max(x1 - x0, y1 - y0),
+        h = std::min(x1 - x0, y1 - y0);
+    }
+    boxes.push_back({h, w});
+    area += chart.area;
+  }
+  std::sort(boxes.rbegin(), boxes.rend());
+  const double side = resolution - padding;
+  auto fits = [&](double scale) {
+    double x = 0, y = 0, row = 0;
+    for (const auto& [h, w] : boxes) {
+      const double bw = w * scale + padding, bh = h * scale + padding;
+      if (bw > side) return false;
+      if (x + bw > side) y += row, x = 0, row = 0;
+      x += bw, row = std::max(row, bh);
+    }
+    return y + row <= side;
+  };
+  double lo = 0, hi = 2 * resolution / std::sqrt(area);
+  for (int i = 0; i < 60; ++i) (fits(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+  return area * lo * lo / (double(resolution) * resolution);
+}
+
+TEST(PackCharts, MixedShapesPackAtLeastAsDenselyAsShelvesOfTheirBoxes) {
+  // Rectangles, L shapes, U shapes, needles and right triangles of random sizes and turns.
+  std::vector<FlatChart> charts;
+  int faces = 0;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(0.3, 1.5);
+  const std::vector<std::vector<std::array<int, 2>>> shapes = {
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}},          // rectangle
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {0, 2}},                  // L
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {2, 1}, {0, 2}, {2, 2}},  // U
+      {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}},                  // needle
+      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {0, 2}},          // staircase triangle
+  };
+  for (int i = 0; i < 20; ++i)
+    charts.push_back(chart_from_cells(shapes[i % shapes.size()], size(rng), angle(rng), faces));
+  std::vector<std::array<Vec2, 3>> uv(faces);
+  const PackResult r = pack_charts(charts, 512, 2.0, uv);
+  expect_valid_packing(charts, 512, 2.0, r, uv);
+  const double boxes = box_shelf_coverage(charts, 512, 2.0);
+  EXPECT_GT(boxes, 0.3);  // the reference itself packs
+  EXPECT_GE(r.coverage, boxes);
 }
 
 //! A fan of n triangles around the origin whose rim alternates between radius 1 and 1 - wobble
