@@ -142,6 +142,15 @@ bool bounded_by_blocked_edges(const FaceGraph& g, const std::vector<int>& faces)
 //! ratio by -0.025 to +0.024, and no trial whose start was below 0.995 passed.
 constexpr double kStartFillSlack = 0.97;
 
+//! A merge trial (StartUse::pretest) whose start flips a face starts cold only up to this many
+//! faces: on lion-head loop3 the 65 larger ones that did (unions of 20k-70k faces) cost the
+//! collapse hierarchy and its sweeps each, 60% of the merge time, and 41 of them failed after it.
+constexpr std::size_t kColdMergeFaces = 4096;
+
+bool may_start_cold(std::size_t faces, StartUse use) {
+  return use == StartUse::polish || faces <= kColdMergeFaces;
+}
+
 double hull_area(const std::vector<Vec2>& uv) {
   const std::vector<Vec2> hull = convex_hull(uv);
   double area = 0.0;
@@ -170,11 +179,11 @@ std::vector<Vec2> average_corners(const LocalMesh& local,
 //! Free-boundary MIPS of the chart. From a flip-free warm start (two flattened charts glued
 //! together, or the map of the failed chart this one is half of: near the minimum of E_M)
 //! projected Newton alone converges in a few iterations; otherwise the shape-preserving map onto a
-//! circle (eq. 1.17) starts the hierarchical optimizer (thesis 1.3.3). Throws Error when neither
-//! can start.
+//! circle (eq. 1.17) starts the hierarchical optimizer (thesis 1.3.3), except for a merge trial of
+//! more than kColdMergeFaces faces. Throws Error when neither can start or that trial cannot.
 std::vector<Vec2> mips_map(const LocalMesh& local, const SurfaceMesh& mesh,
                            const UnwrapOptions& options,
-                           const std::vector<std::array<Vec2, 3>>* start) {
+                           const std::vector<std::array<Vec2, 3>>* start, StartUse use) {
   MipsOptions mips;
   mips.seed = options.seed;
   mips.tolerance = options.mips_tolerance;
@@ -186,6 +195,7 @@ std::vector<Vec2> mips_map(const LocalMesh& local, const SurfaceMesh& mesh,
       try {
         return optimize_mips(mesh, uv, mips).uv;
       } catch (const Error&) {
+        if (!may_start_cold(local.corners.size(), use)) throw;
         // not flip-free in floating point after all: start cold
       }
       mips.optimizer = MipsOptimizer::hierarchical;
@@ -326,6 +336,9 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
       judged.area = chart.area;
       // MIPS from the start moves the hull fill by a few percent at most.
       if (judge_map(g, local, uv, options, judged) < kStartFillSlack) return judged;
+    } else if (!may_start_cold(chart.faces.size(), use)) {
+      chart.failure = "flip";
+      return chart;
     }
   }
   SurfaceMesh mesh;
@@ -335,7 +348,7 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   }
   std::vector<Vec2> uv;
   try {
-    uv = mips_map(local, mesh, options, start);
+    uv = mips_map(local, mesh, options, start, use);
   } catch (const Error&) {
     chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
     return chart;

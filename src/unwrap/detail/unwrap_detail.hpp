@@ -70,9 +70,11 @@ struct FlatChart {
   int boundary_edges = 0;
 };
 
-//! How flatten_chart uses a start map: as MIPS's start (polish), or first judged as it is and
-//! refused without MIPS when its hull fill is far below the chart's bound (pretest; merge trials,
-//! whose glued start is near the union's minimum).
+//! How flatten_chart uses a start map: as MIPS's start, or the shape-preserving map instead when
+//! it flips a face (polish); or first judged as it is, refused without MIPS when its hull fill is
+//! far below the chart's bound, and refused when it flips a face and the chart is large (pretest;
+//! merge trials, whose glued start is near the union's minimum: a cold start there costs the
+//! collapse hierarchy on the whole union, and most large ones failed after it).
 enum class StartUse { polish, pretest };
 
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
