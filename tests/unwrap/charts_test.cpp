@@ -132,6 +132,16 @@ std::vector<std::array<Vec2, 3>> projection_start(const FaceGraph& g,
   return start;
 }
 
+//! The start with one interior vertex (of face `face`) thrown far out: it flips its faces.
+std::vector<std::array<Vec2, 3>> flipped_start(const FaceGraph& g, int face) {
+  auto start = projection_start(g, all_faces(g));
+  const int moved = g.tri[3 * face];
+  for (std::size_t i = 0; i < start.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (g.tri[3 * i + k] == moved) start[i][k] += Vec2(40.0, 40.0);
+  return start;
+}
+
 TEST(UnwrapCharts, WarmStartReachesTheColdMinimum) {
   // Projected Newton from a flip-free start and the hierarchical optimizer from the
   // shape-preserving map minimize the same E_M: the same mean E_2 at a tight tolerance.
@@ -147,11 +157,7 @@ TEST(UnwrapCharts, WarmStartReachesTheColdMinimum) {
   ASSERT_TRUE(warm.ok) << warm.failure;
   EXPECT_NEAR(warm.mips_mean, cold.mips_mean, 1e-6 * cold.mips_mean);
   // A start that flips faces (one interior vertex thrown far out) falls back to the cold start.
-  auto flipped = start;
-  const int moved = g.tri[3 * 50];
-  for (std::size_t i = 0; i < flipped.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      if (g.tri[3 * i + k] == moved) flipped[i][k] += Vec2(40.0, 40.0);
+  const auto flipped = flipped_start(g, 50);
   const FlatChart fallback = flatten_chart(g, all_faces(g), options, &flipped);
   ASSERT_TRUE(fallback.ok) << fallback.failure;
   EXPECT_NEAR(fallback.mips_mean, cold.mips_mean, 1e-6 * cold.mips_mean);
@@ -180,6 +186,27 @@ TEST(UnwrapCharts, MergeOfGluedHalvesReachesTheWholeChartsMinimum) {
   ASSERT_EQ(merge_flat_charts(g, charts, options), 1);
   ASSERT_EQ(charts.size(), 1u);
   EXPECT_NEAR(charts[0].mips_mean, whole.mips_mean, 1e-6 * whole.mips_mean);
+}
+
+TEST(UnwrapCharts, MergeTrialStartsColdOnlyWhenSmall) {
+  // A merge trial whose start flips a face starts cold up to 4096 faces; a larger one is refused
+  // without MIPS ("flip", no map kept), while the same start as a polish start falls back to the
+  // cold start and flattens.
+  const UnwrapOptions options;
+  const FaceGraph small = build_face_graph(saddle_grid(10), {});  // 200 faces
+  const auto small_start = flipped_start(small, 50);
+  const FlatChart small_trial =
+      flatten_chart(small, all_faces(small), options, &small_start, StartUse::pretest);
+  EXPECT_TRUE(small_trial.ok) << small_trial.failure;
+  const FaceGraph large = build_face_graph(saddle_grid(46), {});  // 4232 faces
+  const auto large_start = flipped_start(large, 2000);
+  const FlatChart refused =
+      flatten_chart(large, all_faces(large), options, &large_start, StartUse::pretest);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.failure, "flip");
+  EXPECT_TRUE(refused.uv.empty());
+  const FlatChart polished = flatten_chart(large, all_faces(large), options, &large_start);
+  EXPECT_TRUE(polished.ok) << polished.failure;
 }
 
 TEST(UnwrapCharts, StartRefusedForItsHullFillFailsAfterMipsToo) {
