@@ -10,6 +10,7 @@
 #include <mercator/error.hpp>
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 
 #include <algorithm>
 #include <chrono>
@@ -247,37 +248,153 @@ void canonicalize_facets(std::vector<std::array<std::size_t, 3>>& facets) {
   std::sort(facets.begin(), facets.end());
 }
 
+//! The soup of `tris` over the points as a mesh; vertex i stays point i, copies of non-manifold
+//! vertices come after the points.
+BuiltMesh mesh_of(std::span<const Vec3> points, const std::vector<Triangle>& tris) {
+  PolygonSoup soup;
+  soup.points.reserve(points.size());
+  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
+  soup.triangles = tris;
+  return build_mesh(std::move(soup), {});
+}
+
+//! Connected components of faces (isolated vertices, the points in no triangle, are no surface).
+int face_components(const SurfaceMesh& mesh, std::vector<int>* component = nullptr) {
+  int isolated = 0;
+  for (const Vertex v : mesh.vertices()) isolated += mesh.is_isolated(v);
+  return connected_components(mesh, component) - isolated;
+}
+
+//! The mesh's faces as point triangles (its orientation), less those with a corner in `drop`
+//! (indexed by vertex, copies included) or, when keep >= 0, outside vertex component `keep`.
+std::vector<Triangle> faces_of(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& drop,
+                               const std::vector<int>& component, int keep, int& dropped) {
+  std::vector<Triangle> tris;
+  tris.reserve(mesh.number_of_faces());
+  for (const Face f : mesh.faces()) {
+    Triangle t{};
+    int k = 0;
+    bool kept = true;
+    for (const Vertex v : vertices_around_face(mesh.halfedge(f), mesh)) {
+      t[k++] = int(v.idx());
+      kept = kept && !drop[v.idx()] && (keep < 0 || component[v.idx()] == keep);
+    }
+    if (kept)
+      tris.push_back(t);
+    else
+      ++dropped;
+  }
+  return tris;
+}
+
+//! Cuts a built soup down to one manifold piece: the fans of the vertex copies build_mesh made
+//! at non-manifold edges and vertices (ids >= the point count) and the components other than the
+//! one of most faces are removed.
+std::vector<Triangle> largest_manifold_part(const BuiltMesh& built, int point_count,
+                                            SurfaceRepair& repair) {
+  const SurfaceMesh& mesh = built.mesh;
+  std::vector<int> component;
+  (void)connected_components(mesh, &component);
+  std::vector<int> faces_in;
+  for (const Face f : mesh.faces()) {
+    const int c = component[mesh.target(mesh.halfedge(f)).idx()];
+    if (c >= int(faces_in.size())) faces_in.resize(c + 1, 0);
+    ++faces_in[c];
+  }
+  const int largest = int(std::max_element(faces_in.begin(), faces_in.end()) - faces_in.begin());
+  for (int c = 0; c < int(faces_in.size()); ++c)
+    repair.dropped_components += c != largest && faces_in[c] > 0;
+  std::vector<std::uint8_t> copy(mesh.num_vertices(), 0);
+  for (std::size_t v = point_count; v < copy.size(); ++v) copy[v] = 1;
+  return faces_of(mesh, copy, component, largest, repair.dropped_faces);
+}
+
+//! Fills every boundary loop of at most `max_loop` points with triangles on its own points
+//! (CGAL's triangulate_hole: no new point, no non-manifold edge); the points of a loop it cannot
+//! fill are marked in `unfilled`. Returns whether every loop was filled.
+bool fill_holes(SurfaceMesh& mesh, std::size_t max_loop, SurfaceRepair& repair,
+                std::vector<std::uint8_t>& unfilled) {
+  bool all = true;
+  for (const BoundaryLoop& loop : boundary_loops(mesh)) {
+    std::vector<Face> added;
+    if (loop.vertices.size() <= max_loop)
+      CGAL::Polygon_mesh_processing::triangulate_hole(mesh, loop.halfedges.front(),
+                                                      std::back_inserter(added));
+    if (added.size() + 2 == loop.vertices.size()) {
+      ++repair.filled_holes;
+      repair.fill_triangles += int(added.size());
+      repair.largest_hole = std::max(repair.largest_hole, int(loop.vertices.size()));
+      continue;
+    }
+    all = false;
+    for (const Vertex v : loop.vertices) unfilled[v.idx()] = 1;
+  }
+  return all;
+}
+
 }  // namespace
 
+std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
+                                                     std::vector<std::array<int, 3>> tris) {
+  const int n = int(points.size());
+  const std::size_t max_loop = std::max<std::size_t>(64, points.size() / 10);
+  ClosedSurface surface;
+  SurfaceRepair& repair = surface.repair;
+  // AFSR leaves holes and loose pieces where the sampling is thin or uneven (cow: the horns
+  // apart and holes of 3-15 edges; camel: 12 components); the patches are triangulated anew, so
+  // the surface gives only the topology and the regions: its largest manifold piece, the holes
+  // filled. A hole no fill closes is widened by the faces at its points and filled again.
+  for (int round = 0; round < 4; ++round) {
+    BuiltMesh built = mesh_of(points, tris);
+    for (int cut = 0;
+         cut < 3 && (built.repairs.duplicated_vertices > 0 || face_components(built.mesh) > 1);
+         ++cut) {
+      tris = largest_manifold_part(built, n, repair);
+      built = mesh_of(points, tris);
+    }
+    SurfaceMesh& mesh = built.mesh;
+    if (built.repairs.duplicated_vertices > 0 || built.repairs.removed_faces > 0 ||
+        face_components(mesh) != 1)
+      return std::nullopt;
+    std::vector<std::uint8_t> unfilled(mesh.num_vertices(), 0);
+    const bool closed = boundary_loops(mesh).empty();
+    const bool filled = closed || fill_holes(mesh, max_loop, repair, unfilled);
+    if (closed || filled) {
+      tris = faces_of(mesh, unfilled, {}, -1, repair.dropped_faces);
+      if (!closed) {  // a fill's check: one closed manifold piece
+        const BuiltMesh check = mesh_of(points, tris);
+        if (check.repairs.duplicated_vertices > 0 || face_components(check.mesh) != 1 ||
+            !boundary_loops(check.mesh).empty())
+          continue;
+      }
+      surface.genus = genus(mesh);
+      surface.triangles = std::move(tris);
+      return surface;
+    }
+    tris = faces_of(mesh, unfilled, {}, -1, repair.dropped_faces);
+  }
+  return std::nullopt;
+}
+
 std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points) {
-  PolygonSoup soup;
-  for (const Vec3& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
   std::vector<std::array<std::size_t, 3>> facets;
-  CGAL::advancing_front_surface_reconstruction(soup.points.begin(), soup.points.end(),
-                                               std::back_inserter(facets));
+  {
+    std::vector<Point3> cgal_points;
+    cgal_points.reserve(points.size());
+    for (const Vec3& p : points) cgal_points.emplace_back(p.x(), p.y(), p.z());
+    CGAL::advancing_front_surface_reconstruction(cgal_points.begin(), cgal_points.end(),
+                                                 std::back_inserter(facets));
+  }
   if (facets.empty()) return std::nullopt;
   // its facets come in an order, and with a global orientation, that depend on the heap's
   // addresses (kitten: another order in a second run in one process, and the other orientation
   // once in seven test runs): smallest corner first, one orientation, sorted, for the same seed's
   // same output
   canonicalize_facets(facets);
-  for (const auto& f : facets) soup.triangles.push_back({int(f[0]), int(f[1]), int(f[2])});
-  const BuiltMesh built = build_mesh(std::move(soup), {});  // vertex i stays point i
-  const SurfaceMesh& mesh = built.mesh;
-  int isolated = 0;
-  for (const Vertex v : mesh.vertices()) isolated += mesh.is_isolated(v);
-  if (built.repairs.duplicated_vertices > 0 || built.repairs.removed_faces > 0 ||
-      !boundary_loops(mesh).empty() || connected_components(mesh) - isolated != 1)
-    return std::nullopt;
-  ClosedSurface surface;
-  surface.genus = genus(mesh);
-  for (const Face f : mesh.faces()) {
-    Triangle t{};
-    int k = 0;
-    for (const Vertex v : vertices_around_face(mesh.halfedge(f), mesh)) t[k++] = int(v.idx());
-    surface.triangles.push_back(t);
-  }
-  return surface;
+  std::vector<Triangle> tris;
+  tris.reserve(facets.size());
+  for (const auto& f : facets) tris.push_back({int(f[0]), int(f[1]), int(f[2])});
+  return repaired_closed_surface(points, std::move(tris));
 }
 
 SurfacePartition partition_surface(std::span<const Vec3> points, const ClosedSurface& surface,

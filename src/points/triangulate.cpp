@@ -497,57 +497,47 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
   return patch.triangles;
 }
 
-// Closed clouds no tetrahedron partitions (genus >= 1, or a genus-0 shell whose paths wall a
-// base edge in): the disc regions of CGAL's advancing-front surface of the points are the patches
-// (points_detail::triangulate_over_surface); `failure` stands when that surface is no closed
-// manifold.
+// What repaired_closed_surface changed, for the warning ("" when nothing).
+std::string repair_note(const points_detail::SurfaceRepair& r) {
+  if (!r.any()) return "";
+  std::string note = ", repaired: ";
+  if (r.dropped_faces > 0)
+    note += std::to_string(r.dropped_faces) + " faces of loose pieces, non-manifold fans or " +
+            "unfillable holes removed (their points joined their nearest region)" +
+            (r.filled_holes > 0 ? "; " : "");
+  if (r.filled_holes > 0)
+    note += std::to_string(r.filled_holes) + " holes of up to " + std::to_string(r.largest_hole) +
+            " points filled";
+  return note;
+}
+
+// Closed clouds over their advancing-front surface (thesis 2.2.3 over a base of any genus): its
+// disc regions are the patches (points_detail::triangulate_over_surface); a base mesh of genus
+// >= 1 seeds one region per triangle (at its centroid), else regions of about 100 points.
 points_detail::SphereTriangulation surface_triangles(std::span<const Vec3> points,
                                                      const Neighbourhoods& graph,
                                                      const points_detail::SphereOptions& o,
-                                                     const SolverError& failure,
+                                                     const points_detail::ClosedSurface& surface,
                                                      PointTriangulation& result) {
-  const std::optional<points_detail::ClosedSurface> surface =
-      points_detail::advancing_front_surface(points);
-  if (!surface)
-    throw SolverError(std::string(failure.what()) +
-                      " (CGAL's advancing front of the points is no closed manifold either)");
+  points_detail::SurfacePartitionOptions partition{.seed = o.seed};
+  for (const auto& t : o.base_triangles)
+    partition.seed_points.push_back((points[t[0]] + points[t[1]] + points[t[2]]) / 3.0);
   points_detail::SphereTriangulation sphere =
-      points_detail::triangulate_over_surface(points, graph, *surface, o.weights, {.seed = o.seed});
-  result.base_genus = surface->genus;
+      points_detail::triangulate_over_surface(points, graph, surface, o.weights, partition);
+  result.base_genus = surface.genus;
   result.surface_base = true;
-  sphere.warnings.insert(
-      sphere.warnings.begin(),
-      "no tetrahedron partitions the cloud; its advancing-front surface (genus " +
-          std::to_string(surface->genus) + ") was cut into " + std::to_string(sphere.patches) +
-          " disc patches");
+  sphere.warnings.insert(sphere.warnings.begin(),
+                         "the points' advancing-front surface (genus " +
+                             std::to_string(surface.genus) + repair_note(surface.repair) +
+                             ") was cut into " + std::to_string(sphere.patches) + " disc patches");
   return sphere;
 }
 
-// A base mesh of genus >= 1 (thesis 2.2.3 "extends" to it): its triangles seed the regions of
-// the advancing-front surface (one each, at the face nearest its centroid), which must be closed
-// and of the base's genus.
-points_detail::SphereTriangulation seeded_surface_triangles(std::span<const Vec3> points,
-                                                            const Neighbourhoods& graph,
-                                                            const points_detail::SphereOptions& o,
-                                                            int base_genus,
-                                                            PointTriangulation& result) {
-  const std::optional<points_detail::ClosedSurface> surface =
-      points_detail::advancing_front_surface(points);
-  if (!surface || surface->genus != base_genus)
-    throw InputError("the base mesh has genus " + std::to_string(base_genus) +
-                     " but CGAL's advancing-front surface of the points " +
-                     (surface ? "has genus " + std::to_string(surface->genus)
-                              : std::string("is no closed manifold")) +
-                     "; give a base of the cloud's genus, or none (--base auto)");
-  points_detail::SurfacePartitionOptions partition;
-  for (const auto& t : o.base_triangles)
-    partition.seed_points.push_back((points[t[0]] + points[t[1]] + points[t[2]]) / 3.0);
-  result.base_genus = base_genus;
-  result.surface_base = true;
-  return points_detail::triangulate_over_surface(points, graph, *surface, o.weights, partition);
-}
-
-// Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere).
+// Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere), or the
+// disc regions of the points' advancing-front surface: for a given base of genus >= 1, and
+// automatically when no tetrahedron partitions the cloud (genus >= 1, or paths that wall a base
+// edge in). The surface is made only then: on noisy shells it tunnels and tears, and its repair
+// is slow (sphere_20k: 30 CPU s, genus 117, where the tetrahedron takes 1).
 std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
                                                  const Neighbourhoods& graph,
                                                  const TriangulateOptions& options,
@@ -565,18 +555,33 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
     o.base_triangles.push_back({merged_id(f[0]), merged_id(f[1]), merged_id(f[2])});
   o.weights = options.weights;
   o.seed = options.seed;
-  points_detail::SphereTriangulation sphere;
   const int base_genus = o.base_triangles.empty()
                              ? 0
                              : points_detail::base_mesh_genus(o.base_triangles, int(points.size()));
+  const bool automatic = o.base_ids.empty() && o.base_triangles.empty();
+  points_detail::SphereTriangulation sphere;
   if (base_genus > 0) {
-    sphere = seeded_surface_triangles(points, graph, o, base_genus, result);
+    const std::optional<points_detail::ClosedSurface> surface =
+        points_detail::advancing_front_surface(points);
+    if (!surface || surface->genus != base_genus)
+      throw InputError("the base mesh has genus " + std::to_string(base_genus) +
+                       " but CGAL's advancing-front surface of the points " +
+                       (surface ? "has genus " + std::to_string(surface->genus)
+                                : std::string("is no closed manifold")) +
+                       "; give a base of the cloud's genus, or none (--base auto)");
+    sphere = surface_triangles(points, graph, o, *surface, result);
   } else {
     try {
       sphere = points_detail::triangulate_sphere(points, graph, o);
     } catch (const SolverError& e) {
-      if (!o.base_ids.empty() || !o.base_triangles.empty()) throw;
-      sphere = surface_triangles(points, graph, o, e, result);
+      if (!automatic) throw;
+      const std::optional<points_detail::ClosedSurface> surface =
+          points_detail::advancing_front_surface(points);
+      if (!surface)
+        throw SolverError(std::string(e.what()) +
+                          " (CGAL's advancing front of the points is no closed manifold either)");
+      sphere = surface_triangles(points, graph, o, *surface, result);
+      sphere.warnings.insert(sphere.warnings.begin(), "no tetrahedron partitions the cloud");
     }
   }
   result.base_ids = sphere.base_ids;

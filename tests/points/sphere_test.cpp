@@ -606,12 +606,19 @@ TEST(SurfacePartition, GenusOneBaseMeshSeedsTheSurfaceRegions) {
 
 //! Closed cloud of a mesh's vertices through triangulate_points: genus g, every point once, and
 //! the two one-sided Hausdorff distances below 1% of the mesh's diagonal.
-void expect_close_closed_triangulation(const std::string& mesh_name, int g) {
+void expect_close_closed_triangulation(const std::string& mesh_name, int g,
+                                       double tolerance = 0.01) {
   const Cloud& c = shared_cloud(mesh_name);
   const PointTriangulation result = triangulate_points(c.points);
   EXPECT_EQ(result.topology, CloudTopology::sphere);
   EXPECT_TRUE(result.surface_base);
   EXPECT_EQ(result.base_genus, g);
+  std::vector<Vec3> points;  // the merged points: vertex i is merged point i
+  for (const Vertex v : result.mesh.vertices()) {
+    const Point3& p = result.mesh.point(v);
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  EXPECT_EQ(int(points.size()), int(c.points.size()) - result.merged_points);
   std::vector<std::array<int, 3>> tris;
   for (const Face f : result.mesh.faces()) {
     std::array<int, 3> t{};
@@ -620,13 +627,13 @@ void expect_close_closed_triangulation(const std::string& mesh_name, int g) {
       t[k++] = int(v.idx());
     tris.push_back(t);
   }
-  expect_closed(c.points, tris, g);
+  expect_closed(points, tris, g);
   const SurfaceMesh truth = read_mesh(testing::mesh_path(mesh_name)).mesh;
   const double diagonal = bounding_box(truth).diagonal();
   const double to_truth = one_sided_hausdorff(result.mesh, truth);
   const double from_truth = one_sided_hausdorff(truth, result.mesh);
-  EXPECT_LT(to_truth, 0.01 * diagonal);
-  EXPECT_LT(from_truth, 0.01 * diagonal);
+  EXPECT_LT(to_truth, tolerance * diagonal);
+  EXPECT_LT(from_truth, tolerance * diagonal);
 }
 
 // knot1's vertices: genus 1, no tetrahedron partitions them; the surface partition does.
@@ -638,6 +645,54 @@ TEST(SurfacePartition, KnotVerticesCloseToTheKnot) {
 // partition gives the closed sphere (F = 2V - 4).
 TEST(SurfacePartition, Sphere966VerticesAClosedSphere) {
   expect_close_closed_triangulation("sphere966.off", 0);
+}
+
+// cow's vertices: no tetrahedron partitions them, and their advancing-front surface is no closed
+// manifold (both horns apart, ten holes of 3-15 edges): its largest piece, the holes filled, gives
+// the closed sphere of every point (one duplicate merged). Not yet within the 1% of the
+// cow (1.8% / 2.4% of the diagonal: the dropped pieces' points joined as interior points of their
+// nearest region); 3% guards that.
+TEST(SurfacePartition, CowVerticesOverTheRepairedSurfaceAClosedSphere) {
+  const std::optional<ClosedSurface> surface =
+      advancing_front_surface(shared_cloud("cow.off").points);
+  ASSERT_TRUE(surface);
+  EXPECT_GT(surface->repair.filled_holes, 0);
+  EXPECT_GT(surface->repair.dropped_faces, 0);
+  expect_close_closed_triangulation("cow.off", 0, 0.03);
+}
+
+//! The eight faces of the octahedron on points 0-5 (+-x, +-y, +-z), facing outwards.
+std::vector<std::array<int, 3>> octahedron_faces() {
+  return {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+}
+std::vector<Vec3> octahedron_points() {
+  return {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+}
+
+// The repair's exact cases: an octahedron missing two faces (one hole of 4 points) with a loose
+// triangle beside it closes into 8 faces of genus 0 over the octahedron's points, the loose
+// triangle's points in none; a closed surface is kept as it is.
+TEST(SurfaceRepair, FillsTheHoleAndDropsTheLoosePiece) {
+  std::vector<Vec3> points = octahedron_points();
+  for (const Vec3& p : {Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(5, 1, 0)}) points.push_back(p);
+  std::vector<std::array<int, 3>> tris = octahedron_faces();
+  tris.erase(tris.begin(), tris.begin() + 2);  // (0, 2, 4) and (2, 1, 4): loop 0-2-1-4
+  tris.push_back({6, 7, 8});
+  const std::optional<ClosedSurface> surface = repaired_closed_surface(points, tris);
+  ASSERT_TRUE(surface);
+  EXPECT_EQ(surface->genus, 0);
+  EXPECT_EQ(surface->repair.filled_holes, 1);
+  EXPECT_EQ(surface->repair.largest_hole, 4);
+  EXPECT_EQ(surface->repair.fill_triangles, 2);
+  EXPECT_EQ(surface->repair.dropped_components, 1);
+  EXPECT_EQ(surface->repair.dropped_faces, 1);
+  expect_closed(octahedron_points(), surface->triangles, 0);
+
+  const std::optional<ClosedSurface> closed =
+      repaired_closed_surface(octahedron_points(), octahedron_faces());
+  ASSERT_TRUE(closed);
+  EXPECT_FALSE(closed->repair.any());
+  EXPECT_EQ(sorted_corners(closed->triangles), sorted_corners(octahedron_faces()));
 }
 
 }  // namespace

@@ -17,15 +17,35 @@
 
 namespace mercator::points_detail {
 
+//! What repaired_closed_surface changed to make a reconstruction one closed manifold.
+struct SurfaceRepair {
+  int dropped_components = 0;  //!< pieces other than the one of most faces, removed
+  int dropped_faces = 0;       //!< their faces, the fans at non-manifold points, widened holes
+  int filled_holes = 0;        //!< boundary loops filled with triangles on their own points
+  int fill_triangles = 0;      //!< triangles the fills added
+  int largest_hole = 0;        //!< points on the longest loop filled
+  [[nodiscard]] bool any() const { return dropped_faces > 0 || filled_holes > 0; }
+};
+
 //! A closed, connected, consistently oriented manifold over point ids (points in no triangle are
 //! allowed: they are the ones the reconstruction dropped).
 struct ClosedSurface {
   std::vector<std::array<int, 3>> triangles;
   int genus = 0;
+  SurfaceRepair repair;  //!< what was changed to close it
 };
 
-//! CGAL's advancing front surface reconstruction of the points, oriented; nullopt unless it is
-//! one closed manifold.
+//! Triangles over the points made one closed, oriented manifold: the fans of non-manifold edges'
+//! and points' extra copies and every piece but the one of most faces removed, each boundary loop
+//! of at most max(64, points / 10) points filled with triangles on its own points (CGAL's
+//! triangulate_hole, no new point), a loop that cannot be filled widened by the faces at its
+//! points and filled again (4 rounds). The points of what was removed are in no triangle.
+//! nullopt when no closed manifold piece is left.
+[[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
+    std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles);
+
+//! CGAL's advancing front surface reconstruction of the points, oriented and made one closed
+//! manifold by repaired_closed_surface; nullopt when it cannot be.
 [[nodiscard]] std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points);
 
 struct SurfacePartitionOptions {
