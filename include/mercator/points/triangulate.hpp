@@ -118,15 +118,16 @@ struct PointTriangulation {
 //!   lifted to the points;
 //! - sphere (2.2.3): the partition over a genus-0 base mesh, each patch as a disc
 //!   (points_detail). When no automatic tetrahedron partitions the cloud (genus >= 1, or paths
-//!   that wall a base edge in), CGAL's advancing-front surface of the points, when it is one
-//!   closed manifold, is cut into disc regions of about 100 points whose loops and points are
-//!   the patches, triangulated anew by the meshless parameterization: any genus.
+//!   that wall a base edge in), CGAL's advancing-front surface of the points, repaired into one
+//!   closed manifold (loose pieces and non-manifold fans removed, holes filled on their own
+//!   points), is cut into disc regions of about 100 points whose loops and points are the
+//!   patches, triangulated anew by the meshless parameterization: any genus (the surface's).
 //! \throw InputError on fewer than 4 points, non-finite coordinates, bad options (a base mesh of
 //!        genus >= 1 over a cloud whose surface has another genus too), or a disconnected
 //!        connectivity graph (the message gives the number of components and the fix: larger k or
 //!        radius); TopologyError when the boundary cannot be found or ordered; SolverError when the
 //!        sparse system fails, or a closed cloud that no tetrahedron partitions has no closed
-//!        advancing-front surface either.
+//!        piece of its advancing-front surface left after the repair.
 [[nodiscard]] PointTriangulation triangulate_points(std::span<const Vec3> points,
                                                     const TriangulateOptions& options = {});
 
