@@ -681,6 +681,13 @@ constexpr double kSnapDistance = 0.5;
 // (the ears' and feet's ridges), elephant 0.20% -> 0.11%; the midpoints snapped before the
 // relaxation leave vertices fixed where the relaxation needs them (camel 0.28%).
 constexpr double kFinalSnapDistance = 0.25;
+// The snaps before and between the relaxations may turn a triangle of the moved vertex's fan by
+// up to this (the final snap: SurfaceSnap's 60 degrees). Camel, Hausdorff remesh to input /
+// input to remesh, min angle, 60 -> 70 degrees: 100k faces 0.17% / 0.20% -> 0.17% / 0.18%,
+// 3.6 degrees both; 50k faces 0.49% / 0.82%, 1.3 degrees -> 0.34% / 0.82%, 1.0 degrees; 200k
+// and elephant at 50k, 100k, 200k unchanged. The limit is sensitive: 65 and 75 leave camel at
+// 100k with a minimum angle below 1 degree (slivers the relaxation does not undo).
+constexpr double kRelaxSnapTurnDegrees = 70.0;
 
 // The lifted vertices relaxed on the input surface (SurfaceRelaxer): the patch maps squeeze the
 // surface near their base paths and inside protrusions, where the uniform split's triangles get
@@ -705,6 +712,7 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
     SurfaceSnap s;
     s.threshold = distance * mean_edge_length(points, tris);
     s.edge_midpoints = edge_midpoints;
+    if (!edge_midpoints) s.max_turn_degrees = kRelaxSnapTurnDegrees;
     r.snapped += relaxer.snap(s, fixed, points);
   };
   SurfaceRelaxation relax;

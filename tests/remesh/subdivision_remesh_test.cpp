@@ -540,6 +540,22 @@ TEST(RemeshSubdivision, AtlasRemeshSnapsOntoTheRidgesItMisses) {
   EXPECT_GE(qs.min_angle_degrees, qr.min_angle_degrees);
 }
 
+// The snaps around the relaxation may turn a fan triangle by 70 degrees: with 60 camel at 50k
+// faces keeps a remesh edge across its hind end 0.49% of the diagonal off the input (0.34% with
+// 70); every vertex still on the input, the topology kept.
+TEST(RemeshSubdivision, CamelAtlasRemeshStaysCloseToItsSurface) {
+  const SurfaceMesh input = load_mesh("camel.off");
+  SubdivisionRemeshOptions o;
+  o.target_faces = 50000;
+  const SubdivisionRemesh r = remesh_subdivision(input, o);
+  expect_same_topology(input, r.mesh);
+  expect_on_surface(input, r.mesh);
+  const RemeshQuality q = measure_remesh_quality(input, r.mesh);
+  EXPECT_LT(q.hausdorff_remesh_to_input, 0.004);
+  EXPECT_LT(q.hausdorff_input_to_remesh, 0.01);
+  EXPECT_GT(q.min_angle_degrees, 0.8);
+}
+
 TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {
   const SurfaceMesh input = load_mesh("nefertiti.off");
   SubdivisionRemeshOptions o;
