@@ -286,6 +286,8 @@ double SurfaceRelaxer::relax(const SurfaceRelaxation& options,
   return m.diag > 0.0 ? moved / m.diag : moved;
 }
 
+constexpr std::size_t kHintStride = 4;
+
 int SurfaceRelaxer::snap(const SurfaceSnap& options, std::vector<std::uint8_t>& fixed,
                          std::vector<Vec3>& points) {
   Impl& m = *impl_;
@@ -296,7 +298,12 @@ int SurfaceRelaxer::snap(const SurfaceSnap& options, std::vector<std::uint8_t>& 
                     point(points[tris[3 * f + 2]])};
   RemeshTree remesh(triangles.begin(), triangles.end());
   remesh.build();
-  remesh.accelerate_distance_queries();
+  // Query hints from every kHintStride-th triangle's corner: a k-d tree over all 100k triangles
+  // was half the snap's time on camel.
+  std::vector<std::pair<Kernel::Point_3, std::vector<Kernel::Triangle_3>::const_iterator>> hints;
+  for (std::size_t f = 0; f < triangles.size(); f += kHintStride)
+    hints.emplace_back(triangles[f].vertex(0), triangles.cbegin() + std::ptrdiff_t(f));
+  remesh.accelerate_distance_queries(hints.begin(), hints.end());
   struct Far {
     double distance;
     int triangle;  // the closest remesh triangle
