@@ -431,7 +431,6 @@ class Occupancy {
         gap_free_(std::size_t(kGapLevels) * width, 0),
         ceiling_(width, 0) {}
   [[nodiscard]] int width() const { return width_; }
-  //! The lowest free cell of column x.
   //! Per column the lowest cell that starts a free gap of at least 2^level cells (level 0: the
   //! lowest free cell).
   [[nodiscard]] const int* gap_free(int level) const {
@@ -511,8 +510,8 @@ class Occupancy {
 //! score_bound.
 Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int height,
                     int fit_height, double waste_weight, double score_bound, int& hint) {
-  // Column x + i needs y + bottom[i] at or above its lowest free cell; no y above y_max can
-  // beat the bound.
+  // Column x + i needs y + bottom[i] at or above the lowest free gap long enough for its lowest
+  // run; no y above y_max can beat the bound.
   const long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
   int y = 0;
   const int* ceiling = occupied.ceiling_row() + x;
@@ -751,7 +750,9 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
   for (const Candidate& k : candidates) {
     const Footprint& fp = turned.fine(c, k.turn);
     if (fp.width > shapes.usable || fp.height > limit) continue;
-    const int x0 = g * k.at.x;  // where the block placement puts the fine footprint
+    // where the block placement puts the fine footprint (the two footprints' origins differ)
+    const int x0 =
+        g * k.at.x + static_cast<int>(fp.origin.x() - g * turned.coarse(c, k.turn).origin.x());
     std::vector<int> xs;
     for (int x = std::max(0, x0 - g + 1); x <= std::min(shapes.usable - fp.width, x0 + g - 1); ++x)
       xs.push_back(x);
