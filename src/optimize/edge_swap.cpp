@@ -429,7 +429,10 @@ std::vector<int> renumber_faces_spatially(HalfedgeArrays& m) {
     const Vec3 c =
         (m.point(m.tri[3 * f]) + m.point(m.tri[3 * f + 1]) + m.point(m.tri[3 * f + 2]) - 3.0 * lo)
             .cwiseProduct(scale);
-    keys[f] = {morton_code(std::uint32_t(c.x()), std::uint32_t(c.y()), std::uint32_t(c.z())), f};
+    const auto cell = [](double x) {  // clamped: an overflowing extent gives inf or NaN
+      return x > 0.0 ? std::uint32_t(std::min(x, double((1 << 21) - 1))) : 0u;
+    };
+    keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), f};
   }
   std::sort(keys.begin(), keys.end());
   std::vector<int> new_face(faces);

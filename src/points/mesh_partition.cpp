@@ -318,8 +318,11 @@ bool fill_holes(SurfaceMesh& mesh, std::size_t max_loop, SurfaceRepair& repair,
   for (const BoundaryLoop& loop : boundary_loops(mesh)) {
     std::vector<Face> added;
     if (loop.vertices.size() <= max_loop)
-      CGAL::Polygon_mesh_processing::triangulate_hole(mesh, loop.halfedges.front(),
-                                                      std::back_inserter(added));
+      // No O(n^3) fallback: a loop whose Delaunay fills fail is widened instead (a cubic fill of a
+      // loop of thousands of points would take hours and gigabytes).
+      CGAL::Polygon_mesh_processing::triangulate_hole(
+          mesh, loop.halfedges.front(), std::back_inserter(added),
+          CGAL::parameters::do_not_use_cubic_algorithm(true));
     if (added.size() + 2 == loop.vertices.size()) {
       ++repair.filled_holes;
       repair.fill_triangles += int(added.size());

@@ -566,8 +566,9 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
     if (!surface || surface->genus != base_genus)
       throw InputError("the base mesh has genus " + std::to_string(base_genus) +
                        " but CGAL's advancing-front surface of the points " +
-                       (surface ? "has genus " + std::to_string(surface->genus)
-                                : std::string("is no closed manifold")) +
+                       (surface
+                            ? "has genus " + std::to_string(surface->genus)
+                            : std::string("has no closed manifold piece left after its repair")) +
                        "; give a base of the cloud's genus, or none (--base auto)");
     sphere = surface_triangles(points, graph, o, *surface, result);
   } else {
@@ -579,7 +580,8 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
           points_detail::advancing_front_surface(points);
       if (!surface)
         throw SolverError(std::string(e.what()) +
-                          " (CGAL's advancing front of the points is no closed manifold either)");
+                          " (CGAL's advancing front of the points has no closed manifold piece "
+                          "left after its repair either)");
       sphere = surface_triangles(points, graph, o, *surface, result);
       sphere.warnings.insert(sphere.warnings.begin(), "no tetrahedron partitions the cloud");
     }

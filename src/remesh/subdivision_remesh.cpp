@@ -359,7 +359,7 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
         for (int v = r.level_vertices[k - 1]; v < r.level_vertices[k]; ++v)
           if (s.t[v] == kNoT) s.uv[v] = 0.5 * (s.uv[s.parents[v][0]] + s.uv[s.parents[v][1]]);
       const Level level{r.level_vertices[k], &r.level_triangles[k]};
-      const bool ok = level.nv <= o.area_iteration.exact_vertices
+      const bool ok = k == 0 || level.nv <= o.area_iteration.exact_vertices
                           ? iterate_area_exact(s, level, disc, loc, o, tol, k == 0, r)
                           : sweep_area(s, level, disc, loc, o, tol, r);
       r.converged = k == 0 ? ok : r.converged && ok;
@@ -688,6 +688,8 @@ constexpr double kFinalSnapDistance = 0.25;
 // and elephant at 50k, 100k, 200k unchanged. The limit is sensitive: 65 and 75 leave camel at
 // 100k with a minimum angle below 1 degree (slivers the relaxation does not undo).
 constexpr double kRelaxSnapTurnDegrees = 70.0;
+//! The final snap's limit (SurfaceSnap's default).
+constexpr double kFinalSnapTurnDegrees = 60.0;
 
 // The lifted vertices relaxed on the input surface (SurfaceRelaxer): the patch maps squeeze the
 // surface near their base paths and inside protrusions, where the uniform split's triangles get
@@ -708,21 +710,21 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
   }
   SurfaceRelaxer relaxer(input, tris, static_cast<int>(points.size()),
                          o.weights == RemeshWeights::area ? o.relaxation_curvature : 0.0);
-  const auto snap = [&](double distance, bool edge_midpoints) {
+  const auto snap = [&](double distance, bool edge_midpoints, double max_turn_degrees) {
     SurfaceSnap s;
     s.threshold = distance * mean_edge_length(points, tris);
     s.edge_midpoints = edge_midpoints;
-    if (!edge_midpoints) s.max_turn_degrees = kRelaxSnapTurnDegrees;
+    s.max_turn_degrees = max_turn_degrees;
     r.snapped += relaxer.snap(s, fixed, points);
   };
   SurfaceRelaxation relax;
   relax.iterations = o.surface_relaxation;
-  snap(kSnapDistance, false);
+  snap(kSnapDistance, false, kRelaxSnapTurnDegrees);
   (void)relaxer.relax(relax, fixed, points);
-  snap(kSnapDistance, false);
+  snap(kSnapDistance, false, kRelaxSnapTurnDegrees);
   relax.iterations = (o.surface_relaxation + 1) / 2;
   (void)relaxer.relax(relax, fixed, points);
-  if (o.snap) snap(kFinalSnapDistance, true);
+  if (o.snap) snap(kFinalSnapDistance, true, kFinalSnapTurnDegrees);
   for (Vertex v : r.mesh.vertices())
     r.mesh.point(v) = Point3(points[v.idx()].x(), points[v.idx()].y(), points[v.idx()].z());
   // Base vertices moved off the input vertices they started on.

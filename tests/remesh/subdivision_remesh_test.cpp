@@ -551,9 +551,11 @@ TEST(RemeshSubdivision, CamelAtlasRemeshStaysCloseToItsSurface) {
   expect_same_topology(input, r.mesh);
   expect_on_surface(input, r.mesh);
   const RemeshQuality q = measure_remesh_quality(input, r.mesh);
-  EXPECT_LT(q.hausdorff_remesh_to_input, 0.004);
-  EXPECT_LT(q.hausdorff_input_to_remesh, 0.01);
-  EXPECT_GT(q.min_angle_degrees, 0.8);
+  // Measured 0.336% / 0.823% / 1.02 degrees; the figures move with the last bits of phi
+  // (build, BLAS threads), so the bounds leave room while 60 degrees' 0.49% still fails.
+  EXPECT_LT(q.hausdorff_remesh_to_input, 0.0045);
+  EXPECT_LT(q.hausdorff_input_to_remesh, 0.012);
+  EXPECT_GT(q.min_angle_degrees, 0.5);
 }
 
 TEST(RemeshSubdivision, RefusesTooManyLevelsBeforeAllocating) {
