@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -83,6 +84,7 @@ class SwapOptimizer {
 
   //! Fills s for edge e; false if the swap is forbidden (boundary, valence <= 3, pinched
   //! vertex, degenerate new triangle). Does not test whether (c, d) exists (see swappable).
+  //! s.gain is exact where worth_it(s); F2 may give a refused swap an upper bound of it.
   bool evaluate(int e, SwapCandidate& s) const;
   [[nodiscard]] bool worth_it(const SwapCandidate& s) const {
     return s.gain > kRelativeTolerance * s.scale && s.gain > 0.0;
@@ -107,6 +109,11 @@ class SwapOptimizer {
  private:
   void measure_all();
   void find_pinched_vertices();
+  //! F2 = 1/2 Σ_e ||e|| |β|: the five edges of the butterfly change (thesis 2.3.2). The new β
+  //! are first bounded from below by their sines (DihedralSides::lower_bound): a swap that
+  //! gains nothing even so is refused without the five atan2 (most evaluations are).
+  //! quad_slots: the halfedges of bc, db, ca, ad in the old triangles.
+  bool butterfly_gain(const std::array<int, 4>& quad_slots, SwapCandidate& s) const;
   void add_face_edges(int f, std::vector<int>& out);
   template <class Fn>
   void for_each_outgoing(int start, Fn&& fn) const;
@@ -235,6 +242,8 @@ bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
     return false;
   s.e_bc = m_.edge_of[h1], s.e_ca = m_.edge_of[h2], s.e_ad = m_.edge_of[g1],
   s.e_db = m_.edge_of[g2];
+  s.diagonal_length = std::sqrt(cd2);
+  if (!per_vertex_) return butterfly_gain({h1, g2, h2, g1}, s);
   // ||e|| |β| of a quad edge between a new triangle and the outer one (0 on the boundary).
   auto quad_term = [this](int slot, int edge, const Vec3& n) {
     const int o = m_.opp[slot];
@@ -244,16 +253,9 @@ bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
   s.q_db = quad_term(g2, s.e_db, s.t1.normal);
   s.q_ca = quad_term(h2, s.e_ca, s.t2.normal);
   s.q_ad = quad_term(g1, s.e_ad, s.t2.normal);
-  s.diagonal_length = std::sqrt(cd2);
   s.diagonal_term = s.diagonal_length * dihedral_angle(s.t1.normal, s.t2.normal);
   const double dbc = s.q_bc - term_[s.e_bc], ddb = s.q_db - term_[s.e_db];
   const double dca = s.q_ca - term_[s.e_ca], dad = s.q_ad - term_[s.e_ad];
-  if (!per_vertex_) {  // F2 = 1/2 Σ_e ||e|| |β|: five edges change (butterfly)
-    const double before = term_[e] + term_[s.e_bc] + term_[s.e_db] + term_[s.e_ca] + term_[s.e_ad];
-    s.scale = 0.5 * before;
-    s.gain = 0.5 * (term_[e] - s.diagonal_term - dbc - ddb - dca - dad);
-    return true;
-  }
   s.d_mean = {0.25 * (-term_[e] + dca + dad), 0.25 * (-term_[e] + dbc + ddb),
               0.25 * (s.diagonal_term + dbc + dca), 0.25 * (s.diagonal_term + dad + ddb)};
   // Corner slots before: a at h, g1; b at h1, g; c at h2; d at g2. After: t1 = (c, d, b),
@@ -273,6 +275,35 @@ bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
     s.scale += before;
     s.gain += before - vertex_part(v[i], s.d_mean[i], s.d_gauss[i], s.d_area[i]);
   }
+  return true;
+}
+
+bool SwapOptimizer::butterfly_gain(const std::array<int, 4>& quad_slots, SwapCandidate& s) const {
+  const std::array<int, 4> edges = {s.e_bc, s.e_db, s.e_ca, s.e_ad};
+  const std::array<const Vec3*, 4> inner = {&s.t1.normal, &s.t1.normal, &s.t2.normal, &s.t2.normal};
+  std::array<DihedralSides, 5> sides;  // the quad edges (their new β), then the diagonal
+  std::array<double, 5> length{};
+  double before = term_[s.e], bound = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    before += term_[edges[i]];
+    if (const int o = m_.opp[quad_slots[i]]; o >= 0) {  // 0 on the boundary
+      sides[i] = dihedral_sides(*inner[i], normal_[o / 3]);
+      length[i] = length_[edges[i]];
+    }
+  }
+  sides[4] = dihedral_sides(s.t1.normal, s.t2.normal);
+  length[4] = s.diagonal_length;
+  for (int i = 0; i < 5; ++i) bound += length[i] * sides[i].lower_bound();
+  s.scale = 0.5 * before;
+  s.gain = 0.5 * (before - bound);  // at least the gain: the new β bounded from below
+  if (s.gain <= 0.5 * kRelativeTolerance * s.scale) return true;  // not worth_it either way
+  std::array<double, 5> term{};
+  for (int i = 0; i < 5; ++i) term[i] = length[i] * sides[i].angle();
+  s.q_bc = term[0], s.q_db = term[1], s.q_ca = term[2], s.q_ad = term[3];
+  s.diagonal_term = term[4];
+  const double dbc = s.q_bc - term_[s.e_bc], ddb = s.q_db - term_[s.e_db];
+  const double dca = s.q_ca - term_[s.e_ca], dad = s.q_ad - term_[s.e_ad];
+  s.gain = 0.5 * (term_[s.e] - s.diagonal_term - dbc - ddb - dca - dad);
   return true;
 }
 

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 namespace mercator::optimize_detail {
@@ -110,6 +111,20 @@ struct TriangleMeasures {
 //! The angle between two unit normals in [0, π]; 0 when one is zero (a degenerate triangle).
 [[nodiscard]] inline double dihedral_angle(const Vec3& n1, const Vec3& n2) {
   return std::atan2(n1.cross(n2).norm(), n1.dot(n2));
+}
+
+//! sin β and cos β of the angle β between two unit normals, for a bound before the atan2.
+struct DihedralSides {
+  double sine = 0.0, cosine = 1.0;
+  //! dihedral_angle of the normals: the same atan2 of the same values.
+  [[nodiscard]] double angle() const { return std::atan2(sine, cosine); }
+  //! β >= sin β, and β >= π (1 - sin β / 2) where cos β < 0 (asin is convex on [0, 1]).
+  [[nodiscard]] double lower_bound() const {
+    return cosine >= 0.0 ? sine : std::numbers::pi * (1.0 - 0.5 * sine);
+  }
+};
+[[nodiscard]] inline DihedralSides dihedral_sides(const Vec3& n1, const Vec3& n2) {
+  return {n1.cross(n2).norm(), n1.dot(n2)};
 }
 
 }  // namespace mercator::optimize_detail
