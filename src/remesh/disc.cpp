@@ -7,7 +7,7 @@
 #include <mercator/param/mips.hpp>
 #include <mercator/param/weights.hpp>
 
-#include <Eigen/Geometry>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <chrono>
@@ -139,9 +139,53 @@ double wrap_mid(double t0, double t1, double length) {
   return m >= length ? m - length : m;
 }
 
+namespace {
+
+// Systems (3.1) with at most this many free vertices are solved densely: the atlas path solves
+// one per patch and area step (camel 100k faces: 1562 patches of 21 free vertices), where the
+// sparse solver's analysis and factorization cost far more than the elimination.
+constexpr int kDenseFreeVertices = 128;
+
+// (3.1) over the free vertices `free` (their row in the dense system: row[v]), by LU with
+// partial pivoting; the fixed neighbours move to the right-hand side.
+void solve_interior_dense(const std::vector<int>& offsets, const std::vector<int>& adjacency,
+                          const std::vector<double>& weights, const std::vector<int>& free,
+                          const std::vector<int>& row, std::vector<Vec2>& uv) {
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixX2d b = Eigen::MatrixX2d::Zero(n, 2);
+  for (int i = 0; i < n; ++i) {
+    const int v = free[i];
+    for (int k = offsets[v]; k < offsets[v + 1]; ++k) {
+      const int w = adjacency[k];
+      a(i, i) += weights[k];
+      if (row[w] >= 0)
+        a(i, row[w]) -= weights[k];
+      else
+        b.row(i) += weights[k] * uv[w].transpose();
+    }
+  }
+  const Eigen::MatrixX2d x = a.partialPivLu().solve(b);
+  if (!x.allFinite())
+    throw SolverError("the remesh's interior system (3.1) is singular: a vertex has no weights");
+  for (int i = 0; i < n; ++i) uv[free[i]] = x.row(i).transpose();
+}
+
+}  // namespace
+
 void solve_interior(const std::vector<int>& offsets, const std::vector<int>& adjacency,
                     const std::vector<double>& weights, bool symmetric,
                     const std::vector<std::uint8_t>& fixed, std::vector<Vec2>& uv) {
+  std::vector<int> free, row(uv.size(), -1);
+  for (std::size_t v = 0; v < uv.size() && free.size() <= kDenseFreeVertices; ++v)
+    if (!fixed[v]) {
+      row[v] = static_cast<int>(free.size());
+      free.push_back(static_cast<int>(v));
+    }
+  if (free.size() <= kDenseFreeVertices) {
+    solve_interior_dense(offsets, adjacency, weights, free, row, uv);
+    return;
+  }
   FlatMesh graph;
   graph.num_vertices = static_cast<int>(uv.size());
   graph.adjacency_offsets = offsets;
