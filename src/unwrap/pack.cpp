@@ -289,6 +289,11 @@ struct Footprint {
   //! Per probe column: column, bottom, and the gap level its lowest run needs (2^level cells at
   //! most its length).
   std::vector<std::array<int, 3>> probe_bottom;
+  //! Whether the occupied columns are probe_first .. probe_last, all of them (then the waste of a
+  //! placement has a lower bound from the texture's ceilings), and the sum of their bottoms.
+  bool probe_contiguous = false;
+  int probe_first = 0, probe_last = -1;
+  long bottom_sum = 0;
   double angle = 0.0;
   [[nodiscard]] int bottom(int i) const { return runs[run_start[i]][0]; }
   [[nodiscard]] bool empty(int i) const { return run_start[i] == run_start[i + 1]; }
@@ -321,11 +326,18 @@ void set_runs(Footprint& fp, const std::vector<int>& start,
   std::stable_sort(fp.probe.begin(), fp.probe.end(),
                    [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
   fp.probe_bottom.clear();
+  fp.bottom_sum = 0;
   for (int i : fp.probe) {
     const int length = fp.runs[fp.run_start[i]][1] - fp.runs[fp.run_start[i]][0] + 1;
     const int level =
         std::min(kGapLevels - 1, static_cast<int>(std::bit_width(unsigned(length))) - 1);
     fp.probe_bottom.push_back({i, fp.bottom(i), level});
+    fp.bottom_sum += fp.bottom(i);
+  }
+  if (!fp.probe.empty()) {
+    fp.probe_first = *std::min_element(fp.probe.begin(), fp.probe.end());
+    fp.probe_last = *std::max_element(fp.probe.begin(), fp.probe.end());
+    fp.probe_contiguous = fp.probe_last - fp.probe_first + 1 == static_cast<int>(fp.probe.size());
   }
 }
 
@@ -429,7 +441,8 @@ class Occupancy {
         words_((height + 64) / 64),
         bits_(std::size_t(width) * words_, 0),
         gap_free_(std::size_t(kGapLevels) * width, 0),
-        ceiling_(width, 0) {}
+        ceiling_(width, 0),
+        ceiling_sum_(width + 1, 0) {}
   [[nodiscard]] int width() const { return width_; }
   //! Per column the lowest cell that starts a free gap of at least 2^level cells (level 0: the
   //! lowest free cell).
@@ -439,6 +452,13 @@ class Occupancy {
   //! One above the highest occupied cell of column x (0 when it has none).
   [[nodiscard]] int ceiling(int x) const { return ceiling_[x]; }
   [[nodiscard]] const int* ceiling_row() const { return ceiling_.data(); }
+  //! The sum of the ceilings of columns x0 .. x1 - 1 (as of the last sum_ceilings()).
+  [[nodiscard]] long ceiling_sum(int x0, int x1) const {
+    return ceiling_sum_[x1] - ceiling_sum_[x0];
+  }
+  void sum_ceilings() {
+    for (int x = 0; x < width_; ++x) ceiling_sum_[x + 1] = ceiling_sum_[x] + ceiling_[x];
+  }
   //! The last cell of the first occupied run that meets [lo, hi] in column x, or -1.
   [[nodiscard]] int conflict(int x, int lo, int hi) const {
     const std::uint64_t* col = &bits_[std::size_t(x) * words_];
@@ -502,6 +522,7 @@ class Occupancy {
   std::vector<std::uint64_t> bits_;
   std::vector<int> gap_free_;  //!< kGapLevels rows of width_
   std::vector<int> ceiling_;
+  std::vector<long> ceiling_sum_;  //!< prefix sums of ceiling_
 };
 
 //! The lowest placement of fp at column offset x, where its runs meet no occupied cell (holes
@@ -512,7 +533,18 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
                     int fit_height, double waste_weight, double score_bound, int& hint) {
   // Column x + i needs y + bottom[i] at or above the lowest free gap long enough for its lowest
   // run; no y above y_max can beat the bound.
-  const long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
+  long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
+  if (waste_weight > 0 && fp.probe_contiguous && std::isfinite(score_bound)) {
+    // Column x + i's free cells under the chart are at least y + bottom[i] - ceiling(x + i), so
+    // the waste is at least n y + (sum of bottoms - sum of ceilings) over the n columns: no y
+    // above `limit` keeps the score within the waste test's room below (the same offsets fail).
+    const double n = double(fp.probe.size()), w = waste_weight;
+    const double excess =
+        double(fp.bottom_sum - occupied.ceiling_sum(x + fp.probe_first, x + fp.probe_last + 1));
+    const double limit =
+        (n * (score_bound - fp.top_max - 1) + w - w * excess) / (n * (1 + w)) + 1e-6;
+    if (limit < double(y_max)) y_max = static_cast<long>(std::floor(limit));
+  }
   int y = 0;
   const int* ceiling = occupied.ceiling_row() + x;
   // Column x + i's lowest run needs a free gap of its length; only columns with occupied cells
@@ -582,6 +614,8 @@ struct Texture {
       fine.refresh(x);
       if (g > 1 && (i == fp.width - 1 || (x + 1) % g == 0)) coarse.refresh(x / g);
     }
+    fine.sum_ceilings();
+    if (g > 1) coarse.sum_ceilings();
   }
 };
 
