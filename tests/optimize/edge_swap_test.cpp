@@ -5,12 +5,14 @@
 #include <mercator/error.hpp>
 #include <mercator/optimize/edge_swap.hpp>
 
+#include "optimize/detail/halfedge_arrays.hpp"
 #include "optimize/detail/swap_heap.hpp"
 #include "optimize/optimize_test_util.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numbers>
 #include <random>
 
 namespace mercator::testing {
@@ -57,6 +59,35 @@ TEST(SwapHeap, TopIsTheLargestValueThenTheSmallestEdge) {
     truth[e] = v > 0.0 ? v : -1.0;
   }
   EXPECT_EQ(built.size(), inserted.size());
+}
+
+TEST(DihedralSides, LowerBoundNeverExceedsTheAngle) {
+  // The F2 swap values refuse a swap on these bounds: they must hold for every angle in [0, pi],
+  // and angle() must be dihedral_angle's value.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  double closest = 1.0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 n1 = Vec3(g(rng), g(rng), g(rng)).normalized();
+    Vec3 n2 = Vec3(g(rng), g(rng), g(rng)).normalized();
+    if (i % 4 == 1) n2 = (n1 + 1e-3 * n2).normalized();   // nearly flat
+    if (i % 4 == 2) n2 = (-n1 + 1e-3 * n2).normalized();  // nearly folded back
+    const optimize_detail::DihedralSides s = optimize_detail::dihedral_sides(n1, n2);
+    const double angle = optimize_detail::dihedral_angle(n1, n2);
+    EXPECT_EQ(s.angle(), angle);
+    EXPECT_LE(s.lower_bound(), angle + 1e-15) << n1.transpose() << " / " << n2.transpose();
+    closest = std::min(closest, (angle - s.lower_bound()) / std::max(angle, 1e-300));
+  }
+  EXPECT_LT(closest, 1e-6);  // tight for small angles
+  const optimize_detail::DihedralSides flat = optimize_detail::dihedral_sides(Vec3::UnitZ(),
+                                                                              Vec3::UnitZ()),
+                                       folded = optimize_detail::dihedral_sides(Vec3::UnitZ(),
+                                                                                -Vec3::UnitZ()),
+                                       right = optimize_detail::dihedral_sides(Vec3::UnitZ(),
+                                                                               Vec3::UnitX());
+  EXPECT_EQ(flat.lower_bound(), 0.0);
+  EXPECT_DOUBLE_EQ(folded.lower_bound(), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(right.lower_bound(), 1.0);
 }
 
 TEST(EdgeSwap, FunctionalNamesRoundTrip) {
