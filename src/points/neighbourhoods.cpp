@@ -275,6 +275,44 @@ DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
 }
 
 namespace points_detail {
+namespace {
+
+// A monotone function of the angle of d != 0 in [0, 2 pi), with values in [0, 4): sorts
+// directions by angle without atan2.
+double pseudo_angle(const Vec2& d) {
+  const double r = d.x() / (std::abs(d.x()) + std::abs(d.y()));
+  return d.y() >= 0.0 ? 1.0 - r : 3.0 + r;
+}
+
+// The largest angle between angularly consecutive directions (2 pi for fewer than two distinct
+// ones): the directions sorted by pseudo_angle, the steps compared by the pseudo-angle of
+// (dot, cross), and one atan2 for the largest. Where the pseudo-angle of a step and the
+// difference of its ends' pseudo-angles (p(t + pi) = p(t) + 2) disagree across 0, the step is
+// a rounding away from 0 or from a full turn.
+double largest_gap(std::vector<std::pair<double, Vec2>>& directions) {
+  const std::size_t m = directions.size();
+  if (m == 0) return 2.0 * std::numbers::pi;
+  std::sort(directions.begin(), directions.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  double best_key = -1.0;
+  Vec2 best = Vec2::Zero();  // (dot, cross) of the largest step
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto& [pa, a] = directions[i];
+    const auto& [pb, b] = directions[(i + 1) % m];
+    const double turn = pb - pa + (i + 1 == m ? 4.0 : 0.0);  // in [0, 4]
+    const Vec2 step(a.dot(b), a.x() * b.y() - a.y() * b.x());
+    double key = step.squaredNorm() > 0.0 ? pseudo_angle(step) : turn;
+    if (key > 3.0 && turn < 1.0) key = 0.0;
+    if (key < 1.0 && turn > 3.0) key = 4.0;
+    if (key > best_key) best_key = key, best = step;
+  }
+  if (best_key >= 4.0) return 2.0 * std::numbers::pi;
+  if (best_key <= 0.0) return 0.0;
+  const double angle = std::atan2(best.y(), best.x());
+  return angle < 0.0 ? angle + 2.0 * std::numbers::pi : angle;
+}
+
+}  // namespace
 
 std::vector<double> largest_angular_gaps(std::span<const Vec3> points,
                                          const Neighbourhoods& graph) {
@@ -285,7 +323,7 @@ std::vector<double> largest_angular_gaps(std::span<const Vec3> points,
   std::vector<double> gaps(n, 2.0 * std::numbers::pi);
   struct Scratch {
     std::vector<Vec3> local;
-    std::vector<double> angles;
+    std::vector<std::pair<double, Vec2>> directions;  // (pseudo_angle, direction)
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
@@ -297,17 +335,12 @@ std::vector<double> largest_angular_gaps(std::span<const Vec3> points,
       for (const int w : nv) s.local.push_back(points[w]);
       const LeastSquaresPlane plane = fit_plane(s.local);
       const Vec2 centre = plane.project(points[v]);
-      s.angles.clear();
+      s.directions.clear();
       for (const int w : nv) {
         const Vec2 d = plane.project(points[w]) - centre;
-        if (d.squaredNorm() > 0.0) s.angles.push_back(std::atan2(d.y(), d.x()));
+        if (d.squaredNorm() > 0.0) s.directions.emplace_back(pseudo_angle(d), d);
       }
-      std::sort(s.angles.begin(), s.angles.end());
-      double gap = s.angles.empty() ? 2.0 * std::numbers::pi
-                                    : s.angles.front() + 2.0 * std::numbers::pi - s.angles.back();
-      for (std::size_t i = 1; i < s.angles.size(); ++i)
-        gap = std::max(gap, s.angles[i] - s.angles[i - 1]);
-      gaps[v] = gap;
+      gaps[v] = largest_gap(s.directions);
     }
   });
   return gaps;

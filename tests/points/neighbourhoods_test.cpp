@@ -5,6 +5,8 @@
 #include <mercator/param/boundary.hpp>
 #include <mercator/points/neighbourhoods.hpp>
 
+#include "points/detail/delaunay_ring.hpp"
+
 #include <gtest/gtest.h>
 
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -238,6 +240,47 @@ TEST(BoundaryPoints, TheRimOfAJitteredGridAndNothingInside) {
     }
   EXPECT_GE(found, 40);  // of 44 rim points
   EXPECT_LT(found_by_hull, found);
+}
+
+// A star in the plane z = 0: point 0 at the origin, neighbours 1..k at the given angles (radius
+// 1 + i / 10), E joining 0 with each.
+std::pair<std::vector<Vec3>, Neighbourhoods> star(const std::vector<double>& angles) {
+  std::vector<Vec3> p{Vec3::Zero()};
+  Neighbourhoods g;
+  g.offsets.push_back(0);
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    const double r = 1.0 + 0.1 * static_cast<double>(i);
+    p.emplace_back(r * std::cos(angles[i]), r * std::sin(angles[i]), 0.0);
+    g.ids.push_back(static_cast<int>(i) + 1);
+  }
+  g.offsets.push_back(static_cast<int>(g.ids.size()));
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    g.ids.push_back(0);
+    g.offsets.push_back(static_cast<int>(g.ids.size()));
+  }
+  return {p, g};
+}
+
+TEST(BoundaryPoints, LargestAngularGapOfAStarMatchesItsSortedAngles) {
+  // Independent: the angles themselves, sorted, their largest difference (round the circle).
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 2.0 * std::numbers::pi);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<double> angles(3 + trial % 12);
+    const double spread = trial % 3 == 0 ? std::numbers::pi / 2 : 2.0 * std::numbers::pi;
+    for (double& a : angles) a = spread * u(rng) / (2.0 * std::numbers::pi);
+    if (trial % 5 == 0) angles[1] = angles[0];  // two neighbours in one direction
+    const auto [p, g] = star(angles);
+    std::vector<double> sorted = angles;
+    std::sort(sorted.begin(), sorted.end());
+    double expected = sorted.front() + 2.0 * std::numbers::pi - sorted.back();
+    for (std::size_t i = 1; i < sorted.size(); ++i)
+      expected = std::max(expected, sorted[i] - sorted[i - 1]);
+    EXPECT_NEAR(points_detail::largest_angular_gaps(p, g)[0], expected, 1e-9) << trial;
+  }
+  // every neighbour in one direction: a full turn
+  const auto [p, g] = star({0.5, 0.5, 0.5});
+  EXPECT_NEAR(points_detail::largest_angular_gaps(p, g)[0], 2.0 * std::numbers::pi, 1e-12);
 }
 
 }  // namespace
