@@ -375,14 +375,6 @@ std::vector<Vec3> place_interior(PlanarMesh& s, const DiscParam& disc, const Tri
   return p;
 }
 
-// The mean edge length of a triangle list (each triangle's first edge).
-double mean_edge_length(const std::vector<Vec3>& points, const std::vector<int>& tris) {
-  double h = 0.0;
-  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
-    h += (points[tris[3 * f]] - points[tris[3 * f + 1]]).norm();
-  return tris.empty() ? 0.0 : h / double(tris.size() / 3);
-}
-
 // Moving vertex v of S^J to q keeps every triangle of its fan counter-clockwise with at least
 // kKeptArea of its area.
 constexpr double kKeptArea = 0.25;

@@ -10,7 +10,6 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -29,9 +28,6 @@ namespace {
 
 using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-using RemeshTree = CGAL::AABB_tree<CGAL::AABB_traits<
-    Kernel,
-    CGAL::AABB_triangle_primitive<Kernel, std::vector<Kernel::Triangle_3>::const_iterator>>>;
 
 Vec3 vec(const Point3& p) {
   return {p.x(), p.y(), p.z()};
@@ -67,28 +63,6 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& p, const std::vector<i
   for (Vec3& x : n)
     if (x.squaredNorm() > 0.0) x.normalize();
   return n;
-}
-
-// The closest point to p of triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + d1 / (d1 - d3) * ab;
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + d2 / (d2 - d6) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
-    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
 // Per face of `mesh` (FlatMesh order) and corner k: the face across the edge opposite corner k,
@@ -140,6 +114,131 @@ struct SurfaceWalk {
 };
 
 }  // namespace
+
+double mean_edge_length(const std::vector<Vec3>& points, const std::vector<int>& tris) {
+  double h = 0.0;
+  for (std::size_t f = 0; f * 3 < tris.size(); ++f)
+    h += (points[tris[3 * f]] - points[tris[3 * f + 1]]).norm();
+  return tris.empty() ? 0.0 : h / double(tris.size() / 3);
+}
+
+// The closest point to p of triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + d1 / (d1 - d3) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Cubes wider than this many cells are not scanned cell by cell (a point far outside the grid).
+constexpr double kMaxCellsPerSide = 1 << 20;
+
+TriangleHash::TriangleHash(const std::vector<Vec3>& points, const std::vector<int>& tris)
+    : points_(points), tris_(tris) {
+  const std::size_t nt = tris.size() / 3;
+  Eigen::AlignedBox3d box;
+  for (int v : tris) box.extend(points[v]);
+  extent_ = nt > 0 ? box.diagonal().norm() : 0.0;
+  const double cell = mean_edge_length(points, tris);
+  inv_cell_ = cell > 0.0 ? 1.0 / cell : extent_ > 0.0 ? 1.0 / extent_ : 1.0;
+  std::size_t size = 1;
+  while (size < 2 * nt) size <<= 1;
+  mask_ = size - 1;
+  // Both passes visit each triangle's cells: count per bucket, then fill (CSR).
+  const auto for_cells = [&](std::size_t t, const auto& visit) {
+    Eigen::AlignedBox3d b(points[tris[3 * t]]);
+    b.extend(points[tris[3 * t + 1]]);
+    b.extend(points[tris[3 * t + 2]]);
+    if (!b.min().allFinite() || !b.max().allFinite()) return;  // found by closest's full scan
+    const Eigen::Array3d lo = (b.min().array() * inv_cell_).floor();
+    const Eigen::Array3d hi = (b.max().array() * inv_cell_).floor();
+    for (auto i = static_cast<long long>(lo.x()); i <= static_cast<long long>(hi.x()); ++i)
+      for (auto j = static_cast<long long>(lo.y()); j <= static_cast<long long>(hi.y()); ++j)
+        for (auto k = static_cast<long long>(lo.z()); k <= static_cast<long long>(hi.z()); ++k)
+          visit(bucket(i, j, k));
+  };
+  offsets_.assign(size + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t) for_cells(t, [&](std::size_t b) { ++offsets_[b + 1]; });
+  for (std::size_t b = 0; b < size; ++b) offsets_[b + 1] += offsets_[b];
+  triangles_.resize(offsets_[size]);
+  std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+  for (std::size_t t = 0; t < nt; ++t)
+    for_cells(t, [&](std::size_t b) { triangles_[fill[b]++] = static_cast<int>(t); });
+}
+
+std::size_t TriangleHash::bucket(long long i, long long j, long long k) const {
+  const std::uint64_t h = (static_cast<std::uint64_t>(i) * 73856093u) ^
+                          (static_cast<std::uint64_t>(j) * 19349663u) ^
+                          (static_cast<std::uint64_t>(k) * 83492791u);
+  return static_cast<std::size_t>(h) & mask_;
+}
+
+double TriangleHash::squared_distance(int t, const Vec3& p) const {
+  const int* v = &tris_[3 * t];
+  return (closest_on_triangle(p, points_[v[0]], points_[v[1]], points_[v[2]]) - p).squaredNorm();
+}
+
+void TriangleHash::scan(const Vec3& p, double r, double stop2, int& best, double& best2) const {
+  const Eigen::Array3d lo = ((p.array() - r) * inv_cell_).floor();
+  const Eigen::Array3d hi = ((p.array() + r) * inv_cell_).floor();
+  for (auto i = static_cast<long long>(lo.x()); i <= static_cast<long long>(hi.x()); ++i)
+    for (auto j = static_cast<long long>(lo.y()); j <= static_cast<long long>(hi.y()); ++j)
+      for (auto k = static_cast<long long>(lo.z()); k <= static_cast<long long>(hi.z()); ++k) {
+        const std::size_t b = bucket(i, j, k);
+        for (int e = offsets_[b]; e < offsets_[b + 1]; ++e) {
+          const double d2 = squared_distance(triangles_[e], p);
+          if (d2 < best2) {
+            best2 = d2;
+            best = triangles_[e];
+            if (best2 <= stop2) return;
+          }
+        }
+      }
+}
+
+int TriangleHash::any_within(const Vec3& p, double r) const {
+  int best = -1;
+  double best2 = std::numeric_limits<double>::infinity();
+  if (p.allFinite() && 2.0 * r * inv_cell_ < kMaxCellsPerSide) scan(p, r, r * r, best, best2);
+  return best2 <= r * r ? best : -1;
+}
+
+std::pair<int, double> TriangleHash::closest(const Vec3& p) const {
+  int best = -1;
+  double best2 = std::numeric_limits<double>::infinity();
+  // A triangle closer than r meets the cube of half side r around p, so a best within r is the
+  // closest; otherwise the cube doubles, up to a full scan where it would visit more cells than
+  // there are triangles.
+  const double nt = static_cast<double>(tris_.size() / 3);
+  for (double r = 1.0 / inv_cell_; p.allFinite(); r *= 2.0) {
+    const double side = 2.0 * r * inv_cell_ + 2.0;
+    if (side * side * side > nt || side > kMaxCellsPerSide) break;
+    scan(p, r, -1.0, best, best2);
+    if (best >= 0 && best2 <= r * r) return {best, std::sqrt(best2)};
+  }
+  for (std::size_t t = 0; t < tris_.size() / 3; ++t) {
+    const double d2 = squared_distance(static_cast<int>(t), p);
+    if (d2 < best2 || best < 0) {
+      best2 = d2;
+      best = static_cast<int>(t);
+    }
+  }
+  return {best, std::sqrt(best2)};
+}
 
 std::vector<double> curvature_density(const FlatMesh& flat, const std::vector<Vec3>& positions,
                                       double beta) {
@@ -286,41 +385,28 @@ double SurfaceRelaxer::relax(const SurfaceRelaxation& options,
   return m.diag > 0.0 ? moved / m.diag : moved;
 }
 
-constexpr std::size_t kHintStride = 4;
-
 int SurfaceRelaxer::snap(const SurfaceSnap& options, std::vector<std::uint8_t>& fixed,
                          std::vector<Vec3>& points) {
   Impl& m = *impl_;
   const std::vector<int>& tris = m.tris;
-  std::vector<Kernel::Triangle_3> triangles(tris.size() / 3);
-  for (std::size_t f = 0; f < triangles.size(); ++f)
-    triangles[f] = {point(points[tris[3 * f]]), point(points[tris[3 * f + 1]]),
-                    point(points[tris[3 * f + 2]])};
-  RemeshTree remesh(triangles.begin(), triangles.end());
-  remesh.build();
-  // Query hints from every kHintStride-th triangle's corner: a k-d tree over all 100k triangles
-  // was half the snap's time on camel.
-  std::vector<std::pair<Kernel::Point_3, std::vector<Kernel::Triangle_3>::const_iterator>> hints;
-  for (std::size_t f = 0; f < triangles.size(); f += kHintStride)
-    hints.emplace_back(triangles[f].vertex(0), triangles.cbegin() + std::ptrdiff_t(f));
-  remesh.accelerate_distance_queries(hints.begin(), hints.end());
+  const TriangleHash remesh(points, tris);
   struct Far {
     double distance;
     int triangle;  // the closest remesh triangle
     Vec3 target;
   };
   std::vector<Far> far;
-  const auto add_if_far = [&](const Point3& p) {
-    const auto h = remesh.closest_point_and_primitive(p);
-    const double d = std::sqrt(CGAL::squared_distance(h.first, p));
-    if (d > options.threshold)
-      far.push_back({d, static_cast<int>(h.second - triangles.cbegin()), vec(p)});
+  const auto add_if_far = [&](const Vec3& p) {
+    if (remesh.any_within(p, options.threshold) >= 0) return;
+    const auto [triangle, distance] = remesh.closest(p);
+    if (triangle >= 0 && distance > options.threshold) far.push_back({distance, triangle, p});
   };
-  const SurfaceMesh& input = m.input;
-  for (Vertex v : input.vertices()) add_if_far(input.point(v));
+  const FlatMesh& in = m.flat;
+  for (int u = 0; u < in.num_vertices; ++u) add_if_far(in.position(u));
   if (options.edge_midpoints)
-    for (Edge e : input.edges())
-      add_if_far(CGAL::midpoint(input.point(input.vertex(e, 0)), input.point(input.vertex(e, 1))));
+    for (int u = 0; u < in.num_vertices; ++u)
+      for (int k = in.adjacency_offsets[u]; k < in.adjacency_offsets[u + 1]; ++k)
+        if (in.adjacency[k] > u) add_if_far(0.5 * (in.position(u) + in.position(in.adjacency[k])));
   std::stable_sort(far.begin(), far.end(),
                    [](const Far& a, const Far& b) { return a.distance > b.distance; });
   const auto fan_min_angle = [&](int v, const Vec3& q) {

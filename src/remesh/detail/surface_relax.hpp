@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace mercator::remesh_detail {
@@ -21,6 +22,39 @@ namespace mercator::remesh_detail {
 [[nodiscard]] std::vector<double> fan_areas(const std::vector<Vec3>& p,
                                             const std::vector<int>& tris,
                                             const std::vector<std::uint8_t>& on_boundary);
+
+//! The mean edge length of a triangle list (each triangle's first edge).
+[[nodiscard]] double mean_edge_length(const std::vector<Vec3>& points,
+                                      const std::vector<int>& tris);
+
+//! The closest point to p of triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+[[nodiscard]] Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+//! Spatial hash of a triangle list (Teschner et al. 2003): each triangle in the buckets of the
+//! cubic cells its bounding box overlaps, so that a distance query scans only the cells near
+//! the point. Built in two linear passes (the snap rebuilds it for every move of the remesh).
+class TriangleHash {
+ public:
+  //! Cells of the triangles' mean edge length. points and tris must outlive the hash.
+  TriangleHash(const std::vector<Vec3>& points, const std::vector<int>& tris);
+  //! A triangle at distance <= r from p (the first found), or -1 when there is none.
+  [[nodiscard]] int any_within(const Vec3& p, double r) const;
+  //! The closest triangle to p (-1 for no triangles) and its distance.
+  [[nodiscard]] std::pair<int, double> closest(const Vec3& p) const;
+
+ private:
+  //! The closest triangle among those in the cells that the cube of half side r around p
+  //! overlaps, stopping at the first one closer than sqrt(stop2).
+  void scan(const Vec3& p, double r, double stop2, int& best, double& best2) const;
+  [[nodiscard]] double squared_distance(int t, const Vec3& p) const;
+  [[nodiscard]] std::size_t bucket(long long i, long long j, long long k) const;
+  const std::vector<Vec3>& points_;
+  const std::vector<int>& tris_;
+  double inv_cell_ = 1.0;
+  double extent_ = 0.0;  // the triangles' bounding-box diagonal
+  std::size_t mask_ = 0;
+  std::vector<int> offsets_, triangles_;  // CSR per bucket
+};
 
 struct SurfaceRelaxation {
   int iterations = 0;  //!< Jacobi steps
