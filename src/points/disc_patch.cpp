@@ -127,13 +127,38 @@ Neighbourhoods restricted_rows(const Neighbourhoods& graph, const LocalPatch& p)
   return rows;
 }
 
-void set_rows(FlatMesh& mesh, const std::vector<std::vector<int>>& rows) {
-  mesh.adjacency_offsets.assign(rows.size() + 1, 0);
-  mesh.adjacency.clear();
-  for (std::size_t v = 0; v < rows.size(); ++v) {
-    mesh.adjacency.insert(mesh.adjacency.end(), rows[v].begin(), rows[v].end());
-    mesh.adjacency_offsets[v + 1] = static_cast<int>(mesh.adjacency.size());
+// Makes the adjacency of `mesh` symmetric (solve_linear_map reads w(u, v) from u's row): each
+// row u gets the v with u in row v but not v in row u appended, by increasing v, with weight 0.
+void symmetric_adjacency(FlatMesh& mesh, std::vector<double>& values) {
+  const int n = mesh.num_vertices;
+  const std::vector<int>& offsets = mesh.adjacency_offsets;
+  const std::vector<int>& ids = mesh.adjacency;
+  auto has = [&](int u, int v) {
+    return std::find(ids.begin() + offsets[u], ids.begin() + offsets[u + 1], v) !=
+           ids.begin() + offsets[u + 1];
+  };
+  std::vector<int> extra(n, 0);
+  for (int v = 0; v < n; ++v)
+    for (int k = offsets[v]; k < offsets[v + 1]; ++k) extra[ids[k]] += !has(ids[k], v);
+  std::vector<int> new_offsets(n + 1, 0);
+  for (int v = 0; v < n; ++v)
+    new_offsets[v + 1] = new_offsets[v] + (offsets[v + 1] - offsets[v]) + extra[v];
+  std::vector<int> new_ids(new_offsets[n]);
+  std::vector<double> new_values(new_offsets[n], 0.0);
+  std::vector<int> fill(n);
+  for (int v = 0; v < n; ++v) {
+    std::copy(ids.begin() + offsets[v], ids.begin() + offsets[v + 1],
+              new_ids.begin() + new_offsets[v]);
+    std::copy(values.begin() + offsets[v], values.begin() + offsets[v + 1],
+              new_values.begin() + new_offsets[v]);
+    fill[v] = new_offsets[v] + (offsets[v + 1] - offsets[v]);
   }
+  for (int v = 0; v < n; ++v)
+    for (int k = offsets[v]; k < offsets[v + 1]; ++k)
+      if (const int u = ids[k]; !has(u, v)) new_ids[fill[u]++] = v;
+  mesh.adjacency_offsets = std::move(new_offsets);
+  mesh.adjacency = std::move(new_ids);
+  values = std::move(new_values);
 }
 
 // Every patch point must reach the boundary in E inside the patch (else (1.15) is singular).
@@ -175,7 +200,8 @@ WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p, const Neig
     return compute_weights(mesh, kind);
   }
   const int n = mesh.num_vertices;
-  std::vector<std::vector<int>> rings(n);
+  // Ring v is a subset of row v of `rows`: written in place of that row, then compacted.
+  std::vector<int> ring_ids(rows.ids.size()), ring_size(n);
   struct Scratch {
     std::vector<int> global_candidates, ring;
     RingScratch ring_scratch;
@@ -190,15 +216,22 @@ WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p, const Neig
           for (const int w : rows.of(v)) s.global_candidates.push_back(p.global[w]);
           const bool open =
               delaunay_ring(points, p.global[v], s.global_candidates, s.ring, s.ring_scratch);
-          rings[v].reserve(s.ring.size());
-          for (const int g : s.ring) rings[v].push_back(p.local_of[g]);
+          ring_size[v] = static_cast<int>(s.ring.size());
+          for (int k = 0; k < ring_size[v]; ++k)
+            ring_ids[rows.offsets[v] + k] = p.local_of[s.ring[k]];
           mesh.on_boundary[v] = open ? 1 : 0;
         }
       },
       1024);
+  mesh.adjacency_offsets.assign(n + 1, 0);
+  mesh.adjacency.clear();
+  for (int v = 0; v < n; ++v) {
+    const auto first = ring_ids.begin() + rows.offsets[v];
+    mesh.adjacency.insert(mesh.adjacency.end(), first, first + ring_size[v]);
+    mesh.adjacency_offsets[v + 1] = static_cast<int>(mesh.adjacency.size());
+  }
   int open_free = 0;
   for (int v = 0; v < n; ++v) open_free += mesh.on_boundary[v] && !p.fixed[v];
-  set_rows(mesh, rings);
   WeightRows w = compute_weights(mesh, kind);
   for (int v = 0; v < n; ++v) {  // open rings of free points: normalized chord weights
     if (p.fixed[v] || !mesh.on_boundary[v]) continue;
@@ -213,21 +246,7 @@ WeightRows patch_weights(std::span<const Vec3> points, LocalPatch& p, const Neig
     warnings.push_back(std::to_string(open_free) +
                        " interior points lie on the hull of their local Delaunay triangulation "
                        "and use chord-length weights");
-  // Symmetric adjacency: append the reverse-only entries with weight 0.
-  std::vector<std::vector<int>> extra(n);
-  for (int v = 0; v < n; ++v)
-    for (const int u : rings[v])
-      if (std::find(rings[u].begin(), rings[u].end(), v) == rings[u].end()) extra[u].push_back(v);
-  std::vector<double> values;
-  values.reserve(w.values.size());
-  for (int v = 0; v < n; ++v) {
-    const int b = mesh.adjacency_offsets[v], e = mesh.adjacency_offsets[v + 1];
-    values.insert(values.end(), w.values.begin() + b, w.values.begin() + e);
-    values.insert(values.end(), extra[v].size(), 0.0);
-    rings[v].insert(rings[v].end(), extra[v].begin(), extra[v].end());
-  }
-  set_rows(mesh, rings);
-  w.values = std::move(values);
+  symmetric_adjacency(mesh, w.values);
   w.symmetric = false;
   return w;
 }
