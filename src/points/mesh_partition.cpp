@@ -335,14 +335,262 @@ bool fill_holes(SurfaceMesh& mesh, std::size_t max_loop, SurfaceRepair& repair,
   return all;
 }
 
+//! Undirected surface edges (a < b) sorted, for their index by binary search.
+struct EdgeIndex {
+  std::vector<std::uint64_t> keys;
+  explicit EdgeIndex(const std::vector<Triangle>& tris) {
+    for (const auto& t : tris)
+      for (int k = 0; k < 3; ++k)
+        if (t[k] < t[(k + 1) % 3]) keys.push_back(directed_key(t[k], t[(k + 1) % 3]));
+    std::sort(keys.begin(), keys.end());
+  }
+  [[nodiscard]] int of(int a, int b) const {
+    const std::uint64_t key = directed_key(std::min(a, b), std::max(a, b));
+    return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+  }
+};
+
+//! Z2 homology classes of the edges of a closed oriented manifold (tree-cotree): a spanning tree
+//! T of the vertices and one C of the faces across the other edges leave 2g edges, the
+//! generators; an edge's class is that of its cycle through T: 0 on T, a unit vector on a
+//! generator, and on C the sum of the generators that cross the boundary of the faces below it
+//! in C. A cycle is non-separating exactly when the sum of its edges' classes is not 0.
+struct HomologyClasses {
+  int words = 0;
+  std::vector<std::uint64_t> bits;  //!< edge e: bits[e * words .. (e + 1) * words)
+  [[nodiscard]] const std::uint64_t* of(int e) const { return bits.data() + e * words; }
+};
+
+HomologyClasses homology_classes(const std::vector<Triangle>& tris, const FaceGraph& g,
+                                 const EdgeIndex& edges, int n) {
+  const int ne = int(edges.keys.size()), nf = int(tris.size());
+  std::vector<std::uint8_t> kind(ne, 0);  // 1: in T, 2: in C, 0: a generator
+  std::vector<std::uint8_t> seen(n, 0);
+  std::vector<int> queue;
+  for (int s = 0; s < n; ++s) {  // T: breadth first over the surface's vertices
+    if (seen[s] || g.offsets[s + 1] == g.offsets[s]) continue;
+    seen[s] = 1;
+    queue.assign(1, s);
+    for (std::size_t i = 0; i < queue.size(); ++i)
+      for (const int f : g.faces_of(queue[i]))
+        for (const int w : tris[f])
+          if (!seen[w]) {
+            seen[w] = 1;
+            kind[edges.of(queue[i], w)] = 1;
+            queue.push_back(w);
+          }
+  }
+  std::vector<int> parent_edge(nf, -1), order{0};  // C: breadth first over the faces
+  std::vector<std::uint8_t> reached(nf, 0);
+  reached[0] = 1;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const int f = order[i];
+    for (int k = 0; k < 3; ++k) {
+      const int e = edges.of(tris[f][k], tris[f][(k + 1) % 3]), h = g.across[f][k];
+      if (kind[e] == 0 && !reached[h]) {
+        kind[e] = 2;
+        reached[h] = 1;
+        parent_edge[h] = e;
+        order.push_back(h);
+      }
+    }
+  }
+  std::vector<int> generator(ne, -1);
+  int count = 0;
+  for (int e = 0; e < ne; ++e)
+    if (kind[e] == 0) generator[e] = count++;
+  HomologyClasses classes;
+  classes.words = std::max(1, (count + 63) / 64);
+  const int w = classes.words;
+  classes.bits.assign(std::size_t(ne) * w, 0);
+  for (int e = 0; e < ne; ++e)
+    if (generator[e] >= 0) classes.bits[e * w + generator[e] / 64] |= 1ull << (generator[e] % 64);
+  std::vector<std::uint64_t> below(std::size_t(nf) * w, 0);  // generators at the faces below
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (const int e = edges.of(tris[f][k], tris[f][(k + 1) % 3]); generator[e] >= 0)
+        below[f * w + generator[e] / 64] ^= 1ull << (generator[e] % 64);
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if (const int e = parent_edge[*it]; e >= 0) {
+      for (int i = 0; i < w; ++i) classes.bits[e * w + i] = below[*it * w + i];
+      // the parent face: the one across e from *it
+      for (int k = 0; k < 3; ++k) {
+        const int a = tris[*it][k], b = tris[*it][(k + 1) % 3];
+        if (edges.of(a, b) == e)
+          for (int i = 0; i < w; ++i) below[g.across[*it][k] * w + i] ^= below[*it * w + i];
+      }
+    }
+  return classes;
+}
+
+//! The shortest non-separating cycle through each surface vertex v within `radius_factor` times
+//! v's mean edge length: Dijkstra from v in the surface's edges up to that radius, each edge (a, b)
+//! off its tree closing the cycle a..v..b, non-separating when its class is not 0.
+struct HandleCycle {
+  double length = 0.0, spacing = 0.0;  //!< the cycle's length, v's mean edge length
+  int v = -1, a = -1, b = -1;
+};
+
+std::vector<HandleCycle> shortest_handle_cycles(std::span<const Vec3> points,
+                                                const std::vector<Triangle>& tris,
+                                                const FaceGraph& g, const EdgeIndex& edges,
+                                                const HomologyClasses& classes,
+                                                double radius_factor) {
+  const int n = int(points.size()), w = classes.words;
+  std::vector<double> dist(n, -1.0);
+  std::vector<int> parent(n, -1), touched;
+  std::vector<std::uint64_t> path_class(std::size_t(n) * w, 0);
+  std::vector<HandleCycle> cycles;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (int v = 0; v < n; ++v) {
+    if (g.offsets[v + 1] == g.offsets[v]) continue;
+    double spacing = 0.0;
+    for (const int f : g.faces_of(v))
+      for (const int u : tris[f]) spacing += (points[u] - points[v]).norm();
+    spacing /= 2.0 * double(g.faces_of(v).size());  // each neighbour twice
+    const double radius = radius_factor * spacing;
+    for (const int u : touched) dist[u] = -1.0;
+    touched.assign(1, v);
+    dist[v] = 0.0;
+    parent[v] = -1;
+    std::fill_n(path_class.begin() + std::size_t(v) * w, w, 0);
+    queue.emplace(0.0, v);
+    std::vector<int> settled;
+    while (!queue.empty()) {
+      const auto [d, u] = queue.top();
+      queue.pop();
+      if (d > dist[u]) continue;
+      settled.push_back(u);
+      for (const int f : g.faces_of(u))
+        for (const int x : tris[f]) {
+          const double dx = d + (points[x] - points[u]).norm();
+          if (x == u || dx > radius || (dist[x] >= 0.0 && dist[x] <= dx)) continue;
+          if (dist[x] < 0.0) touched.push_back(x);
+          dist[x] = dx;
+          parent[x] = u;
+          queue.emplace(dx, x);
+        }
+    }
+    HandleCycle best;
+    for (const int u : settled) {  // settled in order: the parent's class is ready
+      if (u != v) {
+        const std::uint64_t* e = classes.of(edges.of(parent[u], u));
+        for (int i = 0; i < w; ++i) path_class[u * w + i] = path_class[parent[u] * w + i] ^ e[i];
+      }
+    }
+    for (const int a : settled)
+      for (const int f : g.faces_of(a))
+        for (const int b : tris[f]) {
+          if (b <= a || dist[b] < 0.0 || parent[a] == b || parent[b] == a) continue;
+          const double length = dist[a] + dist[b] + (points[a] - points[b]).norm();
+          if (best.v >= 0 && length >= best.length) continue;
+          const std::uint64_t* e = classes.of(edges.of(a, b));
+          bool nontrivial = false;
+          for (int i = 0; i < w && !nontrivial; ++i)
+            nontrivial = (path_class[a * w + i] ^ path_class[b * w + i] ^ e[i]) != 0;
+          if (nontrivial) best = {length, spacing, v, a, b};
+        }
+    if (best.v >= 0) cycles.push_back(best);
+  }
+  return cycles;
+}
+
+//! The cycle a..v..b of a HandleCycle: Dijkstra from v again, the two tree paths joined at
+//! their last common point.
+std::vector<int> cycle_points(std::span<const Vec3> points, const std::vector<Triangle>& tris,
+                              const FaceGraph& g, const HandleCycle& c, double radius) {
+  std::vector<double> dist(points.size(), -1.0);
+  std::vector<int> parent(points.size(), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  dist[c.v] = 0.0;
+  queue.emplace(0.0, c.v);
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > dist[u]) continue;
+    for (const int f : g.faces_of(u))
+      for (const int x : tris[f]) {
+        const double dx = d + (points[x] - points[u]).norm();
+        if (x == u || dx > radius || (dist[x] >= 0.0 && dist[x] <= dx)) continue;
+        dist[x] = dx;
+        parent[x] = u;
+        queue.emplace(dx, x);
+      }
+  }
+  auto up = [&](int x) {
+    std::vector<int> path;
+    for (; x >= 0; x = parent[x]) path.push_back(x);
+    return path;  // x .. v
+  };
+  std::vector<int> pa = up(c.a), pb = up(c.b);
+  while (pa.size() > 1 && pb.size() > 1 && pa[pa.size() - 2] == pb[pb.size() - 2])
+    pa.pop_back(), pb.pop_back();
+  std::vector<int> cycle(pa.begin(), pa.end());           // a .. top
+  cycle.insert(cycle.end(), pb.rbegin() + 1, pb.rend());  // .. b
+  return cycle;
+}
+
 }  // namespace
 
-std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
-                                                     std::vector<std::array<int, 3>> tris) {
+std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
+                                       const std::vector<std::array<int, 3>>& tris,
+                                       double max_ratio) {
+  const int n = int(points.size());
+  const FaceGraph g = face_graph(tris, n);
+  const EdgeIndex edges(tris);
+  const HomologyClasses classes = homology_classes(tris, g, edges, n);
+  std::vector<HandleCycle> cycles =
+      shortest_handle_cycles(points, tris, g, edges, classes, max_ratio / 2.0);
+  std::sort(cycles.begin(), cycles.end(), [](const HandleCycle& x, const HandleCycle& y) {
+    return x.length / x.spacing < y.length / y.spacing;
+  });
+  // greedily: classes independent of those taken (Z2 elimination), one-rings apart
+  const int w = classes.words;
+  std::vector<std::vector<std::uint64_t>> basis;  // reduced, each with its pivot bit
+  std::vector<int> pivots;
+  std::vector<std::uint8_t> used(n, 0);
+  std::vector<ShortHandle> handles;
+  for (const HandleCycle& c : cycles) {
+    if (c.length > max_ratio * c.spacing) break;
+    std::vector<int> cycle = cycle_points(points, tris, g, c, max_ratio / 2.0 * c.spacing);
+    std::vector<std::uint64_t> sum(w, 0);
+    bool apart = true;
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+      const std::uint64_t* e = classes.of(edges.of(cycle[i], cycle[(i + 1) % cycle.size()]));
+      for (int k = 0; k < w; ++k) sum[k] ^= e[k];
+      for (const int f : g.faces_of(cycle[i]))
+        for (const int u : tris[f]) apart = apart && !used[u];
+    }
+    if (!apart) continue;
+    for (std::size_t i = 0; i < basis.size(); ++i)
+      if (sum[pivots[i] / 64] >> (pivots[i] % 64) & 1)
+        for (int k = 0; k < w; ++k) sum[k] ^= basis[i][k];
+    int pivot = -1;
+    for (int k = 0; k < w * 64 && pivot < 0; ++k)
+      if (sum[k / 64] >> (k % 64) & 1) pivot = k;
+    if (pivot < 0) continue;  // a sum of handles taken (or separating)
+    basis.push_back(sum);
+    pivots.push_back(pivot);
+    for (const int v : cycle)
+      for (const int f : g.faces_of(v))
+        for (const int u : tris[f]) used[u] = 1;
+    handles.push_back({std::move(cycle), c.length, c.spacing});
+  }
+  return handles;
+}
+
+namespace {
+
+//! The reconstruction's largest manifold piece, its holes filled (repaired_closed_surface
+//! without the handle cuts).
+std::optional<ClosedSurface> closed_manifold(std::span<const Vec3> points,
+                                             std::vector<std::array<int, 3>> tris,
+                                             SurfaceRepair repair) {
   const int n = int(points.size());
   const std::size_t max_loop = std::max<std::size_t>(64, points.size() / 10);
   ClosedSurface surface;
-  SurfaceRepair& repair = surface.repair;
   // AFSR leaves holes and loose pieces where the sampling is thin or uneven (cow: the horns
   // apart and holes of 3-15 edges; camel: 12 components); the patches are triangulated anew, so
   // the surface gives only the topology and the regions: its largest manifold piece, the holes
@@ -372,11 +620,43 @@ std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> point
       }
       surface.genus = genus(mesh);
       surface.triangles = std::move(tris);
+      surface.repair = repair;
       return surface;
     }
     tris = faces_of(mesh, unfilled, {}, -1, repair.dropped_faces);
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
+                                                     std::vector<std::array<int, 3>> tris) {
+  std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
+  // False handles: where the reconstruction bridges a thin gap it makes a thin tube, whose
+  // meridian is a non-separating cycle a few edges around. The faces at the points of such a
+  // cycle are removed and the two holes filled (the genus drops by one); a true handle's
+  // shortest cycle is many edges long (elephant's trunk, eight's, knot1's tubes).
+  for (int round = 0; surface && surface->genus > 0 && round < 4; ++round) {
+    const std::vector<ShortHandle> handles =
+        short_handles(points, surface->triangles, kFalseHandleRatio);
+    if (handles.empty()) break;
+    std::vector<std::uint8_t> cut(points.size(), 0);
+    for (const ShortHandle& h : handles)
+      for (const int v : h.cycle) cut[v] = 1;
+    std::vector<Triangle> kept;
+    SurfaceRepair repair = surface->repair;
+    for (const Triangle& t : surface->triangles)
+      if (cut[t[0]] || cut[t[1]] || cut[t[2]])
+        ++repair.dropped_faces;
+      else
+        kept.push_back(t);
+    std::optional<ClosedSurface> next = closed_manifold(points, std::move(kept), repair);
+    if (!next || next->genus >= surface->genus) break;
+    next->repair.cut_handles += surface->genus - next->genus;
+    surface = std::move(next);
+  }
+  return surface;
 }
 
 std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points) {

@@ -508,6 +508,9 @@ std::string repair_note(const points_detail::SurfaceRepair& r) {
   if (r.filled_holes > 0)
     note += std::to_string(r.filled_holes) + " holes of up to " + std::to_string(r.largest_hole) +
             " points filled";
+  if (r.cut_handles > 0)
+    note += "; " + std::to_string(r.cut_handles) + " false handles (tunnels thinner than the " +
+            "sampling) cut";
   return note;
 }
 

@@ -695,5 +695,55 @@ TEST(SurfaceRepair, FillsTheHoleAndDropsTheLoosePiece) {
   EXPECT_EQ(sorted_corners(closed->triangles), sorted_corners(octahedron_faces()));
 }
 
+//! A torus of `around` x `rings` points (radii 4 and r), its quads split, facing outwards.
+struct Torus {
+  std::vector<Vec3> points;
+  std::vector<std::array<int, 3>> tris;
+};
+Torus torus(int around, int rings, double r) {
+  Torus t;
+  for (int i = 0; i < around; ++i)
+    for (int j = 0; j < rings; ++j) {
+      const double u = 2 * std::numbers::pi * i / around, v = 2 * std::numbers::pi * j / rings;
+      t.points.emplace_back((4 + r * std::cos(v)) * std::cos(u),
+                            (4 + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+    }
+  auto id = [&](int i, int j) { return (i % around) * rings + j % rings; };
+  for (int i = 0; i < around; ++i)
+    for (int j = 0; j < rings; ++j) {
+      t.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return t;
+}
+
+// A tube three points around (a tunnel thinner than the spacing along it, as advancing front
+// makes across thin gaps) is a false handle: its 3-point meridian is the one short handle, cut
+// and its two triangle holes filled, genus 0 on the points but that ring's. A fat tube (12
+// points around, meridian ~12 mean edge lengths) is a true handle and kept as it is.
+TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
+  const Torus thin = torus(24, 3, 0.1);
+  EXPECT_EQ(genus(as_mesh(thin.points, thin.tris)), 1);
+  const std::vector<ShortHandle> handles = short_handles(thin.points, thin.tris, 2.0);
+  ASSERT_EQ(handles.size(), 1u);
+  EXPECT_EQ(handles[0].cycle.size(), 3u);
+  std::set<int> rings;
+  for (const int v : handles[0].cycle) rings.insert(v / 3);
+  EXPECT_EQ(rings.size(), 1u);  // one ring of the tube, not along it
+  const std::optional<ClosedSurface> cut = repaired_closed_surface(thin.points, thin.tris);
+  ASSERT_TRUE(cut);
+  EXPECT_EQ(cut->genus, 0);
+  EXPECT_EQ(cut->repair.cut_handles, 1);
+  EXPECT_EQ(cut->repair.filled_holes, 2);
+  EXPECT_EQ(int(cut->triangles.size()), 2 * (24 - 1) * 3 - 4);  // closed genus 0 on 23 rings
+
+  const Torus fat = torus(24, 12, 1.5);
+  EXPECT_TRUE(short_handles(fat.points, fat.tris, 2.0).empty());
+  const std::optional<ClosedSurface> kept = repaired_closed_surface(fat.points, fat.tris);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->genus, 1);
+  EXPECT_FALSE(kept->repair.any());
+}
+
 }  // namespace
 }  // namespace mercator::points_detail

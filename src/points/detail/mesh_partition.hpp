@@ -24,7 +24,10 @@ struct SurfaceRepair {
   int filled_holes = 0;        //!< boundary loops filled with triangles on their own points
   int fill_triangles = 0;      //!< triangles the fills added
   int largest_hole = 0;        //!< points on the longest loop filled
-  [[nodiscard]] bool any() const { return dropped_faces > 0 || filled_holes > 0; }
+  int cut_handles = 0;         //!< false handles cut (short non-separating cycles)
+  [[nodiscard]] bool any() const {
+    return dropped_faces > 0 || filled_holes > 0 || cut_handles > 0;
+  }
 };
 
 //! A closed, connected, consistently oriented manifold over point ids (points in no triangle are
@@ -39,10 +42,34 @@ struct ClosedSurface {
 //! and points' extra copies and every piece but the one of most faces removed, each boundary loop
 //! of at most max(64, points / 10) points filled with triangles on its own points (CGAL's
 //! triangulate_hole, no new point), a loop that cannot be filled widened by the faces at its
-//! points and filled again (4 rounds). The points of what was removed are in no triangle.
+//! points and filled again (4 rounds); then false handles (short_handles up to
+//! kFalseHandleRatio) cut: the faces at their points removed, the two holes of each filled, as
+//! long as that lowers the genus (4 rounds). The points of what was removed are in no triangle.
 //! nullopt when no closed manifold piece is left.
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
     std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles);
+
+//! A non-separating cycle of a closed surface: its points in order, its length and the mean
+//! edge length at its first point.
+struct ShortHandle {
+  std::vector<int> cycle;
+  double length = 0.0, spacing = 0.0;
+};
+
+//! A false handle's meridian is at most this many mean edge lengths (at the cycle's first
+//! point) long: tunnels thinner than the sampling, as advancing front makes across thin gaps
+//! (camel: two of its three, the first 1.1; elk: 0.8-1.2). True handles are longer (eight 4.9,
+//! knot1 11, elephant 3.9-6.0), and so are some false ones (camel 4.4: left).
+inline constexpr double kFalseHandleRatio = 2.0;
+
+//! Short handles of a closed, oriented manifold over point ids: for every vertex v the shortest
+//! non-separating cycle through a point within max_ratio / 2 mean edge lengths of v (Dijkstra in
+//! the surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is not 0), then
+//! greedily, shortest relative to v's mean edge length first, those of length at most max_ratio
+//! times it whose classes are independent of the ones taken and whose one-rings are apart.
+[[nodiscard]] std::vector<ShortHandle> short_handles(
+    std::span<const Vec3> points, const std::vector<std::array<int, 3>>& triangles,
+    double max_ratio);
 
 //! CGAL's advancing front surface reconstruction of the points, oriented and made one closed
 //! manifold by repaired_closed_surface; nullopt when it cannot be.
