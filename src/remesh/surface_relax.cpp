@@ -7,10 +7,6 @@
 #include "remesh/detail/disc.hpp"
 #include "remesh/detail/surface_relax.hpp"
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Geometry>
@@ -26,16 +22,6 @@ namespace mercator::remesh_detail {
 
 namespace {
 
-using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-
-Vec3 vec(const Point3& p) {
-  return {p.x(), p.y(), p.z()};
-}
-Point3 point(const Vec3& p) {
-  return {p.x(), p.y(), p.z()};
-}
-
 double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
   const Vec3 a = q - p, b = r - p;
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -50,6 +36,12 @@ Vec3 barycentric(const FlatMesh& flat, int f, const Vec3& q) {
   if (!(n2 > 0.0)) return Vec3(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0);
   const double u = (c - b).cross(q - b).dot(n) / n2, v = (a - c).cross(q - c).dot(n) / n2;
   return Vec3(u, v, 1.0 - u - v);
+}
+
+std::vector<Vec3> vertex_positions(const FlatMesh& flat) {
+  std::vector<Vec3> p(flat.num_vertices);
+  for (int v = 0; v < flat.num_vertices; ++v) p[v] = flat.position(v);
+  return p;
 }
 
 // Area-weighted vertex normals of the remesh.
@@ -221,10 +213,11 @@ std::pair<int, double> TriangleHash::closest(const Vec3& p) const {
   int best = -1;
   double best2 = std::numeric_limits<double>::infinity();
   // A triangle closer than r meets the cube of half side r around p, so a best within r is the
-  // closest; otherwise the cube doubles, up to a full scan where it would visit more cells than
+  // closest; otherwise the cube doubles (from a quarter cell: most queries lie on or next to the
+  // triangles), up to a full scan where it would visit more cells than
   // there are triangles.
   const double nt = static_cast<double>(tris_.size() / 3);
-  for (double r = 1.0 / inv_cell_; p.allFinite(); r *= 2.0) {
+  for (double r = 0.25 / inv_cell_; p.allFinite(); r *= 2.0) {
     const double side = 2.0 * r * inv_cell_ + 2.0;
     if (side * side * side > nt || side > kMaxCellsPerSide) break;
     scan(p, r, -1.0, best, best2);
@@ -289,24 +282,53 @@ struct SurfaceRelaxer::Impl {
       : input(input_mesh),
         tris(triangles),
         flat(flatten(input_mesh)),
-        tree(faces(input_mesh).first, faces(input_mesh).second, input_mesh),
+        positions(vertex_positions(flat)),
+        hash(positions, flat.triangles),
         neighbours(face_neighbours(input_mesh)),
         walk{flat, neighbours},
         face(num_vertices, -1),
         density(num_vertices, 1.0),
         diag(bounding_box(input_mesh).diagonal()) {
-    std::vector<Vec3> positions(flat.num_vertices);
-    for (int v = 0; v < flat.num_vertices; ++v) positions[v] = flat.position(v);
     input_density = curvature_density(flat, positions, beta);
-    tree.build();
-    tree.accelerate_distance_queries();
     triangle_adjacency(num_vertices, tris, off, adj);
     vertex_fans(num_vertices, tris, fan_off, fan);
   }
 
   // The input face closest to p.
-  int input_face_at(const Vec3& p) const {
-    return static_cast<int>(tree.closest_point_and_primitive(point(p)).second.idx());
+  int input_face_at(const Vec3& p) const { return hash.closest(p).first; }
+
+  // The input face under every remesh vertex with face -1, in breadth-first order over the
+  // remesh: walked to from a located neighbour's face, where the walk ends on the surface (the
+  // remesh vertices lie on it), else the closest face. A walk of a few faces replaces a global
+  // query per vertex.
+  void locate(const std::vector<Vec3>& points) {
+    const int nv = static_cast<int>(points.size());
+    const double on_surface = 1e-9 * diag;
+    std::vector<int> queue;
+    queue.reserve(nv);
+    for (int v = 0; v < nv; ++v)
+      if (face[v] >= 0) queue.push_back(v);
+    std::size_t head = 0;
+    for (int seed = 0; seed <= nv; ++seed) {
+      for (; head < queue.size(); ++head) {
+        const int v = queue[head];
+        for (int k = off[v]; k < off[v + 1]; ++k) {
+          const int w = adj[k];
+          if (face[w] >= 0) continue;
+          int f = face[v];
+          const bool reached = (walk.project(points[w], f) - points[w]).norm() <= on_surface;
+          face[w] = reached ? f : input_face_at(points[w]);
+          set_density(w, points[w]);
+          queue.push_back(w);
+        }
+      }
+      // A remesh piece with no located vertex yet starts from its first vertex's closest face.
+      while (seed < nv && face[seed] >= 0) ++seed;
+      if (seed == nv) break;
+      face[seed] = input_face_at(points[seed]);
+      set_density(seed, points[seed]);
+      queue.push_back(seed);
+    }
   }
 
   // The curvature density of the input at v's point, interpolated over its input face.
@@ -320,7 +342,8 @@ struct SurfaceRelaxer::Impl {
   const SurfaceMesh& input;
   const std::vector<int>& tris;
   FlatMesh flat;
-  Tree tree;
+  std::vector<Vec3> positions;  // of the input's vertices
+  TriangleHash hash;            // of the input's triangles
   std::vector<std::array<int, 3>> neighbours;
   SurfaceWalk walk;
   std::vector<double> input_density;
@@ -342,13 +365,7 @@ double SurfaceRelaxer::relax(const SurfaceRelaxation& options,
   Impl& m = *impl_;
   const int nv = static_cast<int>(points.size());
   if (options.iterations <= 0 || nv == 0) return 0.0;
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
-    for (int v = range.begin(); v < range.end(); ++v)
-      if (m.face[v] < 0) {
-        m.face[v] = m.input_face_at(points[v]);
-        m.set_density(v, points[v]);
-      }
-  });
+  m.locate(points);
   std::vector<std::uint8_t> on_boundary(nv, 0);  // a_w's rho_w (3.2); boundary vertices are fixed
   std::vector<Vec3> next = points;
   std::vector<double> step(nv, 0.0);
@@ -427,9 +444,9 @@ int SurfaceRelaxer::snap(const SurfaceSnap& options, std::vector<std::uint8_t>& 
       const auto at = [&](int i) { return t[i] == v ? q : points[t[i]]; };
       const Vec3 samples[4] = {0.5 * (at(0) + at(1)), 0.5 * (at(1) + at(2)), 0.5 * (at(2) + at(0)),
                                (at(0) + at(1) + at(2)) / 3.0};
-      for (const Vec3& x : samples) gap = std::max(gap, m.tree.squared_distance(point(x)));
+      for (const Vec3& x : samples) gap = std::max(gap, m.hash.closest(x).second);
     }
-    return std::sqrt(gap);
+    return gap;
   };
   const double min_angle = options.min_angle_degrees * std::numbers::pi / 180.0;
   const double min_turn_cos = std::cos(options.max_turn_degrees * std::numbers::pi / 180.0);
