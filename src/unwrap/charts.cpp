@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -235,6 +236,29 @@ void grow_from_n_seeds(const FaceGraph& g, int n, std::vector<int>& chart, int& 
 
 }  // namespace
 
+namespace {
+
+//! Per thread, the arrays of the ScratchIndex scopes open on it (innermost last).
+struct ScratchPool {
+  std::vector<std::unique_ptr<std::vector<int>>> arrays;
+  std::size_t open = 0;
+};
+thread_local ScratchPool scratch_pool;
+
+}  // namespace
+
+ScratchIndex::ScratchIndex(std::size_t size) {
+  ScratchPool& pool = scratch_pool;
+  if (pool.open == pool.arrays.size()) pool.arrays.push_back(std::make_unique<std::vector<int>>());
+  slots_ = pool.arrays[pool.open++].get();
+  if (slots_->size() < size) slots_->resize(size, -1);
+}
+
+ScratchIndex::~ScratchIndex() {
+  for (int id : touched_) (*slots_)[id] = -1;
+  --scratch_pool.open;
+}
+
 FaceGraph build_face_graph(const SurfaceMesh& mesh, const UnwrapOptions& options) {
   FlatMesh flat;
   try {
@@ -316,56 +340,70 @@ int merge_tiny_charts(const FaceGraph& g, std::vector<int>& chart, int min_faces
 
 bool is_disc(const FaceGraph& g, const std::vector<int>& faces) {
   if (faces.empty()) return false;
-  std::unordered_set<int> in(faces.begin(), faces.end());
+  constexpr int kIn = 0, kSeen = 1;
+  ScratchIndex face_state(g.num_faces);
+  for (int f : faces) face_state.set(f, kIn);
   // Edge-connected.
   std::vector<int> stack{faces[0]};
-  std::unordered_set<int> seen{faces[0]};
+  face_state.set(faces[0], kSeen);
+  std::size_t seen = 1;
   while (!stack.empty()) {
     const int f = stack.back();
     stack.pop_back();
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
-      if (o >= 0 && in.count(o) && seen.insert(o).second) stack.push_back(o);
+      if (face_state.get(o) == kIn) {
+        face_state.set(o, kSeen);
+        ++seen;
+        stack.push_back(o);
+      }
     }
   }
-  if (seen.size() != faces.size()) return false;
-  // Boundary edges (directed along the faces) and the vertex conditions.
-  std::unordered_map<int, int> next_on_boundary;
-  std::unordered_set<int> vertices;
-  std::size_t interior_edge_sides = 0;
+  if (seen != faces.size()) return false;
+  // Boundary edges (directed along the faces) and the vertex conditions: per vertex the next
+  // one along the boundary, or kNoNext.
+  const int kNoNext = g.num_vertices;
+  ScratchIndex next_on_boundary(g.num_vertices);
+  std::size_t vertices = 0, boundary_edges = 0, interior_edge_sides = 0;
+  int start = -1;
   for (int f : faces)
     for (int k = 0; k < 3; ++k) {
       const int a = g.tri[3 * f + k], b = g.tri[3 * f + (k + 1) % 3];
-      vertices.insert(a);
-      const int o = g.across[3 * f + k];
-      if (o >= 0 && in.count(o)) {
+      if (next_on_boundary.get(a) < 0) {
+        next_on_boundary.set(a, kNoNext);
+        ++vertices;
+      }
+      if (face_state.get(g.across[3 * f + k]) >= 0) {
         ++interior_edge_sides;
-      } else if (!next_on_boundary.emplace(a, b).second) {
+      } else if (next_on_boundary.get(a) != kNoNext) {
         return false;  // two boundary edges leave a: a pinched vertex
+      } else {
+        next_on_boundary.set(a, b);
+        ++boundary_edges;
+        start = a;
       }
     }
-  const long edges = static_cast<long>(interior_edge_sides / 2 + next_on_boundary.size());
-  const long chi = static_cast<long>(vertices.size()) - edges + static_cast<long>(faces.size());
-  if (chi != 1 || next_on_boundary.empty()) return false;
-  // One loop: walk from any boundary vertex.
-  const int start = next_on_boundary.begin()->first;
+  const long edges = static_cast<long>(interior_edge_sides / 2 + boundary_edges);
+  const long chi = static_cast<long>(vertices) - edges + static_cast<long>(faces.size());
+  if (chi != 1 || boundary_edges == 0) return false;
+  // One loop: walk from a boundary vertex.
   std::size_t steps = 0;
   int v = start;
   do {
-    const auto it = next_on_boundary.find(v);
-    if (it == next_on_boundary.end()) return false;
-    v = it->second;
+    v = next_on_boundary.get(v);
+    if (v == kNoNext) return false;
     ++steps;
-  } while (v != start && steps <= next_on_boundary.size());
-  return v == start && steps == next_on_boundary.size();
+  } while (v != start && steps <= boundary_edges);
+  return v == start && steps == boundary_edges;
 }
 
 std::array<int, 2> blocked_edge_inside(const FaceGraph& g, const std::vector<int>& faces) {
-  std::unordered_set<int> in(faces.begin(), faces.end());
+  ScratchIndex in(g.num_faces);
+  for (int f : faces) in.set(f, 0);
   for (int f : faces)
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
-      if (o >= 0 && g.blocked[3 * f + k] && in.count(o)) return {f, o};
+      if (g.blocked[3 * f + k] && in.get(o) >= 0) return {f, o};
     }
   return {-1, -1};
 }
@@ -541,15 +579,29 @@ Glue glue_pair(const FaceGraph& g, const std::vector<int>& owner, const FlatChar
   return glue;
 }
 
+//! The uv of chart c's boundary vertices (each once: the start of its boundary edge), through
+//! `map`: a flip-free chart's hull is its boundary's.
+template <class Map>
+void append_boundary_uv(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& chart,
+                        int c, const Map& map, std::vector<Vec2>& points) {
+  for (std::size_t i = 0; i < chart.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * chart.faces[i] + k];
+      if (o < 0 || owner[o] != c) points.push_back(map(chart.uv[i][k]));
+    }
+}
+
 //! Hull fill (uv area over convex hull area) of charts a and b glued rigidly; 1 (no evidence
 //! against the merge) when they could not be glued.
-double glued_hull_fill(const FlatChart& a, const FlatChart& b, const Glue& glue) {
+double glued_hull_fill(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& a,
+                       const FlatChart& b, int ia, int ib, const Glue& glue) {
   if (!glue.ok) return 1.0;
   std::vector<Vec2> points;
-  points.reserve(3 * (a.faces.size() + b.faces.size()));
-  for (const auto& tri : a.uv) points.insert(points.end(), tri.begin(), tri.end());
-  for (const auto& tri : b.uv)
-    for (const Vec2& p : tri) points.push_back(glue.apply(p));
+  points.reserve(a.boundary_edges + b.boundary_edges);
+  append_boundary_uv(
+      g, owner, a, ia, [](const Vec2& p) { return p; }, points);
+  append_boundary_uv(
+      g, owner, b, ib, [&](const Vec2& p) { return glue.apply(p); }, points);
   const std::vector<Vec2> hull = convex_hull(std::move(points));
   double hull_area = 0.0;
   for (std::size_t i = 0; i < hull.size(); ++i) {
@@ -562,11 +614,11 @@ double glued_hull_fill(const FlatChart& a, const FlatChart& b, const Glue& glue)
 
 //! True when the glued layout of the pair already fills its hull so badly that the union would
 //! fail flatten_chart's shape check (the same thresholds as there, times kGluedFillSlack).
-bool glued_shape_fails(const FlatChart& a, const FlatChart& b, const Glue& glue,
-                       double min_hull_fill) {
+bool glued_shape_fails(const FaceGraph& g, const std::vector<int>& owner, const FlatChart& a,
+                       const FlatChart& b, int ia, int ib, const Glue& glue, double min_hull_fill) {
   if (!(min_hull_fill > 0.0)) return false;
   const double need = (glue.crease_bounded ? kCreaseBoundedFill : 1.0) * min_hull_fill;
-  return glued_hull_fill(a, b, glue) < kGluedFillSlack * need;
+  return glued_hull_fill(g, owner, a, b, ia, ib, glue) < kGluedFillSlack * need;
 }
 
 //! Rings over which the mismatch of the glued charts at their shared vertices is spread, per
@@ -579,12 +631,12 @@ struct Adjacency {
   std::vector<int> start, next;
 };
 
-Adjacency side_adjacency(const FaceGraph& g, const std::vector<int>& faces,
-                         const std::unordered_map<int, int>& id, std::size_t n) {
+Adjacency side_adjacency(const FaceGraph& g, const std::vector<int>& faces, const ScratchIndex& id,
+                         std::size_t n) {
   std::vector<int> corner_ids;
   corner_ids.reserve(3 * faces.size());
   for (int f : faces)
-    for (int k = 0; k < 3; ++k) corner_ids.push_back(id.at(g.tri[3 * f + k]));
+    for (int k = 0; k < 3; ++k) corner_ids.push_back(id.get(g.tri[3 * f + k]));
   Adjacency adj;
   adj.start.assign(n + 1, 0);
   for (int v : corner_ids) adj.start[v + 1] += 2;
@@ -629,18 +681,20 @@ void spread_by_rings(const Adjacency& adj, int rings, std::vector<int>& ring,
 //! faces of both charts (a's faces first), overwritten.
 void close_seam(const FaceGraph& g, const std::vector<std::vector<int>>& side_faces,
                 std::vector<std::array<Vec2, 3>>& corner_uv) {
-  std::unordered_map<int, int> id;  // mesh vertex -> local vertex
+  ScratchIndex id(g.num_vertices);  // mesh vertex -> local vertex
+  int n_local = 0;
   for (const auto& faces : side_faces)
     for (int f : faces)
-      for (int k = 0; k < 3; ++k) id.emplace(g.tri[3 * f + k], static_cast<int>(id.size()));
-  const std::size_t n = id.size();
+      for (int k = 0; k < 3; ++k)
+        if (id.get(g.tri[3 * f + k]) < 0) id.set(g.tri[3 * f + k], n_local++);
+  const auto n = static_cast<std::size_t>(n_local);
   std::array<std::vector<Vec2>, 2> pos{std::vector<Vec2>(n), std::vector<Vec2>(n)};
   std::array<std::vector<char>, 2> has{std::vector<char>(n, 0), std::vector<char>(n, 0)};
   std::size_t corner = 0;
   for (int s = 0; s < 2; ++s)
     for (int f : side_faces[s])
       for (int k = 0; k < 3; ++k, ++corner) {
-        const int v = id[g.tri[3 * f + k]];
+        const int v = id.get(g.tri[3 * f + k]);
         pos[s][v] = corner_uv[corner / 3][corner % 3];
         has[s][v] = 1;
       }
@@ -658,7 +712,7 @@ void close_seam(const FaceGraph& g, const std::vector<std::vector<int>>& side_fa
         max_shift = std::max(max_shift, shift[v].norm());
       }
     for (int f : side_faces[s])
-      edge_sum += (pos[s][id[g.tri[3 * f]]] - pos[s][id[g.tri[3 * f + 1]]]).norm();
+      edge_sum += (pos[s][id.get(g.tri[3 * f])] - pos[s][id.get(g.tri[3 * f + 1])]).norm();
     const double edge = edge_sum / std::max<std::size_t>(side_faces[s].size(), 1);
     const int rings =
         edge > 0.0
@@ -668,7 +722,7 @@ void close_seam(const FaceGraph& g, const std::vector<std::vector<int>>& side_fa
     spread_by_rings(side_adjacency(g, side_faces[s], id, n), rings, ring, shift);
     for (int f : side_faces[s])
       for (int k = 0; k < 3; ++k, ++corner) {
-        const int v = id[g.tri[3 * f + k]];
+        const int v = id.get(g.tri[3 * f + k]);
         const double fade = ring[v] < 0 ? 0.0 : 1.0 - static_cast<double>(ring[v]) / rings;
         corner_uv[corner / 3][corner % 3] = pos[s][v] + fade * shift[v];
       }
@@ -730,7 +784,8 @@ int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
       const FlatChart& a = charts[pairs[i][0]];
       const FlatChart& b = charts[pairs[i][1]];
       const Glue glue = glue_pair(g, owner, a, b, pairs[i][0], pairs[i][1]);
-      if (glued_shape_fails(a, b, glue, merge_options.min_hull_fill)) {
+      if (glued_shape_fails(g, owner, a, b, pairs[i][0], pairs[i][1], glue,
+                            merge_options.min_hull_fill)) {
         merged[i].failure = "shape";
         return;
       }

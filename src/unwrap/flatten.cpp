@@ -14,8 +14,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace mercator::unwrap_detail {
 namespace {
@@ -31,15 +29,16 @@ struct LocalMesh {
 
 LocalMesh number_vertices(const FaceGraph& g, const std::vector<int>& faces) {
   LocalMesh local;
-  std::unordered_map<int, int> id;
-  id.reserve(faces.size());
+  ScratchIndex id(g.num_vertices);
   local.corners.resize(faces.size());
   for (std::size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const int v = g.tri[3 * faces[i] + k];
-      auto [it, inserted] = id.emplace(v, static_cast<int>(local.global.size()));
-      if (inserted) local.global.push_back(v);
-      local.corners[i][k] = it->second;
+      if (id.get(v) < 0) {
+        id.set(v, static_cast<int>(local.global.size()));
+        local.global.push_back(v);
+      }
+      local.corners[i][k] = id.get(v);
     }
   return local;
 }
@@ -52,9 +51,8 @@ bool build_surface(const FaceGraph& g, const std::vector<int>& faces, const Loca
     const Vec3 p = g.point(v);
     mesh.add_vertex(Point3(p.x(), p.y(), p.z()));
   }
-  std::unordered_map<int, int> position;  // face -> index in faces
-  position.reserve(faces.size());
-  for (std::size_t i = 0; i < faces.size(); ++i) position[faces[i]] = static_cast<int>(i);
+  ScratchIndex position(g.num_faces);  // face -> index in faces
+  for (std::size_t i = 0; i < faces.size(); ++i) position.set(faces[i], static_cast<int>(i));
   std::vector<char> added(faces.size(), 0);
   std::vector<int> queue{0};
   added[0] = 1;
@@ -63,11 +61,10 @@ bool build_surface(const FaceGraph& g, const std::vector<int>& faces, const Loca
     const auto& c = local.corners[i];
     if (mesh.add_face(Vertex(c[0]), Vertex(c[1]), Vertex(c[2])) == mesh.null_face()) return false;
     for (int k = 0; k < 3; ++k) {
-      const int o = g.across[3 * faces[i] + k];
-      const auto it = o < 0 ? position.end() : position.find(o);
-      if (it != position.end() && !added[it->second]) {
-        added[it->second] = 1;
-        queue.push_back(it->second);
+      const int j = position.get(g.across[3 * faces[i] + k]);
+      if (j >= 0 && !added[j]) {
+        added[j] = 1;
+        queue.push_back(j);
       }
     }
   }
@@ -85,13 +82,12 @@ bool any_flipped(const LocalMesh& local, const std::vector<Vec2>& uv) {
 
 std::vector<std::array<int, 2>> boundary_segments(const FaceGraph& g, const std::vector<int>& faces,
                                                   const LocalMesh& local) {
-  std::unordered_map<int, int> in;
-  for (std::size_t i = 0; i < faces.size(); ++i) in[faces[i]] = static_cast<int>(i);
+  ScratchIndex in(g.num_faces);
+  for (int f : faces) in.set(f, 0);
   std::vector<std::array<int, 2>> segments;
   for (std::size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) {
-      const int o = g.across[3 * faces[i] + k];
-      if (o < 0 || !in.count(o))
+      if (in.get(g.across[3 * faces[i] + k]) < 0)
         segments.push_back({local.corners[i][k], local.corners[i][(k + 1) % 3]});
     }
   return segments;
@@ -128,11 +124,12 @@ constexpr double kCreaseBoundedFill = 0.75;
 
 //! True when every boundary edge of the chart is blocked (a whole region between creases).
 bool bounded_by_blocked_edges(const FaceGraph& g, const std::vector<int>& faces) {
-  const std::unordered_set<int> in(faces.begin(), faces.end());
+  ScratchIndex in(g.num_faces);
+  for (int f : faces) in.set(f, 0);
   for (int f : faces)
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
-      if (o >= 0 && !in.count(o) && !g.blocked[3 * f + k]) return false;
+      if (o >= 0 && in.get(o) < 0 && !g.blocked[3 * f + k]) return false;
     }
   return true;
 }
@@ -158,8 +155,12 @@ bool may_start_cold(std::size_t faces, StartUse use) {
   return use == StartUse::polish || faces <= kColdMergeFaces;
 }
 
-double hull_area(const std::vector<Vec2>& uv) {
-  const std::vector<Vec2> hull = convex_hull(uv);
+//! Area of the convex hull of a flip-free chart: its boundary's (segments from boundary_segments).
+double hull_area(const std::vector<Vec2>& uv, const std::vector<std::array<int, 2>>& segments) {
+  std::vector<Vec2> points;
+  points.reserve(segments.size());
+  for (const auto& s : segments) points.push_back(uv[s[0]]);
+  const std::vector<Vec2> hull = convex_hull(std::move(points));
   double area = 0.0;
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const Vec2& a = hull[i];
@@ -306,7 +307,7 @@ double judge_map(const FaceGraph& g, const LocalMesh& local, const std::vector<V
                           ? kCreaseBoundedFill * options.min_hull_fill
                           : options.min_hull_fill;
   const double fill_ratio = chart.faces.size() > 1 && fill > 0.0
-                                ? uv_area / (fill * hull_area(uv))
+                                ? uv_area / (fill * hull_area(uv, segments))
                                 : std::numeric_limits<double>::infinity();
   if (fill_ratio < 1.0) {
     chart.failure = "shape";  // a banana or a star packs badly: two halves pack better

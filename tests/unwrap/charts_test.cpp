@@ -89,6 +89,29 @@ TEST(UnwrapCharts, DiscTestOnSmallExamples) {
   EXPECT_TRUE(is_disc(t, {0, 1, 2}));
 }
 
+TEST(UnwrapCharts, ScratchIndexScopesNestAndClear) {
+  // Nested scopes on one thread hold separate maps; a scope's values are gone when it closes.
+  {
+    ScratchIndex outer(10);
+    outer.set(3, 7);
+    {
+      ScratchIndex inner(20);
+      EXPECT_EQ(inner.get(3), -1);
+      inner.set(3, 1);
+      inner.set(19, 0);
+      EXPECT_EQ(outer.get(3), 7);
+    }
+    EXPECT_EQ(outer.get(3), 7);
+    EXPECT_EQ(outer.get(-1), -1);
+    outer.set(3, 2);
+    EXPECT_EQ(outer.get(3), 2);
+  }
+  ScratchIndex again(20);
+  for (int id = 0; id < 20; ++id) EXPECT_EQ(again.get(id), -1) << id;
+  ScratchIndex second(20);
+  EXPECT_EQ(second.get(19), -1);
+}
+
 TEST(UnwrapCharts, BoundaryOverlapOnSmallExamples) {
   const std::vector<Vec2> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   EXPECT_FALSE(boundary_overlaps(square, {{{0, 1}}, {{1, 2}}, {{2, 3}}, {{3, 0}}}));

@@ -5,6 +5,7 @@
 #include <mercator/unwrap/unwrap.hpp>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,6 +28,30 @@ struct FaceGraph {
   [[nodiscard]] Vec3 point(int v) const {
     return {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
   }
+};
+
+//! A map from ids in [0, size) (faces or vertices) to non-negative ints, -1 where unset, on a
+//! per-thread array reused between calls (charts are flattened in parallel, each in one thread):
+//! set and get cost an array access instead of a hash, and the destructor clears only what was
+//! set. Scopes on one thread nest (a stolen task inside a nested parallel loop runs to its end).
+class ScratchIndex {
+ public:
+  explicit ScratchIndex(std::size_t size);
+  ~ScratchIndex();
+  ScratchIndex(const ScratchIndex&) = delete;
+  ScratchIndex& operator=(const ScratchIndex&) = delete;
+  //! -1 for an unset id or id < 0.
+  [[nodiscard]] int get(int id) const { return id < 0 ? -1 : (*slots_)[id]; }
+  //! value >= 0.
+  void set(int id, int value) {
+    int& slot = (*slots_)[id];
+    if (slot < 0) touched_.push_back(id);
+    slot = value;
+  }
+
+ private:
+  std::vector<int>* slots_;
+  std::vector<int> touched_;
 };
 
 //! \throw InputError / TopologyError as unwrap() documents.
