@@ -642,37 +642,40 @@ Atlas build_atlas_from_paths(BaseMesh base, SurfacePaths paths, const AtlasOptio
                        " of the refined mesh lies in no face; remove isolated vertices first");
   atlas.seconds_patch_maps = seconds_since(start);
 
-  // Charts: the base triangle's shape, scaled so that its area is the patch's surface area.
-  const auto pack_start = Clock::now();
-  progress("packing", 0.0);
-  double total_area = 0.0;
-  for (const PatchResult& r : results) total_area += r.surface_area;
-  std::vector<std::array<Vec2, 3>> shapes(np);
-  for (int i = 0; i < np; ++i) {
-    const std::array<Vec2, 3>& t = results[i].layout;
-    const double area = 0.5 * cross2(t[1] - t[0], t[2] - t[0]);
-    double target = results[i].surface_area;
-    if (!(target > 1e-12 * total_area)) {
-      target = 1e-12 * total_area > 0 ? 1e-12 * total_area : 1.0;
-      atlas.warnings.push_back("patch " + std::to_string(i) +
-                               " has zero surface area; its chart was given a tiny one");
+  // Charts (options.pack): the base triangle's shape, scaled so that its area is the patch's
+  // surface area.
+  if (options.pack) {
+    const auto pack_start = Clock::now();
+    progress("packing", 0.0);
+    double total_area = 0.0;
+    for (const PatchResult& r : results) total_area += r.surface_area;
+    std::vector<std::array<Vec2, 3>> shapes(np);
+    for (int i = 0; i < np; ++i) {
+      const std::array<Vec2, 3>& t = results[i].layout;
+      const double area = 0.5 * cross2(t[1] - t[0], t[2] - t[0]);
+      double target = results[i].surface_area;
+      if (!(target > 1e-12 * total_area)) {
+        target = 1e-12 * total_area > 0 ? 1e-12 * total_area : 1.0;
+        atlas.warnings.push_back("patch " + std::to_string(i) +
+                                 " has zero surface area; its chart was given a tiny one");
+      }
+      const double s = std::sqrt(target / area);
+      for (int k = 0; k < 3; ++k) shapes[i][k] = s * t[k];
     }
-    const double s = std::sqrt(target / area);
-    for (int k = 0; k < 3; ++k) shapes[i][k] = s * t[k];
-  }
-  const std::vector<std::array<Vec2, 3>> placed =
-      pack_charts(shapes, options.chart_padding, atlas.warnings);
-  for (int i = 0; i < np; ++i) atlas.charts[i].corners = placed[i];
-  atlas.corner_uv.resize(nf);
-  for (int f = 0; f < nf; ++f) {
-    const std::array<Vec2, 3>& c = placed[paths.face_patch[f]];
-    for (int k = 0; k < 3; ++k) {
-      const Vec3& b = atlas.corner_barycentric[f][k];
-      atlas.corner_uv[f][k] = b[0] * c[0] + b[1] * c[1] + b[2] * c[2];
+    const std::vector<std::array<Vec2, 3>> placed =
+        pack_charts(shapes, options.chart_padding, atlas.warnings);
+    for (int i = 0; i < np; ++i) atlas.charts[i].corners = placed[i];
+    atlas.corner_uv.resize(nf);
+    for (int f = 0; f < nf; ++f) {
+      const std::array<Vec2, 3>& c = placed[paths.face_patch[f]];
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& b = atlas.corner_barycentric[f][k];
+        atlas.corner_uv[f][k] = b[0] * c[0] + b[1] * c[1] + b[2] * c[2];
+      }
     }
+    atlas.seconds_packing = seconds_since(pack_start);
+    progress("packing", 1.0);
   }
-  atlas.seconds_packing = seconds_since(pack_start);
-  progress("packing", 1.0);
 
   for (const std::string& w : paths.warnings) atlas.warnings.push_back(w);
   atlas.base = std::move(base);

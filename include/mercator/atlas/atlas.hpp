@@ -110,6 +110,9 @@ struct AtlasOptions {
   BaseMeshOptions base;  //!< used when no base is given
   SurfacePathsOptions paths;
   double chart_padding = 0.01;  //!< gap between packed charts, fraction of the unit square
+  //! false: the charts are not packed (AtlasChart::corners and Atlas::corner_uv left empty), for
+  //! users of the patch maps alone (corner_barycentric), such as the remesh.
+  bool pack = true;
   std::function<void(const std::string& stage, double fraction)> progress;  //!< optional
 };
 
