@@ -740,6 +740,7 @@ SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshO
   ao.base.target_faces = r.atlas_base_target;
   ao.base.seed = o.seed;
   ao.paths.seed = o.seed;
+  ao.pack = false;  // the remesh reads the patch maps (corner_barycentric) alone
   if (o.progress)
     ao.progress = [&](const std::string& stage, double f) {
       o.progress("atlas: " + stage, 0.6 * f);

@@ -462,6 +462,24 @@ TEST(RemeshSubdivision, AutomaticAtlasBaseSizeKeepsTheRemeshCloseToTheSurface) {
   EXPECT_LT(qf.hausdorff_remesh_to_input, 0.013);
 }
 
+// The remesh builds its atlas without packing the charts (AtlasOptions::pack): the patch maps it
+// reads are those of the packed atlas.
+TEST(RemeshSubdivision, AtlasWithoutPackingHasThePackedAtlasPatchMaps) {
+  const SurfaceMesh input = load_mesh("elephant.off");
+  AtlasOptions o;
+  o.base.target_faces = 200;
+  const Atlas packed = build_atlas(input, o);
+  o.pack = false;
+  const Atlas unpacked = build_atlas(input, o);
+  EXPECT_EQ(packed.corner_uv.size(), packed.corner_barycentric.size());
+  EXPECT_TRUE(unpacked.corner_uv.empty());
+  ASSERT_EQ(unpacked.corner_barycentric.size(), packed.corner_barycentric.size());
+  for (std::size_t f = 0; f < packed.corner_barycentric.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(unpacked.corner_barycentric[f][k], packed.corner_barycentric[f][k]);
+  EXPECT_EQ(unpacked.paths.face_patch, packed.paths.face_patch);
+}
+
 // Through the atlas the area weights (3.2) act inside each patch: they even out the triangle
 // sizes that the uniform barycentric split inherits from the patch maps (the thesis's finding for
 // discs, Fig. 3.14), and the base-edge vertices stay where both patches put them.
