@@ -456,12 +456,25 @@ std::optional<points_detail::HeightFieldTriangulation> height_field(std::span<co
   }
 }
 
-// Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points.
-std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
-                                               const Neighbourhoods& graph,
-                                               const BoundarySet& boundary_set,
-                                               const TriangulateOptions& options,
-                                               PointTriangulation& result) {
+// The ordered loop runs along a boundary: its length is at most 20 times its extent (the
+// boundary diagonal). Measured, length / extent: discs 2.2-2.8 (a circle 2.2, a square 2.8:
+// lion-head 2.3, three_peaks, holes, mushroom, nefertiti, patch-01 2.4-2.8), lion-head's 10x
+// uneven sample 13 (its sparse half's candidates); elk's vertices 29 (closed, genus 1: the
+// candidates of its thin legs and antlers, taken for one loop, zigzag across the cloud).
+bool loop_follows_a_boundary(std::span<const Vec3> points, const std::vector<int>& loop) {
+  double length = 0.0;
+  for (std::size_t i = 0; i < loop.size(); ++i)
+    length += (points[loop[(i + 1) % loop.size()]] - points[loop[i]]).norm();
+  return length <= 20.0 * bounding_diagonal(points, loop);
+}
+
+// Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points; nullopt for
+// an automatic choice whose loop follows no boundary (the cloud is then closed).
+std::optional<std::vector<std::array<int, 3>>> disc_triangles(std::span<const Vec3> points,
+                                                              const Neighbourhoods& graph,
+                                                              const BoundarySet& boundary_set,
+                                                              const TriangulateOptions& options,
+                                                              PointTriangulation& result) {
   const auto t = Clock::now();
   const std::vector<int>& boundary = boundary_set.loop;
   if (boundary.size() < 3)
@@ -469,6 +482,10 @@ std::vector<std::array<int, 3>> disc_triangles(std::span<const Vec3> points,
                         " boundary points (Floater-Reimers); the cloud looks closed: use "
                         "--topology sphere");
   const std::vector<int> loop = order_boundary(points, boundary_set.steps, boundary);
+  if (options.topology == CloudTopology::automatic && !loop_follows_a_boundary(points, loop)) {
+    result.seconds.boundary += seconds_since(t);
+    return std::nullopt;
+  }
   result.boundary_points = static_cast<int>(loop.size());
   if (loop.size() < boundary.size())
     result.warnings.push_back(std::to_string(boundary.size() - loop.size()) +
@@ -673,15 +690,27 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   if (topology == CloudTopology::automatic)
     topology =
         looks_like_disc(points, gaps, boundary.seed) ? CloudTopology::disc : CloudTopology::sphere;
-  if (topology == CloudTopology::sphere && options.refuse_closed)
-    throw TopologyError(
-        "the points sample a closed surface (no boundary loop spans a fifth of "
-        "the bounding box diagonal)");
-  result.topology = topology;
+  auto refuse = [&](const std::string& why) {
+    if (options.refuse_closed)
+      throw TopologyError("the points sample a closed surface (" + why + ")");
+  };
+  if (topology == CloudTopology::sphere)
+    refuse("no boundary loop spans a fifth of the bounding box diagonal");
   result.seconds.boundary = seconds_since(t);
+  std::optional<std::vector<std::array<int, 3>>> disc;
+  if (topology == CloudTopology::disc) {
+    disc = disc_triangles(points, graph, boundary, options, result);
+    if (!disc) {
+      refuse("the boundary candidates' loop zigzags: more than 20 times as long as its extent");
+      topology = CloudTopology::sphere;
+      result.warnings.push_back(
+          "the boundary candidates' ordered loop is more than 20 times as long as its extent: no "
+          "boundary; the cloud was taken for closed");
+    }
+  }
+  result.topology = topology;
   const std::vector<std::array<int, 3>> triangles =
-      topology == CloudTopology::sphere ? sphere_triangles(points, graph, options, result)
-                                        : disc_triangles(points, graph, boundary, options, result);
+      disc ? std::move(*disc) : sphere_triangles(points, graph, options, result);
   report("mesh", 0.9);
 
   t = Clock::now();
