@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <numeric>
 
 namespace mercator {
 
@@ -102,6 +103,11 @@ class SwapOptimizer {
   void apply(const SwapCandidate& s);
   //! The edges whose swap values the swap of s changed (Fig. 2.18), each once.
   void changed_edges(const SwapCandidate& s, std::vector<int>& out);
+  //! F2 = 1/2 Σ_e ||e|| |β| of the current triangles from the edge terms kept up to date (the
+  //! values curvatures_of computes, summed by edge instead of by vertex).
+  [[nodiscard]] double mean_curvature_l1() const {
+    return 0.5 * std::accumulate(term_.begin(), term_.end(), 0.0);
+  }
   [[nodiscard]] int pinched_vertices() const {
     return static_cast<int>(std::count(pinched_.begin(), pinched_.end(), 1));
   }
@@ -402,7 +408,7 @@ void initial_swap_values(const SwapOptimizer& opt, int edges, SwapHeap& heap) {
   heap.assign_positive(gain);
 }
 
-//! The functional of m's triangles; F2 reads |H̄| alone (no angles).
+//! The functional of m's triangles from scratch (F1, F3: F2 reads the optimizer's edge terms).
 double functional_of(const HalfedgeArrays& m, SmoothnessFunctional f) {
   return smoothness_functional(curvatures_of(m, f == SmoothnessFunctional::mean_curvature_l1), f);
 }
@@ -505,8 +511,10 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   const std::vector<int> mesh_edge = renumber_faces_spatially(m);
   renumber_vertices_by_triangles(m);
   EdgeSwapResult result;
-  result.functional_before = functional_of(m, options.functional);
   SwapOptimizer opt(m, options.functional);
+  // F2 from the optimizer's edge terms: no second pass of normals and dihedral angles
+  const bool f2 = options.functional == SmoothnessFunctional::mean_curvature_l1;
+  result.functional_before = f2 ? opt.mean_curvature_l1() : functional_of(m, options.functional);
   const int edges = m.num_edges();
   SwapHeap heap(edges);
   initial_swap_values(opt, edges, heap);
@@ -549,7 +557,7 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
     CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(mesh_edge[e]))),
                            mesh);
   result.swaps = swapped.size();
-  result.functional_after = functional_of(m, options.functional);
+  result.functional_after = f2 ? opt.mean_curvature_l1() : functional_of(m, options.functional);
   if (options.progress) options.progress(1.0);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
