@@ -796,18 +796,22 @@ SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshO
     points[i] = Vec3(q.x(), q.y(), q.z());
     placed[i] = 1;
   }
+  // With area weights the patches place their interior vertices themselves
+  // (area_weights_in_patches): only the vertices on base edges are lifted here.
+  const bool patches_place_interiors = o.weights == RemeshWeights::area && r.levels > 1;
   for (std::size_t t = 0; t < tri_base.size(); ++t)
     for (int k = 0; k < 3; ++k) {
       const int v = tris[3 * t + k];
       if (placed[v]) continue;
       const int p = tri_base[t];
       const Vec3& b = tri_bary[t][k];
+      if (patches_place_interiors && b.minCoeff() > 0.0) continue;
       points[v] =
           interpolate(pl.locators[p].locate(Vec2(b[1], b[2])), pl.triangles[p], pl.positions[p]);
       placed[v] = 1;
     }
   r.seconds_lift = seconds_since(t_lift);
-  if (o.weights == RemeshWeights::area && r.levels > 1) {
+  if (patches_place_interiors) {
     const auto t_solve = Clock::now();
     area_weights_in_patches(pl, tris, tri_base, tri_bary, o, points, r);
     r.seconds_solve = seconds_since(t_solve);
