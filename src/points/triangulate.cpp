@@ -456,20 +456,35 @@ std::optional<points_detail::HeightFieldTriangulation> height_field(std::span<co
   }
 }
 
-// The ordered loop runs along a boundary: its length is at most 20 times its extent (the
-// boundary diagonal). Measured, length / extent: discs 2.2-2.8 (a circle 2.2, a square 2.8:
-// lion-head 2.3, three_peaks, holes, mushroom, nefertiti, patch-01 2.4-2.8), lion-head's 10x
-// uneven sample 13 (its sparse half's candidates); elk's vertices 29 (closed, genus 1: the
-// candidates of its thin legs and antlers, taken for one loop, zigzag across the cloud).
-bool loop_follows_a_boundary(std::span<const Vec3> points, const std::vector<int>& loop) {
+// The ordered loop is the boundary of a disc: it runs along a boundary, at most 20 times as long
+// as its extent (the loop's bounding diagonal), and the cloud reaches no farther across its
+// least-squares plane than 1.2 times that extent; a cloud that reaches farther is a tube whose
+// end was sampled without a cap (closed). Measured, length / extent: the discs of
+// ../shared/data/meshes 2.2-2.8 (a circle 2.2, a square 2.8), lion-head's 10x uneven sample 13,
+// elk 29 (closed, genus 1: the candidates of its thin legs and antlers, taken for one loop,
+// zigzag across the cloud). The cloud's reach along the plane's normal / extent: the discs
+// 0.17-0.55, lion-head 0.83, its 100k sample 0.82, hand 1.44 (closed: its flat wrist is 8 points
+// with large triangles and nothing inside, the loop its rim).
+bool loop_bounds_a_disc(std::span<const Vec3> points, const std::vector<int>& loop) {
   double length = 0.0;
-  for (std::size_t i = 0; i < loop.size(); ++i)
+  std::vector<Vec3> rim;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
     length += (points[loop[(i + 1) % loop.size()]] - points[loop[i]]).norm();
-  return length <= 20.0 * bounding_diagonal(points, loop);
+    rim.push_back(points[loop[i]]);
+  }
+  const double extent = bounding_diagonal(points, loop);
+  const LeastSquaresPlane plane = fit_plane(rim);
+  double lo = 0.0, hi = 0.0;
+  for (const Vec3& p : points) {
+    const double h = (p - plane.centroid).dot(plane.normal);
+    lo = std::min(lo, h);
+    hi = std::max(hi, h);
+  }
+  return length <= 20.0 * extent && hi - lo <= 1.2 * extent;
 }
 
 // Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points; nullopt for
-// an automatic choice whose loop follows no boundary (the cloud is then closed).
+// an automatic choice whose loop bounds no disc (the cloud is then closed).
 std::optional<std::vector<std::array<int, 3>>> disc_triangles(std::span<const Vec3> points,
                                                               const Neighbourhoods& graph,
                                                               const BoundarySet& boundary_set,
@@ -482,7 +497,7 @@ std::optional<std::vector<std::array<int, 3>>> disc_triangles(std::span<const Ve
                         " boundary points (Floater-Reimers); the cloud looks closed: use "
                         "--topology sphere");
   const std::vector<int> loop = order_boundary(points, boundary_set.steps, boundary);
-  if (options.topology == CloudTopology::automatic && !loop_follows_a_boundary(points, loop)) {
+  if (options.topology == CloudTopology::automatic && !loop_bounds_a_disc(points, loop)) {
     result.seconds.boundary += seconds_since(t);
     return std::nullopt;
   }
@@ -701,11 +716,12 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   if (topology == CloudTopology::disc) {
     disc = disc_triangles(points, graph, boundary, options, result);
     if (!disc) {
-      refuse("the boundary candidates' loop zigzags: more than 20 times as long as its extent");
+      refuse("the boundary candidates' ordered loop bounds no disc");
       topology = CloudTopology::sphere;
       result.warnings.push_back(
-          "the boundary candidates' ordered loop is more than 20 times as long as its extent: no "
-          "boundary; the cloud was taken for closed");
+          "the boundary candidates' ordered loop bounds no disc (more than 20 times as long as its "
+          "extent, or the cloud reaches more than 1.2 times that across its plane): the cloud was "
+          "taken for closed");
     }
   }
   result.topology = topology;

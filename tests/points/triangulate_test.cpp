@@ -323,6 +323,21 @@ TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
   EXPECT_EQ(boundary_loops(triangulate_points(points, disc).mesh).size(), 1u);
 }
 
+// hand's vertices (closed, genus 0): its flat wrist is 8 points with large triangles and nothing
+// inside, so the cloud is an open tube there and its rim passes the disc test; the cloud reaches
+// 1.44 times the rim's extent across its plane (discs at most 0.83): closed, a sphere on every
+// point (F = 2V - 4).
+TEST(TriangulatePoints, HandVerticesCloseOverTheUnsampledWrist) {
+  const std::vector<Vec3> points = vertices_of("hand.off");
+  const PointTriangulation r = triangulate_points(points);
+  EXPECT_EQ(r.topology, CloudTopology::sphere);
+  ASSERT_EQ(r.mesh.number_of_vertices(), points.size());
+  EXPECT_TRUE(boundary_loops(r.mesh).empty());
+  EXPECT_EQ(connected_components(r.mesh), 1);
+  EXPECT_EQ(genus(r.mesh), 0);
+  EXPECT_EQ(r.mesh.number_of_faces(), 2 * points.size() - 4);
+}
+
 // Edges whose two triangles are more than 120 degrees apart, counted here independently.
 int count_folds(const SurfaceMesh& m) {
   auto normal = [&](Halfedge h) {
