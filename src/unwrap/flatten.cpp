@@ -136,8 +136,9 @@ bool bounded_by_blocked_edges(const FaceGraph& g, const std::vector<int>& faces)
 
 //! With StartUse::pretest, a start whose hull fill is below this share of the fill the chart needs
 //! is refused without MIPS: on lion-head loop1's merge trials MIPS from the start changed the
-//! ratio by -0.025 to +0.024, and no trial whose start was below 0.995 passed.
-constexpr double kStartFillSlack = 0.97;
+//! ratio by -0.025 to +0.024, and no trial whose start was below 0.995 passed; on loop2 one of the
+//! 32 trials between 0.97 and 1 passed (at 0.998), their MIPS a third of the merge trials' time.
+constexpr double kStartFillSlack = 0.99;
 
 //! A merge trial (StartUse::pretest) whose start flips a face starts cold only up to this many
 //! faces: on lion-head loop3 the 65 larger ones that did (unions of 20k-70k faces) cost the
