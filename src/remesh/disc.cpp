@@ -249,26 +249,28 @@ double area_sweep(const std::vector<int>& offsets, const std::vector<int>& adjac
 
 void triangle_adjacency(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
                         std::vector<int>& adjacency) {
-  // Directed edges (a, b) of every triangle, plus the reverse of boundary ones: collect both
-  // directions of each edge, sort, unique.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(2 * triangles.size());
-  for (std::size_t f = 0; f * 3 < triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t a = static_cast<std::uint32_t>(triangles[3 * f + k]);
-      const std::uint64_t b = static_cast<std::uint32_t>(triangles[3 * f + (k + 1) % 3]);
-      keys.push_back(a << 32 | b);
-      keys.push_back(b << 32 | a);
-    }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  // Per vertex: the other two corners of every triangle of its fan, sorted, repeats removed
+  // (small sorts per vertex instead of one sort of all directed edges).
+  std::vector<int> fan_off, fan;
+  vertex_fans(num_vertices, triangles, fan_off, fan);
   offsets.assign(num_vertices + 1, 0);
-  adjacency.resize(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    ++offsets[(keys[i] >> 32) + 1];
-    adjacency[i] = static_cast<int>(keys[i] & 0xffffffffu);
+  adjacency.clear();
+  adjacency.reserve(triangles.size() + triangles.size() / 2);
+  for (int v = 0; v < num_vertices; ++v) {
+    const std::size_t start = adjacency.size();
+    for (int k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+      const int* t = &triangles[3 * fan[k]];
+      for (int c = 0; c < 3; ++c)
+        if (t[c] == v) {
+          adjacency.push_back(t[(c + 1) % 3]);
+          adjacency.push_back(t[(c + 2) % 3]);
+        }
+    }
+    std::sort(adjacency.begin() + std::ptrdiff_t(start), adjacency.end());
+    adjacency.erase(std::unique(adjacency.begin() + std::ptrdiff_t(start), adjacency.end()),
+                    adjacency.end());
+    offsets[v + 1] = static_cast<int>(adjacency.size());
   }
-  for (int v = 0; v < num_vertices; ++v) offsets[v + 1] += offsets[v];
 }
 
 void vertex_fans(int num_vertices, std::span<const int> triangles, std::vector<int>& offsets,
