@@ -62,6 +62,8 @@ constexpr double kPolishStep = 0.004;
 constexpr double kOverflow = 1e9;
 //! Gap sizes 1, 2, 4 .. 2^(kGapLevels - 1) cells tracked per texture column.
 constexpr int kGapLevels = 12;
+//! Column offsets are ruled out kWindow at a time first (from the least free gap over a window).
+constexpr int kWindow = 8;
 //! Coarse placement: blocks of g x g texels with about kBlocks blocks per side; the best
 //! kCandidates block offsets are refined texel by texel.
 constexpr int kBlocks = 256;
@@ -225,56 +227,66 @@ std::vector<std::array<Vec2, 2>> simplify_boundary(const std::vector<std::array<
   return out;
 }
 
-//! The y interval of the vertical line x within distance r of segment ab (a capsule: two discs
-//! and a band); empty when lo > hi.
-std::pair<double, double> capsule_interval(const Vec2& a, const Vec2& b, double r, double x) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const Vec2& p : {a, b}) {
-    const double dx = x - p.x();
-    if (dx * dx <= r * r) {
-      const double h = std::sqrt(r * r - dx * dx);
-      lo = std::min(lo, p.y() - h), hi = std::max(hi, p.y() + h);
+//! The capsule of radius r around segment ab (two discs and a band), cut by vertical lines.
+class Capsule {
+ public:
+  Capsule(const Vec2& a, const Vec2& b, double r)
+      : a_(a), b_(b), r_(r), len_((b - a).norm()), d_(len_ > 0 ? Vec2((b - a) / len_) : Vec2()) {}
+  //! The y interval of the vertical line x within distance r of the segment; empty when lo > hi.
+  [[nodiscard]] std::pair<double, double> interval(double x) const {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec2& p : {a_, b_}) {
+      const double dx = x - p.x();
+      if (dx * dx <= r_ * r_) {
+        const double h = std::sqrt(r_ * r_ - dx * dx);
+        lo = std::min(lo, p.y() - h), hi = std::max(hi, p.y() + h);
+      }
     }
+    if (len_ == 0.0) return {lo, hi};
+    // Points (x, y) with 0 <= (p - a).d <= len and |(p - a) x d| <= r; both linear in y.
+    double band_lo = -std::numeric_limits<double>::infinity(), band_hi = -band_lo;
+    auto clip = [&](double c0, double c1, double min, double max) {  // min <= c0 + c1 y <= max
+      if (c1 == 0.0) {
+        if (c0 < min || c0 > max) band_lo = 1, band_hi = 0;
+        return;
+      }
+      double y0 = (min - c0) / c1, y1 = (max - c0) / c1;
+      if (y0 > y1) std::swap(y0, y1);
+      band_lo = std::max(band_lo, y0), band_hi = std::min(band_hi, y1);
+    };
+    const double ax = x - a_.x();
+    clip(ax * d_.x() - a_.y() * d_.y(), d_.y(), 0.0, len_);  // (p - a).d
+    clip(ax * d_.y() + a_.y() * d_.x(), -d_.x(), -r_, r_);   // (p - a) x d = ax d.y - (y - a.y) d.x
+    if (band_lo <= band_hi) lo = std::min(lo, band_lo), hi = std::max(hi, band_hi);
+    return {lo, hi};
   }
-  const Vec2 e = b - a;
-  const double len = e.norm();
-  if (len == 0.0) return {lo, hi};
-  const Vec2 d = e / len;
-  // Points (x, y) with 0 <= (p - a).d <= len and |(p - a) x d| <= r; both linear in y.
-  double band_lo = -std::numeric_limits<double>::infinity(), band_hi = -band_lo;
-  auto clip = [&](double c0, double c1, double min, double max) {  // min <= c0 + c1 y <= max
-    if (c1 == 0.0) {
-      if (c0 < min || c0 > max) band_lo = 1, band_hi = 0;
-      return;
+  //! The y range [lo, hi] over the vertical strip x0 <= x <= x1: the lower boundary is convex in
+  //! x and lowest below the lower endpoint, the upper one concave and highest above the upper
+  //! endpoint. Empty when lo > hi. Strips taken left to right share their border line's interval.
+  [[nodiscard]] std::pair<double, double> strip(double x0, double x1) {
+    const double u0 = std::max(x0, std::min(a_.x(), b_.x()) - r_);
+    const double u1 = std::min(x1, std::max(a_.x(), b_.x()) + r_);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    if (u0 > u1) return {lo, hi};
+    const Vec2& low = a_.y() <= b_.y() ? a_ : b_;
+    const Vec2& high = a_.y() <= b_.y() ? b_ : a_;
+    const double xs[] = {u0, u1, std::clamp(low.x(), u0, u1), std::clamp(high.x(), u0, u1)};
+    for (int k = 0; k < 4; ++k) {
+      if (std::find(xs, xs + k, xs[k]) != xs + k) continue;  // the same line again
+      const auto [l, h] = xs[k] == last_x_ ? last_ : interval(xs[k]);
+      if (k == 1) last_x_ = u1, last_ = {l, h};
+      if (l <= h) lo = std::min(lo, l), hi = std::max(hi, h);
     }
-    double y0 = (min - c0) / c1, y1 = (max - c0) / c1;
-    if (y0 > y1) std::swap(y0, y1);
-    band_lo = std::max(band_lo, y0), band_hi = std::min(band_hi, y1);
-  };
-  const double ax = x - a.x();
-  clip(ax * d.x() - a.y() * d.y(), d.y(), 0.0, len);  // (p - a).d
-  clip(ax * d.y() + a.y() * d.x(), -d.x(), -r, r);    // (p - a) x d = ax d.y - (y - a.y) d.x
-  if (band_lo <= band_hi) lo = std::min(lo, band_lo), hi = std::max(hi, band_hi);
-  return {lo, hi};
-}
+    return {lo, hi};
+  }
 
-//! The y range [lo, hi] of the capsule of radius r around segment ab over the vertical strip
-//! x0 <= x <= x1: its lower boundary is convex in x and lowest below its lower endpoint, the upper
-//! one concave and highest above its upper endpoint. Empty when lo > hi.
-std::pair<double, double> capsule_strip(const Vec2& a, const Vec2& b, double r, double x0,
-                                        double x1) {
-  const double u0 = std::max(x0, std::min(a.x(), b.x()) - r);
-  const double u1 = std::min(x1, std::max(a.x(), b.x()) + r);
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  if (u0 > u1) return {lo, hi};
-  const Vec2& low = a.y() <= b.y() ? a : b;
-  const Vec2& high = a.y() <= b.y() ? b : a;
-  for (double x : {u0, u1, std::clamp(low.x(), u0, u1), std::clamp(high.x(), u0, u1)}) {
-    const auto [l, h] = capsule_interval(a, b, r, x);
-    if (l <= h) lo = std::min(lo, l), hi = std::max(hi, h);
-  }
-  return {lo, hi};
-}
+ private:
+  Vec2 a_, b_;
+  double r_, len_;
+  Vec2 d_;
+  double last_x_ = std::numeric_limits<double>::quiet_NaN();
+  std::pair<double, double> last_;
+};
 
 //! A chart turned and scaled to texel units: per column the runs of occupied cells (so that
 //! other charts fit into its bays), and the grid origin.
@@ -404,9 +416,10 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
   std::vector<int> fill(total.begin(), total.end() - 1);
   for (const auto& t : seg) {
     const auto [i0, i1] = capsule_columns(t);
+    Capsule capsule(t[0], t[1], dilation);
     for (int i = i0; i <= i1; ++i) {
       // Cells of column i whose square meets the capsule of radius `dilation`.
-      const auto [ylo, yhi] = capsule_strip(t[0], t[1], dilation, i, i + 1);
+      const auto [ylo, yhi] = capsule.strip(i, i + 1);
       if (ylo <= yhi) spans[fill[i]++] = cells(ylo - 0.5, yhi + 0.5);
     }
     const auto [k0, k1] = crossed_columns(t);
@@ -442,7 +455,8 @@ class Occupancy {
         bits_(std::size_t(width) * words_, 0),
         gap_free_(std::size_t(kGapLevels) * width, 0),
         ceiling_(width, 0),
-        ceiling_sum_(width + 1, 0) {}
+        ceiling_sum_(width + 1, 0),
+        window_min_(std::size_t(kGapLevels) * width, 0) {}
   [[nodiscard]] int width() const { return width_; }
   //! Per column the lowest cell that starts a free gap of at least 2^level cells (level 0: the
   //! lowest free cell).
@@ -456,8 +470,23 @@ class Occupancy {
   [[nodiscard]] long ceiling_sum(int x0, int x1) const {
     return ceiling_sum_[x1] - ceiling_sum_[x0];
   }
-  void sum_ceilings() {
-    for (int x = 0; x < width_; ++x) ceiling_sum_[x + 1] = ceiling_sum_[x] + ceiling_[x];
+  //! Per column x the least gap_free(level) of columns x .. x + kWindow - 1 (as of the last
+  //! summarize()): a lower bound for the kWindow offsets of a block at once.
+  [[nodiscard]] const int* window_min(int level) const {
+    return window_min_.data() + std::size_t(level) * width_;
+  }
+  //! Brings ceiling_sum and window_min up to date after columns x0 .. x1 - 1 changed.
+  void summarize(int x0, int x1) {
+    for (int x = x0; x < width_; ++x) ceiling_sum_[x + 1] = ceiling_sum_[x] + ceiling_[x];
+    for (int level = 0; level < kGapLevels; ++level) {
+      const int* gap = gap_free(level);
+      int* out = window_min_.data() + std::size_t(level) * width_;
+      for (int x = std::max(0, x0 - kWindow + 1); x < x1; ++x) {
+        int m = gap[x];
+        for (int k = x + 1; k < std::min(width_, x + kWindow); ++k) m = std::min(m, gap[k]);
+        out[x] = m;
+      }
+    }
   }
   //! The last cell of the first occupied run that meets [lo, hi] in column x, or -1.
   [[nodiscard]] int conflict(int x, int lo, int hi) const {
@@ -523,6 +552,7 @@ class Occupancy {
   std::vector<int> gap_free_;  //!< kGapLevels rows of width_
   std::vector<int> ceiling_;
   std::vector<long> ceiling_sum_;  //!< prefix sums of ceiling_
+  std::vector<int> window_min_;    //!< kGapLevels rows of width_
 };
 
 //! The lowest placement of fp at column offset x, where its runs meet no occupied cell (holes
@@ -530,7 +560,8 @@ class Occupancy {
 //! height left right under its columns; none (x = -1) when the score cannot be below
 //! score_bound.
 Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int height,
-                    int fit_height, double waste_weight, double score_bound, int& hint) {
+                    int fit_height, double waste_weight, double score_bound, int& hint,
+                    int y_start = 0) {
   // Column x + i needs y + bottom[i] at or above the lowest free gap long enough for its lowest
   // run; no y above y_max can beat the bound.
   long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
@@ -545,7 +576,7 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
         (n * (score_bound - fp.top_max - 1) + w - w * excess) / (n * (1 + w)) + 1e-6;
     if (limit < double(y_max)) y_max = static_cast<long>(std::floor(limit));
   }
-  int y = 0;
+  int y = y_start;
   const int* ceiling = occupied.ceiling_row() + x;
   // Column x + i's lowest run needs a free gap of its length; only columns with occupied cells
   // above the lowest such gap can meet a run there.
@@ -583,9 +614,17 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
     // A partial sum over the score's room (with a cell to spare) cannot end below the bound.
     const double room = (score_bound - score) * double(fp.probe.size()) / waste_weight + 1;
     long waste = 0;
-    for (const auto& [i, bottom, level] : fp.probe_bottom) {
-      waste += occupied.free_below(x + i, y + bottom);
+    if (fp.probe_contiguous) {  // y + bottom - ceiling in a column without a hole under it
+      waste = long(y) * long(fp.probe.size()) + fp.bottom_sum -
+              occupied.ceiling_sum(x + fp.probe_first, x + fp.probe_last + 1);
+      for (int i : holed)
+        waste += occupied.free_below(x + i, y + fp.bottom(i)) - (y + fp.bottom(i) - ceiling[i]);
       if (double(waste) > room) return {};
+    } else {
+      for (const auto& [i, bottom, level] : fp.probe_bottom) {
+        waste += occupied.free_below(x + i, y + bottom);
+        if (double(waste) > room) return {};
+      }
     }
     score += waste_weight * double(waste) / double(fp.probe.size());
   }
@@ -614,8 +653,8 @@ struct Texture {
       fine.refresh(x);
       if (g > 1 && (i == fp.width - 1 || (x + 1) % g == 0)) coarse.refresh(x / g);
     }
-    fine.sum_ceilings();
-    if (g > 1) coarse.sum_ceilings();
+    fine.summarize(at.x, at.x + fp.width);
+    if (g > 1) coarse.summarize(at.x / g, (at.x + fp.width - 1) / g + 1);
   }
 };
 
@@ -624,9 +663,33 @@ struct Texture {
 Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height, int fit_height,
                        double waste_weight, double& bound, const std::vector<int>& xs) {
   Placement best;
-  int hint = 0;
+  int hint = 0, block_hint = 0;
+  // Per block of kWindow offsets: a lower bound of their y, from the first `probed` probe columns
+  // (and any other), over the least free gap of the window.
+  struct BlockBound {
+    int y = 0, probed = 0;
+  };
+  thread_local std::vector<BlockBound> blocks;
+  blocks.assign(occupied.width() / kWindow + 1, BlockBound{});
+  const int probes = static_cast<int>(fp.probe_bottom.size());
   for (int x : xs) {
-    const Placement p = lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound, hint);
+    if (probes == 0) break;
+    const long y_max = std::min(double(height), std::floor(bound)) - fp.top_max - 1;
+    const int x0 = x - x % kWindow;
+    BlockBound& b = blocks[x / kWindow];
+    auto lower = [&](int k) {
+      const auto& p = fp.probe_bottom[k];
+      return occupied.window_min(p[2])[x0 + p[0]] - p[1];
+    };
+    b.y = std::max(b.y, lower(block_hint));
+    while (b.y <= y_max && b.probed < probes) {
+      b.y = std::max(b.y, lower(b.probed));
+      if (b.y > y_max) block_hint = b.probed;
+      ++b.probed;
+    }
+    if (b.y > y_max) continue;
+    const Placement p =
+        lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound, hint, b.y);
     if (p.x < 0 || !(p.score < best.score || (p.score == best.score && x < best.x))) continue;
     best = p;
     bound = std::min(bound, p.score);
