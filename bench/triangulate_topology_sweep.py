@@ -5,8 +5,9 @@
   bench/triangulate_topology_sweep.py BUILD/bin/mercator ../shared/data/meshes [NAME ...]
 
 Prints per mesh: expected genus / boundary loops / components (mercator info of the mesh), what
-triangulate gave (topology chosen, genus, loops, components, points used of points,
-non-manifold elements, folded edges), the exit code and the process CPU seconds (user + sys)."""
+triangulate gave (topology chosen, genus, loops, components, points used of the distinct points
+(duplicates merged), non-manifold edges + vertices, folded edges), the exit code and the process
+CPU seconds (user + sys)."""
 import json
 import os
 import resource
@@ -56,11 +57,11 @@ def main():
             r = json.loads(open(report).read())
             got = (r["genus"], r["boundary_loops"], r["components"])
             nm = r["non_manifold_edges"] + r["non_manifold_vertices"]
-            ok = got == want and r["points_used"] == r["points"] - r.get("points_merged", 0) \
-                and nm == 0
+            distinct = r["points"] - r.get("points_merged", 0)  # points_used counts merged ones once
+            ok = got == want and r["points_used"] == distinct and nm == 0
             bad += not ok
             print(f"{name:18} {r['points']:>6} {'%d/%d/%d' % want:>10} {r['topology']:>6} "
-                  f"{'%d/%d/%d' % got:>7} {'%d/%d' % (r['points_used'], r['points']):>11} "
+                  f"{'%d/%d/%d' % got:>7} {'%d/%d' % (r['points_used'], distinct):>11} "
                   f"{nm:>3} {r['folded_edges']:>5} {p.returncode:>2} {cpu:6.2f}  "
                   f"{'yes' if ok else 'NO'}")
             sys.stdout.flush()
