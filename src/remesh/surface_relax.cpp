@@ -205,7 +205,13 @@ void TriangleHash::scan(const Vec3& p, double r, double stop2, int& best, double
 int TriangleHash::any_within(const Vec3& p, double r) const {
   int best = -1;
   double best2 = std::numeric_limits<double>::infinity();
-  if (p.allFinite() && 2.0 * r * inv_cell_ < kMaxCellsPerSide) scan(p, r, r * r, best, best2);
+  if (!p.allFinite()) return -1;
+  const double side = 2.0 * r * inv_cell_ + 2.0;
+  if (side * side * side > static_cast<double>(tris_.size() / 3) || side > kMaxCellsPerSide) {
+    const auto [t, d] = closest(p);  // a cube of more cells than triangles
+    return d <= r ? t : -1;
+  }
+  scan(p, r, r * r, best, best2);
   return best2 <= r * r ? best : -1;
 }
 

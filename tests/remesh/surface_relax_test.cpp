@@ -46,6 +46,8 @@ TEST(RemeshTriangleHash, ClosestTriangleAgreesWithTheAabbTreeOnCamel) {
       const int any = hash.any_within(p, r);
       EXPECT_EQ(any >= 0, expected <= r) << "distance " << expected << ", radius " << r;
       within += any >= 0;
+      const double wide = 0.5 * diag;  // more cells than triangles: answered by closest
+      EXPECT_EQ(hash.any_within(p, wide) >= 0, expected <= wide);
       outside += expected > 0.5 * diag;
     }
   EXPECT_GT(within, 50);
