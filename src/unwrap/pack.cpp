@@ -520,7 +520,12 @@ class Occupancy {
   //! Marks cells lo .. hi of column x occupied; refresh(x) after a column's last fill.
   void fill(int x, int lo, int hi) {
     std::uint64_t* col = &bits_[std::size_t(x) * words_];
-    for (int c = lo; c <= hi; ++c) col[c >> 6] |= std::uint64_t(1) << (c & 63);
+    for (int w = lo >> 6; w <= (hi >> 6); ++w) {  // the run's bits of each word at once
+      std::uint64_t word = ~std::uint64_t(0);
+      if (w == (lo >> 6)) word &= ~std::uint64_t(0) << (lo & 63);
+      if (w == (hi >> 6) && (hi & 63) != 63) word &= (std::uint64_t(1) << ((hi & 63) + 1)) - 1;
+      col[w] |= word;
+    }
     ceiling_[x] = std::max(ceiling_[x], hi + 1);
   }
   //! Column x's gap levels, from its free gaps bottom up (the one above the ceiling is endless).
@@ -658,38 +663,54 @@ struct Texture {
   }
 };
 
+//! Lower bounds of fp's y for blocks of kWindow column offsets (from the least free gap over
+//! each window), each block's probe columns taken in order as far as a caller's y_max needs.
+class BlockBounds {
+ public:
+  BlockBounds(const Occupancy& occupied, const Footprint& fp)
+      : occupied_(occupied), fp_(fp), blocks_(occupied.width() / kWindow + 1) {}
+  //! At most the y of fp's lowest placement at offset x; above y_max when that is.
+  int lower(int x, long y_max) {
+    const int probes = static_cast<int>(fp_.probe_bottom.size());
+    if (probes == 0) return std::numeric_limits<int>::max();
+    const int x0 = x - x % kWindow;
+    Block& b = blocks_[x / kWindow];
+    auto at = [&](int k) {
+      const auto& p = fp_.probe_bottom[k];
+      return occupied_.window_min(p[2])[x0 + p[0]] - p[1];
+    };
+    b.y = std::max(b.y, at(hint_));  // the column that ruled out the last block, first
+    while (b.y <= y_max && b.probed < probes) {
+      b.y = std::max(b.y, at(b.probed));
+      if (b.y > y_max) hint_ = b.probed;
+      ++b.probed;
+    }
+    return b.y;
+  }
+
+ private:
+  struct Block {
+    int y = 0, probed = 0;  //!< the bound from probe columns 0 .. probed - 1 (and others)
+  };
+  const Occupancy& occupied_;
+  const Footprint& fp_;
+  std::vector<Block> blocks_;
+  int hint_ = 0;
+};
+
 //! Bottom-left fill of fp over the column offsets xs: the lowest score wins, then the
 //! leftmost; placements whose score is not below `bound` are skipped (and bound lowered).
 Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int height, int fit_height,
                        double waste_weight, double& bound, const std::vector<int>& xs) {
   Placement best;
-  int hint = 0, block_hint = 0;
-  // Per block of kWindow offsets: a lower bound of their y, from the first `probed` probe columns
-  // (and any other), over the least free gap of the window.
-  struct BlockBound {
-    int y = 0, probed = 0;
-  };
-  thread_local std::vector<BlockBound> blocks;
-  blocks.assign(occupied.width() / kWindow + 1, BlockBound{});
-  const int probes = static_cast<int>(fp.probe_bottom.size());
+  int hint = 0;
+  BlockBounds blocks(occupied, fp);
   for (int x : xs) {
-    if (probes == 0) break;
     const long y_max = std::min(double(height), std::floor(bound)) - fp.top_max - 1;
-    const int x0 = x - x % kWindow;
-    BlockBound& b = blocks[x / kWindow];
-    auto lower = [&](int k) {
-      const auto& p = fp.probe_bottom[k];
-      return occupied.window_min(p[2])[x0 + p[0]] - p[1];
-    };
-    b.y = std::max(b.y, lower(block_hint));
-    while (b.y <= y_max && b.probed < probes) {
-      b.y = std::max(b.y, lower(b.probed));
-      if (b.y > y_max) block_hint = b.probed;
-      ++b.probed;
-    }
-    if (b.y > y_max) continue;
+    const int y_start = blocks.lower(x, y_max);
+    if (y_start > y_max) continue;
     const Placement p =
-        lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound, hint, b.y);
+        lowest_at(occupied, fp, x, height, fit_height, waste_weight, bound, hint, y_start);
     if (p.x < 0 || !(p.score < best.score || (p.score == best.score && x < best.x))) continue;
     best = p;
     bound = std::min(bound, p.score);
@@ -810,9 +831,13 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
     double bound = candidates.size() < kCandidates ? std::numeric_limits<double>::infinity()
                                                    : candidates.back().at.score;
     int hint = 0;
+    BlockBounds bounds(texture.coarse, blocks);
     for (int x : all_offsets(texture.coarse.width() - blocks.width)) {
-      const Placement p =
-          lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight, bound, hint);
+      const long y_max = std::min(double(block_limit), std::floor(bound)) - blocks.top_max - 1;
+      const int y_start = bounds.lower(x, y_max);
+      if (y_start > y_max) continue;
+      const Placement p = lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight,
+                                    bound, hint, y_start);
       if (p.x < 0) continue;
       // One candidate per turn and neighbourhood: the better of two offsets a block apart.
       auto near = std::find_if(candidates.begin(), candidates.end(), [&](const Candidate& k) {
