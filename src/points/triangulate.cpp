@@ -483,6 +483,11 @@ bool loop_bounds_a_disc(std::span<const Vec3> points, const std::vector<int>& lo
   return length <= 20.0 * extent && hi - lo <= 1.2 * extent;
 }
 
+constexpr const char* kTakenForClosed =
+    "the boundary candidates' ordered loop bounds no disc (more than 20 times as long as its "
+    "extent, or the cloud reaches more than 1.2 times that across its plane): the cloud was taken "
+    "for closed";
+
 // Thesis 2.2.2: the ordered Floater-Reimers boundary, then one patch of all points; nullopt for
 // an automatic choice whose loop bounds no disc (the cloud is then closed).
 std::optional<std::vector<std::array<int, 3>>> disc_triangles(std::span<const Vec3> points,
@@ -718,10 +723,7 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
     if (!disc) {
       refuse("the boundary candidates' ordered loop bounds no disc");
       topology = CloudTopology::sphere;
-      result.warnings.push_back(
-          "the boundary candidates' ordered loop bounds no disc (more than 20 times as long as its "
-          "extent, or the cloud reaches more than 1.2 times that across its plane): the cloud was "
-          "taken for closed");
+      result.warnings.emplace_back(kTakenForClosed);
     }
   }
   result.topology = topology;
@@ -796,6 +798,9 @@ PointTriangulation triangulate_points(std::span<const Vec3> input,
                                std::to_string(first.folded_edges) +
                                " edges folded; k = " + std::to_string(second.k) + " was used (" +
                                std::to_string(second.folded_edges) + " folds)");
+    if (std::find(first.warnings.begin(), first.warnings.end(), kTakenForClosed) !=
+        first.warnings.end())  // the retry was asked for the sphere
+      second.warnings.insert(second.warnings.begin(), kTakenForClosed);
     second.seconds.total += first.seconds.total;
     return second;
   } catch (const Error&) {  // the first result stands

@@ -336,6 +336,9 @@ TEST(TriangulatePoints, HandVerticesCloseOverTheUnsampledWrist) {
   EXPECT_EQ(connected_components(r.mesh), 1);
   EXPECT_EQ(genus(r.mesh), 0);
   EXPECT_EQ(r.mesh.number_of_faces(), 2 * points.size() - 4);
+  EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("taken for closed") != std::string::npos;  // also after a k + 2 retry
+  }));
 }
 
 // Edges whose two triangles are more than 120 degrees apart, counted here independently.
