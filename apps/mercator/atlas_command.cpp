@@ -55,28 +55,6 @@ void check_arguments(const AtlasArgs& a, OutputSet& files) {
                                    ": give a non-negative integer (default 1)"};
 }
 
-//! The atlas needs one connected manifold surface (any genus, any number of boundary loops).
-void check_input(const std::string& name, const ReadMeshResult& read) {
-  const ValidationReport& v = read.validation;
-  if (v.non_manifold_edges.count > 0 || v.non_manifold_vertices.count > 0)
-    throw ExitError{
-        kBadInput,
-        name + ": the mesh is not manifold (" + std::to_string(v.non_manifold_edges.count) +
-            " edges with three or more faces, " + std::to_string(v.non_manifold_vertices.count) +
-            " bowtie vertices); the atlas needs a manifold surface: repair the mesh "
-            "first (split or delete the non-manifold parts)"};
-  const int components = connected_components(read.mesh);
-  if (components > 1)
-    throw ExitError{
-        kBadInput,
-        name + ": the mesh has " + std::to_string(components) + " connected components" +
-            (v.isolated_vertices.count > 0
-                 ? " (" + std::to_string(v.isolated_vertices.count) + " of them isolated vertices)"
-                 : std::string()) +
-            "; the atlas maps one connected surface: split the mesh into its "
-            "components and run it on each"};
-}
-
 SurfaceMesh base_surface(const Atlas& atlas) {
   SurfaceMesh base;
   for (int v : atlas.base.vertices) base.add_vertex(atlas.paths.refined.point(Vertex(v)));
@@ -181,8 +159,8 @@ int run_atlas(const AtlasArgs& a) {
   OutputSet files;
   check_arguments(a, files);
   const auto io_start = std::chrono::steady_clock::now();
-  const ReadMeshResult read =
-      load_mesh(a.mesh, [&](const ReadMeshResult& r) { check_input(a.mesh, r); });
+  const ReadMeshResult read = load_mesh(
+      a.mesh, [&](const ReadMeshResult& r) { require_connected_manifold(a.mesh, r, "the atlas"); });
   std::optional<ReadMeshResult> base_file;
   if (!a.base.empty()) base_file = load_mesh(a.base);
   const double seconds_read = seconds_since(io_start);

@@ -42,6 +42,34 @@ ReadMeshResult load_mesh(const std::filesystem::path& path,
   }
 }
 
+void require_connected_manifold(const std::string& name, const ReadMeshResult& read,
+                                const std::string& method) {
+  const ValidationReport& v = read.validation;
+  if (v.non_manifold_edges.count > 0 || v.non_manifold_vertices.count > 0)
+    throw ExitError{
+        kBadInput,
+        name + ": the mesh is not manifold (" + std::to_string(v.non_manifold_edges.count) +
+            " edges with three or more faces, " + std::to_string(v.non_manifold_vertices.count) +
+            " bowtie vertices); " + method +
+            " needs a manifold surface: repair the mesh first (split or delete the "
+            "non-manifold parts)"};
+  const int components = connected_components(read.mesh);
+  if (components > 1)
+    throw ExitError{
+        kBadInput,
+        name + ": the mesh has " + std::to_string(components) + " connected components" +
+            (v.isolated_vertices.count > 0
+                 ? " (" + std::to_string(v.isolated_vertices.count) + " of them isolated vertices)"
+                 : std::string()) +
+            "; " + method +
+            " maps one connected surface: split the mesh into its "
+            "components and run it on each"};
+}
+
+double physical_memory_bytes() {
+  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
 std::string lower_extension(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

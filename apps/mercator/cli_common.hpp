@@ -38,6 +38,14 @@ struct Command {
 ReadMeshResult load_mesh(const std::filesystem::path& path,
                          const std::function<void(const ReadMeshResult&)>& check = {});
 
+//! Refuses (ExitError{kBadInput}) a mesh with non-manifold edges or vertices, or of more than one
+//! connected component; `method` names who needs one connected manifold surface ("the atlas").
+void require_connected_manifold(const std::string& name, const ReadMeshResult& read,
+                                const std::string& method);
+
+//! The machine's physical memory in bytes (sysconf).
+double physical_memory_bytes();
+
 //! The extension of p in lower case (".obj").
 std::string lower_extension(const std::filesystem::path& p);
 

@@ -12,6 +12,7 @@
 #include <mercator/remesh/subdivision_remesh.hpp>
 #include <mercator/render/plot.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -59,6 +60,12 @@ std::pair<int, int> parse_grid(const std::string& text) {
 // Area weights (3.2) even out the triangle and quad sizes (Hausdorff 6-7x smaller on lion-head).
 std::string weights_name(const RemeshArgs& a) {
   return a.weights.value_or("area");
+}
+
+// The library's estimate refuses a remesh above this: its default (8 GB), or half of a smaller
+// machine's memory.
+double memory_budget(double library_default) {
+  return std::min(library_default, 0.5 * physical_memory_bytes());
 }
 
 RemeshParamOptions param_options(const RemeshArgs& a) {
@@ -173,6 +180,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   if (a.curvature) o.curvature_adaptation = *a.curvature;
   if (a.atlas_base_faces) o.atlas_base_faces = *a.atlas_base_faces;
   o.seed = a.seed;
+  o.max_memory_bytes = memory_budget(o.max_memory_bytes);
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
   const SubdivisionRemesh r = remesh_subdivision(read.mesh, o);
@@ -244,8 +252,19 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
   o.weights = remesh_weights_from_string(weights_name(a));
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
+  o.max_memory_bytes = memory_budget(o.max_memory_bytes);
   const auto start = std::chrono::steady_clock::now();
-  const QuadRemesh q = remesh_quad(read.mesh, o);
+  const QuadRemesh q = [&] {
+    try {
+      return remesh_quad(read.mesh, o);
+    } catch (const InputError& e) {  // the boundary map's advice is for param, not for quads
+      throw ExitError{kBadInput,
+                      a.mesh + ": " +
+                          for_cli_user(e.what(), {{"; use circle",
+                                                   "; a quad grid needs four corners: use "
+                                                   "--type subdivision"}})};
+    }
+  }();
   const double seconds = seconds_since(start);
   for (const std::string& w : q.warnings) warn(w);
   const SurfaceMesh quads = q.mesh();
@@ -287,7 +306,9 @@ int run_remesh(const RemeshArgs& a) {
   if (a.type == "quad" && (!a.histograms.empty() || !a.layout.empty()))
     throw ExitError{kBadInput, "--histograms and --layout are for --type subdivision"};
   const auto io_start = std::chrono::steady_clock::now();
-  const ReadMeshResult read = load_mesh(a.mesh);
+  const ReadMeshResult read = load_mesh(a.mesh, [&](const ReadMeshResult& r) {
+    require_connected_manifold(a.mesh, r, "the remesh");
+  });
   double seconds_io = seconds_since(io_start);
   nlohmann::json report;
   ProgressBar progress("remesh");

@@ -6,8 +6,6 @@
 #include <mercator/error.hpp>
 #include <mercator/remesh/subdivision.hpp>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -42,8 +40,7 @@ void check_size(const SubdivideArgs& a, std::size_t faces) {
   const double memory = out_faces * kBytesPerFaceInMemory;
   const double file = out_faces * (lower_extension(a.output) == ".stl" ? kBytesPerFaceInStlFile
                                                                        : kBytesPerFaceInFile);
-  const double physical =
-      static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  const double physical = physical_memory_bytes();
   std::error_code ec;
   const std::filesystem::path folder = std::filesystem::path(a.output).parent_path();
   const auto space = std::filesystem::space(folder.empty() ? "." : folder, ec);

@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 namespace mercator::testing {
@@ -32,6 +34,12 @@ TEST(CliRemesh, DiscSubdivisionWithHierarchyHistogramsAndReport) {
   for (int k = 0; k <= 3; ++k) {
     const SurfaceMesh level = read_mesh(dir / "h" / ("level" + std::to_string(k) + ".obj")).mesh;
     EXPECT_EQ(level.number_of_faces(), 6u << (2 * k));
+    // Nested: level k's vertices are the first vertices of the remesh, at the same positions.
+    ASSERT_LE(level.number_of_vertices(), m.number_of_vertices());
+    double worst = 0.0;
+    for (Vertex v : level.vertices())
+      worst = std::max(worst, std::sqrt(CGAL::squared_distance(level.point(v), m.point(v))));
+    EXPECT_EQ(worst, 0.0) << "level " << k;  // the writer round-trips doubles
   }
   EXPECT_GT(fs::file_size(dir / "hist" / "relative_size.png"), 1000u);
   EXPECT_GT(fs::file_size(dir / "hist" / "shape_deformation.png"), 1000u);
@@ -151,16 +159,19 @@ TEST(CliRemesh, BadInputsExitTwoWithOneLineAndNoOutput) {
     // two triangles sharing only vertex 0 (a non-manifold bowtie)
     std::ofstream(dir / "bowtie.off")
         << "OFF\n5 2 0\n0 0 0\n1 0 0\n0 1 0\n-1 0 0\n0 -1 0\n3 0 1 2\n3 0 3 4\n";
+    // three triangles on the edge (0, 1)
+    std::ofstream(dir / "fin.off") << "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n"
+                                      "3 0 1 2\n3 1 0 3\n3 0 1 4\n";
   }
   expect_bad_input({"remesh", (dir / "missing.off").string(), "-o", out.string()}, out);
   expect_bad_input({"remesh", (dir / "empty.off").string(), "-o", out.string()}, out);
   expect_bad_input({"remesh", (dir / "x.xyz").string(), "-o", out.string()}, out);
   expect_bad_input({"remesh", (dir / "nan.off").string(), "-o", out.string()}, out);
-  {  // the reader repairs the bowtie with a warning line; the two components are then refused
-    const CliRun r = run_cli({"remesh", (dir / "bowtie.off").string(), "-o", out.string()});
+  for (const char* name : {"bowtie.off", "fin.off"}) {  // refused, not repaired: one line
+    const CliRun r = run_cli({"remesh", (dir / name).string(), "-o", out.string()});
     EXPECT_EQ(r.exit_code, 2) << r.err;
-    ASSERT_FALSE(r.err_lines().empty());
-    EXPECT_EQ(r.err_lines().back().rfind("mercator: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(r.err_lines().size(), 1u) << r.err;
+    EXPECT_NE(r.err.find("not manifold"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
   }
   expect_bad_input({"remesh", disc, "-o", (dir / "r.stl2").string()}, dir / "r.stl2");
@@ -175,6 +186,15 @@ TEST(CliRemesh, BadInputsExitTwoWithOneLineAndNoOutput) {
   expect_bad_input({"remesh", disc, "-o", out.string(), "--type", "quad", "--corners", "1,2"}, out);
   expect_bad_input(
       {"remesh", mesh_path("sphere966.off").string(), "-o", out.string(), "--type", "quad"}, out);
+  {  // a disc with three boundary vertices has no four corners for the grid
+    std::ofstream(dir / "tri.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    const CliRun r =
+        run_cli({"remesh", (dir / "tri.off").string(), "-o", out.string(), "--type", "quad"});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err_lines().size(), 1u) << r.err;
+    EXPECT_NE(r.err.find("--type subdivision"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
   expect_bad_input(
       {"remesh", mesh_path("sphere966.off").string(), "-o", out.string(), "--base", "hexagon"},
       out);
