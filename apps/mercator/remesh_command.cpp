@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "outputs.hpp"
 
+#include <mercator/atlas/atlas.hpp>
 #include <mercator/error.hpp>
 #include <mercator/metrics/distortion.hpp>
 #include <mercator/metrics/histogram.hpp>
@@ -68,6 +69,12 @@ double memory_budget(double library_default) {
   return std::min(library_default, 0.5 * physical_memory_bytes());
 }
 
+// --base FILE: a mesh file (by its extension) instead of a base name.
+bool base_is_file(const RemeshArgs& a) {
+  const std::string ext = lower_extension(a.base);
+  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl";
+}
+
 RemeshParamOptions param_options(const RemeshArgs& a) {
   RemeshParamOptions p;
   p.mips = a.param == "mips";
@@ -94,7 +101,7 @@ void check_args(const RemeshArgs& a) {
   try {
     (void)remesh_weights_from_string(weights_name(a));
     (void)remesh_space_from_string(a.space);
-    (void)remesh_base_from_string(a.base);
+    if (!base_is_file(a)) (void)remesh_base_from_string(a.base);
     (void)boundary_map_from_string(a.boundary);
     if (a.param != "mips") (void)weights_from_string(a.param);
   } catch (const InputError& e) {
@@ -167,12 +174,28 @@ SurfaceMesh triangulated(const SurfaceMesh& quads) {
   return t;
 }
 
+// The atlas path over the user's base mesh: its vertices are vertices of the input (as `mercator
+// atlas --base`, e.g. one written by `mercator atlas --base-out`).
+BaseMesh given_base(const RemeshArgs& a, const ReadMeshResult& read) {
+  const ReadMeshResult file = load_mesh(a.base, [&](const ReadMeshResult& b) {
+    require_connected_manifold("--base " + a.base, b, "a base mesh");
+  });
+  try {
+    return base_mesh_from_mesh(read.mesh, file.mesh);
+  } catch (const Error& e) {
+    if (dynamic_cast<const InputError*>(&e) == nullptr &&
+        dynamic_cast<const TopologyError*>(&e) == nullptr)
+      throw;
+    throw ExitError{kBadInput, "--base " + a.base + ": " + e.what()};
+  }
+}
+
 int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& report,
                     ProgressBar& progress, double& seconds_io) {
   SubdivisionRemeshOptions o;
   o.levels = a.levels.value_or(4);
   if (a.faces) o.target_faces = *a.faces;
-  o.base = remesh_base_from_string(a.base);
+  if (!base_is_file(a)) o.base = remesh_base_from_string(a.base);
   o.weights = remesh_weights_from_string(weights_name(a));
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
@@ -183,7 +206,9 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.max_memory_bytes = memory_budget(o.max_memory_bytes);
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
-  const SubdivisionRemesh r = remesh_subdivision(read.mesh, o);
+  const SubdivisionRemesh r = base_is_file(a)
+                                  ? remesh_subdivision_over_base(read.mesh, given_base(a, read), o)
+                                  : remesh_subdivision(read.mesh, o);
   const double seconds = seconds_since(start);
   progress.finish();
   for (const std::string& w : r.warnings) warn(w);
@@ -211,7 +236,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
                          {"vertices", r.level_vertices[k]},
                          {"faces", r.level_triangles[k].size() / 3}});
   report["levels"] = r.levels;
-  report["base"] = {{"kind", to_string(r.base)},
+  report["base"] = {{"kind", base_is_file(a) ? "file" : to_string(r.base)},
                     {"faces", r.level_triangles[0].size() / 3},
                     {"vertices", r.level_vertices[0]}};
   report["faces_per_level"] = per_level;
@@ -238,7 +263,7 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
 }
 
 int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& report,
-             double& seconds_io) {
+             ProgressBar& progress, double& seconds_io) {
   QuadRemeshOptions o;
   const auto [m0, n0] = parse_grid(a.base_grid);
   o.base_u = m0;
@@ -253,6 +278,7 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
   o.space = remesh_space_from_string(a.space);
   o.param = param_options(a);
   o.max_memory_bytes = memory_budget(o.max_memory_bytes);
+  o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
   const auto start = std::chrono::steady_clock::now();
   const QuadRemesh q = [&] {
     try {
@@ -266,6 +292,7 @@ int run_quad(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::json& re
     }
   }();
   const double seconds = seconds_since(start);
+  progress.finish();
   for (const std::string& w : q.warnings) warn(w);
   const SurfaceMesh quads = q.mesh();
   const auto t_quality = std::chrono::steady_clock::now();
@@ -314,7 +341,7 @@ int run_remesh(const RemeshArgs& a) {
   ProgressBar progress("remesh");
   try {
     if (a.type == "quad")
-      run_quad(a, read, report, seconds_io);
+      run_quad(a, read, report, progress, seconds_io);
     else
       run_subdivision(a, read, report, progress, seconds_io);
   } catch (const TopologyError& e) {
@@ -351,7 +378,9 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--type", a->type, "subdivision | quad")->capture_default_str();
   app->add_option("--levels", a->levels, "J refinements (default 4): faces = |T0| 4^J");
   app->add_option("--faces", a->faces, "choose J for about this many faces (or quads)");
-  app->add_option("--base", a->base, "subdivision: auto | hexagon | triangle | delaunay | atlas")
+  app->add_option("--base", a->base,
+                  "subdivision: auto | hexagon | triangle | delaunay | atlas | FILE (a base mesh "
+                  "on vertices of MESH, for the atlas path; e.g. from `mercator atlas --base-out`)")
       ->capture_default_str();
   app->add_option("--base-grid", a->base_grid, "quad: base grid MxN")->capture_default_str();
   app->add_option("--corners", a->corners, "quad: auto (angle rule) or four boundary ids i,j,k,l")

@@ -169,6 +169,10 @@ constexpr double kSweepStep = 0.5;
 // AreaIterationOptions): level 0 from the uniform solve, each finer level from the coarser one;
 // levels of at most exact_vertices vertices by relaxed exact solves, finer ones by relaxed
 // Gauss-Seidel sweeps with the weights recomputed before each. Leaves the finest level in `finest`.
+void report(const QuadRemeshOptions& o, const std::string& stage, double fraction) {
+  if (o.progress) o.progress(stage, fraction);
+}
+
 void iterate_area(const QuadRemeshOptions& o, const BoundaryCurve& curve, const DiscParam& disc,
                   const TriangleLocator& locator, Level& finest, QuadRemesh& q) {
   if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
@@ -177,6 +181,8 @@ void iterate_area(const QuadRemeshOptions& o, const BoundaryCurve& curve, const 
   q.iterations = 0;
   Level l;
   for (int k = 0; k <= o.levels; ++k) {
+    // Level k has 4^(k - J) of the finest level's work: the fraction done grows as 4^k.
+    report(o, "level " + std::to_string(k), 0.3 + 0.6 * std::pow(4.0, k - o.levels));
     Level next = make_level(o, k, curve, disc.corners);
     const bool exact = next.g.count() <= o.area_iteration.exact_vertices;
     if (k == 0) {
@@ -222,6 +228,7 @@ QuadRemesh remesh_quad(const SurfaceMesh& mesh, const QuadRemeshOptions& o) {
   BoundaryOptions bo;
   bo.map = BoundaryMap::rectangle;
   bo.corners = o.corners;
+  report(o, "param", 0.0);
   const DiscParam disc = parameterize_disc(mesh, o.param, bo);
   QuadRemesh q;
   q.seconds_param = disc.seconds;
@@ -244,6 +251,7 @@ QuadRemesh remesh_quad(const SurfaceMesh& mesh, const QuadRemeshOptions& o) {
     q.iterations = 1;
     q.seconds_solve = seconds_since(t_solve);
   }
+  report(o, "lift", 0.9);
   const auto t_lift = Clock::now();
   q.points = lift_level(locator, disc, l);
   q.seconds_lift += seconds_since(t_lift);
@@ -255,6 +263,7 @@ QuadRemesh remesh_quad(const SurfaceMesh& mesh, const QuadRemeshOptions& o) {
   const int corner_ids[4] = {g.id(0, 0), g.id(g.m, 0), g.id(g.m, g.n), g.id(0, g.n)};
   for (int k = 0; k < 4; ++k) q.points[corner_ids[k]] = disc.positions[q.corners[k]];
   q.seconds_total = seconds_since(start);
+  report(o, "done", 1.0);
   return q;
 }
 

@@ -729,11 +729,14 @@ void relax_atlas_remesh(const SurfaceMesh& input, const std::vector<int>& tris,
 
 // Fig. 3.2: every base triangle split J times in barycentric coordinates and lifted through its
 // patch map; vertices on base edges are shared, so the remesh has no cracks.
-SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o) {
+// `given`: the user's base mesh instead of the simplification's.
+SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshOptions& o,
+                               const BaseMesh* given = nullptr) {
   const auto start = Clock::now();
   SubdivisionRemesh r;
   r.base = RemeshBase::atlas;
-  r.atlas_base_target = atlas_base_target(mesh, o);
+  r.atlas_base_target =
+      given != nullptr ? static_cast<int>(given->faces.size()) : atlas_base_target(mesh, o);
   r.levels = choose_levels(o, static_cast<std::size_t>(r.atlas_base_target));
   check_memory(double(r.atlas_base_target), r.levels, o.max_memory_bytes);
   AtlasOptions ao;
@@ -745,7 +748,7 @@ SubdivisionRemesh remesh_atlas(const SurfaceMesh& mesh, const SubdivisionRemeshO
     ao.progress = [&](const std::string& stage, double f) {
       o.progress("atlas: " + stage, 0.6 * f);
     };
-  const Atlas atlas = build_atlas(mesh, ao);
+  const Atlas atlas = given != nullptr ? build_atlas(mesh, *given, ao) : build_atlas(mesh, ao);
   r.seconds_param = atlas.seconds_total;
   r.warnings = atlas.warnings;
   const std::size_t nb = atlas.base.vertices.size();
@@ -879,6 +882,12 @@ SubdivisionRemesh remesh_subdivision(const SurfaceMesh& mesh,
                      std::to_string(boundary_loops(mesh).size()) + " boundary loops and genus " +
                      std::to_string(genus(mesh)) + ": use --base auto (the atlas)");
   return remesh_disc(mesh, options);
+}
+
+SubdivisionRemesh remesh_subdivision_over_base(const SurfaceMesh& mesh, const BaseMesh& base,
+                                               const SubdivisionRemeshOptions& options) {
+  check_levels(options.levels);
+  return remesh_atlas(mesh, options, &base);
 }
 
 }  // namespace mercator

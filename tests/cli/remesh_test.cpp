@@ -148,6 +148,45 @@ void expect_bad_input(const std::vector<std::string>& args, const fs::path& out)
   EXPECT_FALSE(fs::exists(out));
 }
 
+// --base FILE: the user's base mesh (here the atlas's own, written by `mercator atlas
+// --base-out`) is T^0: its faces times 4^J faces (the surface relaxation then moves every
+// vertex, base vertices included, along the surface).
+TEST(CliRemesh, GivenBaseMeshFileIsTheCoarsestLevel) {
+  const fs::path dir = scratch_dir("remesh-base-file");
+  const fs::path base = dir / "base.off", out = dir / "r.off", report = dir / "r.json";
+  const std::string eight = mesh_path("eight.off").string();
+  const CliRun a = run_cli({"atlas", eight, "-o", (dir / "a.obj").string(), "--base-faces", "60",
+                            "--base-out", base.string()});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const CliRun r =
+      run_cli({"remesh", eight, "-o", out.string(), "--base", base.string(), "--levels", "2",
+               "--report", report.string(), "--hierarchy", (dir / "h").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const SurfaceMesh b = read_mesh(base).mesh;
+  const SurfaceMesh m = read_mesh(out).mesh;
+  EXPECT_EQ(m.number_of_faces(), 16u * b.number_of_faces());
+  EXPECT_EQ(genus(m), 2);
+  const auto j = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(j["base"]["kind"], "file");
+  EXPECT_EQ(j["base"]["faces"].get<std::size_t>(), b.number_of_faces());
+  // The file's base, not the automatic one (100 faces with --levels): T^0 has its faces.
+  EXPECT_LE(b.number_of_faces(), 60u);
+  const SurfaceMesh level0 = read_mesh(dir / "h" / "level0.off").mesh;
+  EXPECT_EQ(level0.number_of_faces(), b.number_of_faces());
+  EXPECT_EQ(level0.number_of_vertices(), b.number_of_vertices());
+  // A base whose vertices are not vertices of the mesh: exit 2, one line, nothing written.
+  std::ofstream(dir / "foreign.off") << "OFF\n4 4 0\n10 0 0\n11 0 0\n10 1 0\n10 0 1\n"
+                                        "3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+  const fs::path bad = dir / "bad.off";
+  const CliRun f =
+      run_cli({"remesh", eight, "-o", bad.string(), "--base", (dir / "foreign.off").string()});
+  EXPECT_EQ(f.exit_code, 2) << f.err;
+  EXPECT_EQ(f.err_lines().size(), 1u) << f.err;
+  EXPECT_NE(f.err.find("foreign.off"), std::string::npos) << f.err;
+  EXPECT_FALSE(fs::exists(bad));
+  fs::remove_all(dir);
+}
+
 TEST(CliRemesh, BadInputsExitTwoWithOneLineAndNoOutput) {
   const fs::path dir = scratch_dir("remesh-bad");
   const fs::path out = dir / "r.obj";

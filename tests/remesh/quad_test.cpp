@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace mercator::testing {
 namespace {
@@ -54,6 +57,24 @@ TEST(RemeshQuad, DimensionValenceAndCorners) {
   EXPECT_EQ(interior, 15u * 7u);
   EXPECT_EQ(genus(quads), 0);
   EXPECT_EQ(boundary_loops(quads).size(), 1u);
+}
+
+// The progress callback sees every level once, in order, with fractions that never go back,
+// and ends at 1.
+TEST(RemeshQuad, ProgressReportsEveryLevelInOrder) {
+  QuadRemeshOptions o;
+  o.levels = 3;
+  std::vector<std::pair<std::string, double>> calls;
+  o.progress = [&](const std::string& stage, double f) { calls.emplace_back(stage, f); };
+  (void)remesh_quad(load_mesh("nefertiti.off"), o);
+  std::vector<std::string> levels;
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    if (i > 0) EXPECT_GE(calls[i].second, calls[i - 1].second) << calls[i].first;
+    if (calls[i].first.rfind("level ", 0) == 0) levels.push_back(calls[i].first);
+  }
+  EXPECT_EQ(levels, (std::vector<std::string>{"level 0", "level 1", "level 2", "level 3"}));
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.back().second, 1.0);
 }
 
 TEST(RemeshQuad, VerticesLieOnTheSurfaceAndTheBoundaryOnItsBoundary) {

@@ -5,6 +5,7 @@
 #include <mercator/core/surface_mesh.hpp>
 #include <mercator/remesh/options.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct QuadRemeshOptions {
   AreaIterationOptions area_iteration{};
   //! Refuse (InputError) before allocating when the remesh would need more memory than this.
   double max_memory_bytes = 8e9;
+  //! Optional: called with the stage ("param", "level k", "lift") and the fraction done.
+  std::function<void(const std::string& stage, double fraction)> progress;
 };
 
 struct QuadRemesh {

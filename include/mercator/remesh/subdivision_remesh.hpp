@@ -16,6 +16,8 @@
 
 namespace mercator {
 
+struct BaseMesh;  // mercator/atlas/atlas.hpp
+
 //! The planar base mesh S0 of a disc (thesis 3.2.1).
 enum class RemeshBase {
   automatic,  //!< hexagon for a circle boundary, else delaunay; the atlas for other topologies
@@ -121,6 +123,13 @@ struct SubdivisionRemesh {
 //!        TopologyError for a non-manifold mesh; SolverError as the solves and the atlas.
 [[nodiscard]] SubdivisionRemesh remesh_subdivision(const SurfaceMesh& mesh,
                                                    const SubdivisionRemeshOptions& options = {});
+
+//! The same through the atlas (Fig. 3.2) over a given base mesh T0 instead of the simplification's
+//! (from base_mesh_from_mesh: its vertices are vertices of `mesh`, same genus and boundary loops);
+//! atlas_base_faces and target_faces' base size are not used, target_faces still picks J.
+//! \throw as remesh_subdivision and build_atlas.
+[[nodiscard]] SubdivisionRemesh remesh_subdivision_over_base(
+    const SurfaceMesh& mesh, const BaseMesh& base, const SubdivisionRemeshOptions& options = {});
 
 //! Bytes the remesh of `faces` faces needs (a conservative estimate used by the refusal).
 [[nodiscard]] double remesh_memory_estimate(double faces);
