@@ -145,13 +145,6 @@ constexpr double kStartFillSlack = 0.99;
 //! collapse hierarchy and its sweeps each, 60% of the merge time, and 41 of them failed after it.
 constexpr std::size_t kColdMergeFaces = 4096;
 
-//! A merge trial (StartUse::pretest) whose start passes every check is kept as it is, without
-//! MIPS, when no face's E_2 exceeds this (a merged layout is two MIPS minima glued, near the
-//! union's: on lion-head loop2 the 98 trials that passed the checks before MIPS all passed after
-//! it, and MIPS was 60% of the merge time). The bound keeps the seam's closing from leaving
-//! sheared slivers (without it one face of loop2 kept E_2 = 28).
-constexpr double kKeptStartMaxEnergy = 3.0;
-
 bool may_start_cold(std::size_t faces, StartUse use) {
   return use == StartUse::polish || faces <= kColdMergeFaces;
 }
@@ -344,9 +337,7 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
       judged.faces = chart.faces;
       judged.area = chart.area;
       // MIPS from the start moves the hull fill by a few percent at most.
-      const double fill_ratio = judge_map(g, local, uv, options, judged);
-      if (fill_ratio < kStartFillSlack || (judged.ok && judged.mips_max <= kKeptStartMaxEnergy))
-        return judged;
+      if (judge_map(g, local, uv, options, judged) < kStartFillSlack) return judged;
     } else if (!may_start_cold(chart.faces.size(), use)) {
       chart.failure = "flip";
       return chart;

@@ -7,7 +7,6 @@
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/io/mesh_io.hpp>
-#include <mercator/param/mips.hpp>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -187,10 +186,10 @@ TEST(UnwrapCharts, WarmStartReachesTheColdMinimum) {
   EXPECT_NEAR(fallback.mips_mean, cold.mips_mean, 1e-6 * cold.mips_mean);
 }
 
-TEST(UnwrapCharts, GluedHalvesMergeNearTheWholeChartsMinimum) {
+TEST(UnwrapCharts, MergeOfGluedHalvesReachesTheWholeChartsMinimum) {
   // Two flattened halves of the saddle, the second turned and moved away in uv: the merge glues
-  // them back (rigid fit, seam closed) into one chart whose E_M mean lies between the whole
-  // patch's minimum and max_distortion, with every uv triangle counter-clockwise.
+  // them back (rigid fit, seam closed), and the union's MIPS from there ends where the whole
+  // patch's cold flattening does.
   const SurfaceMesh saddle = saddle_grid(10);
   UnwrapOptions options;
   options.mips_tolerance = 1e-9;
@@ -209,63 +208,7 @@ TEST(UnwrapCharts, GluedHalvesMergeNearTheWholeChartsMinimum) {
     for (Vec2& p : tri) p = Vec2(c * p.x() - s * p.y() + 5.0, s * p.x() + c * p.y() - 3.0);
   ASSERT_EQ(merge_flat_charts(g, charts, options), 1);
   ASSERT_EQ(charts.size(), 1u);
-  EXPECT_GE(charts[0].mips_mean, whole.mips_mean - 1e-9);
-  EXPECT_LE(charts[0].mips_mean, options.max_distortion);
-  for (const auto& t : charts[0].uv)
-    EXPECT_EQ(CGAL::orientation(K::Point_2(t[0].x(), t[0].y()), K::Point_2(t[1].x(), t[1].y()),
-                                K::Point_2(t[2].x(), t[2].y())),
-              CGAL::LEFT_TURN);
-}
-
-//! E_2 (eq. 1.21) of face i of the chart under the per-corner map uv.
-double face_energy(const FaceGraph& g, int f, const std::array<Vec2, 3>& uv) {
-  return mips_triangle_energy(g.point(g.tri[3 * f]), g.point(g.tri[3 * f + 1]),
-                              g.point(g.tri[3 * f + 2]), uv[0], uv[1], uv[2]);
-}
-
-TEST(UnwrapCharts, MergeTrialKeepsAStartThatPassesEveryCheck) {
-  // A planar grid (MIPS's minimum: an isometry, E_2 = 2) and as merge trial starts its own
-  // coordinates stretched in x: by 1.05 (E_2 = 1.05 + 1 / 1.05 on every face, below
-  // max_distortion) the start is kept as it is, only scaled to the 3D area; by 1.3 (E_2 2.069)
-  // MIPS runs and ends at the isometry; by 1.05 with one interior vertex pushed towards its
-  // neighbour so that its faces reach E_2 > 3 (the mean still below max_distortion) MIPS runs too.
-  const FaceGraph g = build_face_graph(planar_grid(30), {});
-  const UnwrapOptions options;
-  auto stretched = [&](double sx) {
-    auto start = projection_start(g, all_faces(g));
-    for (auto& tri : start)
-      for (Vec2& p : tri) p.x() *= sx;
-    return start;
-  };
-  const auto mild = stretched(1.05);
-  const FlatChart kept = flatten_chart(g, all_faces(g), options, &mild, StartUse::pretest);
-  ASSERT_TRUE(kept.ok) << kept.failure;
-  EXPECT_NEAR(kept.mips_mean, 1.05 + 1.0 / 1.05, 1e-9);
-  const double scale = 1.0 / std::sqrt(1.05);  // the start's uv area is 1.05 times the 3D area
-  for (std::size_t i = 0; i < kept.uv.size(); ++i)
-    for (int k = 0; k < 3; ++k) EXPECT_LT((kept.uv[i][k] - scale * mild[i][k]).norm(), 1e-9);
-
-  const auto strong = stretched(1.3);
-  const FlatChart relaxed = flatten_chart(g, all_faces(g), options, &strong, StartUse::pretest);
-  ASSERT_TRUE(relaxed.ok) << relaxed.failure;
-  EXPECT_LT(relaxed.mips_mean, 2.0 + 1e-3);
-
-  auto sheared = stretched(1.05);
-  const int moved = g.tri[3 * (2 * (15 * 30 + 15))];  // an interior vertex
-  const Vec3 p = g.point(moved);
-  for (auto& tri : sheared)
-    for (int k = 0; k < 3; ++k)
-      if ((tri[k] - Vec2(1.05 * p.x(), p.y())).norm() < 1e-12) tri[k].x() += 0.75 * 1.05;
-  double start_max = 0.0, start_mean = 0.0;
-  for (int f = 0; f < g.num_faces; ++f) {
-    start_max = std::max(start_max, face_energy(g, f, sheared[f]));
-    start_mean += face_energy(g, f, sheared[f]) / g.num_faces;
-  }
-  ASSERT_GT(start_max, 3.0);
-  ASSERT_LT(start_mean, options.max_distortion);
-  const FlatChart polished = flatten_chart(g, all_faces(g), options, &sheared, StartUse::pretest);
-  ASSERT_TRUE(polished.ok) << polished.failure;
-  EXPECT_LT(polished.mips_max, 2.0 + 1e-2);
+  EXPECT_NEAR(charts[0].mips_mean, whole.mips_mean, 1e-6 * whole.mips_mean);
 }
 
 TEST(UnwrapCharts, MergeTrialStartsColdOnlyWhenSmall) {

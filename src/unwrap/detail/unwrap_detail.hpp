@@ -96,11 +96,10 @@ struct FlatChart {
 };
 
 //! How flatten_chart uses a start map: as MIPS's start, or the shape-preserving map instead when
-//! it flips a face (polish); or first judged as it is, kept without MIPS when it passes every
-//! check and no face's E_2 is above 3, refused without MIPS when its hull fill is far below the
-//! chart's bound, and refused when it flips a face and the chart is large (pretest; merge trials,
-//! whose glued start is near the union's minimum: a cold start there costs the collapse
-//! hierarchy on the whole union, and most large ones failed after it).
+//! it flips a face (polish); or first judged as it is, refused without MIPS when its hull fill is
+//! far below the chart's bound, and refused when it flips a face and the chart is large (pretest;
+//! merge trials, whose glued start is near the union's minimum: a cold start there costs the
+//! collapse hierarchy on the whole union, and most large ones failed after it).
 enum class StartUse { polish, pretest };
 
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
