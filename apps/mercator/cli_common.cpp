@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <new>
 #include <sstream>
 
@@ -67,7 +68,9 @@ void require_connected_manifold(const std::string& name, const ReadMeshResult& r
 }
 
 double physical_memory_bytes() {
-  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::numeric_limits<double>::infinity();  // unknown
+  return static_cast<double>(pages) * static_cast<double>(page);
 }
 
 std::string lower_extension(const std::filesystem::path& p) {

@@ -43,7 +43,7 @@ ReadMeshResult load_mesh(const std::filesystem::path& path,
 void require_connected_manifold(const std::string& name, const ReadMeshResult& read,
                                 const std::string& method);
 
-//! The machine's physical memory in bytes (sysconf).
+//! The machine's physical memory in bytes (sysconf; infinity where it cannot be read).
 double physical_memory_bytes();
 
 //! The extension of p in lower case (".obj").

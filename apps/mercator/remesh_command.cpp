@@ -92,6 +92,8 @@ void check_args(const RemeshArgs& a) {
   if (a.faces && *a.faces < 1) throw ExitError{kBadInput, "--faces must be a positive face count"};
   if (a.levels && (*a.levels < 0 || *a.levels > 12))
     throw ExitError{kBadInput, "--levels must be in 0..12, got " + std::to_string(*a.levels)};
+  if (base_is_file(a) && a.atlas_base_faces)
+    throw ExitError{kBadInput, "--atlas-base-faces and a --base file exclude each other; give one"};
   if (a.type == "quad" && a.base != "auto")
     throw ExitError{kBadInput, "--base is for --type subdivision; quads take --base-grid MxN"};
   if (a.type == "subdivision" && a.base_grid != "1x1")
@@ -205,10 +207,13 @@ int run_subdivision(const RemeshArgs& a, const ReadMeshResult& read, nlohmann::j
   o.seed = a.seed;
   o.max_memory_bytes = memory_budget(o.max_memory_bytes);
   o.progress = [&progress](const std::string& stage, double f) { progress.update(f, stage); };
+  const auto t_base = std::chrono::steady_clock::now();
+  const std::optional<BaseMesh> base =
+      base_is_file(a) ? std::optional<BaseMesh>(given_base(a, read)) : std::nullopt;
+  seconds_io += seconds_since(t_base);
   const auto start = std::chrono::steady_clock::now();
-  const SubdivisionRemesh r = base_is_file(a)
-                                  ? remesh_subdivision_over_base(read.mesh, given_base(a, read), o)
-                                  : remesh_subdivision(read.mesh, o);
+  const SubdivisionRemesh r =
+      base ? remesh_subdivision_over_base(read.mesh, *base, o) : remesh_subdivision(read.mesh, o);
   const double seconds = seconds_since(start);
   progress.finish();
   for (const std::string& w : r.warnings) warn(w);

@@ -165,14 +165,14 @@ std::vector<Vec3> lift_level(const TriangleLocator& locator, const DiscParam& di
 // 1 - w (2 + cos k), whose largest magnitude over k is smallest (0.5) for w = 0.5.
 constexpr double kSweepStep = 0.5;
 
-// Area weights (3.2) with rho = 4 / 2 / 1, nested over the levels (as the subdivision remesher,
-// AreaIterationOptions): level 0 from the uniform solve, each finer level from the coarser one;
-// levels of at most exact_vertices vertices by relaxed exact solves, finer ones by relaxed
-// Gauss-Seidel sweeps with the weights recomputed before each. Leaves the finest level in `finest`.
 void report(const QuadRemeshOptions& o, const std::string& stage, double fraction) {
   if (o.progress) o.progress(stage, fraction);
 }
 
+// Area weights (3.2) with rho = 4 / 2 / 1, nested over the levels (as the subdivision remesher,
+// AreaIterationOptions): level 0 from the uniform solve, each finer level from the coarser one;
+// levels of at most exact_vertices vertices by relaxed exact solves, finer ones by relaxed
+// Gauss-Seidel sweeps with the weights recomputed before each. Leaves the finest level in `finest`.
 void iterate_area(const QuadRemeshOptions& o, const BoundaryCurve& curve, const DiscParam& disc,
                   const TriangleLocator& locator, Level& finest, QuadRemesh& q) {
   if (!(o.area_iteration.relaxation > 0.0 && o.area_iteration.relaxation <= 1.0))
@@ -181,8 +181,8 @@ void iterate_area(const QuadRemeshOptions& o, const BoundaryCurve& curve, const 
   q.iterations = 0;
   Level l;
   for (int k = 0; k <= o.levels; ++k) {
-    // Level k has 4^(k - J) of the finest level's work: the fraction done grows as 4^k.
-    report(o, "level " + std::to_string(k), 0.3 + 0.6 * std::pow(4.0, k - o.levels));
+    // Level k is about 3/4 of the work up to it (4^k vertices): before it 4^(k - J - 1) is done.
+    report(o, "level " + std::to_string(k), 0.3 + 0.6 * std::pow(4.0, k - o.levels - 1));
     Level next = make_level(o, k, curve, disc.corners);
     const bool exact = next.g.count() <= o.area_iteration.exact_vertices;
     if (k == 0) {

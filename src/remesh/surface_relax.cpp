@@ -138,6 +138,38 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 
 // Cubes wider than this many cells are not scanned cell by cell (a point far outside the grid).
 constexpr double kMaxCellsPerSide = 1 << 20;
+// A triangle whose box spans more cells per side than this goes to the large list.
+constexpr long long kMaxTriangleCells = 8;
+
+namespace {
+
+// Cell coordinates, clamped so that the cast stays defined (callers bound the cell count).
+Eigen::Array3d cell_floor(const Eigen::Array3d& x, double inv_cell) {
+  constexpr double kLimit = 4e18;
+  return (x * inv_cell).floor().max(-kLimit).min(kLimit);
+}
+
+// The cell: the mean edge length, widened where more than 16 + sqrt(n) triangles would span
+// more than kMaxTriangleCells cells per side (they go to the large list that every query scans).
+double hash_cell(const std::vector<Vec3>& points, const std::vector<int>& tris) {
+  const double mean = mean_edge_length(points, tris);
+  std::vector<double> sides;
+  sides.reserve(tris.size() / 3);
+  for (std::size_t t = 0; 3 * t < tris.size(); ++t) {
+    Eigen::AlignedBox3d b(points[tris[3 * t]]);
+    b.extend(points[tris[3 * t + 1]]);
+    b.extend(points[tris[3 * t + 2]]);
+    const double side = b.sizes().maxCoeff();
+    if (std::isfinite(side)) sides.push_back(side);
+  }
+  const auto allowed = static_cast<std::size_t>(16.0 + std::sqrt(double(sides.size())));
+  if (sides.size() <= allowed) return mean;
+  const auto at = sides.end() - static_cast<std::ptrdiff_t>(allowed) - 1;
+  std::nth_element(sides.begin(), at, sides.end());  // all but `allowed` are no wider than *at
+  return std::max(mean, *at / double(kMaxTriangleCells - 1));
+}
+
+}  // namespace
 
 TriangleHash::TriangleHash(const std::vector<Vec3>& points, const std::vector<int>& tris)
     : points_(points), tris_(tris) {
@@ -145,7 +177,7 @@ TriangleHash::TriangleHash(const std::vector<Vec3>& points, const std::vector<in
   Eigen::AlignedBox3d box;
   for (int v : tris) box.extend(points[v]);
   extent_ = nt > 0 ? box.diagonal().norm() : 0.0;
-  const double cell = mean_edge_length(points, tris);
+  const double cell = hash_cell(points, tris);
   inv_cell_ = cell > 0.0 ? 1.0 / cell : extent_ > 0.0 ? 1.0 / extent_ : 1.0;
   std::size_t size = 1;
   while (size < 2 * nt) size <<= 1;
@@ -156,18 +188,26 @@ TriangleHash::TriangleHash(const std::vector<Vec3>& points, const std::vector<in
     b.extend(points[tris[3 * t + 1]]);
     b.extend(points[tris[3 * t + 2]]);
     if (!b.min().allFinite() || !b.max().allFinite()) return;  // found by closest's full scan
-    const Eigen::Array3d lo = (b.min().array() * inv_cell_).floor();
-    const Eigen::Array3d hi = (b.max().array() * inv_cell_).floor();
+    const Eigen::Array3d lo = cell_floor(b.min().array(), inv_cell_);
+    const Eigen::Array3d hi = cell_floor(b.max().array(), inv_cell_);
+    if ((hi - lo).maxCoeff() >= double(kMaxTriangleCells)) return;  // in large_
     for (auto i = static_cast<long long>(lo.x()); i <= static_cast<long long>(hi.x()); ++i)
       for (auto j = static_cast<long long>(lo.y()); j <= static_cast<long long>(hi.y()); ++j)
         for (auto k = static_cast<long long>(lo.z()); k <= static_cast<long long>(hi.z()); ++k)
           visit(bucket(i, j, k));
   };
   offsets_.assign(size + 1, 0);
-  for (std::size_t t = 0; t < nt; ++t) for_cells(t, [&](std::size_t b) { ++offsets_[b + 1]; });
+  for (std::size_t t = 0; t < nt; ++t) {
+    bool bucketed = false;
+    for_cells(t, [&](std::size_t b) {
+      ++offsets_[b + 1];
+      bucketed = true;
+    });
+    if (!bucketed) large_.push_back(static_cast<int>(t));  // non-finite ones too: never missed
+  }
   for (std::size_t b = 0; b < size; ++b) offsets_[b + 1] += offsets_[b];
   triangles_.resize(offsets_[size]);
-  std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+  std::vector<std::size_t> fill(offsets_.begin(), offsets_.end() - 1);
   for (std::size_t t = 0; t < nt; ++t)
     for_cells(t, [&](std::size_t b) { triangles_[fill[b]++] = static_cast<int>(t); });
 }
@@ -185,20 +225,24 @@ double TriangleHash::squared_distance(int t, const Vec3& p) const {
 }
 
 void TriangleHash::scan(const Vec3& p, double r, double stop2, int& best, double& best2) const {
-  const Eigen::Array3d lo = ((p.array() - r) * inv_cell_).floor();
-  const Eigen::Array3d hi = ((p.array() + r) * inv_cell_).floor();
+  const auto consider = [&](int t) {
+    const double d2 = squared_distance(t, p);
+    if (d2 < best2) {
+      best2 = d2;
+      best = t;
+    }
+    return best2 <= stop2;
+  };
+  for (int t : large_)
+    if (consider(t)) return;
+  const Eigen::Array3d lo = cell_floor(p.array() - r, inv_cell_);
+  const Eigen::Array3d hi = cell_floor(p.array() + r, inv_cell_);
   for (auto i = static_cast<long long>(lo.x()); i <= static_cast<long long>(hi.x()); ++i)
     for (auto j = static_cast<long long>(lo.y()); j <= static_cast<long long>(hi.y()); ++j)
       for (auto k = static_cast<long long>(lo.z()); k <= static_cast<long long>(hi.z()); ++k) {
         const std::size_t b = bucket(i, j, k);
-        for (int e = offsets_[b]; e < offsets_[b + 1]; ++e) {
-          const double d2 = squared_distance(triangles_[e], p);
-          if (d2 < best2) {
-            best2 = d2;
-            best = triangles_[e];
-            if (best2 <= stop2) return;
-          }
-        }
+        for (std::size_t e = offsets_[b]; e < offsets_[b + 1]; ++e)
+          if (consider(triangles_[e])) return;
       }
 }
 

@@ -184,6 +184,9 @@ TEST(CliRemesh, GivenBaseMeshFileIsTheCoarsestLevel) {
   EXPECT_EQ(f.err_lines().size(), 1u) << f.err;
   EXPECT_NE(f.err.find("foreign.off"), std::string::npos) << f.err;
   EXPECT_FALSE(fs::exists(bad));
+  expect_bad_input(
+      {"remesh", eight, "-o", bad.string(), "--base", base.string(), "--atlas-base-faces", "50"},
+      bad);
   fs::remove_all(dir);
 }
 

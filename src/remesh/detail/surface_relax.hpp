@@ -33,6 +33,8 @@ namespace mercator::remesh_detail {
 //! Spatial hash of a triangle list (Teschner et al. 2003): each triangle in the buckets of the
 //! cubic cells its bounding box overlaps, so that a distance query scans only the cells near
 //! the point. Built in two linear passes (the snap rebuilds it for every move of the remesh).
+//! A triangle whose box spans more than a few cells per side (a large flat next to fine
+//! fillets) is kept in a list that every scan checks, so the build stays linear.
 class TriangleHash {
  public:
   //! Cells of the triangles' mean edge length. points and tris must outlive the hash.
@@ -53,7 +55,9 @@ class TriangleHash {
   double inv_cell_ = 1.0;
   double extent_ = 0.0;  // the triangles' bounding-box diagonal
   std::size_t mask_ = 0;
-  std::vector<int> offsets_, triangles_;  // CSR per bucket
+  std::vector<std::size_t> offsets_;  // CSR per bucket
+  std::vector<int> triangles_;
+  std::vector<int> large_;  // triangles in no bucket: scanned by every query
 };
 
 struct SurfaceRelaxation {
@@ -87,8 +91,9 @@ class SurfaceRelaxer {
 
   //! Moves every vertex with fixed[v] == 0 `iterations` times part of the way to the centroid of
   //! its neighbours weighted by a_w (3.2) times the curvature density at w, within the remesh's
-  //! tangent plane, and back onto the closest point of the input (so every vertex stays on the
-  //! surface). Returns the largest last move relative to the input's bounding-box diagonal.
+  //! tangent plane, and back onto the input by a walk from its current input face (a local
+  //! closest point, which does not jump to another sheet; so every vertex stays on the surface).
+  //! Returns the largest last move relative to the input's bounding-box diagonal.
   double relax(const SurfaceRelaxation& options, const std::vector<std::uint8_t>& fixed,
                std::vector<Vec3>& points);
 
