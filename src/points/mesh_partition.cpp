@@ -346,7 +346,9 @@ struct EdgeIndex {
   }
   [[nodiscard]] int of(int a, int b) const {
     const std::uint64_t key = directed_key(std::min(a, b), std::max(a, b));
-    return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+    const auto it = std::lower_bound(keys.begin(), keys.end(), key);
+    if (it == keys.end() || *it != key) throw Error("short_handles: an edge of no triangle");
+    return int(it - keys.begin());
   }
 };
 
@@ -537,6 +539,7 @@ std::vector<int> cycle_points(std::span<const Vec3> points, const std::vector<Tr
 std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
                                        const std::vector<std::array<int, 3>>& tris,
                                        double max_ratio) {
+  if (tris.empty()) return {};
   const int n = int(points.size());
   const FaceGraph g = face_graph(tris, n);
   const EdgeIndex edges(tris);

@@ -539,8 +539,8 @@ std::string repair_note(const points_detail::SurfaceRepair& r) {
   if (!r.any()) return "";
   std::string note = ", repaired: ";
   if (r.dropped_faces > 0)
-    note += std::to_string(r.dropped_faces) + " faces of loose pieces, non-manifold fans or " +
-            "unfillable holes removed (their points joined their nearest region)" +
+    note += std::to_string(r.dropped_faces) + " faces of loose pieces, non-manifold fans, " +
+            "unfillable holes or cut handles removed (their points joined their nearest region)" +
             (r.filled_holes > 0 ? "; " : "");
   if (r.filled_holes > 0)
     note += std::to_string(r.filled_holes) + " holes of up to " + std::to_string(r.largest_hole) +

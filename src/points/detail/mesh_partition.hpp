@@ -49,8 +49,9 @@ struct ClosedSurface {
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
     std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles);
 
-//! A non-separating cycle of a closed surface: its points in order, its length and the mean
-//! edge length at its first point.
+//! A non-separating cycle of a closed surface: its points in order, its length (of the two
+//! shortest-path tree paths and the closing edge: no shorter than the cycle, longer where the
+//! paths share a prefix) and the mean edge length at its first point.
 struct ShortHandle {
   std::vector<int> cycle;
   double length = 0.0, spacing = 0.0;
@@ -62,11 +63,12 @@ struct ShortHandle {
 //! knot1 11, elephant 3.9-6.0), and so are some false ones (camel 4.4: left).
 inline constexpr double kFalseHandleRatio = 2.0;
 
-//! Short handles of a closed, oriented manifold over point ids: for every vertex v the shortest
-//! non-separating cycle through a point within max_ratio / 2 mean edge lengths of v (Dijkstra in
-//! the surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is not 0), then
-//! greedily, shortest relative to v's mean edge length first, those of length at most max_ratio
-//! times it whose classes are independent of the ones taken and whose one-rings are apart.
+//! Short handles of a closed, oriented, connected manifold over point ids: for every vertex v the
+//! shortest non-separating cycle through a point within max_ratio / 2 mean edge lengths of v
+//! (Dijkstra in the surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is
+//! not 0), then greedily, shortest relative to v's mean edge length first, those of length at most
+//! max_ratio times it whose classes are independent of the ones taken and whose one-rings are
+//! apart.
 [[nodiscard]] std::vector<ShortHandle> short_handles(
     std::span<const Vec3> points, const std::vector<std::array<int, 3>>& triangles,
     double max_ratio);
