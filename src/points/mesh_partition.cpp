@@ -634,13 +634,14 @@ std::optional<ClosedSurface> closed_manifold(std::span<const Vec3> points,
 }  // namespace
 
 std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
-                                                     std::vector<std::array<int, 3>> tris) {
+                                                     std::vector<std::array<int, 3>> tris,
+                                                     int min_genus) {
   std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
   // False handles: where the reconstruction bridges a thin gap it makes a thin tube, whose
   // meridian is a non-separating cycle a few edges around. The faces at the points of such a
   // cycle are removed and the two holes filled (the genus drops by one); a true handle's
   // shortest cycle is many edges long (elephant's trunk, eight's, knot1's tubes).
-  for (int round = 0; surface && surface->genus > 0 && round < 4; ++round) {
+  for (int round = 0; surface && surface->genus > min_genus && round < 4; ++round) {
     const std::vector<ShortHandle> handles =
         short_handles(points, surface->triangles, kFalseHandleRatio);
     if (handles.empty()) break;
@@ -655,14 +656,14 @@ std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> point
       else
         kept.push_back(t);
     std::optional<ClosedSurface> next = closed_manifold(points, std::move(kept), repair);
-    if (!next || next->genus >= surface->genus) break;
+    if (!next || next->genus >= surface->genus || next->genus < min_genus) break;
     next->repair.cut_handles += surface->genus - next->genus;
     surface = std::move(next);
   }
   return surface;
 }
 
-std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points) {
+std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points, int min_genus) {
   std::vector<std::array<std::size_t, 3>> facets;
   {
     std::vector<Point3> cgal_points;
@@ -680,7 +681,7 @@ std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> point
   std::vector<Triangle> tris;
   tris.reserve(facets.size());
   for (const auto& f : facets) tris.push_back({int(f[0]), int(f[1]), int(f[2])});
-  return repaired_closed_surface(points, std::move(tris));
+  return repaired_closed_surface(points, std::move(tris), min_genus);
 }
 
 SurfacePartition partition_surface(std::span<const Vec3> points, const ClosedSurface& surface,

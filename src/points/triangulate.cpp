@@ -602,7 +602,7 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
   points_detail::SphereTriangulation sphere;
   if (base_genus > 0) {
     const std::optional<points_detail::ClosedSurface> surface =
-        points_detail::advancing_front_surface(points);
+        points_detail::advancing_front_surface(points, base_genus);  // no cut below the base's
     if (!surface || surface->genus != base_genus)
       throw InputError("the base mesh has genus " + std::to_string(base_genus) +
                        " but CGAL's advancing-front surface of the points " +

@@ -736,6 +736,11 @@ TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
   EXPECT_EQ(cut->repair.cut_handles, 1);
   EXPECT_EQ(cut->repair.filled_holes, 2);
   EXPECT_EQ(int(cut->triangles.size()), 2 * (24 - 1) * 3 - 4);  // closed genus 0 on 23 rings
+  // Asked to keep genus 1 (a user's base of genus 1), the tunnel is not cut.
+  const std::optional<ClosedSurface> asked = repaired_closed_surface(thin.points, thin.tris, 1);
+  ASSERT_TRUE(asked);
+  EXPECT_EQ(asked->genus, 1);
+  EXPECT_EQ(asked->repair.cut_handles, 0);
 
   const Torus fat = torus(24, 12, 1.5);
   EXPECT_TRUE(short_handles(fat.points, fat.tris, 2.0).empty());

@@ -44,10 +44,11 @@ struct ClosedSurface {
 //! triangulate_hole, no new point), a loop that cannot be filled widened by the faces at its
 //! points and filled again (4 rounds); then false handles (short_handles up to
 //! kFalseHandleRatio) cut: the faces at their points removed, the two holes of each filled, as
-//! long as that lowers the genus (4 rounds). The points of what was removed are in no triangle.
+//! long as that lowers the genus and keeps it at least min_genus (4 rounds; a user's base mesh
+//! of genus g asks for g). The points of what was removed are in no triangle.
 //! nullopt when no closed manifold piece is left.
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
-    std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles);
+    std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles, int min_genus = 0);
 
 //! A non-separating cycle of a closed surface: its points in order, its length (of the two
 //! shortest-path tree paths and the closing edge: no shorter than the cycle, longer where the
@@ -74,8 +75,10 @@ inline constexpr double kFalseHandleRatio = 2.0;
     double max_ratio);
 
 //! CGAL's advancing front surface reconstruction of the points, oriented and made one closed
-//! manifold by repaired_closed_surface; nullopt when it cannot be.
-[[nodiscard]] std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points);
+//! manifold by repaired_closed_surface (false handles cut down to min_genus); nullopt when it
+//! cannot be.
+[[nodiscard]] std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points,
+                                                                   int min_genus = 0);
 
 struct SurfacePartitionOptions {
   //! The surface's vertices per region seed (at least one seed). knot1's 3200 vertices,
