@@ -336,7 +336,8 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
       FlatChart judged;
       judged.faces = chart.faces;
       judged.area = chart.area;
-      // MIPS from the start moves the hull fill by a few percent at most.
+      // MIPS from the start moves the hull fill by -2.5% to +2.4% (loop1); no start below 0.995
+      // of the bound passed after it on loop1, one at 0.998 on loop2: below 0.99 it is refused.
       if (judge_map(g, local, uv, options, judged) < kStartFillSlack) return judged;
     } else if (!may_start_cold(chart.faces.size(), use)) {
       chart.failure = "flip";

@@ -401,6 +401,26 @@ TEST(AtlasPatchMaps, SphericalOctahedronGivesAValidAtlas) {
   }
 }
 
+// pack = false: the same patch maps, no packing stage, no packed corners.
+TEST(AtlasPatchMaps, WithoutPackingTheSamePatchMaps) {
+  testing::OctahedronAtlasInput in = octahedron_atlas_input(0, 4, true);
+  const Atlas packed = build_atlas_from_paths(in.base, in.paths, AtlasOptions{});
+  AtlasOptions options;
+  options.pack = false;
+  std::vector<std::string> stages;
+  options.progress = [&](const std::string& stage, double) {
+    if (stages.empty() || stages.back() != stage) stages.push_back(stage);
+  };
+  const Atlas atlas = build_atlas_from_paths(in.base, in.paths, options);
+  EXPECT_EQ(stages, (std::vector<std::string>{"patch maps"}));
+  EXPECT_TRUE(atlas.corner_uv.empty());
+  EXPECT_FALSE(packed.corner_uv.empty());
+  EXPECT_EQ(atlas.corner_barycentric, packed.corner_barycentric);
+  ASSERT_EQ(atlas.charts.size(), packed.charts.size());
+  for (const AtlasChart& c : atlas.charts)
+    for (const Vec2& corner : c.corners) EXPECT_EQ(corner, Vec2::Zero());
+}
+
 TEST(AtlasPatchMaps, ManyChartsOnASphereAndAHemisphereWithBoundary) {
   for (bool half : {false, true}) {
     SCOPED_TRACE(half ? "hemisphere" : "sphere");

@@ -110,7 +110,7 @@ struct AtlasOptions {
   BaseMeshOptions base;  //!< used when no base is given
   SurfacePathsOptions paths;
   double chart_padding = 0.01;  //!< gap between packed charts, fraction of the unit square
-  //! false: the charts are not packed (AtlasChart::corners and Atlas::corner_uv left empty), for
+  //! false: the charts are not packed (AtlasChart::corners left at 0, Atlas::corner_uv empty), for
   //! users of the patch maps alone (corner_barycentric), such as the remesh.
   bool pack = true;
   std::function<void(const std::string& stage, double fraction)> progress;  //!< optional
@@ -118,9 +118,10 @@ struct AtlasOptions {
 
 struct AtlasChart {
   int base_face = -1;
-  std::array<Vec2, 3> corners;  //!< the chart's triangle in the unit square (counter-clockwise)
-  double surface_area = 0.0;    //!< 3D area of the patch
-  int vertices = 0;             //!< vertices of T' in the patch, its paths included
+  //! the chart's triangle in the unit square (counter-clockwise)
+  std::array<Vec2, 3> corners{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+  double surface_area = 0.0;  //!< 3D area of the patch
+  int vertices = 0;           //!< vertices of T' in the patch, its paths included
   int faces = 0;
   int flipped_triangles = 0;  //!< of the patch map over its base triangle (0 by Cor. 1.3)
   double mips_energy = 0.0;   //!< E_M of the patch map (eq. 1.23)

@@ -34,6 +34,7 @@ struct FaceGraph {
 //! per-thread array reused between calls (charts are flattened in parallel, each in one thread):
 //! set and get cost an array access instead of a hash, and the destructor clears only what was
 //! set. Scopes on one thread nest (a stolen task inside a nested parallel loop runs to its end).
+//! Each thread keeps its arrays (at most two of the largest size asked) until it exits.
 class ScratchIndex {
  public:
   explicit ScratchIndex(std::size_t size);
@@ -97,9 +98,10 @@ struct FlatChart {
 
 //! How flatten_chart uses a start map: as MIPS's start, or the shape-preserving map instead when
 //! it flips a face (polish); or first judged as it is, refused without MIPS when its hull fill is
-//! far below the chart's bound, and refused when it flips a face and the chart is large (pretest;
-//! merge trials, whose glued start is near the union's minimum: a cold start there costs the
-//! collapse hierarchy on the whole union, and most large ones failed after it).
+//! below 0.99 of the chart's bound (kStartFillSlack), and refused when it flips a face and the
+//! chart is large (pretest; merge trials, whose glued start is near the union's minimum: a cold
+//! start there costs the collapse hierarchy on the whole union, and most large ones failed after
+//! it).
 enum class StartUse { polish, pretest };
 
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
