@@ -43,17 +43,23 @@ ReadMeshResult load_mesh(const std::filesystem::path& path,
   }
 }
 
-void require_connected_manifold(const std::string& name, const ReadMeshResult& read,
-                                const std::string& method) {
+void require_manifold(const std::string& name, const ReadMeshResult& read, const std::string& fix) {
   const ValidationReport& v = read.validation;
   if (v.non_manifold_edges.count > 0 || v.non_manifold_vertices.count > 0)
-    throw ExitError{
-        kBadInput,
-        name + ": the mesh is not manifold (" + std::to_string(v.non_manifold_edges.count) +
-            " edges with three or more faces, " + std::to_string(v.non_manifold_vertices.count) +
-            " bowtie vertices); " + method +
-            " needs a manifold surface: repair the mesh first (split or delete the "
-            "non-manifold parts)"};
+    throw ExitError{kBadInput, name + ": the mesh is not manifold (" +
+                                   std::to_string(v.non_manifold_edges.count) +
+                                   " edges with three or more faces, " +
+                                   std::to_string(v.non_manifold_vertices.count) +
+                                   " bowtie vertices); " + fix};
+}
+
+void require_connected_manifold(const std::string& name, const ReadMeshResult& read,
+                                const std::string& method) {
+  require_manifold(name, read,
+                   method +
+                       " needs a manifold surface: repair the mesh first (split or delete the "
+                       "non-manifold parts)");
+  const ValidationReport& v = read.validation;
   const int components = connected_components(read.mesh);
   if (components > 1)
     throw ExitError{

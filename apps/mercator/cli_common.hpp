@@ -38,6 +38,10 @@ struct Command {
 ReadMeshResult load_mesh(const std::filesystem::path& path,
                          const std::function<void(const ReadMeshResult&)>& check = {});
 
+//! Refuses (ExitError{kBadInput}) a mesh with non-manifold edges or vertices, naming them, then
+//! `fix` (what to do).
+void require_manifold(const std::string& name, const ReadMeshResult& read, const std::string& fix);
+
 //! Refuses (ExitError{kBadInput}) a mesh with non-manifold edges or vertices, or of more than one
 //! connected component; `method` names who needs one connected manifold surface ("the atlas").
 void require_connected_manifold(const std::string& name, const ReadMeshResult& read,

@@ -90,14 +90,9 @@ void check_arguments(const UnwrapArgs& a, OutputSet& files) {
 //! The output must have the input's vertices and faces: a manifold, consistently oriented mesh
 //! that needed no repair.
 void check_input(const std::string& name, const ReadMeshResult& read) {
-  const ValidationReport& v = read.validation;
-  if (v.non_manifold_edges.count > 0 || v.non_manifold_vertices.count > 0)
-    throw ExitError{
-        kBadInput,
-        name + ": the mesh is not manifold (" + std::to_string(v.non_manifold_edges.count) +
-            " edges with three or more faces, " + std::to_string(v.non_manifold_vertices.count) +
-            " bowtie vertices); unwrap keeps the mesh as it is, so repair it first (split or "
-            "delete the non-manifold parts)"};
+  require_manifold(name, read,
+                   "unwrap keeps the mesh as it is, so repair it first (split or delete the "
+                   "non-manifold parts)");
   const RepairReport& r = read.repairs;
   if (r.duplicated_vertices > 0 || r.reoriented_faces > 0 || r.removed_faces > 0)
     throw ExitError{kBadInput, name + ": the mesh needs repairs (" + read.repairs.warnings.front() +
