@@ -69,7 +69,9 @@ TEST(RemeshQuad, ProgressReportsEveryLevelInOrder) {
   (void)remesh_quad(load_mesh("nefertiti.off"), o);
   std::vector<std::string> levels;
   for (std::size_t i = 0; i < calls.size(); ++i) {
-    if (i > 0) EXPECT_GE(calls[i].second, calls[i - 1].second) << calls[i].first;
+    if (i > 0) {
+      EXPECT_GE(calls[i].second, calls[i - 1].second) << calls[i].first;
+    }
     if (calls[i].first.rfind("level ", 0) == 0) levels.push_back(calls[i].first);
   }
   EXPECT_EQ(levels, (std::vector<std::string>{"level 0", "level 1", "level 2", "level 3"}));
