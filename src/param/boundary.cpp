@@ -26,7 +26,10 @@ LeastSquaresPlane fit_plane(std::span<const Vec3> points) {
   for (const Vec3& p : points) a += (p - c) * (p - c).transpose();
   plane.centroid = c;
   if (points.size() >= 2) {
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a);  // eigenvalues ascending
+    // closed form (Eigen's computeDirect), eigenvalues ascending; a few times faster than the
+    // iterative QR for this 3x3 (called once or twice per point of a cloud, thesis 2.2.1)
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(a);
     plane.normal = eig.eigenvectors().col(0).normalized();
     plane.axis_u = eig.eigenvectors().col(2).normalized();
     plane.axis_v = plane.normal.cross(plane.axis_u).normalized();
