@@ -534,6 +534,52 @@ std::vector<int> cycle_points(std::span<const Vec3> points, const std::vector<Tr
   return cycle;
 }
 
+//! The triangles of surface edges that are no face and whose cycle is non-separating: a tube
+//! three points around, thinner than any sampling resolves (cow's horns joined to the head
+//! across 2.4 mean edge lengths, thin tunnels of advancing front), false whatever its length.
+//! Each with its length and the mean edge length at its first point.
+std::vector<ShortHandle> empty_triangle_handles(std::span<const Vec3> points,
+                                                const std::vector<Triangle>& tris,
+                                                const FaceGraph& g, const EdgeIndex& edges,
+                                                const HomologyClasses& classes) {
+  const int n = int(points.size()), w = classes.words;
+  std::vector<std::vector<int>> ring(n);
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) ring[t[k]].push_back(t[(k + 1) % 3]);
+  for (auto& r : ring) std::sort(r.begin(), r.end());
+  auto is_face = [&](int a, int b, int c) {
+    for (const int f : g.faces_of(a))
+      if (std::count(tris[f].begin(), tris[f].end(), b) &&
+          std::count(tris[f].begin(), tris[f].end(), c))
+        return true;
+    return false;
+  };
+  auto adjacent = [&](int a, int b) {
+    return std::binary_search(ring[a].begin(), ring[a].end(), b) ||
+           std::binary_search(ring[b].begin(), ring[b].end(), a);
+  };
+  std::vector<ShortHandle> out;
+  for (const std::uint64_t key : edges.keys) {
+    const int a = int(key >> 32), b = int(key & 0xffffffffu);
+    for (const int c : ring[b]) {  // each empty triangle once: a < b < c
+      if (c <= b || !adjacent(a, c) || is_face(a, b, c)) continue;
+      bool nontrivial = false;
+      const std::uint64_t *ab = classes.of(edges.of(a, b)), *bc = classes.of(edges.of(b, c)),
+                          *ca = classes.of(edges.of(c, a));
+      for (int i = 0; i < w && !nontrivial; ++i) nontrivial = (ab[i] ^ bc[i] ^ ca[i]) != 0;
+      if (!nontrivial) continue;
+      double spacing = 0.0;
+      for (const int f : g.faces_of(a))
+        for (const int u : tris[f]) spacing += (points[u] - points[a]).norm();
+      spacing /= 2.0 * double(g.faces_of(a).size());
+      const double length = (points[a] - points[b]).norm() + (points[b] - points[c]).norm() +
+                            (points[c] - points[a]).norm();
+      out.push_back({{a, b, c}, length, spacing});
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
@@ -544,20 +590,29 @@ std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
   const FaceGraph g = face_graph(tris, n);
   const EdgeIndex edges(tris);
   const HomologyClasses classes = homology_classes(tris, g, edges, n);
-  std::vector<HandleCycle> cycles =
-      shortest_handle_cycles(points, tris, g, edges, classes, max_ratio / 2.0);
-  std::sort(cycles.begin(), cycles.end(), [](const HandleCycle& x, const HandleCycle& y) {
-    return x.length / x.spacing < y.length / y.spacing;
-  });
+  // candidates: the short cycles through each point, and every non-separating empty triangle
+  std::vector<ShortHandle> candidates;
+  for (const HandleCycle& c :
+       shortest_handle_cycles(points, tris, g, edges, classes, max_ratio / 2.0))
+    if (c.length <= max_ratio * c.spacing)
+      candidates.push_back(
+          {cycle_points(points, tris, g, c, max_ratio / 2.0 * c.spacing), c.length, c.spacing});
+  for (ShortHandle& h : empty_triangle_handles(points, tris, g, edges, classes))
+    candidates.push_back(std::move(h));
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const ShortHandle& x, const ShortHandle& y) {
+                     const bool tx = x.cycle.size() == 3, ty = y.cycle.size() == 3;
+                     if (tx != ty) return tx;  // empty triangles first
+                     return x.length / x.spacing < y.length / y.spacing;
+                   });
   // greedily: classes independent of those taken (Z2 elimination), one-rings apart
   const int w = classes.words;
   std::vector<std::vector<std::uint64_t>> basis;  // reduced, each with its pivot bit
   std::vector<int> pivots;
   std::vector<std::uint8_t> used(n, 0);
   std::vector<ShortHandle> handles;
-  for (const HandleCycle& c : cycles) {
-    if (c.length > max_ratio * c.spacing) break;
-    std::vector<int> cycle = cycle_points(points, tris, g, c, max_ratio / 2.0 * c.spacing);
+  for (ShortHandle& h : candidates) {
+    const std::vector<int>& cycle = h.cycle;
     std::vector<std::uint64_t> sum(w, 0);
     bool apart = true;
     for (std::size_t i = 0; i < cycle.size(); ++i) {
@@ -579,7 +634,7 @@ std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
     for (const int v : cycle)
       for (const int f : g.faces_of(v))
         for (const int u : tris[f]) used[u] = 1;
-    handles.push_back({std::move(cycle), c.length, c.spacing});
+    handles.push_back(std::move(h));
   }
   return handles;
 }

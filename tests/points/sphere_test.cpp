@@ -750,5 +750,30 @@ TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
   EXPECT_FALSE(kept->repair.any());
 }
 
+// A tube three points around whose rings lie close together (200 around a circle of radius 4,
+// tube radius 0.5: the meridian ~4 mean edge lengths, twice the length rule's 2) is still false:
+// its meridian is an empty triangle (three surface edges, no face) of non-zero class. The same
+// tube four points around has no empty triangle and no meridian within 2 mean edges: kept.
+TEST(SurfaceRepair, CutsATubeThreePointsAroundWhateverItsLength) {
+  const Torus three = torus(200, 3, 0.5);
+  const std::vector<ShortHandle> handles = short_handles(three.points, three.tris, 2.0);
+  ASSERT_EQ(handles.size(), 1u);
+  ASSERT_EQ(handles[0].cycle.size(), 3u);
+  EXPECT_GT(handles[0].length, 3.0 * handles[0].spacing);  // beyond the length rule
+  std::set<int> rings;
+  for (const int v : handles[0].cycle) rings.insert(v / 3);
+  EXPECT_EQ(rings.size(), 1u);
+  const std::optional<ClosedSurface> cut = repaired_closed_surface(three.points, three.tris);
+  ASSERT_TRUE(cut);
+  EXPECT_EQ(cut->genus, 0);
+  EXPECT_EQ(cut->repair.cut_handles, 1);
+
+  const Torus four = torus(200, 4, 0.5);
+  EXPECT_TRUE(short_handles(four.points, four.tris, 2.0).empty());
+  const std::optional<ClosedSurface> kept = repaired_closed_surface(four.points, four.tris);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->genus, 1);
+}
+
 }  // namespace
 }  // namespace mercator::points_detail

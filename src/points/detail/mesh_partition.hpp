@@ -64,12 +64,14 @@ struct ShortHandle {
 //! knot1 11, elephant 3.9-6.0), and so are some false ones (camel 4.4: left).
 inline constexpr double kFalseHandleRatio = 2.0;
 
-//! Short handles of a closed, oriented, connected manifold over point ids: for every vertex v the
-//! shortest non-separating cycle through a point within max_ratio / 2 mean edge lengths of v
-//! (Dijkstra in the surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is
-//! not 0), then greedily, shortest relative to v's mean edge length first, those of length at most
-//! max_ratio times it whose classes are independent of the ones taken and whose one-rings are
-//! apart.
+//! Short handles of a closed, oriented, connected manifold over point ids. Candidates: every
+//! empty triangle (three surface edges that bound no face) of non-separating cycle, whatever its
+//! length (a tube three points around is thinner than the sampling resolves), and for every
+//! vertex v the shortest non-separating cycle through a point within max_ratio / 2 mean edge
+//! lengths of v, of length at most max_ratio times v's mean edge length (Dijkstra in the
+//! surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is not 0). Taken
+//! greedily, empty triangles first, then shortest relative to the mean edge length: those whose
+//! classes are independent of the ones taken and whose one-rings are apart.
 [[nodiscard]] std::vector<ShortHandle> short_handles(
     std::span<const Vec3> points, const std::vector<std::array<int, 3>>& triangles,
     double max_ratio);
