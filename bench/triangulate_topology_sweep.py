@@ -7,7 +7,9 @@
 Prints per mesh: expected genus / boundary loops / components (mercator info of the mesh), what
 triangulate gave (topology chosen, genus, loops, components, points used of the distinct points
 (duplicates merged), non-manifold edges + vertices, folded edges), the exit code and the process
-CPU seconds (user + sys)."""
+CPU seconds (user + sys). The last line counts the closed and one-loop meshes that came out
+wrong; meshes of several boundary loops (head, holes, pig) are not supported by triangulate (it
+gives a disc or a closed surface) and are listed apart."""
 import json
 import os
 import resource
@@ -30,7 +32,7 @@ def main():
     print(f"{'mesh':18} {'V':>6} {'want g/b/c':>10} {'got':>6} {'g/b/c':>7} {'used':>11} "
           f"{'nm':>3} {'folds':>5} {'rc':>2} {'cpu s':>6}  ok")
     sys.stdout.flush()
-    bad = 0
+    bad, supported, unsupported = 0, 0, []
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
             path = os.path.join(folder, name)
@@ -43,13 +45,18 @@ def main():
                     if isinstance(mesh["boundary_loops"], dict) else mesh["boundary_loops"],
                     mesh["connected_components"] if "connected_components" in mesh
                     else mesh["components"])
+            several_loops = want[1] > 1
+            if several_loops:
+                unsupported.append(name)
+            else:
+                supported += 1
             report = os.path.join(tmp, "r.json")
             if os.path.exists(report):
                 os.remove(report)
             p, cpu = run([binary, "triangulate", path, "-o", os.path.join(tmp, "out.ply"),
                           "--report", report])
             if p.returncode != 0 or not os.path.exists(report):
-                bad += 1
+                bad += not several_loops
                 print(f"{name:18} {'':>6} {'%d/%d/%d' % want:>10} {'-':>6} {'-':>7} {'-':>11} "
                       f"{'-':>3} {'-':>5} {p.returncode:>2} {cpu:6.2f}  NO  "
                       f"{p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ''}")
@@ -59,13 +66,15 @@ def main():
             nm = r["non_manifold_edges"] + r["non_manifold_vertices"]
             distinct = r["points"] - r.get("points_merged", 0)  # points_used counts merged ones once
             ok = got == want and r["points_used"] == distinct and nm == 0
-            bad += not ok
+            bad += not ok and not several_loops
             print(f"{name:18} {r['points']:>6} {'%d/%d/%d' % want:>10} {r['topology']:>6} "
                   f"{'%d/%d/%d' % got:>7} {'%d/%d' % (r['points_used'], distinct):>11} "
                   f"{nm:>3} {r['folded_edges']:>5} {p.returncode:>2} {cpu:6.2f}  "
-                  f"{'yes' if ok else 'NO'}")
+                  f"{'yes' if ok else 'n/s' if several_loops else 'NO'}")
             sys.stdout.flush()
-    print(f"{bad} of {len(names)} wrong; load {open('/proc/loadavg').read().split()[0]}")
+    print(f"{bad} of {supported} closed or one-loop meshes wrong; not supported (several boundary "
+          f"loops, n/s): {', '.join(unsupported) or 'none'}; "
+          f"load {open('/proc/loadavg').read().split()[0]}")
 
 
 if __name__ == "__main__":
