@@ -89,39 +89,72 @@ void block_edges(FaceGraph& g, const UnwrapOptions& options) {
     }
 }
 
-//! Multi-source Dijkstra over unblocked edges inside `member` (label[f] == -2 marks a face that
-//! may be taken); the cost of a step is the centroid distance times (2 - n_f . n_seed).
-void grow_from_seeds(const FaceGraph& g, const std::vector<int>& seeds, std::vector<int>& label,
+//! Face labels as grow_from_seeds reads and writes them: -2 for a face it may take, -1 for one
+//! it may not, the seed's label once taken. MeshLabels: an array over the whole mesh.
+struct MeshLabels {
+  std::vector<int>& label;
+  [[nodiscard]] int get(int f) const { return label[f]; }
+  void set(int f, int l) { label[f] = l; }
+};
+
+//! The faces of one chart on a ScratchIndex (label + 2 stored; a face outside the chart reads
+//! -1): no array over the whole mesh per split.
+class ChartLabels {
+ public:
+  explicit ChartLabels(const FaceGraph& g) : shifted_(g.num_faces) {}
+  [[nodiscard]] int get(int f) const {
+    const int s = shifted_.get(f);
+    return s < 0 ? -1 : s - 2;
+  }
+  void set(int f, int l) { shifted_.set(f, l + 2); }
+
+ private:
+  ScratchIndex shifted_;
+};
+
+//! Multi-source Dijkstra over unblocked edges inside `member` (label.get(f) == -2 marks a face
+//! that may be taken); the cost of a step is the centroid distance times (2 - n_f . n_seed).
+template <class Labels>
+void grow_from_seeds(const FaceGraph& g, const std::vector<int>& seeds, Labels& label,
                      int first_label) {
   using Item = std::pair<double, int>;
   constexpr double kUnreached = std::numeric_limits<double>::infinity();
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  std::unordered_map<int, double> dist;  // faces reached in this call
+  ScratchIndex slot(g.num_faces);  // face reached in this call -> its entry in dist
+  std::vector<double> dist;
   auto distance = [&](int f) {
-    const auto it = dist.find(f);
-    return it == dist.end() ? kUnreached : it->second;
+    const int s = slot.get(f);
+    return s < 0 ? kUnreached : dist[s];
+  };
+  auto set_distance = [&](int f, double d) {
+    if (const int s = slot.get(f); s >= 0) {
+      dist[s] = d;
+      return;
+    }
+    slot.set(f, static_cast<int>(dist.size()));
+    dist.push_back(d);
   };
   for (std::size_t i = 0; i < seeds.size(); ++i) {
-    label[seeds[i]] = first_label + static_cast<int>(i);
-    dist[seeds[i]] = 0.0;
+    label.set(seeds[i], first_label + static_cast<int>(i));
+    set_distance(seeds[i], 0.0);
     queue.emplace(0.0, seeds[i]);
   }
   while (!queue.empty()) {
     const auto [d, f] = queue.top();
     queue.pop();
     if (d > distance(f)) continue;
-    const int l = label[f];
+    const int l = label.get(f);
     const Vec3& seed_normal = g.normal[seeds[l - first_label]];
     for (int k = 0; k < 3; ++k) {
       const int o = g.across[3 * f + k];
       if (o < 0 || g.blocked[3 * f + k]) continue;
       const double old = distance(o);
-      if (label[o] != -2 && old == kUnreached) continue;  // not ours to take
+      if (label.get(o) != -2 && old == kUnreached) continue;  // not ours to take
       const double next =
           d + (g.centroid[o] - g.centroid[f]).norm() * (2.0 - g.normal[o].dot(seed_normal));
       if (next < old) {
-        label[o] = l;
-        dist[o] = next;
+        label.set(o, l);
+        set_distance(o, next);
         queue.emplace(next, o);
       }
     }
@@ -129,11 +162,11 @@ void grow_from_seeds(const FaceGraph& g, const std::vector<int>& seeds, std::vec
 }
 
 //! The face of `faces` farthest (hops over unblocked edges, then index) from `from`.
-int farthest_face(const FaceGraph& g, const std::vector<int>& faces, int from,
-                  std::vector<int>& mark, int tag) {
-  for (int f : faces) mark[f] = tag;
+int farthest_face(const FaceGraph& g, const std::vector<int>& faces, int from, ScratchIndex& mark,
+                  int tag) {
+  for (int f : faces) mark.set(f, tag);
   std::vector<int> frontier{from}, next;
-  mark[from] = tag + 1;
+  mark.set(from, tag + 1);
   int last = from;
   while (!frontier.empty()) {
     last = *std::min_element(frontier.begin(), frontier.end());
@@ -141,8 +174,8 @@ int farthest_face(const FaceGraph& g, const std::vector<int>& faces, int from,
     for (int f : frontier)
       for (int k = 0; k < 3; ++k) {
         const int o = g.across[3 * f + k];
-        if (o >= 0 && mark[o] == tag) {
-          mark[o] = tag + 1;
+        if (mark.get(o) == tag) {
+          mark.set(o, tag + 1);
           next.push_back(o);
         }
       }
@@ -225,12 +258,13 @@ void grow_from_n_seeds(const FaceGraph& g, int n, std::vector<int>& chart, int& 
     bfs_from(pick);
   }
   std::fill(chart.begin(), chart.end(), -2);
-  grow_from_seeds(g, seeds, chart, 0);
+  MeshLabels labels{chart};
+  grow_from_seeds(g, seeds, labels, 0);
   count = static_cast<int>(seeds.size());
   for (int f = 0; f < g.num_faces; ++f)  // faces cut off by creases: charts of their own
     if (chart[f] == -2) {
       std::vector<int> one{f};
-      grow_from_seeds(g, one, chart, count++);
+      grow_from_seeds(g, one, labels, count++);
     }
 }
 
@@ -409,7 +443,7 @@ std::array<int, 2> blocked_edge_inside(const FaceGraph& g, const std::vector<int
 }
 
 std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vector<int>& faces) {
-  std::vector<int> mark(g.num_faces, 0);
+  ScratchIndex mark(g.num_faces);
   int a = -1, b = -1;
   if (const auto inside = blocked_edge_inside(g, faces); inside[0] >= 0) {
     a = inside[0];
@@ -418,15 +452,15 @@ std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vect
     a = farthest_face(g, faces, faces[0], mark, 10);
     b = farthest_face(g, faces, a, mark, 20);
   }
-  std::vector<int> label(g.num_faces, -1);
-  for (int f : faces) label[f] = -2;
+  ChartLabels label(g);
+  for (int f : faces) label.set(f, -2);
   std::vector<int> seeds{a, b};
   if (a == b) seeds = {faces.front(), faces.back()};
   grow_from_seeds(g, seeds, label, 0);
   std::array<std::vector<int>, 2> halves;
   for (int f : faces) {
     // A face reached by neither seed (only across blocked edges, not expected): the first half.
-    halves[label[f] == 1 ? 1 : 0].push_back(f);
+    halves[label.get(f) == 1 ? 1 : 0].push_back(f);
   }
   if (halves[1].empty() || halves[0].empty()) {  // degenerate: split by index
     halves = {};

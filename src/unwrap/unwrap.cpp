@@ -74,13 +74,13 @@ struct PendingChart {
 std::array<PendingChart, 2> halves_of(const FaceGraph& g, const FlatChart& failed) {
   auto halves = split_in_two(g, failed.faces);
   std::array<PendingChart, 2> out;
-  std::unordered_map<int, int> index;  // face -> position in the failed chart
+  ScratchIndex index(g.num_faces);  // face -> position in the failed chart
   if (!failed.uv.empty())
     for (std::size_t i = 0; i < failed.faces.size(); ++i)
-      index.emplace(failed.faces[i], static_cast<int>(i));
+      index.set(failed.faces[i], static_cast<int>(i));
   for (int h = 0; h < 2; ++h) {
     if (!failed.uv.empty())
-      for (int f : halves[h]) out[h].start.push_back(failed.uv[index.at(f)]);
+      for (int f : halves[h]) out[h].start.push_back(failed.uv[index.get(f)]);
     out[h].faces = std::move(halves[h]);
   }
   return out;

@@ -111,6 +111,47 @@ TEST(UnwrapCharts, ScratchIndexScopesNestAndClear) {
   EXPECT_EQ(second.get(19), -1);
 }
 
+//! True when the faces are connected across shared edges.
+bool edge_connected(const FaceGraph& g, const std::vector<int>& faces) {
+  const std::set<int> in(faces.begin(), faces.end());
+  std::set<int> seen{faces.front()};
+  std::vector<int> stack{faces.front()};
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    for (int k = 0; k < 3; ++k) {
+      const int o = g.across[3 * f + k];
+      if (in.count(o) && seen.insert(o).second) stack.push_back(o);
+    }
+  }
+  return seen.size() == in.size();
+}
+
+TEST(UnwrapCharts, SplitInTwoCutsAStripNearItsMiddleAndStaysInsideTheChart) {
+  // The 8 x 8 grid's left and right halves (columns 0-3 and 4-7, 64 faces each) are strips 4
+  // wide and 5.6 high: split, each gives two connected halves of its own faces, the cut across
+  // the strip near its middle (the seeds are its far ends). The second chart's split runs on the
+  // scratch arrays the first one used: none of the first chart's faces may reach its halves.
+  const SurfaceMesh grid = planar_grid(8);
+  const FaceGraph g = build_face_graph(grid, {});
+  std::array<std::vector<int>, 2> strips;
+  for (int f = 0; f < g.num_faces; ++f) strips[(f / 2) % 8 < 4 ? 0 : 1].push_back(f);
+  for (int round = 0; round < 2; ++round)
+    for (const auto& strip : strips) {
+      const auto halves = split_in_two(g, strip);
+      std::vector<int> both(halves[0]);
+      both.insert(both.end(), halves[1].begin(), halves[1].end());
+      std::sort(both.begin(), both.end());
+      EXPECT_EQ(both, strip);
+      for (const auto& half : halves) {
+        ASSERT_FALSE(half.empty());
+        EXPECT_TRUE(edge_connected(g, half));
+        EXPECT_GE(half.size(), 24u);
+        EXPECT_LE(half.size(), 40u);
+      }
+    }
+}
+
 TEST(UnwrapCharts, BoundaryOverlapOnSmallExamples) {
   const std::vector<Vec2> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   EXPECT_FALSE(boundary_overlaps(square, {{{0, 1}}, {{1, 2}}, {{2, 3}}, {{3, 0}}}));

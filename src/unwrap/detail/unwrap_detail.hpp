@@ -34,7 +34,8 @@ struct FaceGraph {
 //! per-thread array reused between calls (charts are flattened in parallel, each in one thread):
 //! set and get cost an array access instead of a hash, and the destructor clears only what was
 //! set. Scopes on one thread nest (a stolen task inside a nested parallel loop runs to its end).
-//! Each thread keeps its arrays (at most two of the largest size asked) until it exits.
+//! Each thread keeps its arrays (one per scope open at once, of the largest size asked) until it
+//! exits.
 class ScratchIndex {
  public:
   explicit ScratchIndex(std::size_t size);
