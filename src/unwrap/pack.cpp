@@ -560,6 +560,15 @@ class Occupancy {
   std::vector<int> window_min_;    //!< kGapLevels rows of width_
 };
 
+//! The highest y of a footprint top_max + 1 high whose placement can score below bound.
+long highest_y(double bound, int height, int fit_height, int top_max) {
+  const bool over = bound >= kOverflow;
+  const long y =
+      static_cast<long>(std::min(double(height), std::floor(over ? bound - kOverflow : bound))) -
+      top_max - 1;
+  return over ? std::max<long>(y, std::min(height, fit_height) - top_max - 1) : y;
+}
+
 //! The lowest placement of fp at column offset x, where its runs meet no occupied cell (holes
 //! under earlier charts included), and its score: the top plus waste_weight times the mean free
 //! height left right under its columns; none (x = -1) when the score cannot be below
@@ -569,7 +578,10 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
                     int y_start = 0) {
   // Column x + i needs y + bottom[i] at or above the lowest free gap long enough for its lowest
   // run; no y above y_max can beat the bound.
-  long y_max = std::min(double(height), std::floor(score_bound)) - fp.top_max - 1;
+  // Past the overflow penalty a bound compares tops above fit_height (all below it win).
+  const bool over = score_bound >= kOverflow;
+  const double bound_top = over ? score_bound - kOverflow : score_bound;
+  long y_max = std::min(double(height), std::floor(bound_top)) - fp.top_max - 1;
   if (waste_weight > 0 && fp.probe_contiguous && std::isfinite(score_bound)) {
     // Column x + i's free cells under the chart are at least y + bottom[i] - ceiling(x + i), so
     // the waste is at least n y + (sum of bottoms - sum of ceilings) over the n columns: no y
@@ -577,10 +589,10 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
     const double n = double(fp.probe.size()), w = waste_weight;
     const double excess =
         double(fp.bottom_sum - occupied.ceiling_sum(x + fp.probe_first, x + fp.probe_last + 1));
-    const double limit =
-        (n * (score_bound - fp.top_max - 1) + w - w * excess) / (n * (1 + w)) + 1e-6;
+    const double limit = (n * (bound_top - fp.top_max - 1) + w - w * excess) / (n * (1 + w)) + 1e-6;
     if (limit < double(y_max)) y_max = static_cast<long>(std::floor(limit));
   }
+  if (over) y_max = std::max<long>(y_max, std::min(height, fit_height) - fp.top_max - 1);
   int y = y_start;
   const int* ceiling = occupied.ceiling_row() + x;
   // Column x + i's lowest run needs a free gap of its length; only columns with occupied cells
@@ -617,7 +629,10 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   double score = double(top);
   if (waste_weight > 0) {
     // A partial sum over the score's room (with a cell to spare) cannot end below the bound.
-    const double room = (score_bound - score) * double(fp.probe.size()) / waste_weight + 1;
+    // (None against an overflowing bound for a placement inside fit_height: it wins anyway.)
+    const double room = over && top <= fit_height
+                            ? std::numeric_limits<double>::infinity()
+                            : (bound_top - score) * double(fp.probe.size()) / waste_weight + 1;
     long waste = 0;
     if (fp.probe_contiguous) {  // y + bottom - ceiling in a column without a hole under it
       waste = long(y) * long(fp.probe.size()) + fp.bottom_sum -
@@ -706,7 +721,7 @@ Placement place_lowest(const Occupancy& occupied, const Footprint& fp, int heigh
   int hint = 0;
   BlockBounds blocks(occupied, fp);
   for (int x : xs) {
-    const long y_max = std::min(double(height), std::floor(bound)) - fp.top_max - 1;
+    const long y_max = highest_y(bound, height, fit_height, fp.top_max);
     const int y_start = blocks.lower(x, y_max);
     if (y_start > y_max) continue;
     const Placement p =
@@ -833,7 +848,7 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
     int hint = 0;
     BlockBounds bounds(texture.coarse, blocks);
     for (int x : all_offsets(texture.coarse.width() - blocks.width)) {
-      const long y_max = std::min(double(block_limit), std::floor(bound)) - blocks.top_max - 1;
+      const long y_max = highest_y(bound, block_limit, block_fit, blocks.top_max);
       const int y_start = bounds.lower(x, y_max);
       if (y_start > y_max) continue;
       const Placement p = lowest_at(texture.coarse, blocks, x, block_limit, block_fit, waste_weight,
