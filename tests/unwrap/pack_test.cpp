@@ -5,7 +5,9 @@
 // between triangles, computed here; also for finely jagged boundaries, which the packer
 // simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
 // their padded boxes, mixed shapes at least as densely as shelves of their padded minimum-area
-// boxes, the layout is stretched to the padding, and runs are identical.
+// boxes, the layout is stretched to the padding, and runs are identical; the bounded placement
+// search finds the placement that an exhaustive search of every offset and height finds.
+#include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/error.hpp>
@@ -271,6 +273,91 @@ TEST(PackCharts, RunsAreIdentical) {
   EXPECT_EQ(ra.rotation, rb.rotation);
   for (int f = 0; f < faces; ++f)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(a[f][k], b[f][k]) << f;
+}
+
+//! A star-shaped polygon with n corners at radii in [0.4, 1] (bays between its spikes), as
+//! counter-clockwise boundary segments.
+std::vector<std::array<Vec2, 2>> random_star(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> radius(0.4, 1.0), jitter(0.0, 0.8);
+  std::vector<Vec2> p;
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * kPi * (k + jitter(rng)) / n, r = radius(rng);
+    p.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  std::vector<std::array<Vec2, 2>> segments;
+  for (int k = 0; k < n; ++k) segments.push_back({p[k], p[(k + 1) % n]});
+  return segments;
+}
+
+//! The placement of fp that every offset and every height tried cell by cell gives (the same
+//! score as lowest_at's, lowest score then leftmost), in a texture given as occupied cells.
+Placement exhaustive_placement(const std::vector<std::vector<bool>>& occupied, const Footprint& fp,
+                               int height, int fit_height, double waste_weight) {
+  const int width = static_cast<int>(occupied.size());
+  auto fits = [&](int x, int y) {
+    for (int i = 0; i < fp.width; ++i)
+      for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r)
+        for (int j = y + fp.runs[r][0]; j <= y + fp.runs[r][1]; ++j)
+          if (occupied[x + i][j]) return false;
+    return true;
+  };
+  Placement best;
+  for (int x = 0; x + fp.width <= width; ++x)
+    for (int y = 0; y + fp.top_max + 1 <= height; ++y) {
+      if (!fits(x, y)) continue;
+      const long top = y + fp.top_max + 1;
+      long waste = 0, columns = 0;
+      for (int i = 0; i < fp.width; ++i) {
+        if (fp.empty(i)) continue;
+        ++columns;
+        for (int j = y + fp.bottom(i) - 1; j >= 0 && !occupied[x + i][j]; --j) ++waste;
+      }
+      double score = double(top);
+      if (waste_weight > 0) score += waste_weight * double(waste) / double(columns);
+      if (top > fit_height) score += kOverflow;
+      if (score < best.score) best = {x, y, top, score};
+      break;  // the lowest height at this offset
+    }
+  return best;
+}
+
+TEST(PackCharts, BoundedPlacementSearchEqualsExhaustiveSearch) {
+  // Stars of 5-11 corners at random turns and sizes placed one after the other into a 96 x 160
+  // texture (with the overflow penalty above 120) until it is crowded, with and without the
+  // waste score: the lower bounds, hints and early exits of place_lowest may only skip
+  // placements that cannot win, so it must find the exhaustive search's placement every time.
+  constexpr int kWidth = 96, kHeight = 160, kFit = 120;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(5.0, 16.0);
+  std::uniform_int_distribution<int> corners(5, 11);
+  Texture texture(kWidth, kHeight, 1);
+  std::vector<std::vector<bool>> occupied(kWidth, std::vector<bool>(kHeight, false));
+  int placed = 0, overflowing = 0;
+  for (int chart = 0; chart < 60; ++chart) {
+    SCOPED_TRACE(chart);
+    const Footprint fp = rasterize(random_star(rng, corners(rng)), size(rng), angle(rng), 1.0);
+    Placement chosen;
+    for (double waste_weight : {1.0, 0.0}) {
+      const Placement want = exhaustive_placement(occupied, fp, kHeight, kFit, waste_weight);
+      double bound = std::numeric_limits<double>::infinity();
+      const Placement got = place_lowest(texture.fine, fp, kHeight, kFit, waste_weight, bound,
+                                         all_offsets(kWidth - fp.width));
+      EXPECT_EQ(got.x, want.x) << waste_weight;
+      EXPECT_EQ(got.y, want.y) << waste_weight;
+      if (want.x >= 0) EXPECT_NEAR(got.score, want.score, 1e-9 * want.score) << waste_weight;
+      if (chart % 2 == static_cast<int>(waste_weight)) chosen = want;
+    }
+    if (chosen.x < 0) continue;
+    ++placed;
+    overflowing += chosen.top > kFit;
+    texture.fill(fp, chosen);
+    for (int i = 0; i < fp.width; ++i)
+      for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r)
+        for (int j = chosen.y + fp.runs[r][0]; j <= chosen.y + fp.runs[r][1]; ++j)
+          occupied[chosen.x + i][j] = true;
+  }
+  EXPECT_GT(placed, 20);      // the texture gets crowded ...
+  EXPECT_GT(overflowing, 0);  // ... up into the overflow
 }
 
 TEST(PackCharts, NoRoomForThePaddingThrows) {
