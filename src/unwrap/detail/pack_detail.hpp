@@ -4,8 +4,10 @@
 
 #include "unwrap/detail/unwrap_detail.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
