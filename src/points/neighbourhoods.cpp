@@ -31,7 +31,7 @@ void check_points(std::span<const Vec3> points) {
 // Directed neighbourhoods N_v (kNN or ball) as CSR rows, one per point. The queries run in the
 // tree's leaf order (a cloud's order is often shuffled: lion-head samples are random subsets),
 // so consecutive queries share nodes and points in the cache; each row is the same as in any
-// order. kNN rows have min(k, n - 1) entries each, written in place.
+// order. Rows sorted by id; kNN rows have min(k, n - 1) entries each, written in place.
 struct DirectedRows {
   std::vector<int> offsets, ids;
   [[nodiscard]] std::span<const int> of(int v) const {
@@ -68,6 +68,7 @@ DirectedRows directed_neighbourhoods(std::span<const Vec3> points,
             int filled = 0;
             for (const std::uint32_t w : b.ids)
               if (static_cast<int>(w) != v && filled < width) row[filled++] = static_cast<int>(w);
+            std::sort(row, row + filled);
           }
         },
         1024);
@@ -81,6 +82,7 @@ DirectedRows directed_neighbourhoods(std::span<const Vec3> points,
       tree.within(points[v], radius * radius, b.hits);
       for (const auto& [w, d2] : b.hits)
         if (static_cast<int>(w) != v) lists[v].push_back(static_cast<int>(w));
+      std::sort(lists[v].begin(), lists[v].end());
     }
   });
   rows.offsets.assign(n + 1, 0);
@@ -91,36 +93,33 @@ DirectedRows directed_neighbourhoods(std::span<const Vec3> points,
   return rows;
 }
 
-// E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id.
+// E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id: the reverse rows
+// R_w = {v : w in N_v} by a counting sort over v ascending (so sorted), then row v of E the
+// merge of N_v (sorted by directed_neighbourhoods) and R_v without duplicates.
 void symmetrize(const DirectedRows& rows, Neighbourhoods& graph) {
   const int n = static_cast<int>(rows.offsets.size()) - 1;
-  std::vector<int> degree(n, 0);
+  DirectedRows reverse;
+  reverse.offsets.assign(n + 1, 0);
+  for (const int w : rows.ids) ++reverse.offsets[w + 1];
+  for (int v = 0; v < n; ++v) reverse.offsets[v + 1] += reverse.offsets[v];
+  reverse.ids.resize(rows.ids.size());
+  std::vector<int> fill(reverse.offsets.begin(), reverse.offsets.end() - 1);
   for (int v = 0; v < n; ++v)
-    for (const int w : rows.of(v)) {
-      ++degree[v];
-      ++degree[w];
-    }
+    for (const int w : rows.of(v)) reverse.ids[fill[w]++] = v;
   graph.offsets.assign(n + 1, 0);
-  for (int v = 0; v < n; ++v) graph.offsets[v + 1] = graph.offsets[v] + degree[v];
-  std::vector<int> fill(graph.offsets.begin(), graph.offsets.end() - 1);
-  std::vector<int> ids(graph.offsets[n]);
-  for (int v = 0; v < n; ++v)
-    for (const int w : rows.of(v)) {
-      ids[fill[v]++] = w;
-      ids[fill[w]++] = v;
-    }
-  // Sort and drop the duplicates (w in N_v and v in N_w), compacting in place.
   graph.ids.clear();
-  graph.ids.reserve(ids.size());
-  std::vector<int> offsets(n + 1, 0);
+  graph.ids.reserve(2 * rows.ids.size());
   for (int v = 0; v < n; ++v) {
-    auto first = ids.begin() + graph.offsets[v], last = ids.begin() + graph.offsets[v + 1];
-    std::sort(first, last);
-    last = std::unique(first, last);
-    graph.ids.insert(graph.ids.end(), first, last);
-    offsets[v + 1] = static_cast<int>(graph.ids.size());
+    const auto a = rows.of(v), b = reverse.of(v);
+    std::size_t i = 0, j = 0;
+    while (i < a.size() || j < b.size()) {
+      const int x = j == b.size() || (i < a.size() && a[i] <= b[j]) ? a[i] : b[j];
+      i += i < a.size() && a[i] == x;
+      j += j < b.size() && b[j] == x;
+      graph.ids.push_back(x);
+    }
+    graph.offsets[v + 1] = static_cast<int>(graph.ids.size());
   }
-  graph.offsets = std::move(offsets);
 }
 
 Neighbourhoods build(std::span<const Vec3> points, const points_detail::KdTree& tree,

@@ -55,6 +55,7 @@ TEST(BuildNeighbourhoods, KnnContainsTheKNearestByBruteForceAndIsSymmetric) {
       if (w != v) d.emplace_back((p[w] - p[v]).squaredNorm(), w);
     std::sort(d.begin(), d.end());
     const auto row = g.of(v);
+    EXPECT_TRUE(std::is_sorted(row.begin(), row.end())) << "row " << v << " is not sorted";
     const std::set<int> set(row.begin(), row.end());
     EXPECT_EQ(set.size(), row.size()) << "duplicate neighbour of " << v;
     EXPECT_FALSE(set.count(v)) << "self loop at " << v;
