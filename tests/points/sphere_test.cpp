@@ -650,8 +650,8 @@ TEST(SurfacePartition, Sphere966VerticesAClosedSphere) {
 // cow's vertices: no tetrahedron partitions them, and their advancing-front surface is no closed
 // manifold (both horns apart, ten holes of 3-15 edges): its largest piece, the holes filled, gives
 // the closed sphere of every point (one duplicate merged). Not yet within the 1% of the
-// cow (1.8% / 2.4% of the diagonal: the dropped pieces' points joined as interior points of their
-// nearest region); 3% guards that.
+// cow (1.5% / 1.8% of the diagonal; the farthest parts are the lower legs and the tail, not the
+// dropped horns, whose points join their nearest region as interior points); 3% guards that.
 TEST(SurfacePartition, CowVerticesOverTheRepairedSurfaceAClosedSphere) {
   const std::optional<ClosedSurface> surface =
       advancing_front_surface(shared_cloud("cow.off").points);
