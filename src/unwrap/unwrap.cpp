@@ -7,11 +7,12 @@
 
 #include <mercator/error.hpp>
 
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_for_each.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <unordered_map>
 
 namespace mercator {
@@ -87,44 +88,46 @@ std::array<PendingChart, 2> halves_of(const FaceGraph& g, const FlatChart& faile
 }
 
 //! Flattens all charts in parallel, splitting every failed one in two and trying again; a half
-//! starts its MIPS from the failed chart's map (projected Newton from near its minimum).
+//! starts its MIPS from the failed chart's map (projected Newton from near its minimum). The
+//! halves join the running loop at once (no round waits for its largest chart while a core
+//! idles); the charts are then put in the order of their smallest face, the same for any
+//! schedule, before they are merged.
 std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
                                    const UnwrapOptions& options, FlattenStats& stats) {
   std::vector<PendingChart> pending;
   for (const auto& faces : grown) pending.push_back({faces, {}});
   std::vector<FlatChart> done;
+  std::mutex done_mutex;  // done, stats and the progress callback
   const double total = g.num_faces;
   double finished_faces = 0;
-  while (!pending.empty()) {
-    std::vector<FlatChart> results(pending.size());
-    tbb::parallel_for(std::size_t(0), pending.size(), [&](std::size_t i) {
-      const auto* start = pending[i].start.empty() ? nullptr : &pending[i].start;
-      results[i] = flatten_chart(g, std::move(pending[i].faces), options, start);
-    });
-    std::vector<PendingChart> next;
-    for (FlatChart& r : results) {
-      if (r.ok) {
-        finished_faces += static_cast<double>(r.faces.size());
-        done.push_back(std::move(r));
-      } else if (r.faces.size() == 1) {
-        ++stats.degenerate;
-        finished_faces += 1;
-        done.push_back(isometric_triangle(g, r.faces[0]));
-      } else {
-        ++(r.failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
-        auto halves = halves_of(g, r);
-        next.push_back(std::move(halves[0]));
-        next.push_back(std::move(halves[1]));
-      }
-    }
+  auto finish = [&](FlatChart chart, bool degenerate) {
+    const std::lock_guard<std::mutex> lock(done_mutex);
+    if (degenerate) ++stats.degenerate;
+    finished_faces += static_cast<double>(chart.faces.size());
+    done.push_back(std::move(chart));
     if (options.progress) options.progress("flatten", finished_faces / total);
-    pending = std::move(next);
-  }
-  stats.merges = merge_flat_charts(g, done, options);
-  // Deterministic chart order: by smallest face.
-  std::sort(done.begin(), done.end(), [](const FlatChart& a, const FlatChart& b) {
+  };
+  tbb::parallel_for_each(pending.begin(), pending.end(),
+                         [&](PendingChart& p, tbb::feeder<PendingChart>& feeder) {
+                           const auto* start = p.start.empty() ? nullptr : &p.start;
+                           FlatChart r = flatten_chart(g, std::move(p.faces), options, start);
+                           if (r.ok) return finish(std::move(r), false);
+                           if (r.faces.size() == 1)
+                             return finish(isometric_triangle(g, r.faces[0]), true);
+                           {
+                             const std::lock_guard<std::mutex> lock(done_mutex);
+                             ++(r.failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
+                           }
+                           auto halves = halves_of(g, r);
+                           feeder.add(std::move(halves[0]));
+                           feeder.add(std::move(halves[1]));
+                         });
+  auto by_smallest_face = [](const FlatChart& a, const FlatChart& b) {
     return a.faces.front() < b.faces.front();
-  });
+  };
+  std::sort(done.begin(), done.end(), by_smallest_face);
+  stats.merges = merge_flat_charts(g, done, options);
+  std::sort(done.begin(), done.end(), by_smallest_face);  // deterministic chart order
   return done;
 }
 

@@ -18,6 +18,7 @@
 #include <Eigen/SVD>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <test_data.hpp>
 #include "uv_distance.hpp"
@@ -241,6 +242,19 @@ TEST(Unwrap, SeededRunsAreIdentical) {
   ASSERT_EQ(a.corner_uv.size(), b.corner_uv.size());
   for (std::size_t f = 0; f < a.corner_uv.size(); ++f)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(a.corner_uv[f][k], b.corner_uv[f][k]) << f;
+}
+
+TEST(Unwrap, SameAtlasOnOneThreadAsOnAll) {
+  // Charts finish in an order that depends on the schedule (halves join the running loop); the
+  // atlas must not.
+  const SurfaceMesh mesh = load("eight.off");
+  const Unwrap all = unwrap(mesh);
+  Unwrap one;
+  tbb::task_arena(1).execute([&] { one = unwrap(mesh); });
+  EXPECT_EQ(all.chart_of_face, one.chart_of_face);
+  ASSERT_EQ(all.corner_uv.size(), one.corner_uv.size());
+  for (std::size_t f = 0; f < all.corner_uv.size(); ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(all.corner_uv[f][k], one.corner_uv[f][k]) << f;
 }
 
 TEST(Unwrap, GivenChartCountAndPadding) {
