@@ -573,6 +573,57 @@ points_detail::SphereTriangulation surface_triangles(std::span<const Vec3> point
   return sphere;
 }
 
+// A tetrahedron's partition of a cloud of handles closes over them with triangles much larger
+// than the sampling (elephant, genus 3: 4.4% of the edges longer than 3 times the mean distance
+// in E of their points, genus 0); the right ones stay local (bunny00 0.8%, sphere_20k's noise
+// 0.36%, hand 0.25%, fandisk 0.19%).
+constexpr double kLongEdgeRatio = 3.0, kLongEdgeShare = 0.02;
+
+// The share of the triangles' edges (each counted from both of its triangles) longer than
+// kLongEdgeRatio times the mean distance of their points to their neighbours in E.
+double long_edge_share(std::span<const Vec3> points, const Neighbourhoods& graph,
+                       const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<double> spacing(points.size(), 0.0);
+  for (int v = 0; v < graph.size(); ++v) {
+    for (const int u : graph.of(v)) spacing[v] += (points[u] - points[v]).norm();
+    spacing[v] /= double(std::max<std::size_t>(1, graph.of(v).size()));
+  }
+  std::size_t long_edges = 0;
+  for (const auto& f : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      long_edges +=
+          (points[a] - points[b]).norm() > kLongEdgeRatio * 0.5 * (spacing[a] + spacing[b]);
+    }
+  return triangles.empty() ? 0.0 : double(long_edges) / double(3 * triangles.size());
+}
+
+// The tetrahedron's triangulation, or where too many of its edges are long (long_edge_share),
+// the disc regions of the points' advancing-front surface when that can be closed.
+points_detail::SphereTriangulation unless_too_coarse(std::span<const Vec3> points,
+                                                     const Neighbourhoods& graph,
+                                                     const points_detail::SphereOptions& o,
+                                                     points_detail::SphereTriangulation sphere,
+                                                     PointTriangulation& result) {
+  const double share = long_edge_share(points, graph, sphere.triangles);
+  if (share <= kLongEdgeShare) return sphere;
+  const std::optional<points_detail::ClosedSurface> surface =
+      points_detail::advancing_front_surface(points);
+  if (!surface) return sphere;
+  points_detail::SphereTriangulation over_surface;
+  try {
+    over_surface = surface_triangles(points, graph, o, *surface, result);
+  } catch (const SolverError&) {
+    return sphere;
+  }
+  over_surface.warnings.insert(over_surface.warnings.begin(),
+                               std::to_string(int(std::lround(100.0 * share))) +
+                                   "% of the tetrahedron partition's edges are longer than " +
+                                   std::to_string(int(kLongEdgeRatio)) +
+                                   " times the local spacing (handles closed over)");
+  return over_surface;
+}
+
 // Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere), or the
 // disc regions of the points' advancing-front surface: for a given base of genus >= 1, and
 // automatically when no tetrahedron partitions the cloud (genus >= 1, or paths that wall a base
@@ -614,6 +665,7 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
   } else {
     try {
       sphere = points_detail::triangulate_sphere(points, graph, o);
+      if (automatic) sphere = unless_too_coarse(points, graph, o, std::move(sphere), result);
     } catch (const SolverError& e) {
       if (!automatic) throw;
       const std::optional<points_detail::ClosedSurface> surface =

@@ -323,6 +323,23 @@ TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
   EXPECT_EQ(boundary_loops(triangulate_points(points, disc).mesh).size(), 1u);
 }
 
+// elephant's vertices (closed, genus 3): the tetrahedron partition closes over its handles with
+// triangles many times the sampling (4.4% of its edges over 3 mean spacings, genus 0); such a
+// result is replaced by the advancing-front surface's disc regions, which keep every handle:
+// a closed manifold on every point (F = 2V - 4 + 4g) of genus at least 3.
+TEST(TriangulatePoints, ElephantVerticesKeepTheirHandles) {
+  const std::vector<Vec3> points = vertices_of("elephant.off");
+  const PointTriangulation r = triangulate_points(points);
+  EXPECT_EQ(r.topology, CloudTopology::sphere);
+  EXPECT_TRUE(r.surface_base);
+  ASSERT_EQ(r.mesh.number_of_vertices(), points.size());
+  EXPECT_TRUE(boundary_loops(r.mesh).empty());
+  EXPECT_EQ(connected_components(r.mesh), 1);
+  const int g = genus(r.mesh);
+  EXPECT_GE(g, 3);
+  EXPECT_EQ(int(r.mesh.number_of_faces()), 2 * int(points.size()) - 4 + 4 * g);
+}
+
 // hand's vertices (closed, genus 0): its flat wrist is 8 points with large triangles and nothing
 // inside, so the cloud is an open tube there and its rim passes the disc test; the cloud reaches
 // 1.44 times the rim's extent across its plane (discs at most 0.83): closed, a sphere on every
