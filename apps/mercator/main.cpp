@@ -2,6 +2,8 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 
+#include <malloc.h>
+
 #include <iostream>
 
 namespace {
@@ -11,10 +13,21 @@ constexpr const char* kDescription =
     " - parameterize triangle meshes (K. Hormann, Theory and Applications of Parameterizing "
     "Triangulations)";
 
+//! Keeps freed memory in the process for the next stage. The pipelines allocate and free arrays
+//! of tens to hundreds of MB stage by stage (kd-tree, E, the sparse systems, meshes); by default
+//! glibc maps each above 32 MB on its own and unmaps it when freed, and trims the heap top, so the
+//! kernel zeroes and faults those pages in again at every stage (10% of a 100k-point triangulate
+//! by perf). Process-wide state, so it is set here in the program, never in the library.
+void keep_freed_memory_for_reuse() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace mercator::cli;
+  keep_freed_memory_for_reuse();
   CLI::App app{kDescription, "mercator"};
   app.set_version_flag("--version", std::string("mercator ") + MERCATOR_VERSION);
   app.require_subcommand(0, 1);
