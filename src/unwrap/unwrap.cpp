@@ -69,6 +69,8 @@ struct FlattenStats {
 struct PendingChart {
   std::vector<int> faces;
   std::vector<std::array<Vec2, 3>> start;
+  //! The grown chart's index, then 0 or 1 for the half taken at each split.
+  std::vector<int> lineage;
 };
 
 //! The halves of a failed chart, each with the failed map as its start when there is one.
@@ -87,47 +89,67 @@ std::array<PendingChart, 2> halves_of(const FaceGraph& g, const FlatChart& faile
   return out;
 }
 
+//! A flattened chart and the lineage of the pending chart it came from.
+struct DoneChart {
+  std::vector<int> lineage;
+  FlatChart chart;
+};
+
+//! Splits first, then by grown chart and halves: the order in which rounds of splits (all
+//! grown charts, then all their halves, ...) would finish them, whatever the schedule.
+bool split_order(const DoneChart& a, const DoneChart& b) {
+  if (a.lineage.size() != b.lineage.size()) return a.lineage.size() < b.lineage.size();
+  return a.lineage < b.lineage;
+}
+
 //! Flattens all charts in parallel, splitting every failed one in two and trying again; a half
 //! starts its MIPS from the failed chart's map (projected Newton from near its minimum). The
 //! halves join the running loop at once (no round waits for its largest chart while a core
-//! idles); the charts are then put in the order of their smallest face, the same for any
-//! schedule, before they are merged.
+//! idles); the charts are then put in split order (split_order), the same for any schedule,
+//! before they are merged.
 std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
                                    const UnwrapOptions& options, FlattenStats& stats) {
   std::vector<PendingChart> pending;
-  for (const auto& faces : grown) pending.push_back({faces, {}});
-  std::vector<FlatChart> done;
-  std::mutex done_mutex;  // done, stats and the progress callback
+  for (std::size_t i = 0; i < grown.size(); ++i)
+    pending.push_back({grown[i], {}, {static_cast<int>(i)}});
+  std::vector<DoneChart> finished;
+  std::mutex mutex;  // finished, stats and the progress callback
   const double total = g.num_faces;
   double finished_faces = 0;
-  auto finish = [&](FlatChart chart, bool degenerate) {
-    const std::lock_guard<std::mutex> lock(done_mutex);
+  auto finish = [&](std::vector<int> lineage, FlatChart chart, bool degenerate) {
+    const std::lock_guard<std::mutex> lock(mutex);
     if (degenerate) ++stats.degenerate;
     finished_faces += static_cast<double>(chart.faces.size());
-    done.push_back(std::move(chart));
+    finished.push_back({std::move(lineage), std::move(chart)});
     if (options.progress) options.progress("flatten", finished_faces / total);
   };
-  tbb::parallel_for_each(pending.begin(), pending.end(),
-                         [&](PendingChart& p, tbb::feeder<PendingChart>& feeder) {
-                           const auto* start = p.start.empty() ? nullptr : &p.start;
-                           FlatChart r = flatten_chart(g, std::move(p.faces), options, start);
-                           if (r.ok) return finish(std::move(r), false);
-                           if (r.faces.size() == 1)
-                             return finish(isometric_triangle(g, r.faces[0]), true);
-                           {
-                             const std::lock_guard<std::mutex> lock(done_mutex);
-                             ++(r.failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
-                           }
-                           auto halves = halves_of(g, r);
-                           feeder.add(std::move(halves[0]));
-                           feeder.add(std::move(halves[1]));
-                         });
-  auto by_smallest_face = [](const FlatChart& a, const FlatChart& b) {
-    return a.faces.front() < b.faces.front();
-  };
-  std::sort(done.begin(), done.end(), by_smallest_face);
+  tbb::parallel_for_each(
+      pending.begin(), pending.end(), [&](PendingChart& p, tbb::feeder<PendingChart>& feeder) {
+        const auto* start = p.start.empty() ? nullptr : &p.start;
+        FlatChart r = flatten_chart(g, std::move(p.faces), options, start);
+        if (r.ok) return finish(std::move(p.lineage), std::move(r), false);
+        if (r.faces.size() == 1)
+          return finish(std::move(p.lineage), isometric_triangle(g, r.faces[0]), true);
+        {
+          const std::lock_guard<std::mutex> lock(mutex);
+          ++(r.failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
+        }
+        auto halves = halves_of(g, r);
+        for (int h = 0; h < 2; ++h) {
+          halves[h].lineage = p.lineage;
+          halves[h].lineage.push_back(h);
+          feeder.add(std::move(halves[h]));
+        }
+      });
+  std::sort(finished.begin(), finished.end(), split_order);
+  std::vector<FlatChart> done;
+  done.reserve(finished.size());
+  for (DoneChart& d : finished) done.push_back(std::move(d.chart));
   stats.merges = merge_flat_charts(g, done, options);
-  std::sort(done.begin(), done.end(), by_smallest_face);  // deterministic chart order
+  // Deterministic chart order: by smallest face.
+  std::sort(done.begin(), done.end(), [](const FlatChart& a, const FlatChart& b) {
+    return a.faces.front() < b.faces.front();
+  });
   return done;
 }
 
