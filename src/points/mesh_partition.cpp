@@ -686,16 +686,44 @@ std::optional<ClosedSurface> closed_manifold(std::span<const Vec3> points,
   return std::nullopt;
 }
 
-}  // namespace
+//! Mean distance of each point to its kSpacingNeighbours nearest other points.
+std::vector<double> point_spacing(std::span<const Vec3> points) {
+  constexpr int kSpacingNeighbours = 10;
+  const KdTree tree(points);
+  std::vector<double> spacing(points.size(), 0.0);
+  std::vector<std::uint32_t> ids;
+  std::vector<double> squared;
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    tree.nearest(points[v], kSpacingNeighbours + 1, ids, squared);  // v itself first
+    for (std::size_t i = 1; i < squared.size(); ++i) spacing[v] += std::sqrt(squared[i]);
+    if (squared.size() > 1) spacing[v] /= double(squared.size() - 1);
+  }
+  return spacing;
+}
 
-std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
-                                                     std::vector<std::array<int, 3>> tris,
-                                                     int min_genus) {
-  std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
-  // False handles: where the reconstruction bridges a thin gap it makes a thin tube, whose
-  // meridian is a non-separating cycle a few edges around. The faces at the points of such a
-  // cycle are removed and the two holes filled (the genus drops by one); a true handle's
-  // shortest cycle is many edges long (elephant's trunk, eight's, knot1's tubes).
+//! The surface with the faces at the points of `cut` removed and its holes filled, where that
+//! lowers the genus and keeps it at least min_genus; nullopt otherwise.
+std::optional<ClosedSurface> cut_faces(std::span<const Vec3> points, const ClosedSurface& surface,
+                                       const std::vector<std::uint8_t>& cut, int min_genus) {
+  std::vector<Triangle> kept;
+  SurfaceRepair repair = surface.repair;
+  for (const Triangle& t : surface.triangles)
+    if (cut[t[0]] || cut[t[1]] || cut[t[2]])
+      ++repair.dropped_faces;
+    else
+      kept.push_back(t);
+  std::optional<ClosedSurface> next = closed_manifold(points, std::move(kept), repair);
+  if (!next || next->genus >= surface.genus || next->genus < min_genus) return std::nullopt;
+  next->repair.cut_handles += surface.genus - next->genus;
+  return next;
+}
+
+//! False handles: where the reconstruction bridges a thin gap it makes a thin tube, whose
+//! meridian is a non-separating cycle a few edges around. The faces at the points of such a
+//! cycle are removed and the two holes filled (the genus drops by one); a true handle's
+//! shortest cycle is many edges long (elephant's trunk, eight's, knot1's tubes).
+void cut_short_handles(std::span<const Vec3> points, std::optional<ClosedSurface>& surface,
+                       int min_genus) {
   for (int round = 0; surface && surface->genus > min_genus && round < 4; ++round) {
     const std::vector<ShortHandle> handles =
         short_handles(points, surface->triangles, kFalseHandleRatio);
@@ -703,18 +731,40 @@ std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> point
     std::vector<std::uint8_t> cut(points.size(), 0);
     for (const ShortHandle& h : handles)
       for (const int v : h.cycle) cut[v] = 1;
-    std::vector<Triangle> kept;
-    SurfaceRepair repair = surface->repair;
-    for (const Triangle& t : surface->triangles)
-      if (cut[t[0]] || cut[t[1]] || cut[t[2]])
-        ++repair.dropped_faces;
-      else
-        kept.push_back(t);
-    std::optional<ClosedSurface> next = closed_manifold(points, std::move(kept), repair);
-    if (!next || next->genus >= surface->genus || next->genus < min_genus) break;
-    next->repair.cut_handles += surface->genus - next->genus;
+    std::optional<ClosedSurface> next = cut_faces(points, *surface, cut, min_genus);
+    if (!next) break;
     surface = std::move(next);
   }
+}
+
+//! False handles across wider gaps: a tube of triangles that the cloud does not support, each
+//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points (elk's
+//! legs and antlers joined, genus 4 for 1). Their points' faces removed, the holes filled.
+std::optional<ClosedSurface> cut_unsupported_tubes(std::span<const Vec3> points,
+                                                   const ClosedSurface& surface, int min_genus) {
+  const std::vector<double> spacing = point_spacing(points);
+  std::vector<std::uint8_t> cut(points.size(), 0);
+  for (const Triangle& t : surface.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      if ((points[a] - points[b]).norm() > kUnsupportedEdgeRatio * 0.5 * (spacing[a] + spacing[b]))
+        cut[a] = cut[b] = 1;
+    }
+  return cut_faces(points, surface, cut, min_genus);
+}
+
+}  // namespace
+
+std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
+                                                     std::vector<std::array<int, 3>> tris,
+                                                     int min_genus) {
+  std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
+  cut_short_handles(points, surface, min_genus);
+  if (surface && surface->genus > min_genus)
+    if (std::optional<ClosedSurface> next = cut_unsupported_tubes(points, *surface, min_genus)) {
+      surface = std::move(next);
+      cut_short_handles(points, surface, min_genus);
+    }
   return surface;
 }
 

@@ -775,5 +775,46 @@ TEST(SurfaceRepair, CutsATubeThreePointsAroundWhateverItsLength) {
   EXPECT_EQ(kept->genus, 1);
 }
 
+// A fat tube (12 points around, meridian ~8 mean edge lengths: no short handle) whose rings 20
+// to 27 of 48 are missing, the two rings at the gap joined by triangles 9 ring steps long (6-8
+// times their points' spacing), as advancing front bridges a gap: a tube the cloud does not
+// support, cut, its two holes filled: genus 0. The same torus sampled all round is kept.
+TEST(SurfaceRepair, CutsATubeOfUnsupportedTrianglesAcrossAGap) {
+  const Torus full = torus(48, 12, 1.5);
+  auto kept_ring = [](int i) { return i < 20 || i > 27; };
+  std::vector<int> new_id(full.points.size(), -1);
+  std::vector<Vec3> points;
+  for (std::size_t v = 0; v < full.points.size(); ++v)
+    if (kept_ring(int(v) / 12)) {
+      new_id[v] = int(points.size());
+      points.push_back(full.points[v]);
+    }
+  std::vector<std::array<int, 3>> tris;  // rings 19 and 28 joined across the gap
+  for (int i = 0; i < 48; ++i) {
+    if (!kept_ring(i)) continue;
+    const int next = i == 19 ? 28 : (i + 1) % 48;
+    for (int j = 0; j < 12; ++j) {
+      auto id = [&](int ring, int k) { return new_id[ring * 12 + k % 12]; };
+      tris.push_back({id(i, j), id(next, j), id(next, j + 1)});
+      tris.push_back({id(i, j), id(next, j + 1), id(i, j + 1)});
+    }
+  }
+  EXPECT_EQ(genus(as_mesh(points, tris)), 1);
+  EXPECT_TRUE(short_handles(points, tris, kFalseHandleRatio).empty());
+  const std::optional<ClosedSurface> cut = repaired_closed_surface(points, tris);
+  ASSERT_TRUE(cut);
+  EXPECT_EQ(cut->genus, 0);
+  EXPECT_EQ(cut->repair.cut_handles, 1);
+  EXPECT_EQ(cut->repair.filled_holes, 2);
+  const std::optional<ClosedSurface> asked = repaired_closed_surface(points, tris, 1);
+  ASSERT_TRUE(asked);
+  EXPECT_EQ(asked->genus, 1);  // a user's base of genus 1 keeps it
+
+  const std::optional<ClosedSurface> whole = repaired_closed_surface(full.points, full.tris);
+  ASSERT_TRUE(whole);
+  EXPECT_EQ(whole->genus, 1);
+  EXPECT_FALSE(whole->repair.any());
+}
+
 }  // namespace
 }  // namespace mercator::points_detail

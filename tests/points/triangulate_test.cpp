@@ -306,7 +306,7 @@ TEST(TriangulatePoints, GenusOneKittenClosesOverItsSurface) {
 // elk's vertices (a closed mesh of genus 1): the boundary candidates of its thin legs and antlers
 // pass the disc test, but their ordered loop zigzags across the cloud (29 times as long as its
 // extent, a boundary 2.2-2.8, lion-head's 10x uneven sample 13): the cloud is taken for closed,
-// a closed manifold on every point (F = 2V - 4 + 4g). Its genus is still the surface's (5).
+// a closed manifold on every point (F = 2V - 4 + 4g). Its genus is still above 1 (2).
 TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
   const std::vector<Vec3> points = vertices_of("elk.off");
   const PointTriangulation r = triangulate_points(points);

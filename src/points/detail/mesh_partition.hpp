@@ -45,7 +45,9 @@ struct ClosedSurface {
 //! points and filled again (4 rounds); then false handles (short_handles up to
 //! kFalseHandleRatio) cut: the faces at their points removed, the two holes of each filled, as
 //! long as that lowers the genus and keeps it at least min_genus (4 rounds; a user's base mesh
-//! of genus g asks for g). The points of what was removed are in no triangle.
+//! of genus g asks for g); then, while the genus is above min_genus, the tubes of unsupported
+//! triangles (kUnsupportedEdgeRatio) cut the same way once, and the short handles again. The
+//! points of what was removed are in no triangle.
 //! nullopt when no closed manifold piece is left.
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
     std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles, int min_genus = 0);
@@ -63,6 +65,13 @@ struct ShortHandle {
 //! (camel: two of its three, the first 1.1; elk: 0.8-1.2). True handles are longer (eight 4.9,
 //! knot1 11, elephant 3.9-6.0), and so are some false ones (camel 4.4: left).
 inline constexpr double kFalseHandleRatio = 2.0;
+
+//! A triangle of the reconstruction with an edge longer than this many times the mean spacing of
+//! its two points (to their 10 nearest points) is not supported by the cloud; a tube of them is
+//! a false handle across a gap wider than the sampling. Faces removed (sweep): elk 72 of 2836
+//! (genus 4 -> 2; 2.0 the same, 3.0 genus 3), cow 20 and camel 26 (no tube), elephant, eight,
+//! knot1, kitten none.
+inline constexpr double kUnsupportedEdgeRatio = 2.5;
 
 //! Short handles of a closed, oriented, connected manifold over point ids. Candidates: every
 //! empty triangle (three surface edges that bound no face) of non-separating cycle, whatever its
