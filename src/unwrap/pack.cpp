@@ -7,9 +7,8 @@
 // searched coarse to fine (blocks of a few texels first, then texels near the best block
 // offsets); per texture column the lowest free gap of each power-of-two size bounds a
 // placement's height from below. The scale comes from the height a packing uses, every variant
-// packing each scale on the same footprints; then the footprints of the best scale are packed
-// into narrower textures (a narrower one stretched is a larger scale); the packing of the largest
-// scale, stretched to the padding, wins.
+// packing each scale on the same footprints; the packing of the largest scale, stretched to the
+// padding, wins.
 #include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
@@ -56,8 +55,8 @@ constexpr Variant kVariants[] = {
 //! The scale search per variant: kPackings coarse packings from the scale of kStartCoverage.
 constexpr double kStartCoverage = 0.74;
 constexpr int kPackings = 5;
-//! Then kPolish packings in texels (no coarse grid) into textures 0.4% steps narrower.
-constexpr int kPolish = 8;
+//! Then kPolish packings in texels (no coarse grid) at 0.4% steps above the best scale found.
+constexpr int kPolish = 5;
 constexpr double kPolishStep = 0.004;
 //! Coarse placement: blocks of g x g texels with about kBlocks blocks per side; the best
 //! kCandidates block offsets are refined texel by texel.
@@ -654,19 +653,17 @@ std::vector<int> variant_turns(const ChartShapes& shapes, int c, const Variant& 
 //! placed in the coarse texture at every block offset, the kCandidates best (turn, block offset)
 //! of all turns then placed in texels at every texel offset within a block of theirs. Turns are
 //! scanned in order, each bounded by the candidates so far (deterministic). Without a coarse
-//! candidate, every turn at every texel offset. Placements above `fit` score kOverflow more.
-//! The turn placed, or -1 when none fits.
+//! candidate, every turn at every texel offset. The turn placed, or -1 when none fits.
 int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
-                const std::vector<int>& turns, int limit, int fit, double waste_weight,
+                const std::vector<int>& turns, int limit, double waste_weight,
                 const Texture& texture, Placement& best) {
   const int g = texture.g;
-  const int width = texture.fine.width();
   struct Candidate {
     Placement at;  // in blocks
     int turn;
   };
   std::vector<Candidate> candidates;  // best first
-  const int block_limit = (limit + g - 1) / g, block_fit = (fit + g - 1) / g;
+  const int block_limit = (limit + g - 1) / g, block_fit = (shapes.usable + g - 1) / g;
   for (int turn : turns) {
     if (g == 1) break;
     const Footprint& blocks = turned.coarse(c, turn);
@@ -701,43 +698,42 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
   double bound = std::numeric_limits<double>::infinity();
   int chosen = -1;
   auto consider = [&](int turn, const std::vector<int>& xs) {
-    const Placement p =
-        place_lowest(texture.fine, turned.fine(c, turn), limit, fit, waste_weight, bound, xs);
+    const Placement p = place_lowest(texture.fine, turned.fine(c, turn), limit, shapes.usable,
+                                     waste_weight, bound, xs);
     if (p.x >= 0 && p.score < best.score) best = p, chosen = turn;
   };
   if (candidates.empty()) {  // every turn at every offset
     for (int turn : turns) {
       const Footprint& fp = turned.fine(c, turn);
-      if (fp.width > width || fp.height > limit) continue;
-      consider(turn, all_offsets(width - fp.width));
+      if (fp.width > shapes.usable || fp.height > limit) continue;
+      consider(turn, all_offsets(shapes.usable - fp.width));
     }
   }
   for (const Candidate& k : candidates) {
     const Footprint& fp = turned.fine(c, k.turn);
-    if (fp.width > width || fp.height > limit) continue;
+    if (fp.width > shapes.usable || fp.height > limit) continue;
     // where the block placement puts the fine footprint (the two footprints' origins differ)
     const int x0 =
         g * k.at.x + static_cast<int>(fp.origin.x() - g * turned.coarse(c, k.turn).origin.x());
     std::vector<int> xs;
-    for (int x = std::max(0, x0 - g + 1); x <= std::min(width - fp.width, x0 + g - 1); ++x)
+    for (int x = std::max(0, x0 - g + 1); x <= std::min(shapes.usable - fp.width, x0 + g - 1); ++x)
       xs.push_back(x);
     consider(k.turn, xs);
   }
   return best.x >= 0 && best.top <= limit ? chosen : -1;
 }
 
-//! Places the charts largest first into a texture `width` texels wide and `limit` high (those
-//! above `fit` scored as overflowing).
-Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& variant, int width,
-                int limit, int fit, int g) {
+//! Places the charts largest first into a texture usable texels wide and `limit` high.
+Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& variant, int limit,
+                int g) {
   const std::size_t n = shapes.boundary.size();
   Packed packed;
   packed.footprints.resize(n);
   packed.placements.resize(n);
-  Texture texture(width, limit, g);
+  Texture texture(shapes.usable, limit, g);
   for (int c : shapes.order) {
     Placement best;
-    const int turn = place_chart(shapes, turned, c, variant_turns(shapes, c, variant), limit, fit,
+    const int turn = place_chart(shapes, turned, c, variant_turns(shapes, c, variant), limit,
                                  variant.waste_weight, texture, best);
     if (turn < 0) return packed;
     const Footprint& chosen = turned.fine(c, turn);
@@ -806,7 +802,7 @@ ScaledPack search_scale(const ChartShapes& shapes, double s, int margin, int res
     const Turned turned(shapes, s, g);
     std::vector<Packed> packs(kCount);
     tbb::parallel_for(0, kCount, [&](int v) {
-      packs[v] = try_pack(shapes, turned, kVariants[v], usable, 2 * usable, usable, g);
+      packs[v] = try_pack(shapes, turned, kVariants[v], 2 * usable, g);
     });
     long top = std::numeric_limits<long>::max();
     bool fits = false;
@@ -832,23 +828,6 @@ ScaledPack search_scale(const ChartShapes& shapes, double s, int margin, int res
     s = next;
   }
   return best;
-}
-
-//! The coarse grid misses gaps of a few texels: packings in texels (the first variant) of the
-//! footprints rasterized once at the best scale into textures kPolishStep, 2 kPolishStep ..
-//! narrower than the usable width and as high (a failure stops early); a narrower packing
-//! stretched to the padding has a larger scale, and the padding only widens.
-void polish(const ChartShapes& shapes, int margin, int resolution, double padding,
-            ScaledPack& best) {
-  const double s = best.achieved;
-  const Turned turned(shapes, s, 1);
-  for (int j = 0; j < kPolish; ++j) {
-    const int width = static_cast<int>(std::floor(shapes.usable / (1 + kPolishStep * j)));
-    Packed p = try_pack(shapes, turned, kVariants[0], width, width, width, 1);
-    if (!p.fits(width)) continue;
-    const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding);
-    if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
-  }
 }
 
 }  // namespace
@@ -896,7 +875,16 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
 
   ScaledPack best =
       search_scale(shapes, full * std::sqrt(kStartCoverage), margin, resolution, padding_texels);
-  if (best.achieved > 0.0) polish(shapes, margin, resolution, padding_texels, best);
+  // The coarse grid misses gaps of a few texels: packings in texels at and above the best scale
+  // (the first variant, in a square of the texture's height: a failure stops early).
+  for (int j = 0; best.achieved > 0 && j < kPolish; ++j) {
+    const double s = best.achieved * (1 + kPolishStep * j);
+    const Turned turned(shapes, s, 1);
+    Packed p = try_pack(shapes, turned, kVariants[0], usable, 1);
+    if (!p.fits(usable)) continue;
+    const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
+    if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+  }
   if (best.achieved == 0.0)
     throw SolverError(
         "unwrap: the charts do not fit the texture at any scale; raise the "

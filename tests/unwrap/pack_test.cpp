@@ -5,9 +5,8 @@
 // between triangles, computed here; also for finely jagged boundaries, which the packer
 // simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
 // their padded boxes, mixed shapes at least as densely as shelves of their padded minimum-area
-// boxes, the layout is stretched to the padding (also a packing into a narrower texture), and
-// runs are identical; the bounded placement search finds the placement that an exhaustive search
-// of every offset and height finds.
+// boxes, the layout is stretched to the padding, and runs are identical; the bounded placement
+// search finds the placement that an exhaustive search of every offset and height finds.
 #include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
@@ -260,35 +259,6 @@ TEST(PackCharts, TheLayoutIsStretchedToThePadding) {
     EXPECT_NEAR(lo.y(), gap, 1e-9);
     EXPECT_NEAR(std::max(hi.x(), hi.y()), 1 - gap, 1e-9);
   }
-}
-
-TEST(PackCharts, APackingIntoANarrowerTextureKeepsThePaddingWhenStretched) {
-  // Mixed shapes at 200 texels, padding 2: here the best packing is one of the footprints of
-  // the best scale into a texture 0.4-0.8% narrower than the usable width, stretched to the
-  // square (its scale larger, so the padding widens): still inside with the padding, apart by
-  // it, and meeting the padding at the lower corner and on one far side.
-  std::vector<FlatChart> charts;
-  int faces = 0;
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(0.3, 1.5);
-  const std::vector<std::vector<std::array<int, 2>>> shapes = {
-      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}},          // rectangle
-      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {0, 2}},                  // L
-      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {2, 1}, {0, 2}, {2, 2}},  // U
-      {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}},                  // needle
-      {{0, 0}, {1, 0}, {2, 0}, {0, 1}, {1, 1}, {0, 2}},          // staircase triangle
-  };
-  for (int i = 0; i < 20; ++i)
-    charts.push_back(chart_from_cells(shapes[i % shapes.size()], size(rng), angle(rng), faces));
-  std::vector<std::array<Vec2, 3>> uv(faces);
-  const PackResult r = pack_charts(charts, 200, 2.0, uv);
-  expect_valid_packing(charts, 200, 2.0, r, uv);
-  Vec2 lo(1, 1), hi(0, 0);
-  for (const auto& t : uv)
-    for (const Vec2& p : t) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  EXPECT_NEAR(lo.x(), 0.01, 1e-9);
-  EXPECT_NEAR(lo.y(), 0.01, 1e-9);
-  EXPECT_NEAR(std::max(hi.x(), hi.y()), 0.99, 1e-9);
 }
 
 TEST(PackCharts, RunsAreIdentical) {
