@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <functional>
@@ -34,13 +35,19 @@ void for_range(Index n, const Body& body, Index grain = 1) {
     body(all);
 }
 
-//! body(range, init) over [0, n), the partial results of a split combined by join.
+//! Chunks of a parallel reduction hold at least this many elements.
+inline constexpr std::ptrdiff_t kReduceGrain = 4096;
+
+//! body(range, init) over [0, n), the partial results of a split combined by join. The split
+//! depends on n and grain only (tbb::parallel_deterministic_reduce), not on the thread schedule:
+//! floating-point sums, and what is decided from them, are the same in every run.
 template <class T, class Index, class Body, class Join>
 T reduce_range(Index n, T init, const Body& body, const Join& join, Index grain = 1) {
   if (n <= 0) return init;
-  const tbb::blocked_range<Index> all(0, n, grain);
-  if (!runs_in_parallel(n)) return body(all, init);
-  return tbb::parallel_reduce(all, init, body, join);
+  if (!runs_in_parallel(n)) return body(tbb::blocked_range<Index>(0, n, grain), init);
+  const auto chunk = static_cast<Index>(std::max<std::ptrdiff_t>(grain, kReduceGrain));
+  return tbb::parallel_deterministic_reduce(tbb::blocked_range<Index>(0, n, chunk), init, body,
+                                            join);
 }
 
 //! Sum of body(range, 0.0) over [0, n).
