@@ -8,6 +8,7 @@
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
+#include <mercator/param/boundary.hpp>
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
@@ -686,19 +687,30 @@ std::optional<ClosedSurface> closed_manifold(std::span<const Vec3> points,
   return std::nullopt;
 }
 
-//! Mean distance of each point to its kSpacingNeighbours nearest other points.
-std::vector<double> point_spacing(std::span<const Vec3> points) {
-  constexpr int kSpacingNeighbours = 10;
+//! Per point, from it and its kLocalNeighbours nearest other points: their mean distance to it
+//! and the normal of their least-squares plane.
+struct LocalFrames {
+  std::vector<double> spacing;
+  std::vector<Vec3> normal;
+};
+LocalFrames local_frames(std::span<const Vec3> points) {
+  constexpr int kLocalNeighbours = 10;
   const KdTree tree(points);
-  std::vector<double> spacing(points.size(), 0.0);
+  LocalFrames frames{std::vector<double>(points.size(), 0.0), std::vector<Vec3>(points.size())};
   std::vector<std::uint32_t> ids;
   std::vector<double> squared;
+  std::vector<Vec3> near;
   for (std::size_t v = 0; v < points.size(); ++v) {
-    tree.nearest(points[v], kSpacingNeighbours + 1, ids, squared);  // v itself first
-    for (std::size_t i = 1; i < squared.size(); ++i) spacing[v] += std::sqrt(squared[i]);
-    if (squared.size() > 1) spacing[v] /= double(squared.size() - 1);
+    tree.nearest(points[v], kLocalNeighbours + 1, ids, squared);  // v itself first
+    near.clear();
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      near.push_back(points[ids[i]]);
+      frames.spacing[v] += std::sqrt(squared[i]);
+    }
+    if (ids.size() > 1) frames.spacing[v] /= double(ids.size() - 1);
+    frames.normal[v] = fit_plane(near).normal;
   }
-  return spacing;
+  return frames;
 }
 
 //! The surface with the faces at the points of `cut` removed and its holes filled, where that
@@ -737,19 +749,38 @@ void cut_short_handles(std::span<const Vec3> points, std::optional<ClosedSurface
   }
 }
 
-//! False handles across wider gaps: a tube of triangles that the cloud does not support, each
-//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points (elk's
-//! legs and antlers joined, genus 4 for 1). Their points' faces removed, the holes filled.
+//! False handles across wider gaps: a tube of triangles that the cloud does not support (each
+//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points: elk's
+//! legs and antlers joined, genus 4 for 1), or that stands across the cloud's local planes (a
+//! corner's plane normal within acos(kAcrossPlaneCos) of 90 degrees to the triangle's: camel's
+//! and elephant's bridges between parts that come close). Their points' faces removed, the holes
+//! filled, where that lowers the genus.
 std::optional<ClosedSurface> cut_unsupported_tubes(std::span<const Vec3> points,
+                                                   const LocalFrames& frames,
                                                    const ClosedSurface& surface, int min_genus) {
-  const std::vector<double> spacing = point_spacing(points);
   std::vector<std::uint8_t> cut(points.size(), 0);
   for (const Triangle& t : surface.triangles)
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      if ((points[a] - points[b]).norm() > kUnsupportedEdgeRatio * 0.5 * (spacing[a] + spacing[b]))
+      if ((points[a] - points[b]).norm() >
+          kUnsupportedEdgeRatio * 0.5 * (frames.spacing[a] + frames.spacing[b]))
         cut[a] = cut[b] = 1;
     }
+  return cut_faces(points, surface, cut, min_genus);
+}
+
+std::optional<ClosedSurface> cut_tubes_across_planes(std::span<const Vec3> points,
+                                                     const LocalFrames& frames,
+                                                     const ClosedSurface& surface, int min_genus) {
+  std::vector<std::uint8_t> cut(points.size(), 0);
+  for (const Triangle& t : surface.triangles) {
+    const Vec3 n =
+        (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]).stableNormalized();
+    bool across = false;
+    for (const int v : t) across = across || std::abs(n.dot(frames.normal[v])) < kAcrossPlaneCos;
+    if (across)
+      for (const int v : t) cut[v] = 1;
+  }
   return cut_faces(points, surface, cut, min_genus);
 }
 
@@ -760,11 +791,14 @@ std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> point
                                                      int min_genus) {
   std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
   cut_short_handles(points, surface, min_genus);
-  if (surface && surface->genus > min_genus)
-    if (std::optional<ClosedSurface> next = cut_unsupported_tubes(points, *surface, min_genus)) {
-      surface = std::move(next);
-      cut_short_handles(points, surface, min_genus);
-    }
+  if (!surface || surface->genus <= min_genus) return surface;
+  const LocalFrames frames = local_frames(points);
+  for (const auto cut_tubes : {cut_unsupported_tubes, cut_tubes_across_planes})
+    if (surface->genus > min_genus)
+      if (std::optional<ClosedSurface> next = cut_tubes(points, frames, *surface, min_genus)) {
+        surface = std::move(next);
+        cut_short_handles(points, surface, min_genus);
+      }
   return surface;
 }
 

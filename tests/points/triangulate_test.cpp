@@ -325,8 +325,9 @@ TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
 
 // elephant's vertices (closed, genus 3): the tetrahedron partition closes over its handles with
 // triangles many times the sampling (4.4% of its edges over 3 mean spacings, genus 0); such a
-// result is replaced by the advancing-front surface's disc regions, which keep every handle:
-// a closed manifold on every point (F = 2V - 4 + 4g) of genus at least 3.
+// result is replaced by the advancing-front surface's disc regions, which keep every handle,
+// its one false handle (a tube across the cloud's local planes, genus 4 without that cut) cut:
+// a closed manifold of genus 3 on every point, F = 2V - 4 + 4g.
 TEST(TriangulatePoints, ElephantVerticesKeepTheirHandles) {
   const std::vector<Vec3> points = vertices_of("elephant.off");
   const PointTriangulation r = triangulate_points(points);
@@ -335,9 +336,8 @@ TEST(TriangulatePoints, ElephantVerticesKeepTheirHandles) {
   ASSERT_EQ(r.mesh.number_of_vertices(), points.size());
   EXPECT_TRUE(boundary_loops(r.mesh).empty());
   EXPECT_EQ(connected_components(r.mesh), 1);
-  const int g = genus(r.mesh);
-  EXPECT_GE(g, 3);
-  EXPECT_EQ(int(r.mesh.number_of_faces()), 2 * int(points.size()) - 4 + 4 * g);
+  EXPECT_EQ(genus(r.mesh), 3);
+  EXPECT_EQ(int(r.mesh.number_of_faces()), 2 * int(points.size()) - 4 + 4 * 3);
 }
 
 // hand's vertices (closed, genus 0): its flat wrist is 8 points with large triangles and nothing
