@@ -750,11 +750,10 @@ void cut_short_handles(std::span<const Vec3> points, std::optional<ClosedSurface
 }
 
 //! False handles across wider gaps: a tube of triangles that the cloud does not support (each
-//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points: elk's
-//! legs and antlers joined, genus 4 for 1), or that stands across the cloud's local planes (a
-//! corner's plane normal within acos(kAcrossPlaneCos) of 90 degrees to the triangle's: camel's
-//! and elephant's bridges between parts that come close). Their points' faces removed, the holes
-//! filled, where that lowers the genus.
+//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points: elk),
+//! or that stands across the cloud's local planes (a corner's plane normal within
+//! acos(kAcrossPlaneCos) of 90 degrees to the triangle's: camel's and elephant's bridges). Their
+//! points' faces removed, the holes filled, where that lowers the genus.
 std::optional<ClosedSurface> cut_unsupported_tubes(std::span<const Vec3> points,
                                                    const LocalFrames& frames,
                                                    const ClosedSurface& surface, int min_genus) {
@@ -793,7 +792,7 @@ std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> point
   cut_short_handles(points, surface, min_genus);
   if (!surface || surface->genus <= min_genus) return surface;
   const LocalFrames frames = local_frames(points);
-  for (const auto cut_tubes : {cut_unsupported_tubes, cut_tubes_across_planes})
+  for (const auto cut_tubes : {cut_tubes_across_planes, cut_unsupported_tubes})
     if (surface->genus > min_genus)
       if (std::optional<ClosedSurface> next = cut_tubes(points, frames, *surface, min_genus)) {
         surface = std::move(next);

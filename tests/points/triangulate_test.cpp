@@ -306,7 +306,8 @@ TEST(TriangulatePoints, GenusOneKittenClosesOverItsSurface) {
 // elk's vertices (a closed mesh of genus 1): the boundary candidates of its thin legs and antlers
 // pass the disc test, but their ordered loop zigzags across the cloud (29 times as long as its
 // extent, a boundary 2.2-2.8, lion-head's 10x uneven sample 13): the cloud is taken for closed,
-// a closed manifold on every point (F = 2V - 4 + 4g). Its genus is still above 1 (2).
+// a closed manifold on every point of genus 1 (F = 2V) once its false handles are cut (short
+// cycles, empty triangles, tubes across the local planes and of unsupported triangles: 8 -> 1).
 TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
   const std::vector<Vec3> points = vertices_of("elk.off");
   const PointTriangulation r = triangulate_points(points);
@@ -315,9 +316,8 @@ TEST(TriangulatePoints, ElkVerticesAreClosedNotADisc) {
   ASSERT_EQ(r.mesh.number_of_vertices(), points.size());
   EXPECT_TRUE(boundary_loops(r.mesh).empty());
   EXPECT_EQ(connected_components(r.mesh), 1);
-  const int g = genus(r.mesh);
-  EXPECT_GE(g, 1);
-  EXPECT_EQ(int(r.mesh.number_of_faces()), 2 * int(points.size()) - 4 + 4 * g);
+  EXPECT_EQ(genus(r.mesh), 1);
+  EXPECT_EQ(r.mesh.number_of_faces(), 2 * points.size());
   TriangulateOptions disc;
   disc.topology = CloudTopology::disc;  // asked for, the disc is still made
   EXPECT_EQ(boundary_loops(triangulate_points(points, disc).mesh).size(), 1u);

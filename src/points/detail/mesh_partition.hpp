@@ -45,9 +45,10 @@ struct ClosedSurface {
 //! points and filled again (4 rounds); then false handles (short_handles up to
 //! kFalseHandleRatio) cut: the faces at their points removed, the two holes of each filled, as
 //! long as that lowers the genus and keeps it at least min_genus (4 rounds; a user's base mesh
-//! of genus g asks for g); then, while the genus is above min_genus, the tubes of unsupported
-//! triangles (kUnsupportedEdgeRatio), then those across the local planes (kAcrossPlaneCos),
-//! each cut the same way once and followed by the short handles again. The points of what was
+//! of genus g asks for g); then, while the genus is above min_genus, the tubes across the
+//! points' local planes (kAcrossPlaneCos), then those of unsupported triangles
+//! (kUnsupportedEdgeRatio), each cut the same way once and followed by the short handles again
+//! (the other order leaves elk genus 2 for 1). The points of what was
 //! removed are in no triangle.
 //! nullopt when no closed manifold piece is left.
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
@@ -69,16 +70,16 @@ inline constexpr double kFalseHandleRatio = 2.0;
 
 //! A triangle of the reconstruction with an edge longer than this many times the mean spacing of
 //! its two points (to their 10 nearest points) is not supported by the cloud; a tube of them is
-//! a false handle across a gap wider than the sampling. Faces removed (sweep): elk 72 of 2836
-//! (genus 4 -> 2; 2.0 the same, 3.0 genus 3), cow 20 and camel 26 (no tube), elephant, eight,
-//! knot1, kitten none.
+//! a false handle across a gap wider than the sampling (elk: genus 4 -> 2 when cut before the
+//! plane rule, 2.0 the same, 3.0 genus 3; cow 20 and camel 26 such faces, no tube; elephant,
+//! eight, knot1, kitten none).
 inline constexpr double kUnsupportedEdgeRatio = 2.5;
 
 //! A triangle whose normal is within acos(0.06) = 86.6 degrees of perpendicular to a corner's
 //! local plane (the least-squares plane of it and its 10 nearest points) stands across the
 //! cloud; a tube of them is a false handle between parts that come close. Sweep: camel genus
-//! 1 -> 0 (0.03 no cut), elephant 4 -> 3; elk's true handle cut from 0.1 (0.07 not); eight,
-//! knot1, kitten none.
+//! 1 -> 0 (0.03 no cut), elephant 4 -> 3, elk 4 -> 1 with the unsupported tubes after it; eight,
+//! knot1, kitten untouched.
 inline constexpr double kAcrossPlaneCos = 0.06;
 
 //! Short handles of a closed, oriented, connected manifold over point ids. Candidates: every
