@@ -55,7 +55,8 @@ constexpr Variant kVariants[] = {
 //! The scale search per variant: kPackings coarse packings from the scale of kStartCoverage.
 constexpr double kStartCoverage = 0.74;
 constexpr int kPackings = 5;
-//! Then kPolish packings in texels (no coarse grid) at 0.4% steps above the best scale found.
+//! Then kPolish packings in texels (no coarse grid) at 0.4% steps above the best scale found,
+//! of each of the first two variants.
 constexpr int kPolish = 5;
 constexpr double kPolishStep = 0.004;
 //! Coarse placement: blocks of g x g texels with about kBlocks blocks per side; the best
@@ -876,14 +877,18 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   ScaledPack best =
       search_scale(shapes, full * std::sqrt(kStartCoverage), margin, resolution, padding_texels);
   // The coarse grid misses gaps of a few texels: packings in texels at and above the best scale
-  // (the first variant, in a square of the texture's height: a failure stops early).
+  // (the first two variants, in a square of the texture's height: a failure stops early). The
+  // greedy packing's outcome moves by a point or two with round-off changes in the charts: two
+  // variants keep fandisk at 71.6% where one fell to 69.5% when the sums became deterministic.
   for (int j = 0; best.achieved > 0 && j < kPolish; ++j) {
     const double s = best.achieved * (1 + kPolishStep * j);
     const Turned turned(shapes, s, 1);
-    Packed p = try_pack(shapes, turned, kVariants[0], usable, 1);
-    if (!p.fits(usable)) continue;
-    const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
-    if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+    for (const Variant& variant : {kVariants[0], kVariants[1]}) {
+      Packed p = try_pack(shapes, turned, variant, usable, 1);
+      if (!p.fits(usable)) continue;
+      const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
+      if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};
+    }
   }
   if (best.achieved == 0.0)
     throw SolverError(
