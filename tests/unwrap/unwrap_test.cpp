@@ -234,6 +234,28 @@ TEST(Unwrap, HolesSevenBoundaryLoops) {
 TEST(Unwrap, Knot1Genus1) {
   expect_good_atlas("knot1.off");
 }
+TEST(Unwrap, Bunny00ClosedGenus0) {
+  expect_good_atlas("bunny00.off");  // 75k faces, the benchmark's largest closed mesh
+}
+TEST(Unwrap, CamelClosedGenus0) {
+  expect_good_atlas("camel.off");
+}
+TEST(Unwrap, FandiskClosedGenus0) {
+  expect_good_atlas("fandisk.off");
+}
+TEST(Unwrap, ElkGenus1) {
+  expect_good_atlas("elk.off");
+}
+TEST(Unwrap, HandClosedGenus0) {
+  expect_good_atlas("hand.off");
+}
+TEST(Unwrap, HeadThreeBoundaryLoops) {
+  expect_good_atlas("head.off");
+}
+// Two near-hemispheres: two equal discs fill at most 2 pi (1 - 1/sqrt 2)^2 = 53.9% of a square.
+TEST(Unwrap, Sphere966ClosedGenus0) {
+  expect_good_atlas("sphere966.off", {}, 0.539);
+}
 
 TEST(Unwrap, SeededRunsAreIdentical) {
   const SurfaceMesh mesh = load("eight.off");
