@@ -78,8 +78,8 @@ inline constexpr double kUnsupportedEdgeRatio = 2.5;
 //! A triangle whose normal is within acos(0.06) = 86.6 degrees of perpendicular to a corner's
 //! local plane (the least-squares plane of it and its 10 nearest points) stands across the
 //! cloud; a tube of them is a false handle between parts that come close. Sweep: camel genus
-//! 1 -> 0 (0.03 no cut), elephant 4 -> 3, elk 4 -> 1 with the unsupported tubes after it; eight,
-//! knot1, kitten untouched.
+//! 1 -> 0, elephant 4 -> 3, elk 4 -> 1 with the unsupported tubes after it, all three right from
+//! 0.05 to 0.08 (0.04: camel 1, elk 2; 0.1: elk 0); eight, knot1, kitten untouched.
 inline constexpr double kAcrossPlaneCos = 0.06;
 
 //! Short handles of a closed, oriented, connected manifold over point ids. Candidates: every
