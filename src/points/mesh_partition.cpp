@@ -749,11 +749,9 @@ void cut_short_handles(std::span<const Vec3> points, std::optional<ClosedSurface
   }
 }
 
-//! False handles across wider gaps: a tube of triangles that the cloud does not support (each
-//! with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its points: elk),
-//! or that stands across the cloud's local planes (a corner's plane normal within
-//! acos(kAcrossPlaneCos) of 90 degrees to the triangle's: camel's and elephant's bridges). Their
-//! points' faces removed, the holes filled, where that lowers the genus.
+//! False handles across wider gaps, the second rule: a tube of triangles that the cloud does not
+//! support (each with an edge longer than kUnsupportedEdgeRatio times the mean spacing of its
+//! points: elk). Their points' faces removed, the holes filled, where that lowers the genus.
 std::optional<ClosedSurface> cut_unsupported_tubes(std::span<const Vec3> points,
                                                    const LocalFrames& frames,
                                                    const ClosedSurface& surface, int min_genus) {
@@ -768,13 +766,18 @@ std::optional<ClosedSurface> cut_unsupported_tubes(std::span<const Vec3> points,
   return cut_faces(points, surface, cut, min_genus);
 }
 
+//! False handles across wider gaps, the first rule: a tube of triangles that stands across the
+//! cloud's local planes (a corner's plane normal within acos(kAcrossPlaneCos) of 90 degrees to
+//! the triangle's: camel's and elephant's bridges). Their points' faces removed, the holes
+//! filled, where that lowers the genus. Triangles of no area have no normal and are left.
 std::optional<ClosedSurface> cut_tubes_across_planes(std::span<const Vec3> points,
                                                      const LocalFrames& frames,
                                                      const ClosedSurface& surface, int min_genus) {
   std::vector<std::uint8_t> cut(points.size(), 0);
   for (const Triangle& t : surface.triangles) {
-    const Vec3 n =
-        (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]).stableNormalized();
+    const Vec3 c = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]);
+    if (c.squaredNorm() == 0.0) continue;
+    const Vec3 n = c.normalized();
     bool across = false;
     for (const int v : t) across = across || std::abs(n.dot(frames.normal[v])) < kAcrossPlaneCos;
     if (across)

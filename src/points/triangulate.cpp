@@ -599,7 +599,7 @@ double long_edge_share(std::span<const Vec3> points, const Neighbourhoods& graph
 }
 
 // The tetrahedron's triangulation, or where too many of its edges are long (long_edge_share),
-// the disc regions of the points' advancing-front surface when that can be closed.
+// the disc regions of the points' advancing-front surface when that can be closed with genus >= 1.
 points_detail::SphereTriangulation unless_too_coarse(std::span<const Vec3> points,
                                                      const Neighbourhoods& graph,
                                                      const points_detail::SphereOptions& o,
@@ -609,7 +609,7 @@ points_detail::SphereTriangulation unless_too_coarse(std::span<const Vec3> point
   if (share <= kLongEdgeShare) return sphere;
   const std::optional<points_detail::ClosedSurface> surface =
       points_detail::advancing_front_surface(points);
-  if (!surface) return sphere;
+  if (!surface || surface->genus == 0) return sphere;  // no handle to keep: the sphere stands
   points_detail::SphereTriangulation over_surface;
   try {
     over_surface = surface_triangles(points, graph, o, *surface, result);
@@ -627,7 +627,8 @@ points_detail::SphereTriangulation unless_too_coarse(std::span<const Vec3> point
 // Thesis 2.2.3: base mesh, paths, partition, patches (points_detail::triangulate_sphere), or the
 // disc regions of the points' advancing-front surface: for a given base of genus >= 1, and
 // automatically when no tetrahedron partitions the cloud (genus >= 1, or paths that wall a base
-// edge in). The surface is made only then: on noisy shells it tunnels and tears, and its repair
+// edge in), or when its partition closes over handles (unless_too_coarse). The surface is made
+// only then: on noisy shells it tunnels and tears, and its repair
 // is slow (sphere_20k: 30 CPU s, genus 117, where the tetrahedron takes 1).
 std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
                                                  const Neighbourhoods& graph,
