@@ -1,9 +1,10 @@
 // `mercator triangulate` on every input the issue names, through the real binary: a PWN cloud
-// (oni.pwn, normals ignored), a PLY cloud that must give exactly the triangulation of the same
-// points read from XYZ, the --layout picture of a disc (and its refusal for a closed cloud), and
-// the noisy (Gaussian, sigma = 0.2 x mean spacing) and 10x unevenly dense versions of kitten,
-// which must still be closed manifolds that use every point once. read_mesh builds a manifold
-// SurfaceMesh or refuses the file, so a written mesh that reads back has no non-manifold edge.
+// (oni.pwn, closed genus 0, normals ignored), a PLY cloud that must give exactly the triangulation
+// of the same points read from XYZ, the --layout picture of a disc (and its refusal for a closed
+// cloud), and the noisy (Gaussian, sigma = 0.2 x mean spacing) and 10x unevenly dense versions of
+// kitten, which must still be closed genus-1 manifolds that use every point once. read_mesh builds
+// a manifold SurfaceMesh or refuses the file, so a written mesh that reads back has no non-manifold
+// edge.
 #include "cli/cli_runner.hpp"
 
 #include <mercator/core/topology.hpp>
@@ -22,20 +23,18 @@ namespace {
 namespace fs = std::filesystem;
 
 // The written mesh: every input point exactly once (no vertex without a face), closed, one
-// component, F = 2V - 4 + 4g (Euler), and the report agreeing with the file.
-void expect_closed_over_every_point(const fs::path& out, const fs::path& report,
-                                    std::size_t points) {
+// component, the genus of the surface sampled, and the report agreeing with the file.
+void expect_closed_over_every_point(const fs::path& out, const fs::path& report, std::size_t points,
+                                    int expected_genus) {
   const SurfaceMesh mesh = read_mesh(out).mesh;
   EXPECT_EQ(mesh.number_of_vertices(), points);
   for (const Vertex v : mesh.vertices()) EXPECT_FALSE(mesh.is_isolated(v));
   EXPECT_TRUE(boundary_loops(mesh).empty());
   EXPECT_EQ(connected_components(mesh), 1);
-  const long long g = genus(mesh);
-  EXPECT_EQ(static_cast<long long>(mesh.number_of_faces()),
-            2 * static_cast<long long>(points) - 4 + 4 * g);
+  EXPECT_EQ(genus(mesh), expected_genus);
   const auto j = nlohmann::json::parse(slurp(report));
   EXPECT_EQ(j["points_used"], points);
-  EXPECT_EQ(j["genus"], g);
+  EXPECT_EQ(j["genus"], expected_genus);
   EXPECT_EQ(j["non_manifold_vertices"], 0);
 }
 
@@ -46,7 +45,7 @@ TEST(CliTriangulateInputs, PwnCloudIsClosedOverEveryPoint) {
                             "--report", report.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_closed_over_every_point(out, report,
-                                 read_point_cloud(points_path("oni.pwn")).points.size());
+                                 read_point_cloud(points_path("oni.pwn")).points.size(), 0);
   fs::remove_all(dir);
 }
 
@@ -118,7 +117,7 @@ TEST(CliTriangulateInputs, NoisyAndUnevenKittensStayClosedManifoldsOverEveryPoin
     const CliRun r =
         run_cli({"triangulate", in.string(), "-o", out.string(), "--report", report.string()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    expect_closed_over_every_point(out, report, cloud->points.size());
+    expect_closed_over_every_point(out, report, cloud->points.size(), 1);  // kitten: genus 1
   }
   fs::remove_all(dir);
 }

@@ -6,7 +6,8 @@
 // simplifies), coverage is the uv area, equal squares pack at least as densely as a grid of
 // their padded boxes, mixed shapes at least as densely as shelves of their padded minimum-area
 // boxes, the layout is stretched to the padding, and runs are identical; the bounded placement
-// search finds the placement that an exhaustive search of every offset and height finds.
+// search finds the placement that an exhaustive search of every offset (at its lowest free height)
+// finds.
 #include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
@@ -289,8 +290,8 @@ std::vector<std::array<Vec2, 2>> random_star(std::mt19937& rng, int n) {
   return segments;
 }
 
-//! The placement of fp that every offset and every height tried cell by cell gives (the same
-//! score as lowest_at's, lowest score then leftmost), in a texture given as occupied cells.
+//! The placement of fp that every offset tried cell by cell at its lowest free height gives (the
+//! same score as lowest_at's, lowest score then leftmost), in a texture given as occupied cells.
 Placement exhaustive_placement(const std::vector<std::vector<bool>>& occupied, const Footprint& fp,
                                int height, int fit_height, double waste_weight) {
   const int width = static_cast<int>(occupied.size());
@@ -344,7 +345,9 @@ TEST(PackCharts, BoundedPlacementSearchEqualsExhaustiveSearch) {
                                          all_offsets(kWidth - fp.width));
       EXPECT_EQ(got.x, want.x) << waste_weight;
       EXPECT_EQ(got.y, want.y) << waste_weight;
-      if (want.x >= 0) EXPECT_NEAR(got.score, want.score, 1e-9 * want.score) << waste_weight;
+      if (want.x >= 0) {
+        EXPECT_NEAR(got.score, want.score, 1e-9 * want.score) << waste_weight;
+      }
       if (chart % 2 == static_cast<int>(waste_weight)) chosen = want;
     }
     if (chosen.x < 0) continue;
