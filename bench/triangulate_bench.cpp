@@ -329,7 +329,7 @@ void print_row(const std::string& cloud, std::size_t points, const std::string& 
 int main(int argc, char** argv) {
   // The allocator settings of the mercator program (apps/mercator/main.cpp), inherited by every
   // child: mercator's and CGAL's runs both keep freed memory for reuse.
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  if (mallopt(M_MMAP_THRESHOLD, 1 << 30) == 0) mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data");
   const fs::path out = argc > 2 ? fs::path(argv[2]) : fs::path("bench-out");

@@ -35,7 +35,7 @@ void for_range(Index n, const Body& body, Index grain = 1) {
     body(all);
 }
 
-//! Chunks of a parallel reduction hold at least this many elements.
+//! Chunks of a parallel reduction hold at most this many elements (and more than half as many).
 inline constexpr std::ptrdiff_t kReduceGrain = 4096;
 
 //! body(range, init) over [0, n), the partial results of a split combined by join. The split

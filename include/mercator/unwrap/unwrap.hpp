@@ -54,7 +54,8 @@ struct UnwrapOptions {
   std::uint64_t seed = 1;  //!< MIPS vertex order; same seed, same atlas
   //! MIPS stops when one sweep lowers E_M by less than this relative amount.
   double mips_tolerance = 1e-4;
-  //! Optional, called with (stage, fraction in [0, 1]); stages "charts", "flatten", "pack".
+  //! Optional, called with (stage, fraction in [0, 1]); stages "charts", "flatten", "pack". May be
+  //! called from TBB worker threads, one call at a time: keep it short.
   std::function<void(const std::string& stage, double fraction)> progress{};
 };
 
