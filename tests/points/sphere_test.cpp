@@ -717,6 +717,15 @@ Torus torus(int around, int rings, double r) {
   return t;
 }
 
+// A torus whose tube is a true handle: no short handle, and the repair keeps it unchanged.
+void expect_kept_unchanged(const Torus& t) {
+  EXPECT_TRUE(short_handles(t.points, t.tris, 2.0).empty());
+  const std::optional<ClosedSurface> kept = repaired_closed_surface(t.points, t.tris);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->genus, 1);
+  EXPECT_FALSE(kept->repair.any());
+}
+
 // A tube three points around (a tunnel thinner than the spacing along it, as advancing front
 // makes across thin gaps) is a false handle: its 3-point meridian is the one short handle, cut
 // and its two triangle holes filled, genus 0 on the points but that ring's. A fat tube (12
@@ -742,12 +751,7 @@ TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
   EXPECT_EQ(asked->genus, 1);
   EXPECT_EQ(asked->repair.cut_handles, 0);
 
-  const Torus fat = torus(24, 12, 1.5);
-  EXPECT_TRUE(short_handles(fat.points, fat.tris, 2.0).empty());
-  const std::optional<ClosedSurface> kept = repaired_closed_surface(fat.points, fat.tris);
-  ASSERT_TRUE(kept);
-  EXPECT_EQ(kept->genus, 1);
-  EXPECT_FALSE(kept->repair.any());
+  expect_kept_unchanged(torus(24, 12, 1.5));
 }
 
 // A tube three points around whose rings lie close together (200 around a circle of radius 4,
@@ -768,11 +772,7 @@ TEST(SurfaceRepair, CutsATubeThreePointsAroundWhateverItsLength) {
   EXPECT_EQ(cut->genus, 0);
   EXPECT_EQ(cut->repair.cut_handles, 1);
 
-  const Torus four = torus(200, 4, 0.5);
-  EXPECT_TRUE(short_handles(four.points, four.tris, 2.0).empty());
-  const std::optional<ClosedSurface> kept = repaired_closed_surface(four.points, four.tris);
-  ASSERT_TRUE(kept);
-  EXPECT_EQ(kept->genus, 1);
+  expect_kept_unchanged(torus(200, 4, 0.5));
 }
 
 // A fat tube (12 points around, meridian ~8 mean edge lengths: no short handle) whose rings 20
