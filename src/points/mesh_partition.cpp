@@ -4,6 +4,7 @@
 #include "points/detail/mesh_partition.hpp"
 #include "core/stopwatch.hpp"
 #include "points/detail/kd_tree.hpp"
+#include "points/detail/local_spacing.hpp"
 
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/topology.hpp>
@@ -427,14 +428,15 @@ HomologyClasses homology_classes(const std::vector<Triangle>& tris, const FaceGr
 }
 
 //! The shortest non-separating cycle through each surface vertex v within `radius_factor` times
-//! v's mean edge length: Dijkstra from v in the surface's edges up to that radius, each edge (a, b)
+//! v's local spacing: Dijkstra from v in the surface's edges up to that radius, each edge (a, b)
 //! off its tree closing the cycle a..v..b, non-separating when its class is not 0.
 struct HandleCycle {
-  double length = 0.0, spacing = 0.0;  //!< the cycle's length, v's mean edge length
+  double length = 0.0, spacing = 0.0;  //!< the cycle's length, v's local spacing
   int v = -1, a = -1, b = -1;
 };
 
 std::vector<HandleCycle> shortest_handle_cycles(std::span<const Vec3> points,
+                                                std::span<const double> spacings,
                                                 const std::vector<Triangle>& tris,
                                                 const FaceGraph& g, const EdgeIndex& edges,
                                                 const HomologyClasses& classes,
@@ -448,10 +450,7 @@ std::vector<HandleCycle> shortest_handle_cycles(std::span<const Vec3> points,
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
   for (int v = 0; v < n; ++v) {
     if (g.offsets[v + 1] == g.offsets[v]) continue;
-    double spacing = 0.0;
-    for (const int f : g.faces_of(v))
-      for (const int u : tris[f]) spacing += (points[u] - points[v]).norm();
-    spacing /= 2.0 * double(g.faces_of(v).size());  // each neighbour twice
+    const double spacing = spacings[v];
     const double radius = radius_factor * spacing;
     for (const int u : touched) dist[u] = -1.0;
     touched.assign(1, v);
@@ -538,8 +537,9 @@ std::vector<int> cycle_points(std::span<const Vec3> points, const std::vector<Tr
 //! The triangles of surface edges that are no face and whose cycle is non-separating: a tube
 //! three points around, thinner than any sampling resolves (cow's horns joined to the head
 //! across 2.4 mean edge lengths, thin tunnels of advancing front), false whatever its length.
-//! Each with its length and the mean edge length at its first point.
+//! Each with its length and the local spacing at its first point.
 std::vector<ShortHandle> empty_triangle_handles(std::span<const Vec3> points,
+                                                std::span<const double> spacing,
                                                 const std::vector<Triangle>& tris,
                                                 const FaceGraph& g, const EdgeIndex& edges,
                                                 const HomologyClasses& classes) {
@@ -569,13 +569,9 @@ std::vector<ShortHandle> empty_triangle_handles(std::span<const Vec3> points,
                           *ca = classes.of(edges.of(c, a));
       for (int i = 0; i < w && !nontrivial; ++i) nontrivial = (ab[i] ^ bc[i] ^ ca[i]) != 0;
       if (!nontrivial) continue;
-      double spacing = 0.0;
-      for (const int f : g.faces_of(a))
-        for (const int u : tris[f]) spacing += (points[u] - points[a]).norm();
-      spacing /= 2.0 * double(g.faces_of(a).size());
       const double length = (points[a] - points[b]).norm() + (points[b] - points[c]).norm() +
                             (points[c] - points[a]).norm();
-      out.push_back({{a, b, c}, length, spacing});
+      out.push_back({{a, b, c}, length, spacing[a]});
     }
   }
   return out;
@@ -584,6 +580,7 @@ std::vector<ShortHandle> empty_triangle_handles(std::span<const Vec3> points,
 }  // namespace
 
 std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
+                                       std::span<const double> spacing,
                                        const std::vector<std::array<int, 3>>& tris,
                                        double max_ratio) {
   if (tris.empty()) return {};
@@ -594,11 +591,11 @@ std::vector<ShortHandle> short_handles(std::span<const Vec3> points,
   // candidates: the short cycles through each point, and every non-separating empty triangle
   std::vector<ShortHandle> candidates;
   for (const HandleCycle& c :
-       shortest_handle_cycles(points, tris, g, edges, classes, max_ratio / 2.0))
+       shortest_handle_cycles(points, spacing, tris, g, edges, classes, max_ratio / 2.0))
     if (c.length <= max_ratio * c.spacing)
       candidates.push_back(
           {cycle_points(points, tris, g, c, max_ratio / 2.0 * c.spacing), c.length, c.spacing});
-  for (ShortHandle& h : empty_triangle_handles(points, tris, g, edges, classes))
+  for (ShortHandle& h : empty_triangle_handles(points, spacing, tris, g, edges, classes))
     candidates.push_back(std::move(h));
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const ShortHandle& x, const ShortHandle& y) {
@@ -687,32 +684,6 @@ std::optional<ClosedSurface> closed_manifold(std::span<const Vec3> points,
   return std::nullopt;
 }
 
-//! Per point, from it and its kLocalNeighbours nearest other points: their mean distance to it
-//! and the normal of their least-squares plane.
-struct LocalFrames {
-  std::vector<double> spacing;
-  std::vector<Vec3> normal;
-};
-LocalFrames local_frames(std::span<const Vec3> points) {
-  constexpr int kLocalNeighbours = 10;
-  const KdTree tree(points);
-  LocalFrames frames{std::vector<double>(points.size(), 0.0), std::vector<Vec3>(points.size())};
-  std::vector<std::uint32_t> ids;
-  std::vector<double> squared;
-  std::vector<Vec3> near;
-  for (std::size_t v = 0; v < points.size(); ++v) {
-    tree.nearest(points[v], kLocalNeighbours + 1, ids, squared);  // v itself first
-    near.clear();
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      near.push_back(points[ids[i]]);
-      frames.spacing[v] += std::sqrt(squared[i]);
-    }
-    if (ids.size() > 1) frames.spacing[v] /= double(ids.size() - 1);
-    frames.normal[v] = fit_plane(near).normal;
-  }
-  return frames;
-}
-
 //! The surface with the faces at the points of `cut` removed and its holes filled, where that
 //! lowers the genus and keeps it at least min_genus; nullopt otherwise.
 std::optional<ClosedSurface> cut_faces(std::span<const Vec3> points, const ClosedSurface& surface,
@@ -734,11 +705,11 @@ std::optional<ClosedSurface> cut_faces(std::span<const Vec3> points, const Close
 //! meridian is a non-separating cycle a few edges around. The faces at the points of such a
 //! cycle are removed and the two holes filled (the genus drops by one); a true handle's
 //! shortest cycle is many edges long (elephant's trunk, eight's, knot1's tubes).
-void cut_short_handles(std::span<const Vec3> points, std::optional<ClosedSurface>& surface,
-                       int min_genus) {
+void cut_short_handles(std::span<const Vec3> points, std::span<const double> spacing,
+                       std::optional<ClosedSurface>& surface, int min_genus) {
   for (int round = 0; surface && surface->genus > min_genus && round < 4; ++round) {
     const std::vector<ShortHandle> handles =
-        short_handles(points, surface->triangles, kFalseHandleRatio);
+        short_handles(points, spacing, surface->triangles, kFalseHandleRatio);
     if (handles.empty()) break;
     std::vector<std::uint8_t> cut(points.size(), 0);
     for (const ShortHandle& h : handles)
@@ -789,22 +760,24 @@ std::optional<ClosedSurface> cut_tubes_across_planes(std::span<const Vec3> point
 }  // namespace
 
 std::optional<ClosedSurface> repaired_closed_surface(std::span<const Vec3> points,
+                                                     const Neighbourhoods& graph,
                                                      std::vector<std::array<int, 3>> tris,
                                                      int min_genus) {
   std::optional<ClosedSurface> surface = closed_manifold(points, std::move(tris), {});
-  cut_short_handles(points, surface, min_genus);
   if (!surface || surface->genus <= min_genus) return surface;
-  const LocalFrames frames = local_frames(points);
+  const LocalFrames frames = local_frames(points, graph);
+  cut_short_handles(points, frames.spacing, surface, min_genus);
   for (const auto cut_tubes : {cut_tubes_across_planes, cut_unsupported_tubes})
     if (surface->genus > min_genus)
       if (std::optional<ClosedSurface> next = cut_tubes(points, frames, *surface, min_genus)) {
         surface = std::move(next);
-        cut_short_handles(points, surface, min_genus);
+        cut_short_handles(points, frames.spacing, surface, min_genus);
       }
   return surface;
 }
 
-std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points, int min_genus) {
+std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points,
+                                                     const Neighbourhoods& graph, int min_genus) {
   std::vector<std::array<std::size_t, 3>> facets;
   {
     std::vector<Point3> cgal_points;
@@ -822,7 +795,7 @@ std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> point
   std::vector<Triangle> tris;
   tris.reserve(facets.size());
   for (const auto& f : facets) tris.push_back({int(f[0]), int(f[1]), int(f[2])});
-  return repaired_closed_surface(points, std::move(tris), min_genus);
+  return repaired_closed_surface(points, graph, std::move(tris), min_genus);
 }
 
 SurfacePartition partition_surface(std::span<const Vec3> points, const ClosedSurface& surface,

@@ -9,7 +9,7 @@
 #include "core/stopwatch.hpp"
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
-#include "points/detail/kd_tree.hpp"
+#include "points/detail/local_spacing.hpp"
 #include "points/detail/mesh_partition.hpp"
 #include "points/detail/sphere.hpp"
 
@@ -574,20 +574,16 @@ points_detail::SphereTriangulation surface_triangles(std::span<const Vec3> point
 }
 
 // A tetrahedron's partition of a cloud of handles closes over them with triangles much larger
-// than the sampling (elephant, genus 3: 4.4% of the edges longer than 3 times the mean distance
-// in E of their points, genus 0); the right ones stay local (bunny00 0.8%, sphere_20k's noise
-// 0.36%, hand 0.25%, fandisk 0.19%).
+// than the sampling (elephant, genus 3: 4.9% of the edges longer than 3 times the local spacing
+// of their points, genus 0); the right ones stay local (bunny00 1.0%, sphere_20k's noise 0.54%,
+// hand 0.31%, fandisk 0.22%; oni, genus 0, 3.8%: its surface has no handle either).
 constexpr double kLongEdgeRatio = 3.0, kLongEdgeShare = 0.02;
 
 // The share of the triangles' edges (each counted from both of its triangles) longer than
-// kLongEdgeRatio times the mean distance of their points to their neighbours in E.
+// kLongEdgeRatio times the mean local spacing of their points.
 double long_edge_share(std::span<const Vec3> points, const Neighbourhoods& graph,
                        const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<double> spacing(points.size(), 0.0);
-  for (int v = 0; v < graph.size(); ++v) {
-    for (const int u : graph.of(v)) spacing[v] += (points[u] - points[v]).norm();
-    spacing[v] /= double(std::max<std::size_t>(1, graph.of(v).size()));
-  }
+  const std::vector<double> spacing = points_detail::local_spacing(points, graph);
   std::size_t long_edges = 0;
   for (const auto& f : triangles)
     for (int k = 0; k < 3; ++k) {
@@ -608,7 +604,7 @@ points_detail::SphereTriangulation unless_too_coarse(std::span<const Vec3> point
   const double share = long_edge_share(points, graph, sphere.triangles);
   if (share <= kLongEdgeShare) return sphere;
   const std::optional<points_detail::ClosedSurface> surface =
-      points_detail::advancing_front_surface(points);
+      points_detail::advancing_front_surface(points, graph);
   if (!surface || surface->genus == 0) return sphere;  // no handle to keep: the sphere stands
   points_detail::SphereTriangulation over_surface;
   try {
@@ -654,7 +650,8 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
   points_detail::SphereTriangulation sphere;
   if (base_genus > 0) {
     const std::optional<points_detail::ClosedSurface> surface =
-        points_detail::advancing_front_surface(points, base_genus);  // no cut below the base's
+        points_detail::advancing_front_surface(points, graph,
+                                               base_genus);  // no cut below the base's
     if (!surface || surface->genus != base_genus)
       throw InputError("the base mesh has genus " + std::to_string(base_genus) +
                        " but CGAL's advancing-front surface of the points " +
@@ -670,7 +667,7 @@ std::vector<std::array<int, 3>> sphere_triangles(std::span<const Vec3> points,
     } catch (const SolverError& e) {
       if (!automatic) throw;
       const std::optional<points_detail::ClosedSurface> surface =
-          points_detail::advancing_front_surface(points);
+          points_detail::advancing_front_surface(points, graph);
       if (!surface)
         throw SolverError(std::string(e.what()) +
                           " (CGAL's advancing front of the points has no closed manifold piece "

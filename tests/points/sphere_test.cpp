@@ -519,10 +519,11 @@ void expect_disc_regions(const std::vector<Vec3>& points, const ClosedSurface& s
 // every point with F = 2V, not the surface's own triangles, the same for the same seed.
 TEST(SurfacePartition, KittenGivesAClosedGenusOneManifoldOfEveryPoint) {
   const Cloud& c = shared_cloud("kitten.xyz");
-  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points);
+  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points, c.graph);
   ASSERT_TRUE(surface);
   EXPECT_EQ(surface->genus, 1);
-  EXPECT_EQ(advancing_front_surface(c.points)->triangles, surface->triangles);  // same order
+  EXPECT_EQ(advancing_front_surface(c.points, c.graph)->triangles,
+            surface->triangles);  // same order
   const SurfacePartition part = partition_surface(c.points, *surface);
   EXPECT_GE(int(part.boundaries.size()), part.seeded_regions);
   expect_disc_regions(c.points, *surface, part);
@@ -545,7 +546,7 @@ TEST(SurfacePartition, KittenGivesAClosedGenusOneManifoldOfEveryPoint) {
 // closed genus-1 manifold, now of every point.
 TEST(SurfacePartition, PointsOffTheSurfaceJoinTheirNearestRegion) {
   const Cloud& c = shared_cloud("kitten.xyz");
-  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points);
+  const std::optional<ClosedSurface> surface = advancing_front_surface(c.points, c.graph);
   ASSERT_TRUE(surface);
   std::vector<Vec3> points = c.points;
   const auto& t0 = surface->triangles.front();
@@ -654,11 +655,19 @@ TEST(SurfacePartition, Sphere966VerticesAClosedSphere) {
 // dropped horns, whose points join their nearest region as interior points); 3% guards that.
 TEST(SurfacePartition, CowVerticesOverTheRepairedSurfaceAClosedSphere) {
   const std::optional<ClosedSurface> surface =
-      advancing_front_surface(shared_cloud("cow.off").points);
+      advancing_front_surface(shared_cloud("cow.off").points, shared_cloud("cow.off").graph);
   ASSERT_TRUE(surface);
   EXPECT_GT(surface->repair.filled_holes, 0);
   EXPECT_GT(surface->repair.dropped_faces, 0);
   expect_close_closed_triangulation("cow.off", 0, 0.03);
+}
+
+//! E of the 10 nearest points, as triangulate's default (the repair's local spacing).
+Neighbourhoods nearest_ten(std::span<const Vec3> points) {
+  return build_neighbourhoods(points, {NeighbourhoodKind::knn, 10, 0.0});
+}
+std::vector<double> spacing_of(std::span<const Vec3> points) {
+  return local_spacing(points, nearest_ten(points));
 }
 
 //! The eight faces of the octahedron on points 0-5 (+-x, +-y, +-z), facing outwards.
@@ -678,7 +687,8 @@ TEST(SurfaceRepair, FillsTheHoleAndDropsTheLoosePiece) {
   std::vector<std::array<int, 3>> tris = octahedron_faces();
   tris.erase(tris.begin(), tris.begin() + 2);  // (0, 2, 4) and (2, 1, 4): loop 0-2-1-4
   tris.push_back({6, 7, 8});
-  const std::optional<ClosedSurface> surface = repaired_closed_surface(points, tris);
+  const std::optional<ClosedSurface> surface =
+      repaired_closed_surface(points, nearest_ten(points), tris);
   ASSERT_TRUE(surface);
   EXPECT_EQ(surface->genus, 0);
   EXPECT_EQ(surface->repair.filled_holes, 1);
@@ -688,8 +698,8 @@ TEST(SurfaceRepair, FillsTheHoleAndDropsTheLoosePiece) {
   EXPECT_EQ(surface->repair.dropped_faces, 1);
   expect_closed(octahedron_points(), surface->triangles, 0);
 
-  const std::optional<ClosedSurface> closed =
-      repaired_closed_surface(octahedron_points(), octahedron_faces());
+  const std::optional<ClosedSurface> closed = repaired_closed_surface(
+      octahedron_points(), nearest_ten(octahedron_points()), octahedron_faces());
   ASSERT_TRUE(closed);
   EXPECT_FALSE(closed->repair.any());
   EXPECT_EQ(sorted_corners(closed->triangles), sorted_corners(octahedron_faces()));
@@ -719,8 +729,9 @@ Torus torus(int around, int rings, double r) {
 
 // A torus whose tube is a true handle: no short handle, and the repair keeps it unchanged.
 void expect_kept_unchanged(const Torus& t) {
-  EXPECT_TRUE(short_handles(t.points, t.tris, 2.0).empty());
-  const std::optional<ClosedSurface> kept = repaired_closed_surface(t.points, t.tris);
+  EXPECT_TRUE(short_handles(t.points, spacing_of(t.points), t.tris, 2.0).empty());
+  const std::optional<ClosedSurface> kept =
+      repaired_closed_surface(t.points, nearest_ten(t.points), t.tris);
   ASSERT_TRUE(kept);
   EXPECT_EQ(kept->genus, 1);
   EXPECT_FALSE(kept->repair.any());
@@ -729,24 +740,27 @@ void expect_kept_unchanged(const Torus& t) {
 // A tube three points around (a tunnel thinner than the spacing along it, as advancing front
 // makes across thin gaps) is a false handle: its 3-point meridian is the one short handle, cut
 // and its two triangle holes filled, genus 0 on the points but that ring's. A fat tube (12
-// points around, meridian ~12 mean edge lengths) is a true handle and kept as it is.
+// points around, meridian 7-10 local spacings) is a true handle and kept as it is.
 TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
   const Torus thin = torus(24, 3, 0.1);
   EXPECT_EQ(genus(as_mesh(thin.points, thin.tris)), 1);
-  const std::vector<ShortHandle> handles = short_handles(thin.points, thin.tris, 2.0);
+  const std::vector<ShortHandle> handles =
+      short_handles(thin.points, spacing_of(thin.points), thin.tris, 2.0);
   ASSERT_EQ(handles.size(), 1u);
   EXPECT_EQ(handles[0].cycle.size(), 3u);
   std::set<int> rings;
   for (const int v : handles[0].cycle) rings.insert(v / 3);
   EXPECT_EQ(rings.size(), 1u);  // one ring of the tube, not along it
-  const std::optional<ClosedSurface> cut = repaired_closed_surface(thin.points, thin.tris);
+  const std::optional<ClosedSurface> cut =
+      repaired_closed_surface(thin.points, nearest_ten(thin.points), thin.tris);
   ASSERT_TRUE(cut);
   EXPECT_EQ(cut->genus, 0);
   EXPECT_EQ(cut->repair.cut_handles, 1);
   EXPECT_EQ(cut->repair.filled_holes, 2);
   EXPECT_EQ(int(cut->triangles.size()), 2 * (24 - 1) * 3 - 4);  // closed genus 0 on 23 rings
   // Asked to keep genus 1 (a user's base of genus 1), the tunnel is not cut.
-  const std::optional<ClosedSurface> asked = repaired_closed_surface(thin.points, thin.tris, 1);
+  const std::optional<ClosedSurface> asked =
+      repaired_closed_surface(thin.points, nearest_ten(thin.points), thin.tris, 1);
   ASSERT_TRUE(asked);
   EXPECT_EQ(asked->genus, 1);
   EXPECT_EQ(asked->repair.cut_handles, 0);
@@ -755,19 +769,21 @@ TEST(SurfaceRepair, CutsAThinTunnelKeepsAFatTube) {
 }
 
 // A tube three points around whose rings lie close together (200 around a circle of radius 4,
-// tube radius 0.5: the meridian ~4 mean edge lengths, twice the length rule's 2) is still false:
-// its meridian is an empty triangle (three surface edges, no face) of non-zero class. The same
-// tube four points around has no empty triangle and no meridian within 2 mean edges: kept.
+// tube radius 0.5: the meridian 6-7 local spacings, over three times the length rule's 2) is still
+// false: its meridian is an empty triangle (three surface edges, no face) of non-zero class. The
+// same tube four points around has no empty triangle and no meridian within 2 local spacings: kept.
 TEST(SurfaceRepair, CutsATubeThreePointsAroundWhateverItsLength) {
   const Torus three = torus(200, 3, 0.5);
-  const std::vector<ShortHandle> handles = short_handles(three.points, three.tris, 2.0);
+  const std::vector<ShortHandle> handles =
+      short_handles(three.points, spacing_of(three.points), three.tris, 2.0);
   ASSERT_EQ(handles.size(), 1u);
   ASSERT_EQ(handles[0].cycle.size(), 3u);
   EXPECT_GT(handles[0].length, 3.0 * handles[0].spacing);  // beyond the length rule
   std::set<int> rings;
   for (const int v : handles[0].cycle) rings.insert(v / 3);
   EXPECT_EQ(rings.size(), 1u);
-  const std::optional<ClosedSurface> cut = repaired_closed_surface(three.points, three.tris);
+  const std::optional<ClosedSurface> cut =
+      repaired_closed_surface(three.points, nearest_ten(three.points), three.tris);
   ASSERT_TRUE(cut);
   EXPECT_EQ(cut->genus, 0);
   EXPECT_EQ(cut->repair.cut_handles, 1);
@@ -775,7 +791,7 @@ TEST(SurfaceRepair, CutsATubeThreePointsAroundWhateverItsLength) {
   expect_kept_unchanged(torus(200, 4, 0.5));
 }
 
-// A fat tube (12 points around, meridian ~8 mean edge lengths: no short handle) whose rings 20
+// A fat tube (12 points around, meridian 9-13 local spacings: no short handle) whose rings 20
 // to 27 of 48 are missing, the two rings at the gap joined by triangles 9 ring steps long (6-8
 // times their points' spacing), as advancing front bridges a gap: a tube the cloud does not
 // support, cut, its two holes filled: genus 0. The same torus sampled all round is kept.
@@ -800,17 +816,20 @@ TEST(SurfaceRepair, CutsATubeOfUnsupportedTrianglesAcrossAGap) {
     }
   }
   EXPECT_EQ(genus(as_mesh(points, tris)), 1);
-  EXPECT_TRUE(short_handles(points, tris, kFalseHandleRatio).empty());
-  const std::optional<ClosedSurface> cut = repaired_closed_surface(points, tris);
+  EXPECT_TRUE(short_handles(points, spacing_of(points), tris, kFalseHandleRatio).empty());
+  const std::optional<ClosedSurface> cut =
+      repaired_closed_surface(points, nearest_ten(points), tris);
   ASSERT_TRUE(cut);
   EXPECT_EQ(cut->genus, 0);
   EXPECT_EQ(cut->repair.cut_handles, 1);
   EXPECT_EQ(cut->repair.filled_holes, 2);
-  const std::optional<ClosedSurface> asked = repaired_closed_surface(points, tris, 1);
+  const std::optional<ClosedSurface> asked =
+      repaired_closed_surface(points, nearest_ten(points), tris, 1);
   ASSERT_TRUE(asked);
   EXPECT_EQ(asked->genus, 1);  // a user's base of genus 1 keeps it
 
-  const std::optional<ClosedSurface> whole = repaired_closed_surface(full.points, full.tris);
+  const std::optional<ClosedSurface> whole =
+      repaired_closed_surface(full.points, nearest_ten(full.points), full.tris);
   ASSERT_TRUE(whole);
   EXPECT_EQ(whole->genus, 1);
   EXPECT_FALSE(whole->repair.any());

@@ -6,6 +6,7 @@
 #include <mercator/param/weights.hpp>
 #include <mercator/points/neighbourhoods.hpp>
 
+#include "points/detail/local_spacing.hpp"
 #include "points/detail/sphere.hpp"
 
 #include <array>
@@ -49,34 +50,37 @@ struct ClosedSurface {
 //! points' local planes (kAcrossPlaneCos), then those of unsupported triangles
 //! (kUnsupportedEdgeRatio), each cut the same way once and followed by the short handles again
 //! (the other order leaves elk genus 2 for 1). The points of what was
-//! removed are in no triangle.
+//! removed are in no triangle. The rules' lengths are in local spacings (local_frames over
+//! `graph`, made once where the genus is above min_genus).
 //! nullopt when no closed manifold piece is left.
 [[nodiscard]] std::optional<ClosedSurface> repaired_closed_surface(
-    std::span<const Vec3> points, std::vector<std::array<int, 3>> triangles, int min_genus = 0);
+    std::span<const Vec3> points, const Neighbourhoods& graph,
+    std::vector<std::array<int, 3>> triangles, int min_genus = 0);
 
 //! A non-separating cycle of a closed surface: its points in order, its length (of the two
 //! shortest-path tree paths and the closing edge: no shorter than the cycle, longer where the
-//! paths share a prefix) and the mean edge length at its first point.
+//! paths share a prefix) and the local spacing (local_frames) at its first point.
 struct ShortHandle {
   std::vector<int> cycle;
   double length = 0.0, spacing = 0.0;
 };
 
-//! A false handle's meridian is at most this many mean edge lengths (at the cycle's first
-//! point) long: tunnels thinner than the sampling, as advancing front makes across thin gaps
-//! (camel: two of its three, the first 1.1; elk: 0.8-1.2). True handles are longer (eight 4.9,
-//! knot1 11, elephant 3.9-6.0), and so are some false ones (camel 4.4: left).
+//! A false handle's meridian is at most this many local spacings (at the cycle's first point)
+//! long: tunnels thinner than the sampling, as advancing front makes across thin gaps. Shortest
+//! non-separating cycles of the sweep's first surfaces, in local spacings: elk's false ones from
+//! 1.16, true handles eight 4.9, elephant 4.1, knot1 none below 6 (a surface's mean edge length
+//! is 0.80-0.96 of the local spacing; in those units camel's false ones were 1.1 and 4.4, left).
 inline constexpr double kFalseHandleRatio = 2.0;
 
-//! A triangle of the reconstruction with an edge longer than this many times the mean spacing of
-//! its two points (to their 10 nearest points) is not supported by the cloud; a tube of them is
+//! A triangle of the reconstruction with an edge longer than this many times the mean local
+//! spacing of its two points (local_frames) is not supported by the cloud; a tube of them is
 //! a false handle across a gap wider than the sampling (elk: genus 4 -> 2 when cut before the
 //! plane rule, 2.0 the same, 3.0 genus 3; cow 20 and camel 26 such faces, no tube; elephant,
 //! eight, knot1, kitten none).
 inline constexpr double kUnsupportedEdgeRatio = 2.5;
 
 //! A triangle whose normal is within acos(0.06) = 86.6 degrees of perpendicular to a corner's
-//! local plane (the least-squares plane of it and its 10 nearest points) stands across the
+//! local plane (local_frames: of it and its 10 nearest points) stands across the
 //! cloud; a tube of them is a false handle between parts that come close. Sweep: camel genus
 //! 1 -> 0, elephant 4 -> 3, elk 4 -> 1 with the unsupported tubes after it, all three right from
 //! 0.05 to 0.08 (0.04: camel 1, elk 2; 0.1: elk 0); eight, knot1, kitten untouched.
@@ -85,19 +89,20 @@ inline constexpr double kAcrossPlaneCos = 0.06;
 //! Short handles of a closed, oriented, connected manifold over point ids. Candidates: every
 //! empty triangle (three surface edges that bound no face) of non-separating cycle, whatever its
 //! length (a tube three points around is thinner than the sampling resolves), and for every
-//! vertex v the shortest non-separating cycle through a point within max_ratio / 2 mean edge
-//! lengths of v, of length at most max_ratio times v's mean edge length (Dijkstra in the
+//! vertex v the shortest non-separating cycle through a point within max_ratio / 2 local
+//! spacings of v, of length at most max_ratio times v's spacing[v] (Dijkstra in the
 //! surface's edges; non-separating: its Z2 homology class, from a tree-cotree, is not 0). Taken
-//! greedily, empty triangles first, then shortest relative to the mean edge length: those whose
+//! greedily, empty triangles first, then shortest relative to the local spacing: those whose
 //! classes are independent of the ones taken and whose one-rings are apart.
 [[nodiscard]] std::vector<ShortHandle> short_handles(
-    std::span<const Vec3> points, const std::vector<std::array<int, 3>>& triangles,
-    double max_ratio);
+    std::span<const Vec3> points, std::span<const double> spacing,
+    const std::vector<std::array<int, 3>>& triangles, double max_ratio);
 
 //! CGAL's advancing front surface reconstruction of the points, oriented and made one closed
 //! manifold by repaired_closed_surface (false handles cut down to min_genus); nullopt when it
 //! cannot be.
 [[nodiscard]] std::optional<ClosedSurface> advancing_front_surface(std::span<const Vec3> points,
+                                                                   const Neighbourhoods& graph,
                                                                    int min_genus = 0);
 
 struct SurfacePartitionOptions {
