@@ -338,7 +338,8 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
                     double dilation) {
   Footprint fp;
   fp.angle = angle;
-  const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
+  fp.cos = std::cos(angle), fp.sin = std::sin(angle);
+  const double c = fp.cos * scale, s = fp.sin * scale;
   std::vector<std::array<Vec2, 2>> seg(boundary.size());
   Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
   for (std::size_t i = 0; i < seg.size(); ++i)
@@ -412,6 +413,61 @@ Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double sca
   }
   set_runs(fp, total, spans);
   return fp;
+}
+
+namespace {
+
+//! Calls emit(lo, hi) for the maximal intervals of cells in runs a but not in runs b (both
+//! ascending and disjoint).
+template <class Emit>
+void subtract_runs(const std::array<int, 2>* a, const std::array<int, 2>* a_end,
+                   const std::array<int, 2>* b, const std::array<int, 2>* b_end, Emit emit) {
+  for (; a != a_end; ++a) {
+    int lo = (*a)[0];
+    while (b != b_end && (*b)[1] < lo) ++b;
+    for (const std::array<int, 2>* k = b; k != b_end && (*k)[0] <= (*a)[1]; ++k) {
+      if ((*k)[0] > lo) emit(lo, (*k)[0] - 1);
+      lo = std::max(lo, (*k)[1] + 1);
+    }
+    if (lo <= (*a)[1]) emit(lo, (*a)[1]);
+  }
+}
+
+}  // namespace
+
+// The turned chart's points are (-y, x) of fp's exactly (cos' = -sin, sin' = cos), so its cells
+// are fp's turned. Row j's runs start where a column's runs hold j and the previous column's
+// do not, and end where the next one's do not: a sweep over the columns' run differences.
+Footprint quarter_turn(const Footprint& fp) {
+  Footprint out;
+  out.angle = fp.angle + kPi / 2;
+  out.cos = -fp.sin, out.sin = fp.cos;
+  out.width = fp.height, out.height = fp.width;
+  out.origin = Vec2(-fp.origin.y() - fp.height, fp.origin.x());
+  std::vector<int> open(fp.height, -1);
+  std::vector<std::array<int, 3>> rows;  // row, first and last column of a run, by last column
+  const std::array<int, 2>* none = nullptr;
+  for (int i = 0; i <= fp.width; ++i) {
+    const auto* prev = i > 0 ? fp.runs.data() + fp.run_start[i - 1] : none;
+    const auto* prev_end = i > 0 ? fp.runs.data() + fp.run_start[i] : none;
+    const auto* cur = i < fp.width ? fp.runs.data() + fp.run_start[i] : none;
+    const auto* cur_end = i < fp.width ? fp.runs.data() + fp.run_start[i + 1] : none;
+    subtract_runs(prev, prev_end, cur, cur_end, [&](int lo, int hi) {
+      for (int j = lo; j <= hi; ++j) rows.push_back({j, open[j], i - 1});
+    });
+    subtract_runs(cur, cur_end, prev, prev_end, [&](int lo, int hi) {
+      for (int j = lo; j <= hi; ++j) open[j] = i;
+    });
+  }
+  // Column height - 1 - j of the turned footprint holds row j's runs (ascending in i).
+  std::vector<int> start(out.width + 1, 0);
+  for (const auto& r : rows) ++start[out.width - r[0]];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<std::array<int, 2>> spans(rows.size());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (const auto& r : rows) spans[fill[out.width - 1 - r[0]]++] = {r[1], r[2]};
+  set_runs(out, start, spans);
+  return out;
 }
 
 long highest_y(double bound, int height, int fit_height, int top_max) {
@@ -608,22 +664,35 @@ class Turned {
     const double reach = dilation(shapes.tolerance + shapes.coarse_tolerance) + std::sqrt(0.5);
     const double block_dilation = (reach + (g - 1) * std::sqrt(0.5)) / g - std::sqrt(0.5);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
-      for (int turn = first_[c]; turn < first_[c + 1]; ++turn)
-        coarse_[turn] = rasterize(shapes.coarse_boundary[c], scale / g,
-                                  angle(static_cast<int>(c), turn - first_[c]), block_dilation);
+      for (int turn = 0; turn < first_[c + 1] - first_[c]; ++turn) {
+        const int from = quarter_turn_of(turn);
+        coarse_[first_[c] + turn] =
+            from >= 0 ? quarter_turn(coarse_[first_[c] + from])
+                      : rasterize(shapes.coarse_boundary[c], scale / g,
+                                  angle(static_cast<int>(c), turn), block_dilation);
+      }
     });
   }
   [[nodiscard]] const Footprint& coarse(int c, int turn) const { return coarse_[first_[c] + turn]; }
   [[nodiscard]] const Footprint& fine(int c, int turn) const {
     const int k = first_[c] + turn;
     std::call_once(once_[k], [&] {
-      fine_[k] =
-          rasterize(shapes_.boundary[c], scale_, angle(c, turn), dilation(shapes_.tolerance));
+      const int from = quarter_turn_of(turn);
+      fine_[k] = from >= 0 ? quarter_turn(fine(c, from))
+                           : rasterize(shapes_.boundary[c], scale_, angle(c, turn),
+                                       dilation(shapes_.tolerance));
     });
     return fine_[k];
   }
 
  private:
+  //! The turn that `turn` is a quarter turn of (its footprint turned, not rasterized), or -1:
+  //! turns 4 .. kMaxTurns - 1 are those of turn - kMaxTurns / 4, each edge angle's last three
+  //! those of the one before.
+  [[nodiscard]] static int quarter_turn_of(int turn) {
+    if (turn < kMaxTurns) return turn >= kMaxTurns / 4 ? turn - kMaxTurns / 4 : -1;
+    return (turn - kMaxTurns) % 4 != 0 ? turn - 1 : -1;
+  }
   //! Turns 0 .. kMaxTurns - 1 from the minimum-area box, then the edge angles.
   [[nodiscard]] double angle(int c, int turn) const {
     return turn < kMaxTurns ? shapes_.box_angle[c] + turn * (2 * kPi / kMaxTurns)
@@ -750,7 +819,7 @@ Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& 
 //! Texel coordinates of chart point p in a packing at `scale` (margin: the usable square's offset).
 Vec2 texel_point(const Footprint& fp, const Placement& pl, double scale, int margin,
                  const Vec2& p) {
-  const double cs = std::cos(fp.angle) * scale, sn = std::sin(fp.angle) * scale;
+  const double cs = fp.cos * scale, sn = fp.sin * scale;
   return Vec2(cs * p.x() - sn * p.y(), sn * p.x() + cs * p.y()) +
          Vec2(pl.x + margin, pl.y + margin) - fp.origin;
 }

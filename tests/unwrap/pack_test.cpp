@@ -363,6 +363,37 @@ TEST(PackCharts, BoundedPlacementSearchEqualsExhaustiveSearch) {
   EXPECT_GT(overflowing, 0);  // ... up into the overflow
 }
 
+TEST(PackCharts, QuarterTurnOfAFootprintIsTheFootprintOfTheTurnedChart) {
+  // Stars (bays, spikes) at random turns, sizes and dilations: the footprint turned by its runs
+  // must be the one rasterized from the boundary at the angle a quarter turn on (same grid,
+  // same cells), and four quarter turns give back the footprint.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(3.0, 40.0), dilation(0.0, 3.0);
+  std::uniform_int_distribution<int> corners(5, 13);
+  for (int k = 0; k < 40; ++k) {
+    SCOPED_TRACE(k);
+    const auto star = random_star(rng, corners(rng));
+    const double a = angle(rng), s = size(rng), d = dilation(rng);
+    const Footprint fp = rasterize(star, s, a, d);
+    const Footprint turned = quarter_turn(fp);
+    const Footprint want = rasterize(star, s, a + kPi / 2, d);
+    EXPECT_NEAR(turned.cos, want.cos, 1e-15);
+    EXPECT_NEAR(turned.sin, want.sin, 1e-15);
+    EXPECT_EQ(turned.width, want.width);
+    EXPECT_EQ(turned.height, want.height);
+    EXPECT_EQ(turned.origin, want.origin);
+    EXPECT_EQ(turned.run_start, want.run_start);
+    EXPECT_EQ(turned.runs, want.runs);
+    EXPECT_EQ(turned.top_max, want.top_max);
+    EXPECT_EQ(turned.probe, want.probe);
+    EXPECT_EQ(turned.bottom_sum, want.bottom_sum);
+    const Footprint back = quarter_turn(quarter_turn(quarter_turn(turned)));
+    EXPECT_EQ(back.origin, fp.origin);
+    EXPECT_EQ(back.runs, fp.runs);
+    EXPECT_EQ(back.run_start, fp.run_start);
+  }
+}
+
 TEST(PackCharts, NoRoomForThePaddingThrows) {
   int faces = 0;
   const std::vector<FlatChart> charts = {chart_from_cells({{0, 0}}, 1.0, 0.0, faces)};

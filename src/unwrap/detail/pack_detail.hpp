@@ -41,6 +41,8 @@ struct Footprint {
   int probe_first = 0, probe_last = -1;
   long bottom_sum = 0;
   double angle = 0.0;
+  //! The turn's cosine and sine (a quarter turn of a footprint takes them exactly: -sin, cos).
+  double cos = 1.0, sin = 0.0;
   [[nodiscard]] int bottom(int i) const { return runs[run_start[i]][0]; }
   [[nodiscard]] bool empty(int i) const { return run_start[i] == run_start[i + 1]; }
 };
@@ -49,6 +51,11 @@ struct Footprint {
 //! given, turned by `angle` and scaled by `scale` (texels per chart unit).
 [[nodiscard]] Footprint rasterize(const std::vector<std::array<Vec2, 2>>& boundary, double scale,
                                   double angle, double dilation);
+
+//! fp turned a quarter turn counter-clockwise, cell (i, j) to (height - 1 - j, i): the footprint
+//! that rasterize() gives at angle + pi / 2, from fp's runs (rows become columns) instead of the
+//! boundary.
+[[nodiscard]] Footprint quarter_turn(const Footprint& fp);
 
 struct Placement {
   int x = -1, y = -1;
