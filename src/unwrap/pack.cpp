@@ -946,14 +946,17 @@ PackResult pack_charts(const std::vector<FlatChart>& charts, int resolution, dou
   ScaledPack best =
       search_scale(shapes, full * std::sqrt(kStartCoverage), margin, resolution, padding_texels);
   // The coarse grid misses gaps of a few texels: packings in texels at and above the best scale
-  // (the first two variants, in a square of the texture's height: a failure stops early). The
-  // greedy packing's outcome moves by a point or two with round-off changes in the charts: two
-  // variants keep fandisk at 71.6% where one fell to 69.5% when the sums became deterministic.
+  // (the first two variants in parallel, in a square of the texture's height: a failure stops
+  // early). The greedy packing's outcome moves by a point or two with round-off changes in the
+  // charts: two variants keep fandisk at 71.6% where one fell to 69.5% when the sums became
+  // deterministic.
   for (int j = 0; best.achieved > 0 && j < kPolish; ++j) {
     const double s = best.achieved * (1 + kPolishStep * j);
     const Turned turned(shapes, s, 1);
-    for (const Variant& variant : {kVariants[0], kVariants[1]}) {
-      Packed p = try_pack(shapes, turned, variant, usable, 1);
+    std::array<Packed, 2> packs;  // the two variants in parallel, compared in order
+    tbb::parallel_for(0, 2,
+                      [&](int v) { packs[v] = try_pack(shapes, turned, kVariants[v], usable, 1); });
+    for (Packed& p : packs) {
       if (!p.fits(usable)) continue;
       const Stretch st = stretch_to_fit(shapes, p, s, margin, resolution, padding_texels);
       if (s * st.factor > best.achieved) best = {s, s * st.factor, st, std::move(p)};

@@ -14,12 +14,14 @@
 #include <mercator/error.hpp>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "uv_distance.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 
 namespace mercator::unwrap_detail {
@@ -262,18 +264,25 @@ TEST(PackCharts, TheLayoutIsStretchedToThePadding) {
   }
 }
 
-TEST(PackCharts, RunsAreIdentical) {
+TEST(PackCharts, RunsAreIdenticalOnAnyNumberOfThreads) {
   std::vector<FlatChart> charts;
   int faces = 0;
   for (int i = 0; i < 10; ++i)
     charts.push_back(chart_from_cells({{0, 0}, {1, 0}, {1, 1}}, 1.0 + 0.1 * i, 0.7 * i, faces));
-  std::vector<std::array<Vec2, 3>> a(faces), b(faces);
+  std::vector<std::array<Vec2, 3>> a(faces);
   const PackResult ra = pack_charts(charts, 128, 2.0, a);
-  const PackResult rb = pack_charts(charts, 128, 2.0, b);
-  EXPECT_EQ(ra.texel_density, rb.texel_density);
-  EXPECT_EQ(ra.rotation, rb.rotation);
-  for (int f = 0; f < faces; ++f)
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(a[f][k], b[f][k]) << f;
+  // The same again, and on one and on four threads (the packings run in parallel).
+  for (int threads : {0, 1, 4}) {
+    SCOPED_TRACE(threads);
+    std::optional<tbb::global_control> limit;
+    if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+    std::vector<std::array<Vec2, 3>> b(faces);
+    const PackResult rb = pack_charts(charts, 128, 2.0, b);
+    EXPECT_EQ(ra.texel_density, rb.texel_density);
+    EXPECT_EQ(ra.rotation, rb.rotation);
+    for (int f = 0; f < faces; ++f)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(a[f][k], b[f][k]) << f;
+  }
 }
 
 //! A star-shaped polygon with n corners at radii in [0.4, 1] (bays between its spikes), as
