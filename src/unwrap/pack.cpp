@@ -502,10 +502,13 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   const int* ceiling = occupied.ceiling_row() + x;
   // Column x + i's lowest run needs a free gap of its length; only columns with occupied cells
   // above the lowest such gap can meet a run there.
-  thread_local std::vector<int> holed;
+  thread_local std::vector<int> holed_columns;
+  std::vector<int>& holed = holed_columns;
   holed.clear();
   if (fp.probe_bottom.empty()) return {};
-  auto lowest = [&](const std::array<int, 3>& p) { return occupied.gap_free(p[2])[x + p[0]]; };
+  const int* gap[kGapLevels];  // per gap level its row, from column x
+  for (int level = 0; level < kGapLevels; ++level) gap[level] = occupied.gap_free(level) + x;
+  auto lowest = [&](const std::array<int, 3>& p) { return gap[p[2]][p[0]]; };
   // The column that ruled out the last offset tried first (neighbouring offsets share it).
   if (const auto& p = fp.probe_bottom[hint]; lowest(p) - p[1] > y_max) return {};
   for (int k = 0; k < static_cast<int>(fp.probe_bottom.size()); ++k) {
@@ -564,7 +567,10 @@ namespace {
 class BlockBounds {
  public:
   BlockBounds(const Occupancy& occupied, const Footprint& fp)
-      : occupied_(occupied), fp_(fp), blocks_(occupied.width() / kWindow + 1) {}
+      : fp_(fp), blocks_(occupied.width() / kWindow + 1) {
+    for (int level = 0; level < kGapLevels; ++level)
+      window_min_[level] = occupied.window_min(level);
+  }
   //! At most the y of fp's lowest placement at offset x; above y_max when that is.
   int lower(int x, long y_max) {
     const int probes = static_cast<int>(fp_.probe_bottom.size());
@@ -573,7 +579,7 @@ class BlockBounds {
     Block& b = blocks_[x / kWindow];
     auto at = [&](int k) {
       const auto& p = fp_.probe_bottom[k];
-      return occupied_.window_min(p[2])[x0 + p[0]] - p[1];
+      return window_min_[p[2]][x0 + p[0]] - p[1];
     };
     b.y = std::max(b.y, at(hint_));  // the column that ruled out the last block, first
     while (b.y <= y_max && b.probed < probes) {
@@ -588,7 +594,7 @@ class BlockBounds {
   struct Block {
     int y = 0, probed = 0;  //!< the bound from probe columns 0 .. probed - 1 (and others)
   };
-  const Occupancy& occupied_;
+  const int* window_min_[kGapLevels];  //!< the texture's rows of window minima per gap level
   const Footprint& fp_;
   std::vector<Block> blocks_;
   int hint_ = 0;
