@@ -1,10 +1,7 @@
 // mercator: command-line entry point. Dispatches to the subcommands (one file each).
 #include "cli_common.hpp"
 #include "commands.hpp"
-
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
+#include "../program/allocator_tuning.hpp"
 
 #include <iostream>
 
@@ -15,25 +12,11 @@ constexpr const char* kDescription =
     " - parameterize triangle meshes (K. Hormann, Theory and Applications of Parameterizing "
     "Triangulations)";
 
-//! Keeps freed memory in the process for the next stage. The pipelines allocate and free arrays
-//! of tens to hundreds of MB stage by stage (kd-tree, E, the sparse systems, meshes); by default
-//! glibc maps each above 32 MB on its own and unmaps it when freed, and trims the heap top, so the
-//! kernel zeroes and faults those pages in again at every stage (10% of a 100k-point triangulate
-//! by perf). Process-wide state, so it is set here in the program, never in the library. glibc
-//! before 2.35 refuses a threshold above 32 MB: then 32 MB, fixed (not the dynamic one that a
-//! trim threshold alone would leave at its 128 kB start).
-void keep_freed_memory_for_reuse() {
-#ifdef __GLIBC__
-  if (mallopt(M_MMAP_THRESHOLD, 1 << 30) == 0) mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace mercator::cli;
-  keep_freed_memory_for_reuse();
+  mercator::program::keep_freed_memory_for_reuse();
   CLI::App app{kDescription, "mercator"};
   app.set_version_flag("--version", std::string("mercator ") + MERCATOR_VERSION);
   app.require_subcommand(0, 1);
