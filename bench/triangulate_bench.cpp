@@ -14,6 +14,7 @@
 //                          [peers=bench/triangulate_peers.py] [only=clouds whose name has this]
 //                          [open3d=1]
 #include "bench_util.hpp"
+#include "../apps/program/allocator_tuning.hpp"
 
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/topology.hpp>
@@ -327,10 +328,9 @@ void print_row(const std::string& cloud, std::size_t points, const std::string& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // The allocator settings of the mercator program (apps/mercator/main.cpp), inherited by every
-  // child: mercator's and CGAL's runs both keep freed memory for reuse.
-  if (mallopt(M_MMAP_THRESHOLD, 1 << 30) == 0) mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // The allocator settings of the mercator program, inherited by every child: mercator's and
+  // CGAL's runs both keep freed memory for reuse.
+  mercator::program::keep_freed_memory_for_reuse();
   const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data");
   const fs::path out = argc > 2 ? fs::path(argv[2]) : fs::path("bench-out");
   const int repetitions = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;
