@@ -1,22 +1,26 @@
 // Greedy edge swaps that lower a discrete smoothness functional (thesis 2.3.2), on flat
-// halfedge arrays with an indexed priority queue of swap values (Fig. 2.18).
+// halfedge arrays, in parallel rounds of swaps that share no vertex (Fig. 2.18).
 #include <mercator/error.hpp>
 #include <mercator/optimize/edge_swap.hpp>
 
 #include "optimize/detail/halfedge_arrays.hpp"
-#include "optimize/detail/swap_heap.hpp"
 
 #include <CGAL/boost/graph/Euler_operations.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <span>
 
 namespace mercator {
 
@@ -43,6 +47,19 @@ SmoothnessFunctional functional_from_string(const std::string& name) {
 namespace {
 
 using namespace optimize_detail;
+
+//! body(i) for i in [0, count), in parallel from a few thousand on: the rounds' loops are short,
+//! a thread start costs far less than a round (TBB runs on from the first evaluations).
+template <class Body>
+void for_each_index(std::size_t count, const Body& body) {
+  auto chunk = [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) body(i);
+  };
+  if (count >= 4096)
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), chunk);
+  else
+    chunk(tbb::blocked_range<std::size_t>(0, count));
+}
 
 //! One vertex's share of the functional (thesis 2.3.2): F1 |H̄|²/S, F2 |H̄|, F3 the integral of
 //! |κ1| + |κ2| (2|H̄| where K̄ >= 0, else 2 sqrt(|H̄|² - S K̄)); boundary vertices 2|H̄| in F3.
@@ -100,9 +117,16 @@ class SwapOptimizer {
     });
     return !found;
   }
+  //! The quad's corners (a, b, c, d) of interior edge e, as evaluate names them.
+  [[nodiscard]] std::array<int, 4> quad(int e) const {
+    const int h = m_.edge_half[e];
+    return {m_.tri[h], m_.tri[next_half(h)], m_.tri[prev_half(h)], m_.tri[prev_half(m_.opp[h])]};
+  }
+  //! Swaps s.e. Writes only the two triangles, the slots facing them and the per-vertex values
+  //! of the quad's corners: swaps without a common corner may be applied at the same time.
   void apply(const SwapCandidate& s);
-  //! The edges whose swap values the swap of s changed (Fig. 2.18), each once.
-  void changed_edges(const SwapCandidate& s, std::vector<int>& out);
+  //! Appends the edges whose swap values the applied swap of s changed (Fig. 2.18), some twice.
+  void changed_edges(const SwapCandidate& s, std::vector<int>& out) const;
   //! F2 = 1/2 Σ_e ||e|| |β| of the current triangles from the edge terms kept up to date (the
   //! values curvatures_of computes, summed by edge instead of by vertex).
   [[nodiscard]] double mean_curvature_l1() const {
@@ -120,7 +144,7 @@ class SwapOptimizer {
   //! gains nothing even so is refused without the five atan2 (most evaluations are).
   //! quad_slots: the halfedges of bc, db, ca, ad in the old triangles.
   bool butterfly_gain(const std::array<int, 4>& quad_slots, SwapCandidate& s) const;
-  void add_face_edges(int f, std::vector<int>& out);
+  void add_face_edges(int f, std::vector<int>& out) const;
   template <class Fn>
   void for_each_outgoing(int start, Fn&& fn) const;
   [[nodiscard]] double vertex_part(int v, double d_mean, double d_gauss, double d_area) const {
@@ -137,8 +161,6 @@ class SwapOptimizer {
   std::vector<double> mean_, gauss_, area_;  // per vertex: |H̄|, K̄, S
   std::vector<int> valence_;
   std::vector<std::uint8_t> boundary_, pinched_;
-  std::vector<int> stamp_;  // per edge: last changed_edges call that listed it
-  int stamp_now_ = 0;
 };
 
 void SwapOptimizer::measure_all() {
@@ -153,38 +175,40 @@ void SwapOptimizer::measure_all() {
   area_.assign(n, 0.0);
   boundary_.assign(n, 0);
   valence_.assign(n, 0);
-  std::vector<double> angle_sum(n, 0.0);
-  for (int f = 0; f < faces; ++f) {
+  for_each_index(faces, [&](std::size_t f) {
     const int* t = &m_.tri[3 * f];
     const Vec3 p0 = m_.point(t[0]), p1 = m_.point(t[1]), p2 = m_.point(t[2]);
     if (!per_vertex_) {
       normal_[f] = measure_normal(p0, p1, p2).normal;
-      continue;
+      return;
     }
     const TriangleMeasures tm = measure_triangle(p0, p1, p2);
     normal_[f] = tm.normal;
-    for (int k = 0; k < 3; ++k) {
-      angle_[3 * f + k] = tm.angle[k];
-      voronoi_[3 * f + k] = tm.voronoi[k];
-      angle_sum[t[k]] += tm.angle[k];
-      area_[t[k]] += tm.voronoi[k];
-    }
+    for (int k = 0; k < 3; ++k)
+      angle_[3 * f + k] = tm.angle[k], voronoi_[3 * f + k] = tm.voronoi[k];
+  });
+  std::vector<double> angle_sum(n, 0.0);
+  for (std::size_t s = 0; s < angle_.size(); ++s) {  // the sums in face order, on any thread count
+    angle_sum[m_.tri[s]] += angle_[s];
+    area_[m_.tri[s]] += voronoi_[s];
   }
   const int edges = m_.num_edges();
   length_.assign(edges, 0.0);
   term_.assign(edges, 0.0);
-  stamp_.assign(edges, -1);
+  for_each_index(edges, [&](std::size_t e) {
+    const int h = m_.edge_half[e];
+    if (h < 0) return;
+    const int g = m_.opp[h];
+    length_[e] = (m_.point(m_.tri[next_half(h)]) - m_.point(m_.tri[h])).norm();
+    if (g >= 0)
+      term_[e] = length_[e] * dihedral_angle(normal_[h / 3], normal_[g / 3]);  // thesis eq. 2.1
+  });
   for (int e = 0; e < edges; ++e) {
     const int h = m_.edge_half[e];
     if (h < 0) continue;
-    const int a = m_.tri[h], b = m_.tri[next_half(h)], g = m_.opp[h];
+    const int a = m_.tri[h], b = m_.tri[next_half(h)];
     ++valence_[a], ++valence_[b];
-    length_[e] = (m_.point(b) - m_.point(a)).norm();
-    if (g < 0) {
-      boundary_[a] = boundary_[b] = 1;
-      continue;
-    }
-    term_[e] = length_[e] * dihedral_angle(normal_[h / 3], normal_[g / 3]);  // thesis eq. 2.1
+    if (m_.opp[h] < 0) boundary_[a] = boundary_[b] = 1;
     mean_[a] += 0.25 * term_[e];
     mean_[b] += 0.25 * term_[e];
   }
@@ -219,12 +243,12 @@ void SwapOptimizer::find_pinched_vertices() {
     if (first[m_.tri[s]] < 0) first[m_.tri[s]] = s;
   }
   pinched_.assign(n, 0);
-  for (int v = 0; v < n; ++v) {
-    if (first[v] < 0) continue;
+  for_each_index(n, [&](std::size_t v) {
+    if (first[v] < 0) return;
     int fan = 0;
     for_each_outgoing(first[v], [&fan](int) { ++fan; });
     pinched_[v] = fan != corners[v];
-  }
+  });
 }
 
 bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
@@ -336,18 +360,11 @@ void SwapOptimizer::apply(const SwapCandidate& s) {
   --valence_[s.a], --valence_[s.b], ++valence_[s.c], ++valence_[s.d];
 }
 
-void SwapOptimizer::add_face_edges(int f, std::vector<int>& out) {
-  for (int k = 0; k < 3; ++k) {
-    const int e = m_.edge_of[3 * f + k];
-    if (stamp_[e] == stamp_now_) continue;
-    stamp_[e] = stamp_now_;
-    out.push_back(e);
-  }
+void SwapOptimizer::add_face_edges(int f, std::vector<int>& out) const {
+  for (int k = 0; k < 3; ++k) out.push_back(m_.edge_of[3 * f + k]);
 }
 
-void SwapOptimizer::changed_edges(const SwapCandidate& s, std::vector<int>& out) {
-  ++stamp_now_;
-  out.clear();
+void SwapOptimizer::changed_edges(const SwapCandidate& s, std::vector<int>& out) const {
   const int h = m_.edge_half[s.e], g = m_.opp[h];            // after apply: h = c->d, g = d->c
   const int around[4] = {prev_half(g), prev_half(h), h, g};  // outgoing from a, b, c, d
   if (per_vertex_) {  // F1, F3: the 2-neighbourhood, every triangle at a, b, c, d
@@ -366,11 +383,7 @@ void SwapOptimizer::changed_edges(const SwapCandidate& s, std::vector<int>& out)
   auto unblocked = [&](int start, int other) {
     for_each_outgoing(start, [&](int slot) {
       const int link = next_half(slot), o = m_.opp[link];
-      const int e = m_.edge_of[link];
-      if (o >= 0 && m_.tri[prev_half(o)] == other && stamp_[e] != stamp_now_) {
-        stamp_[e] = stamp_now_;
-        out.push_back(e);
-      }
+      if (o >= 0 && m_.tri[prev_half(o)] == other) out.push_back(m_.edge_of[link]);
     });
   };
   unblocked(around[0], s.b);
@@ -392,20 +405,132 @@ double smoothness_functional(const SurfaceMesh& mesh, SmoothnessFunctional f) {
 
 namespace {
 
-//! Swap values of all edges; in parallel on large meshes (the evaluations are independent).
-void initial_swap_values(const SwapOptimizer& opt, int edges, SwapHeap& heap) {
+//! Swap value of each listed edge on the current triangles (0: forbidden or no gain), in
+//! parallel on long lists: the evaluations only read.
+void evaluate_edges(const SwapOptimizer& opt, std::span<const int> edges,
+                    std::vector<double>& gain) {
+  tbb::enumerable_thread_specific<SwapCandidate> scratch;
+  for_each_index(edges.size(), [&](std::size_t i) {
+    SwapCandidate& s = scratch.local();
+    gain[edges[i]] = opt.evaluate(edges[i], s) && opt.worth_it(s) ? s.gain : 0.0;
+  });
+}
+
+//! The candidates (edges of positive swap value, ascending) whose value is the largest at each of
+//! the four corners of their quad, ties to the smallest edge id: the swaps of one round. Any two
+//! of them have no corner in common, and the largest value of all is among them.
+std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> candidates,
+                                const std::vector<double>& gain, std::vector<std::uint64_t>& best,
+                                std::vector<int>& owner) {
+  const std::size_t count = candidates.size();
+  std::vector<std::array<int, 4>> quads(count);
+  auto each = [count](const auto& body) { for_each_index(count, body); };
+  // positive doubles order as their bit patterns
+  auto bits = [&](std::size_t i) { return std::bit_cast<std::uint64_t>(gain[candidates[i]]); };
+  each([&](std::size_t i) {
+    quads[i] = opt.quad(candidates[i]);
+    for (const int v : quads[i]) {
+      std::atomic_ref<std::uint64_t> b(best[v]);
+      for (std::uint64_t seen = b.load(std::memory_order_relaxed);
+           bits(i) > seen && !b.compare_exchange_weak(seen, bits(i), std::memory_order_relaxed);) {
+      }
+    }
+  });
+  each([&](std::size_t i) {
+    for (const int v : quads[i])
+      if (std::atomic_ref<std::uint64_t>(best[v]).load(std::memory_order_relaxed) == bits(i)) {
+        std::atomic_ref<int> o(owner[v]);
+        for (int seen = o.load(std::memory_order_relaxed);
+             candidates[i] < seen &&
+             !o.compare_exchange_weak(seen, candidates[i], std::memory_order_relaxed);) {
+        }
+      }
+  });
+  std::vector<std::uint8_t> chosen(count, 0);
+  each([&](std::size_t i) {
+    chosen[i] = std::all_of(quads[i].begin(), quads[i].end(), [&](int v) {
+      return std::atomic_ref<int>(owner[v]).load(std::memory_order_relaxed) == candidates[i];
+    });
+  });
+  each([&](std::size_t i) {  // reset for the next round (the same values from any thread)
+    for (const int v : quads[i]) {
+      std::atomic_ref<std::uint64_t>(best[v]).store(0, std::memory_order_relaxed);
+      std::atomic_ref<int>(owner[v]).store(std::numeric_limits<int>::max(),
+                                           std::memory_order_relaxed);
+    }
+  });
+  std::vector<int> round;
+  for (std::size_t i = 0; i < count; ++i)
+    if (chosen[i]) round.push_back(candidates[i]);
+  return round;
+}
+
+//! The greedy swaps of thesis 2.3.2 in rounds: each round applies the swaps of round_of_swaps at
+//! once. Swaps without a common corner change none of each other's values, forbidden-swap tests
+//! or data (the butterfly and the 2-neighbourhood of Fig. 2.18 lie in the triangles at the quad's
+//! corners), so a round is the same as its swaps done one after another in any order: the
+//! functional falls by the sum of their values, and the swaps do not depend on the threads.
+//! Returns the swapped edges in order.
+std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
+                                const EdgeSwapOptions& options, EdgeSwapResult& result) {
+  std::vector<int> candidates(edges);
+  std::iota(candidates.begin(), candidates.end(), 0);
   std::vector<double> gain(edges, 0.0);
-  auto body = [&](int begin, int end) {
-    SwapCandidate s;
-    for (int e = begin; e < end; ++e)
-      if (opt.evaluate(e, s) && opt.worth_it(s)) gain[e] = s.gain;
-  };
-  if (edges >= 20000)
-    tbb::parallel_for(tbb::blocked_range<int>(0, edges, 4096),
-                      [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
-  else
-    body(0, edges);
-  heap.assign_positive(gain);
+  evaluate_edges(opt, candidates, gain);
+  result.evaluations = static_cast<std::size_t>(edges);
+  std::erase_if(candidates, [&](int e) { return gain[e] <= 0.0; });
+  const double initial = std::max<double>(1.0, static_cast<double>(candidates.size()));
+  std::vector<std::uint64_t> best(num_vertices, 0);
+  std::vector<int> owner(num_vertices, std::numeric_limits<int>::max());
+  std::vector<int> swapped, changed, merged;
+  std::vector<SwapCandidate> swaps;
+  tbb::enumerable_thread_specific<std::vector<int>> changed_by_thread;
+  double reported = 0.0;
+  while (!candidates.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps)) {
+    std::vector<int> round = round_of_swaps(opt, candidates, gain, best, owner);
+    // re-checked: a valence or an edge elsewhere may have changed since the value was found
+    swaps.resize(round.size());
+    std::vector<std::uint8_t> valid(round.size(), 0);
+    for_each_index(round.size(), [&](std::size_t i) {
+      valid[i] = opt.evaluate(round[i], swaps[i]) && opt.worth_it(swaps[i]) &&
+                 opt.creates_new_edge(swaps[i]);
+    });
+    result.evaluations += round.size();
+    std::size_t keep = 0;
+    for (std::size_t i = 0; i < round.size(); ++i) {
+      if (!valid[i]) {
+        gain[round[i]] = 0.0;  // leaves the candidates
+      } else if (options.max_swaps == 0 || swapped.size() < options.max_swaps) {
+        swapped.push_back(round[i]);
+        swaps[keep++] = swaps[i];
+      }
+    }
+    swaps.resize(keep);
+    for_each_index(swaps.size(), [&](std::size_t i) { opt.apply(swaps[i]); });
+    for (auto& list : changed_by_thread) list.clear();
+    for_each_index(swaps.size(),
+                   [&](std::size_t i) { opt.changed_edges(swaps[i], changed_by_thread.local()); });
+    changed.clear();
+    for (const auto& list : changed_by_thread)
+      changed.insert(changed.end(), list.begin(), list.end());
+    tbb::parallel_sort(changed.begin(), changed.end());
+    changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+    evaluate_edges(opt, changed, gain);
+    result.evaluations += changed.size();
+    merged.clear();
+    std::set_union(candidates.begin(), candidates.end(), changed.begin(), changed.end(),
+                   std::back_inserter(merged));
+    std::erase_if(merged, [&](int e) { return gain[e] <= 0.0; });
+    candidates.swap(merged);
+    if (options.progress) {
+      reported = std::max(reported, 1.0 - static_cast<double>(candidates.size()) / initial);
+      options.progress(reported);
+    }
+  }
+  if (options.max_swaps != 0 && swapped.size() >= options.max_swaps && !candidates.empty())
+    result.warnings.push_back("stopped at max_swaps = " + std::to_string(options.max_swaps) +
+                              " with swaps left that lower the functional");
+  return swapped;
 }
 
 //! The functional of m's triangles from scratch (F1, F3: F2 reads the optimizer's edge terms).
@@ -471,7 +596,7 @@ std::vector<int> renumber_faces_spatially(HalfedgeArrays& m) {
     };
     keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), f};
   }
-  std::sort(keys.begin(), keys.end());
+  tbb::parallel_sort(keys.begin(), keys.end());  // the keys differ: the same order on any threads
   std::vector<int> new_face(faces);
   for (int f = 0; f < faces; ++f) new_face[keys[f].second] = f;
   auto new_slot = [&](int h) { return h < 0 ? -1 : 3 * new_face[h / 3] + h % 3; };
@@ -515,44 +640,12 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   // F2 from the optimizer's edge terms: no second pass of normals and dihedral angles
   const bool f2 = options.functional == SmoothnessFunctional::mean_curvature_l1;
   result.functional_before = f2 ? opt.mean_curvature_l1() : functional_of(m, options.functional);
-  const int edges = m.num_edges();
-  SwapHeap heap(edges);
-  initial_swap_values(opt, edges, heap);
-  result.evaluations = static_cast<std::size_t>(edges);
-  const double initial_queue = std::max<double>(1.0, static_cast<double>(heap.size()));
-  double reported = 0.0;
-  std::vector<int> swapped, changed;
-  SwapCandidate s;
-  while (!heap.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps)) {
-    const int e = heap.top();
-    ++result.evaluations;  // re-checked: a valence or an edge elsewhere may have changed
-    if (!opt.evaluate(e, s) || !opt.worth_it(s) || !opt.creates_new_edge(s)) {
-      heap.remove(e);
-      continue;
-    }
-    opt.apply(s);
-    swapped.push_back(e);
-    opt.changed_edges(s, changed);
-    SwapCandidate t;
-    for (int c : changed) {
-      ++result.evaluations;
-      if (opt.evaluate(c, t) && opt.worth_it(t))
-        heap.set(c, t.gain);
-      else
-        heap.remove(c);
-    }
-    if (options.progress && swapped.size() % 1024 == 0) {
-      reported = std::max(reported, 1.0 - static_cast<double>(heap.size()) / initial_queue);
-      options.progress(reported);
-    }
-  }
+  const std::vector<int> swapped =
+      swap_in_rounds(opt, m.num_vertices, m.num_edges(), options, result);
   if (const int pinched = opt.pinched_vertices())
     result.warnings.push_back(std::to_string(pinched) +
                               " non-manifold vertices (two fans meet): their edges were not "
                               "swapped; split them into manifold vertices to optimize there");
-  if (options.max_swaps != 0 && swapped.size() >= options.max_swaps && !heap.empty())
-    result.warnings.push_back("stopped at max_swaps = " + std::to_string(options.max_swaps) +
-                              " with swaps left that lower the functional");
   for (int e : swapped)  // write back: the same swaps, in order, on the mesh's edges
     CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(mesh_edge[e]))),
                            mesh);

@@ -6,10 +6,10 @@
 #include <mercator/optimize/edge_swap.hpp>
 
 #include "optimize/detail/halfedge_arrays.hpp"
-#include "optimize/detail/swap_heap.hpp"
 #include "optimize/optimize_test_util.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <numbers>
@@ -22,43 +22,45 @@ constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2
                                          SmoothnessFunctional::mean_curvature_l1,
                                          SmoothnessFunctional::gauss_curvature_l1};
 
-// The swap queue against a brute-force maximum: built at once (Floyd) or by insertions, then
-// random changes and removals; ties (few distinct values) go to the smaller edge id.
-TEST(SwapHeap, TopIsTheLargestValueThenTheSmallestEdge) {
-  constexpr int kEdges = 500;
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> level(0, 20), edge(0, kEdges - 1);
-  std::vector<double> values(kEdges);
-  for (double& v : values) v = 0.5 * level(rng) - 2.0;  // about 40% not positive: left out
-  optimize_detail::SwapHeap built(kEdges), inserted(kEdges);
-  built.assign_positive(values);
-  std::vector<double> truth(kEdges, -1.0);  // -1: not queued
-  for (int e = 0; e < kEdges; ++e)
-    if (values[e] > 0.0) {
-      inserted.set(e, values[e]);
-      truth[e] = values[e];
+// The parallel rounds: the same swaps (so the same triangles and the same functional, bit for
+// bit) on 1, 2 and 4 threads. The scrambled icosphere has over 20000 candidates in its first
+// rounds, so they run in parallel where threads are allowed; the functional after equals the
+// independent CGAL recomputation.
+TEST(EdgeSwap, SameSwapsOnAnyNumberOfThreads) {
+  SurfaceMesh start = icosphere(5, 1.0);
+  scramble(start, 12000, 9);
+  auto faces_of = [](const SurfaceMesh& m) {
+    std::vector<std::array<int, 3>> faces;
+    for (Face f : m.faces()) {
+      std::array<int, 3> t{};
+      int k = 0;
+      for (Vertex v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = static_cast<int>(v);
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      faces.push_back(t);
     }
-  auto best = [&] {
-    int b = -1;
-    for (int e = 0; e < kEdges; ++e)
-      if (truth[e] > 0.0 && (b < 0 || truth[e] > truth[b])) b = e;
-    return b;
+    std::sort(faces.begin(), faces.end());
+    return faces;
   };
-  for (int step = 0; step < 3000; ++step) {
-    const int b = best();
-    if (b < 0) break;
-    ASSERT_EQ(built.top(), b) << "step " << step;
-    ASSERT_EQ(inserted.top(), b) << "step " << step;
-    const int e = step % 3 == 0 ? b : edge(rng);  // the top or any edge changes
-    const double v = 0.5 * level(rng) - 2.0;
-    for (auto* heap : {&built, &inserted})
-      if (v > 0.0)
-        heap->set(e, v);
-      else
-        heap->remove(e);
-    truth[e] = v > 0.0 ? v : -1.0;
+  for (SmoothnessFunctional f : kAll) {
+    std::vector<std::array<int, 3>> first_faces;
+    EdgeSwapResult first;
+    for (int threads : {1, 2, 4}) {
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      SurfaceMesh m = start;
+      const EdgeSwapResult r = optimize_edge_swaps(m, {.functional = f});
+      EXPECT_LT(r.functional_after, r.functional_before);
+      EXPECT_NEAR(r.functional_after, smoothness_functional(m, f), 1e-9 * r.functional_after);
+      if (threads == 1) {
+        EXPECT_GT(r.swaps, 5000u) << to_string(f);
+        first = r, first_faces = faces_of(m);
+        continue;
+      }
+      EXPECT_EQ(r.swaps, first.swaps) << to_string(f) << " " << threads;
+      EXPECT_EQ(r.evaluations, first.evaluations) << to_string(f) << " " << threads;
+      EXPECT_EQ(r.functional_after, first.functional_after) << to_string(f) << " " << threads;
+      EXPECT_TRUE(faces_of(m) == first_faces) << to_string(f) << " " << threads;
+    }
   }
-  EXPECT_EQ(built.size(), inserted.size());
 }
 
 TEST(DihedralSides, LowerBoundNeverExceedsTheAngle) {

@@ -39,8 +39,10 @@ struct EdgeSwapResult {
 };
 
 //! Swaps edges of `mesh` in place while a swap lowers the functional (thesis 2.3.2).
-//! Greedy: the swap of largest gain first, from a priority queue of swap values updated on the
-//! butterfly (F2) or the 2-neighbourhood (F1, F3) of each swap (Fig. 2.18). Never swapped:
+//! Greedy, in parallel rounds: each round swaps every edge whose gain is the largest at the four
+//! vertices of its quad (ties by edge id), swaps without a common vertex, then updates the swap
+//! values on their butterflies (F2) or 2-neighbourhoods (F1, F3) (Fig. 2.18). The swaps are the
+//! same on any number of threads. Never swapped:
 //! boundary edges, edges at a vertex of valence 3 or less, edges whose swap would create an edge
 //! that already exists, and swaps that would create a zero-area triangle. Vertices, their
 //! indices and the boundary are unchanged; the functional never increases. Works on flat arrays
