@@ -304,12 +304,16 @@ void set_runs(Footprint& fp, const std::vector<int>& start,
     if (fp.runs.size() > first) fp.top_max = std::max(fp.top_max, fp.runs.back()[1]);
     fp.run_start[i + 1] = static_cast<int>(fp.runs.size());
   }
-  fp.probe.clear();
+  // The occupied columns by bottom, ties left to right (a counting sort: bottoms < height).
+  std::vector<int> first(fp.height + 1, 0);
   for (int i = 0; i < fp.width; ++i)
-    if (!fp.empty(i)) fp.probe.push_back(i);
-  std::stable_sort(fp.probe.begin(), fp.probe.end(),
-                   [&](int a, int b) { return fp.bottom(a) < fp.bottom(b); });
+    if (!fp.empty(i)) ++first[fp.bottom(i) + 1];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  fp.probe.resize(first.back());
+  for (int i = 0; i < fp.width; ++i)
+    if (!fp.empty(i)) fp.probe[first[fp.bottom(i)]++] = i;
   fp.probe_bottom.clear();
+  fp.probe_bottom.reserve(fp.probe.size());
   fp.bottom_sum = 0;
   for (int i : fp.probe) {
     const int length = fp.runs[fp.run_start[i]][1] - fp.runs[fp.run_start[i]][0] + 1;
@@ -446,6 +450,7 @@ Footprint quarter_turn(const Footprint& fp) {
   out.origin = Vec2(-fp.origin.y() - fp.height, fp.origin.x());
   std::vector<int> open(fp.height, -1);
   std::vector<std::array<int, 3>> rows;  // row, first and last column of a run, by last column
+  rows.reserve(std::size_t(fp.width) + fp.height);
   const std::array<int, 2>* none = nullptr;
   for (int i = 0; i <= fp.width; ++i) {
     const auto* prev = i > 0 ? fp.runs.data() + fp.run_start[i - 1] : none;
