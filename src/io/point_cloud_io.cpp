@@ -7,7 +7,10 @@
 #include "io/detail/text.hpp"
 #include "io/detail/writer.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace mercator {
@@ -27,11 +30,14 @@ CloudFormat cloud_format(const std::filesystem::path& path) {
                    "'; use .xyz, .pwn or .ply");
 }
 
-PointCloud parse_xyz(std::string_view data, const std::string& name, bool need_normals) {
+//! One piece of an XYZ/PWN text; `columns` receives its lines' column count (0: no lines).
+//! allow_empty: a piece of blank lines and comments only is no error.
+PointCloud parse_xyz_piece(std::string_view data, const std::string& name, bool need_normals,
+                           int& columns, bool allow_empty) {
   PointCloud cloud;
   io_detail::TextScanner in(data);
   cloud.points.reserve(data.size() / 24 + 1);
-  int columns = 0;
+  columns = 0;
   std::size_t first_line = 0;
   std::size_t line = 1, counted_to = 0;  // line numbers counted incrementally
   while (in.skip_space()) {
@@ -74,7 +80,50 @@ PointCloud parse_xyz(std::string_view data, const std::string& name, bool need_n
     cloud.points.emplace_back(value[0], value[1], value[2]);
     if (k == 6) cloud.normals.emplace_back(value[3], value[4], value[5]);
   }
-  if (cloud.points.empty()) fail(name, "no points in the file");
+  if (cloud.points.empty() && !allow_empty) fail(name, "no points in the file");
+  return cloud;
+}
+
+//! Texts of this many bytes or more are parsed in pieces in parallel (about 20 000 lines).
+constexpr std::size_t kXyzPiece = std::size_t{1} << 20;
+
+//! XYZ/PWN: pieces of about kXyzPiece bytes, cut after a newline, parsed in parallel and joined
+//! in order. An error in any piece, or pieces with different column counts, is reported by
+//! parsing the whole text again in one piece: the same message with the file's line numbers.
+PointCloud parse_xyz(std::string_view data, const std::string& name, bool need_normals) {
+  int columns = 0;
+  if (data.size() < 2 * kXyzPiece) return parse_xyz_piece(data, name, need_normals, columns, false);
+  std::vector<std::string_view> pieces;
+  for (std::size_t begin = 0; begin < data.size();) {
+    const std::size_t nl = data.find('\n', std::min(begin + kXyzPiece, data.size() - 1));
+    const std::size_t end = nl == std::string_view::npos ? data.size() : nl + 1;
+    pieces.push_back(data.substr(begin, end - begin));
+    begin = end;
+  }
+  std::vector<PointCloud> parts(pieces.size());
+  std::vector<int> piece_columns(pieces.size(), 0);
+  std::atomic<bool> failed = false;
+  tbb::parallel_for(std::size_t{0}, pieces.size(), [&](std::size_t i) {
+    try {
+      parts[i] = parse_xyz_piece(pieces[i], name, need_normals, piece_columns[i], true);
+    } catch (const InputError&) {
+      failed = true;
+    }
+  });
+  for (const int c : piece_columns) {
+    if (c != 0 && columns != 0 && c != columns) failed = true;
+    if (c != 0) columns = c;
+  }
+  if (failed || columns == 0) return parse_xyz_piece(data, name, need_normals, columns, false);
+  PointCloud cloud = std::move(parts[0]);
+  std::size_t count = 0;
+  for (const PointCloud& part : parts) count += part.points.size();
+  cloud.points.reserve(count);
+  if (columns == 6) cloud.normals.reserve(count);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    cloud.points.insert(cloud.points.end(), parts[i].points.begin(), parts[i].points.end());
+    cloud.normals.insert(cloud.normals.end(), parts[i].normals.begin(), parts[i].normals.end());
+  }
   return cloud;
 }
 

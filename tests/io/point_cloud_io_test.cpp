@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace mercator;
@@ -28,6 +31,12 @@ class PointCloudIo : public ::testing::Test {
   }
   fs::path dir_;
 };
+
+//! The shortest text that reads back as x.
+std::string fmt_exact(double x) {
+  char buffer[32];
+  return {buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr};
+}
 
 }  // namespace
 
@@ -113,4 +122,32 @@ TEST_F(PointCloudIo, WriteReadRoundTripsExactly) {
   bad.normals.pop_back();
   EXPECT_THROW(write_point_cloud(dir_ / "c.xyz", bad), InputError);
   EXPECT_FALSE(fs::exists(dir_ / "c.xyz"));
+}
+
+// Texts of 2 MiB and more are parsed in pieces in parallel: the points in file order, and errors
+// with the file's line numbers (not the piece's), in the last piece or across pieces.
+TEST_F(PointCloudIo, LargeTextsInPiecesKeepOrderAndLineNumbers) {
+  constexpr int kLines = 60000;  // about 3.6 MB: four pieces
+  std::string text = "# a large cloud\n", normals_text;
+  std::vector<Point3> expected;
+  for (int i = 0; i < kLines; ++i) {
+    const Point3 p(std::sin(i) / 3.0, std::cos(i * 0.7) * 1e5, i * 1e-9);
+    expected.push_back(p);
+    std::string line = fmt_exact(p.x()) + " " + fmt_exact(p.y()) + " " + fmt_exact(p.z());
+    text += line + (i % 1000 == 0 ? "  # note\n\n" : "\n");
+    normals_text += line + " 0 0 1\n";
+  }
+  ASSERT_GT(text.size(), 3u << 20);
+  EXPECT_EQ(read_point_cloud(file("big.xyz", text)).points, expected);
+  const PointCloud six = read_point_cloud(file("big6.xyz", normals_text));
+  EXPECT_EQ(six.points, expected);
+  ASSERT_EQ(six.normals.size(), expected.size());
+  EXPECT_EQ(six.normals.back(), Vector3(0, 0, 1));
+  // line 1 is the comment, then 60 blank lines after the notes before the end
+  const std::string last = std::to_string(kLines + 1 + kLines / 1000 + 1);
+  expect_error<InputError>([&] { (void)read_point_cloud(file("bad.xyz", text + "1 2 x\n")); },
+                           {"bad.xyz", "line " + last, "'x'"});
+  expect_error<InputError>(
+      [&] { (void)read_point_cloud(file("mixed.xyz", text + "1 2 3 0 0 1\n")); },
+      {"mixed.xyz", "line " + last + " has 6 columns, line 2 has 3"});
 }
