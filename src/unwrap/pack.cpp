@@ -2,12 +2,14 @@
 // from its minimum-area bounding box (the largest charts also with their long hull edges on the
 // floor and walls), placed where its top plus the gaps it leaves under it is lowest (then
 // leftmost), by its rasterized footprint (per texel column the runs of cells whose square comes
-// within half the padding of the chart, from its boundary segments) into the free texels of a
+// within half the padding of the chart, from its boundary segments; those of the other three
+// quarter turns of a turn turned from its runs) into the free texels of a
 // bitset, holes and other charts' bays included, so that charts nest by shape. Placements are
 // searched coarse to fine (blocks of a few texels first, then texels near the best block
 // offsets); per texture column the lowest free gap of each power-of-two size bounds a
 // placement's height from below. The scale comes from the height a packing uses, every variant
-// packing each scale on the same footprints; the packing of the largest scale, stretched to the
+// packing each scale on the same footprints (in parallel, compared in a fixed order, so that the
+// result does not depend on the threads); the packing of the largest scale, stretched to the
 // padding, wins.
 #include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
