@@ -256,20 +256,33 @@ DelaunayNeighbourhoods delaunay_neighbourhoods(std::span<const Vec3> points,
   if (static_cast<int>(points.size()) != n)
     throw InputError("delaunay_neighbourhoods: " + std::to_string(points.size()) +
                      " points but a graph of " + std::to_string(n) + "; build it on these points");
-  std::vector<std::vector<int>> rings(n);
+  // N'_v is a subset of v's row of E: each ring is written into the row's slots, then the rows
+  // are packed (no per-point vectors).
   DelaunayNeighbourhoods result;
   result.open.assign(n, 0);
-  tbb::enumerable_thread_specific<points_detail::RingScratch> scratch;
+  std::vector<int> slots(graph.ids.size()), sizes(n);
+  struct Scratch {
+    points_detail::RingScratch ring_scratch;
+    std::vector<int> ring;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
   core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
     auto& s = scratch.local();
-    for (int v = range.begin(); v < range.end(); ++v)
-      result.open[v] = points_detail::delaunay_ring(points, v, graph.of(v), rings[v], s) ? 1 : 0;
+    for (int v = range.begin(); v < range.end(); ++v) {
+      result.open[v] =
+          points_detail::delaunay_ring(points, v, graph.of(v), s.ring, s.ring_scratch) ? 1 : 0;
+      sizes[v] = static_cast<int>(s.ring.size());
+      std::copy(s.ring.begin(), s.ring.end(), slots.begin() + graph.offsets[v]);
+    }
   });
   result.offsets.assign(n + 1, 0);
-  for (int v = 0; v < n; ++v)
-    result.offsets[v + 1] = result.offsets[v] + static_cast<int>(rings[v].size());
-  result.ids.reserve(result.offsets[n]);
-  for (const auto& r : rings) result.ids.insert(result.ids.end(), r.begin(), r.end());
+  for (int v = 0; v < n; ++v) result.offsets[v + 1] = result.offsets[v] + sizes[v];
+  result.ids.resize(result.offsets[n]);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      std::copy_n(slots.begin() + graph.offsets[v], sizes[v],
+                  result.ids.begin() + result.offsets[v]);
+  });
   return result;
 }
 
