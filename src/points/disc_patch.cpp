@@ -368,7 +368,30 @@ bool has_fold(std::span<const Vec3> points, const std::vector<std::array<int, 3>
   return false;
 }
 
+// The system (1.15) solved with `solver`; an iterative solve that fails (AMG's coarsening
+// stalls, or it does not converge) is redone with the direct factorization.
+Parameterization solve_patch(const FlatMesh& mesh, const WeightRows& weights,
+                             const BoundaryParameterization& border, const SolverOptions& solver) {
+  if (solver.kind == SolverKind::direct)
+    return solve_linear_map(mesh, weights, border.vertices, border.uv, solver);
+  try {
+    Parameterization map = solve_linear_map(mesh, weights, border.vertices, border.uv, solver);
+    if (map.stats.converged) return map;
+  } catch (const SolverError&) {
+  }
+  return solve_linear_map(mesh, weights, border.vertices, border.uv, SolverOptions{});
+}
+
 }  // namespace
+
+SolverOptions patch_solver(int free_points) {
+  SolverOptions solver;
+  if (free_points >= kIterativeFrom) {
+    solver.kind = SolverKind::amg;
+    solver.tolerance = 1e-6;
+  }
+  return solver;
+}
 
 PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
                                           std::span<const int> patch, std::span<const int> boundary,
@@ -379,6 +402,15 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
 PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
                                           std::span<const int> patch, std::span<const int> boundary,
                                           Weights weights, const BoundaryOptions& boundary_map) {
+  const auto interior = static_cast<int>(patch.size()) - static_cast<int>(boundary.size());
+  return triangulate_disc_patch(points, graph, patch, boundary, weights, boundary_map,
+                                patch_solver(interior));
+}
+
+PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Neighbourhoods& graph,
+                                          std::span<const int> patch, std::span<const int> boundary,
+                                          Weights weights, const BoundaryOptions& boundary_map,
+                                          const SolverOptions& solver) {
   if (graph.size() != static_cast<int>(points.size()))
     throw InputError("triangulate_disc_patch: the graph has " + std::to_string(graph.size()) +
                      " points, the cloud " + std::to_string(points.size()));
@@ -408,7 +440,7 @@ PatchTriangulation triangulate_disc_patch(std::span<const Vec3> points, const Ne
 
   const WeightRows rows_w = patch_weights(points, p, rows, weights, result.warnings);
   for (const auto& w : rows_w.warnings) result.warnings.push_back(w);
-  Parameterization map = solve_linear_map(p.mesh, rows_w, border.vertices, border.uv);
+  Parameterization map = solve_patch(p.mesh, rows_w, border, solver);
   for (const auto& w : map.warnings) result.warnings.push_back(w);
   std::vector<Vec2>& uv = map.uv;  // by local id
   if (const int moved = separate_coinciding(uv, p.mesh, p.fixed); moved > 0)

@@ -2,17 +2,22 @@
 // loop is triangulated as a disc that uses every point; shape-preserving and mean value weights
 // over the Delaunay neighbourhoods reproduce a planar cloud (Thm. 1.7 carried over to the
 // meshless setting: each row is a convex combination that reproduces v from its ring).
+#include <mercator/core/topology.hpp>
 #include <mercator/error.hpp>
+#include <mercator/io/mesh_io.hpp>
 #include <mercator/points/neighbourhoods.hpp>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "points/detail/disc_patch.hpp"
+#include "test_data.hpp"
 
 #include <algorithm>
 #include <map>
 #include <numeric>
 #include <random>
+#include <set>
 
 namespace mercator {
 namespace {
@@ -196,6 +201,72 @@ TEST(TriangulateDiscPatch, ThrowsOnABoundaryThatIsNotInThePatch) {
   const std::vector<int> two{0, 1};
   EXPECT_THROW((void)points_detail::triangulate_disc_patch(g.points, e, patch, two, Weights::chord),
                InputError);
+}
+
+// lion-head's vertices with E (k = 10) and its mesh's outer boundary loop.
+struct RealCloud {
+  std::vector<Vec3> points;
+  std::vector<int> loop;
+  Neighbourhoods graph;
+};
+RealCloud lion_head() {
+  const SurfaceMesh mesh = read_mesh(testing::mesh_path("lion-head.off")).mesh;
+  RealCloud c;
+  for (const Vertex v : mesh.vertices()) {
+    const Point3& p = mesh.point(v);
+    c.points.emplace_back(p.x(), p.y(), p.z());
+  }
+  const std::vector<BoundaryLoop> loops = boundary_loops(mesh);
+  for (const Vertex v : loops.front().vertices) c.loop.push_back(static_cast<int>(v.idx()));
+  c.graph = build_neighbourhoods(c.points, {NeighbourhoodKind::knn, 10, 0.0});
+  return c;
+}
+
+std::set<std::array<int, 3>> sorted_triangles(const points_detail::PatchTriangulation& t) {
+  std::set<std::array<int, 3>> out;
+  for (auto f : t.triangles) {
+    std::sort(f.begin(), f.end());
+    out.insert(f);
+  }
+  return out;
+}
+
+// The solver of large patches (AMG-preconditioned BiCGSTAB for the non-symmetric
+// shape-preserving system, to patch_solver's tolerance) against the direct factorization on a
+// real cloud: the parameter points agree to 1/200 of their spacing (the circle's diameter is 2,
+// ~8k points: spacing ~0.02), so the Delaunay triangulations agree but for ties.
+TEST(TriangulateDiscPatch, AmgSolveOfLargePatchesAgreesWithTheDirectSolve) {
+  const RealCloud c = lion_head();
+  const auto patch = all_ids(static_cast<int>(c.points.size()));
+  const SolverOptions amg = points_detail::patch_solver(points_detail::kIterativeFrom);
+  ASSERT_EQ(amg.kind, SolverKind::amg);
+  const auto direct = points_detail::triangulate_disc_patch(
+      c.points, c.graph, patch, c.loop, Weights::shape_preserving, {}, SolverOptions{});
+  const auto iterative = points_detail::triangulate_disc_patch(c.points, c.graph, patch, c.loop,
+                                                               Weights::shape_preserving, {}, amg);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < patch.size(); ++i)
+    worst = std::max(worst, (direct.uv[i] - iterative.uv[i]).norm());
+  EXPECT_LT(worst, 1e-4);  // 1.6e-5 seen
+  const auto a = sorted_triangles(direct), b = sorted_triangles(iterative);
+  std::vector<std::array<int, 3>> shared;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(shared));
+  EXPECT_GE(static_cast<double>(shared.size()), 0.999 * static_cast<double>(a.size()));
+}
+
+// The AMG solve is the same, bit for bit, on one thread and on all (each column is solved by
+// one thread in a fixed order).
+TEST(TriangulateDiscPatch, AmgSolveIsTheSameOnAnyNumberOfThreads) {
+  const RealCloud c = lion_head();
+  const auto patch = all_ids(static_cast<int>(c.points.size()));
+  const SolverOptions amg = points_detail::patch_solver(points_detail::kIterativeFrom);
+  const auto all = points_detail::triangulate_disc_patch(c.points, c.graph, patch, c.loop,
+                                                         Weights::shape_preserving, {}, amg);
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const auto single = points_detail::triangulate_disc_patch(c.points, c.graph, patch, c.loop,
+                                                            Weights::shape_preserving, {}, amg);
+  EXPECT_EQ(all.uv, single.uv);
+  EXPECT_EQ(all.triangles, single.triangles);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // disc triangulation and the spherical one (2.2.3, each patch is a disc).
 #pragma once
 
+#include <mercator/numerics/linear_solver.hpp>
 #include <mercator/param/boundary.hpp>
 #include <mercator/param/weights.hpp>
 #include <mercator/points/neighbourhoods.hpp>
@@ -43,6 +44,23 @@ struct PatchTriangulation {
 [[nodiscard]] PatchTriangulation triangulate_disc_patch(
     std::span<const Vec3> points, const Neighbourhoods& graph, std::span<const int> patch,
     std::span<const int> boundary, Weights weights, const BoundaryOptions& boundary_map);
+
+//! As above with the solver of (1.15) given (the overloads above take patch_solver()).
+[[nodiscard]] PatchTriangulation triangulate_disc_patch(
+    std::span<const Vec3> points, const Neighbourhoods& graph, std::span<const int> patch,
+    std::span<const int> boundary, Weights weights, const BoundaryOptions& boundary_map,
+    const SolverOptions& solver);
+
+//! Patches of at least this many interior points are solved by AMG (patch_solver).
+inline constexpr int kIterativeFrom = 200000;
+
+//! The solver of (1.15) for a patch of `free_points` interior points: the direct factorization
+//! below kIterativeFrom; from there on (the factorization's fill grows faster than n) CG /
+//! BiCGSTAB preconditioned by smoothed-aggregation AMG to a relative residual of 1e-6, which
+//! moves the parameter points by far less than their spacing (the 2D Delaunay triangulation of
+//! a 1M-point cloud changes only at ties: 287 of 2M triangles). A solve that does not converge
+//! is redone directly.
+[[nodiscard]] SolverOptions patch_solver(int free_points);
 
 struct HeightFieldTriangulation {
   std::vector<std::array<int, 3>> triangles;  //!< point ids, counter-clockwise in uv
