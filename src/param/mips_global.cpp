@@ -129,7 +129,9 @@ struct GlobalNewton::Impl {
   // Lower triangle of the Hessian, compressed columns (rows sorted), as CHOLMOD reads it.
   std::vector<int> col_start, row_index;
   std::vector<double> values;
-  std::vector<int> diagonal;      // per variable: its diagonal entry in values
+  std::vector<int> diagonal;  // per variable: its diagonal entry in values
+  // Per variable vertex m (variables 2m, 2m + 1): the later ones sharing a face with it, sorted.
+  std::vector<int> neighbour_start, neighbours;
   std::vector<int> slot;          // per face, 21 lower-triangle entries of the 6 x 6 block (or -1)
   std::vector<double> face_grad;  // 6 per face
   std::vector<double> face_hess;  // 21 per face (lower triangle, row by row)
@@ -184,37 +186,51 @@ struct GlobalNewton::Impl {
   }
 
   // The pattern: per column the rows >= it that share a face; every diagonal entry present.
-  // Two passes over the faces into one flat array (count, then fill), each column's rows sorted
-  // and made unique in place: no allocation per column.
+  // A vertex's two variables are adjacent (var), so the pattern is made of 2 x 2 blocks: it is
+  // built from the vertex pairs of the faces (3 per face instead of 21 variable pairs), two
+  // passes into one flat array (count, then fill), each vertex's later neighbours sorted and made
+  // unique in place: no allocation per column. Column 2m holds rows 2m, 2m + 1 and both rows of
+  // every later neighbour n of m; column 2m + 1 the same without row 2m.
   void build_pattern() {
-    auto for_each_entry = [&](auto&& visit) {
-      for (int f = 0; f < nf; ++f)
-        for (int a = 0; a < 6; ++a)
-          for (int b = 0; b <= a; ++b) {
-            int r = index(f, a), c = index(f, b);
-            if (r < 0 || c < 0) continue;
-            if (r < c) std::swap(r, c);
-            visit(r, c);
+    const int nb = num_vars / 2;
+    auto for_each_pair = [&](auto&& visit) {
+      for (int f = 0; f < nf; ++f) {
+        const int* t = &level.tris[3 * f];
+        for (int a = 1; a < 3; ++a)
+          for (int b = 0; b < a; ++b) {
+            const int m = var[t[a]], n = var[t[b]];
+            if (m >= 0 && n >= 0 && m != n) visit(std::min(m, n) / 2, std::max(m, n) / 2);
           }
+      }
     };
-    std::vector<int> fill(static_cast<std::size_t>(num_vars) + 1, 1);  // the diagonal
-    fill[0] = 0;
-    for_each_entry([&](int, int c) { ++fill[c + 1]; });
-    for (int c = 0; c < num_vars; ++c) fill[c + 1] += fill[c];
-    std::vector<int> rows(fill[num_vars]);
-    for (int c = 0; c < num_vars; ++c) rows[fill[c]++] = c;
-    for_each_entry([&](int r, int c) { rows[fill[c]++] = r; });
+    std::vector<int> fill(static_cast<std::size_t>(nb) + 1, 0);
+    for_each_pair([&](int m, int) { ++fill[m + 1]; });
+    for (int m = 0; m < nb; ++m) fill[m + 1] += fill[m];
+    std::vector<int> pairs(fill[nb]);
+    for_each_pair([&](int m, int n) { pairs[fill[m]++] = n; });
+    neighbour_start.assign(static_cast<std::size_t>(nb) + 1, 0);
+    neighbours.clear();
+    neighbours.reserve(pairs.size());
+    int begin = 0;
+    for (int m = 0; m < nb; ++m) {
+      const auto first = pairs.begin() + begin, last = pairs.begin() + fill[m];
+      begin = fill[m];
+      std::sort(first, last);
+      neighbours.insert(neighbours.end(), first, std::unique(first, last));
+      neighbour_start[m + 1] = static_cast<int>(neighbours.size());
+    }
     col_start.assign(static_cast<std::size_t>(num_vars) + 1, 0);
     row_index.clear();
-    row_index.reserve(rows.size());
+    row_index.reserve(4 * neighbours.size() + 3 * static_cast<std::size_t>(nb));
     diagonal.assign(num_vars, 0);
-    int column_begin = 0;
     for (int c = 0; c < num_vars; ++c) {
-      const auto first = rows.begin() + column_begin, last = rows.begin() + fill[c];
-      column_begin = fill[c];
-      std::sort(first, last);
-      diagonal[c] = static_cast<int>(row_index.size());  // the smallest row is c itself
-      row_index.insert(row_index.end(), first, std::unique(first, last));
+      const int m = c / 2;
+      diagonal[c] = static_cast<int>(row_index.size());
+      for (int r = c; r < 2 * m + 2; ++r) row_index.push_back(r);
+      for (int k = neighbour_start[m]; k < neighbour_start[m + 1]; ++k) {
+        row_index.push_back(2 * neighbours[k]);
+        row_index.push_back(2 * neighbours[k] + 1);
+      }
       col_start[c + 1] = static_cast<int>(row_index.size());
     }
     values.assign(row_index.size(), 0.0);
@@ -226,12 +242,19 @@ struct GlobalNewton::Impl {
           int r = index(f, a), c = index(f, b);
           if (r < 0 || c < 0) continue;
           if (r < c) std::swap(r, c);
-          const int* begin = row_index.data() + col_start[c];
-          const int* end = row_index.data() + col_start[c + 1];
-          slot[21 * static_cast<std::size_t>(f) + s] =
-              static_cast<int>(std::lower_bound(begin, end, r) - row_index.data());
+          slot[21 * static_cast<std::size_t>(f) + s] = entry(r, c);
         }
     }
+  }
+
+  // Position of the entry (r, c), r >= c, in values (the layout of build_pattern).
+  [[nodiscard]] int entry(int r, int c) const {
+    const int m = c / 2, n = r / 2;
+    if (n == m) return col_start[c] + r - c;
+    const int* begin = neighbours.data() + neighbour_start[m];
+    const int* end = neighbours.data() + neighbour_start[m + 1];
+    const int k = static_cast<int>(std::lower_bound(begin, end, n) - begin);
+    return col_start[c] + (2 * m + 2 - c) + 2 * k + r % 2;
   }
 
   // E_2 of face f and, as asked, its gradient and projected Hessian in the 6 uv variables
