@@ -152,7 +152,8 @@ std::string kind_name(NeighbourhoodKind k) {
 }
 
 //! Vertices where more than one boundary gap meets (two fans touching at a point). A
-//! SurfaceMesh cannot hold a non-manifold edge, so this is the one non-manifold element left.
+//! SurfaceMesh cannot hold a non-manifold edge (those are counted on the triangles before it is
+//! built: PointTriangulation::non_manifold_edges), so this is the other non-manifold element.
 //! One pass over the halfedges: each border halfedge is one gap at its target.
 int non_manifold_vertices(const SurfaceMesh& mesh) {
   std::vector<std::uint8_t> gaps(mesh.num_vertices(), 0);
@@ -174,7 +175,7 @@ nlohmann::json report_json(const TriangulateArgs& a, const PointTriangulation& r
   j["boundary_loops"] = topo.boundary_loop_lengths.size();
   j["genus"] = topo.genus;
   j["components"] = topo.components;
-  j["non_manifold_edges"] = 0;  // add_face refuses them
+  j["non_manifold_edges"] = r.non_manifold_edges;
   j["non_manifold_vertices"] = non_manifold;
   j["topology"] = to_string(r.topology);
   j["topology_chosen"] = a.topology == "auto" ? "automatically" : "given";

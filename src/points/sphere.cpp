@@ -1,6 +1,7 @@
 // Spherical topology (thesis 2.2.3): each patch of the partition triangulated as a disc over its
 // ordered path loop, the patches merged along the shared paths into one closed manifold.
 #include "points/detail/sphere.hpp"
+#include "core/parallel.hpp"
 #include "core/stopwatch.hpp"
 #include "points/detail/disc_patch.hpp"
 
@@ -135,6 +136,36 @@ std::vector<std::vector<int>> patch_members(const SpherePartition& part) {
 }
 
 }  // namespace
+
+int non_manifold_edges(const std::vector<Triangle>& tris, int n) {
+  // per smaller end, the larger ends of its edges (a counting sort); an edge in three or more
+  // triangles is a value three or more times in its row (rows of a few entries)
+  auto proper = [](const Triangle& t) { return t[0] != t[1] && t[1] != t[2] && t[2] != t[0]; };
+  std::vector<int> offsets(n + 1, 0);
+  for (const Triangle& t : tris)
+    if (proper(t))
+      for (int k = 0; k < 3; ++k) ++offsets[std::min(t[k], t[(k + 1) % 3]) + 1];
+  for (int v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
+  std::vector<int> ends(offsets[n]), fill(offsets.begin(), offsets.end() - 1);
+  for (const Triangle& t : tris)
+    if (proper(t))
+      for (int k = 0; k < 3; ++k)
+        ends[fill[std::min(t[k], t[(k + 1) % 3])]++] = std::max(t[k], t[(k + 1) % 3]);
+  return core_detail::reduce_range(
+      n, 0,
+      [&](const tbb::blocked_range<int>& range, int count) {
+        for (int v = range.begin(); v < range.end(); ++v) {
+          const int* row = ends.data() + offsets[v];
+          const int size = offsets[v + 1] - offsets[v];
+          for (int i = 0; i < size; ++i) {
+            if (std::find(row, row + i, row[i]) != row + i) continue;  // counted at its first
+            count += std::count(row + i, row + size, row[i]) >= 3;
+          }
+        }
+        return count;
+      },
+      std::plus<>());
+}
 
 SphereTriangulation triangulate_patches(std::span<const Vec3> points, const Neighbourhoods& graph,
                                         const std::vector<std::vector<int>>& members,

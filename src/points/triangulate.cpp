@@ -6,6 +6,7 @@
 #include <mercator/numerics/linear_solver.hpp>
 #include <mercator/points/triangulate.hpp>
 
+#include "core/parallel.hpp"
 #include "core/stopwatch.hpp"
 #include "points/detail/delaunay_ring.hpp"
 #include "points/detail/disc_patch.hpp"
@@ -286,25 +287,6 @@ bool looks_like_disc(std::span<const Vec3> points, const std::vector<double>& ga
   return on_hull >= std::max<std::size_t>(4, seed.size() / 4);
 }
 
-int folded_edges(const SurfaceMesh& mesh) {
-  int folds = 0;
-  auto normal = [&](Face f) {
-    const Halfedge h = mesh.halfedge(f);
-    const Point3& p0 = mesh.point(mesh.source(h));
-    const Point3& p1 = mesh.point(mesh.target(h));
-    const Point3& p2 = mesh.point(mesh.target(mesh.next(h)));
-    const Vec3 a(p1.x() - p0.x(), p1.y() - p0.y(), p1.z() - p0.z());
-    const Vec3 b(p2.x() - p0.x(), p2.y() - p0.y(), p2.z() - p0.z());
-    return a.cross(b).normalized();
-  };
-  for (const Edge e : mesh.edges()) {
-    if (mesh.is_border(e)) continue;
-    const Halfedge h = mesh.halfedge(e);
-    if (normal(mesh.face(h)).dot(normal(mesh.face(mesh.opposite(h)))) < -0.5) ++folds;
-  }
-  return folds;
-}
-
 Vec3 position(const SurfaceMesh& mesh, Vertex v) {
   const Point3& p = mesh.point(v);
   return {p.x(), p.y(), p.z()};
@@ -314,21 +296,46 @@ double angle_at(const Vec3& apex, const Vec3& p, const Vec3& q) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-// The two triangles (a, b, c) and (b, a, d) of edge e = (a, b), h from a to b and g = opposite(h),
-// when e may be flipped: not a border edge, c != d, and a and b keep valence 3 or more.
+// The two triangles (a, b, c) and (b, a, d) of an interior edge e = (a, b), h from a to b and
+// g = opposite(h); nullopt for a border edge.
 struct EdgeQuad {
   Halfedge h, g;
   Vertex vc, vd;
   Vec3 a, b, c, d;
 };
-std::optional<EdgeQuad> flippable_quad(const SurfaceMesh& mesh, Edge e) {
+std::optional<EdgeQuad> interior_quad(const SurfaceMesh& mesh, Edge e) {
   if (mesh.is_border(e)) return std::nullopt;
   const Halfedge h = mesh.halfedge(e), g = mesh.opposite(h);
-  const Vertex va = mesh.source(h), vb = mesh.target(h);
   const Vertex vc = mesh.target(mesh.next(h)), vd = mesh.target(mesh.next(g));
-  if (vc == vd || mesh.degree(va) <= 3 || mesh.degree(vb) <= 3) return std::nullopt;
-  return EdgeQuad{
-      h, g, vc, vd, position(mesh, va), position(mesh, vb), position(mesh, vc), position(mesh, vd)};
+  return EdgeQuad{h,
+                  g,
+                  vc,
+                  vd,
+                  position(mesh, mesh.source(h)),
+                  position(mesh, mesh.target(h)),
+                  position(mesh, vc),
+                  position(mesh, vd)};
+}
+// The quad's edge may be flipped: c != d, and a and b keep valence 3 or more.
+bool flippable(const SurfaceMesh& mesh, const EdgeQuad& q) {
+  return q.vc != q.vd && mesh.degree(mesh.source(q.h)) > 3 && mesh.degree(mesh.target(q.h)) > 3;
+}
+std::optional<EdgeQuad> flippable_quad(const SurfaceMesh& mesh, Edge e) {
+  std::optional<EdgeQuad> quad = interior_quad(mesh, e);
+  if (quad && !flippable(mesh, *quad)) return std::nullopt;
+  return quad;
+}
+
+// The angles at c and d opposite the edge ab sum to more than pi + 1e-12 (not locally Delaunay):
+// sin(gamma + delta) below -1e-12, from the sines and cosines of the two angles scaled by their
+// sides' lengths (no atan2: this runs on every edge).
+bool opposite_angles_exceed_pi(const EdgeQuad& q) {
+  const Vec3 ca = q.a - q.c, cb = q.b - q.c, da = q.a - q.d, db = q.b - q.d;
+  const double sin_c = ca.cross(cb).norm(), cos_c = ca.dot(cb);  // times |ca| |cb|
+  const double sin_d = da.cross(db).norm(), cos_d = da.dot(db);  // times |da| |db|
+  const double scale =
+      std::sqrt(ca.squaredNorm() * cb.squaredNorm() * da.squaredNorm() * db.squaredNorm());
+  return sin_c * cos_d + cos_c * sin_d < -1e-12 * scale;
 }
 
 // The lifted triangulation made locally Delaunay in 3D by edge flips: an edge whose two opposite
@@ -347,11 +354,10 @@ std::size_t delaunay_flips_3d(SurfaceMesh& mesh) {
     const Edge e = stack.back();
     stack.pop_back();
     queued[e.idx()] = 0;
-    const std::optional<EdgeQuad> quad = flippable_quad(mesh, e);
-    if (!quad) continue;
+    const std::optional<EdgeQuad> quad = interior_quad(mesh, e);
+    if (!quad || !opposite_angles_exceed_pi(*quad) || !flippable(mesh, *quad)) continue;
     const auto& [h, g, vc, vd, a, b, c, d] = *quad;
     const double before = angle_at(c, a, b) + angle_at(d, a, b);
-    if (before <= std::numbers::pi + 1e-12) continue;
     if (angle_at(a, c, d) + angle_at(b, c, d) >= before) continue;
     const Vec3 old_normal = (b - a).cross(c - a).normalized() + (a - b).cross(d - b).normalized();
     const Vec3 n1 = (a - c).cross(d - c), n2 = (d - c).cross(b - c);  // (c, a, d), (c, d, b)
@@ -382,6 +388,37 @@ bool folds(const Vec3& n1, const Vec3& n2) {
   return n1.dot(n2) < -0.5;
 }
 
+// Per edge index: its two triangles fold. The face normals once each, both loops in parallel.
+std::vector<std::uint8_t> folded_edge_flags(const SurfaceMesh& mesh) {
+  std::vector<Vec3> normal(mesh.num_faces());
+  core_detail::for_range(
+      static_cast<int>(normal.size()),
+      [&](const tbb::blocked_range<int>& range) {
+        for (int f = range.begin(); f < range.end(); ++f)
+          normal[f] =
+              face_normal(mesh, mesh.halfedge(Face(static_cast<SurfaceMesh::size_type>(f))));
+      },
+      4096);
+  std::vector<std::uint8_t> folded(mesh.num_edges(), 0);
+  core_detail::for_range(
+      static_cast<int>(folded.size()),
+      [&](const tbb::blocked_range<int>& range) {
+        for (int i = range.begin(); i < range.end(); ++i) {
+          const Edge e(static_cast<SurfaceMesh::size_type>(i));
+          if (mesh.is_border(e)) continue;
+          const Halfedge h = mesh.halfedge(e);
+          folded[i] = folds(normal[mesh.face(h).idx()], normal[mesh.face(mesh.opposite(h)).idx()]);
+        }
+      },
+      4096);
+  return folded;
+}
+
+int folded_edges(const SurfaceMesh& mesh) {
+  const std::vector<std::uint8_t> folded = folded_edge_flags(mesh);
+  return static_cast<int>(std::count(folded.begin(), folded.end(), 1));
+}
+
 // Fold repair by edge flips: the edge ab of triangles (a, b, c), (b, a, d) is flipped to cd when
 // that lowers the number of folded edges among ab and the quad's four sides (so the count of
 // folds in the mesh falls with every flip and the loop ends), creating no existing edge, no
@@ -391,11 +428,6 @@ std::size_t repair_folds(SurfaceMesh& mesh) {
   auto outer_normal = [&](Halfedge k) {  // normal of the face across k, zero on the border
     const Halfedge o = mesh.opposite(k);
     return mesh.is_border(o) ? Vec3(Vec3::Zero()) : face_normal(mesh, o);
-  };
-  auto folded_edge = [&](Edge e) {
-    if (mesh.is_border(e)) return false;
-    const Halfedge h = mesh.halfedge(e);
-    return folds(face_normal(mesh, h), face_normal(mesh, mesh.opposite(h)));
   };
   std::vector<Edge> stack;
   std::vector<std::uint8_t> queued(mesh.number_of_edges(), 0);
@@ -407,8 +439,9 @@ std::size_t repair_folds(SurfaceMesh& mesh) {
         stack.push_back(f);
       }
   };
+  const std::vector<std::uint8_t> folded = folded_edge_flags(mesh);
   for (const Edge e : mesh.edges())
-    if (folded_edge(e)) push_quad(e);
+    if (folded[e.idx()]) push_quad(e);
   std::size_t flips = 0;
   while (!stack.empty()) {
     const Edge e = stack.back();
@@ -782,6 +815,12 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   report("mesh", 0.9);
 
   t = Clock::now();
+  result.non_manifold_edges =
+      points_detail::non_manifold_edges(triangles, static_cast<int>(points.size()));
+  if (result.non_manifold_edges > 0)
+    throw TopologyError(std::to_string(result.non_manifold_edges) +
+                        " edges of the triangulation are in three or more triangles; please "
+                        "report this cloud");
   SurfaceMesh& mesh = result.mesh;
   mesh.reserve(static_cast<SurfaceMesh::size_type>(points.size()),
                static_cast<SurfaceMesh::size_type>(3 * triangles.size() / 2 + points.size()),

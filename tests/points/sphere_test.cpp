@@ -678,6 +678,24 @@ std::vector<Vec3> octahedron_points() {
   return {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 }
 
+// The non-manifold edges of a face list, exactly: none on the closed octahedron; one of its faces
+// twice puts each of that face's 3 edges in three; one fin on edge (0, 2) makes one, a second fin
+// on it still one, a fin on (2, 4) as well two; faces with a repeated corner are left out.
+TEST(NonManifoldEdges, CountsTheEdgesOfThreeOrMoreTriangles) {
+  std::vector<std::array<int, 3>> tris = octahedron_faces();
+  EXPECT_EQ(non_manifold_edges(tris, 6), 0);
+  tris.push_back(tris.front());
+  EXPECT_EQ(non_manifold_edges(tris, 6), 3);
+  tris.pop_back();
+  tris.push_back({0, 2, 6});
+  EXPECT_EQ(non_manifold_edges(tris, 9), 1);
+  tris.push_back({2, 0, 7});
+  EXPECT_EQ(non_manifold_edges(tris, 9), 1);
+  tris.push_back({4, 2, 8});
+  EXPECT_EQ(non_manifold_edges(tris, 9), 2);
+  EXPECT_EQ(non_manifold_edges({{0, 1, 2}, {1, 0, 3}, {0, 1, 1}}, 4), 0);
+}
+
 // The repair's exact cases: an octahedron missing two faces (one hole of 4 points) with a loose
 // triangle beside it closes into 8 faces of genus 0 over the octahedron's points, the loose
 // triangle's points in none; a closed surface is kept as it is.

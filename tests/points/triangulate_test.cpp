@@ -16,8 +16,11 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <numeric>
 #include <random>
 
@@ -356,6 +359,63 @@ TEST(TriangulatePoints, HandVerticesCloseOverTheUnsampledWrist) {
   EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
     return w.find("taken for closed") != std::string::npos;  // also after a k + 2 retry
   }));
+}
+
+// The 3D Delaunay flips leave almost no edge whose opposite angles (atan2 here) sum to more than
+// pi that the rule would flip: such an edge's flip is refused (c = d, a valence-3 end, no lower
+// sum, a new triangle against the old pair's normal, or cd an edge already). Not none: a flip
+// refused for a valence or an existing edge is not tried again when a later flip elsewhere lifts
+// that. lion-head without the fold repair and the swaps: hundreds of such edges before.
+TEST(TriangulatePoints, DelaunayFlipsLeaveAlmostNoFlippableEdgeAbovePi) {
+  const auto points = vertices_of("lion-head.off");
+  TriangulateOptions options;
+  options.repair_folds = false;
+  options.optimize.reset();
+  const SurfaceMesh& m = triangulate_points(points, options).mesh;
+  auto at = [&](Vertex v) {
+    const Point3& p = m.point(v);
+    return Vec3(p.x(), p.y(), p.z());
+  };
+  auto angle = [](const Vec3& apex, const Vec3& p, const Vec3& q) {
+    return std::atan2((p - apex).cross(q - apex).norm(), (p - apex).dot(q - apex));
+  };
+  int above_pi = 0, flippable = 0;
+  for (const Edge e : m.edges()) {
+    if (m.is_border(e)) continue;
+    const Halfedge h = m.halfedge(e), g = m.opposite(h);
+    const Vertex va = m.source(h), vb = m.target(h), vc = m.target(m.next(h)),
+                 vd = m.target(m.next(g));
+    const Vec3 a = at(va), b = at(vb), c = at(vc), d = at(vd);
+    const double sum = angle(c, a, b) + angle(d, a, b);
+    if (sum <= std::numbers::pi + 1e-9) continue;
+    ++above_pi;
+    const Vec3 old_normal = (b - a).cross(c - a).normalized() + (a - b).cross(d - b).normalized();
+    const Vec3 n1 = (a - c).cross(d - c), n2 = (d - c).cross(b - c);
+    const bool refused = vc == vd || m.degree(va) <= 3 || m.degree(vb) <= 3 ||
+                         angle(a, c, d) + angle(b, c, d) >= sum || n1.dot(old_normal) <= 0.0 ||
+                         n2.dot(old_normal) <= 0.0 || n1.dot(n2) <= 0.0 ||
+                         CGAL::halfedge(vc, vd, m).second;
+    flippable += !refused;
+  }
+  TriangulateOptions raw = options;
+  raw.delaunay_flips = false;
+  const SurfaceMesh& unflipped = triangulate_points(points, raw).mesh;
+  int before = 0;
+  for (const Edge e : unflipped.edges())
+    if (!unflipped.is_border(e)) {
+      const Halfedge h = unflipped.halfedge(e);
+      auto pt = [&](Vertex v) {
+        const Point3& p = unflipped.point(v);
+        return Vec3(p.x(), p.y(), p.z());
+      };
+      const Vec3 a = pt(unflipped.source(h)), b = pt(unflipped.target(h));
+      before += angle(pt(unflipped.target(unflipped.next(h))), a, b) +
+                    angle(pt(unflipped.target(unflipped.next(unflipped.opposite(h)))), a, b) >
+                std::numbers::pi + 1e-9;
+    }
+  EXPECT_GT(before, 100);
+  EXPECT_LT(above_pi, before / 4) << before << " -> " << above_pi;
+  EXPECT_LT(100 * flippable, before) << flippable << " flippable of " << above_pi;
 }
 
 // Edges whose two triangles are more than 120 degrees apart, counted here independently.

@@ -103,6 +103,9 @@ struct PointTriangulation {
   std::size_t delaunay_flips = 0;  //!< 3D Delaunay flips done before the swaps
   std::size_t fold_flips = 0;      //!< flips of the fold repair
   int folded_edges = 0;  //!< edges whose two triangles fold by more than 120 degrees (reported)
+  //! edges in three or more of the triangles, counted before the mesh (which cannot hold one) is
+  //! built; any makes triangulate_points throw, so a result has 0
+  int non_manifold_edges = 0;
   EdgeSwapResult swaps;  //!< the optimization's functional before / after and swaps (if run)
   TriangulateSeconds seconds;
   std::vector<std::string> warnings;

@@ -98,6 +98,12 @@ struct SpherePartition {
   std::vector<std::string> warnings;
 };
 
+//! The edges in three or more of the triangles (over point ids 0..point_count-1): a
+//! triangulation's non-manifold edges, counted on the face list (a SurfaceMesh cannot hold one).
+//! Faces with a repeated corner are left out. O(F), parallel over the points.
+[[nodiscard]] int non_manifold_edges(const std::vector<std::array<int, 3>>& triangles,
+                                     int point_count);
+
 //! The genus of a base mesh over point ids.
 //! \throw InputError unless it is a closed, consistently oriented, connected manifold over ids
 //!        0..point_count-1 (the message names the edge, vertex or component count).
