@@ -4,6 +4,8 @@
 
 #include <mercator/error.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -147,6 +149,63 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
   }
   return Eigen::Map<const RowMajorMatrix>(v.n, count, static_cast<Eigen::Index>(idx.size()),
                                           ptr.data(), idx.data(), val.data());
+}
+
+//! C = A B row by row (Gustavson), the rows in parallel: each row's entries are summed in the
+//! order of A's row, so C is the same on any number of threads; columns ascending in each row.
+RowMajorMatrix product(const RowMajorMatrix& a, const RowMajorMatrix& b) {
+  const CsrView va = view(a), vb = view(b);
+  const auto m = static_cast<std::size_t>(b.cols());
+  struct Scratch {
+    std::vector<int> mark;
+    std::vector<double> sum;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch([m] {
+    return Scratch{std::vector<int>(m, -1), {}};
+  });
+  std::vector<int> ptr(static_cast<std::size_t>(va.n) + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, va.n, 4096), [&](const tbb::blocked_range<int>& r) {
+    std::vector<int>& mark = scratch.local().mark;
+    for (int i = r.begin(); i < r.end(); ++i) {
+      int count = 0;
+      for (int p = va.ptr[i]; p < va.ptr[i + 1]; ++p)
+        for (int q = vb.ptr[va.idx[p]]; q < vb.ptr[va.idx[p] + 1]; ++q)
+          if (mark[vb.idx[q]] != i) {
+            mark[vb.idx[q]] = i;
+            ++count;
+          }
+      ptr[i + 1] = count;
+    }
+  });
+  for (int i = 0; i < va.n; ++i) ptr[i + 1] += ptr[i];
+  std::vector<int> idx(static_cast<std::size_t>(ptr[va.n]));
+  std::vector<double> val(idx.size());
+  for (Scratch& s : scratch) {
+    std::fill(s.mark.begin(), s.mark.end(), -1);
+    s.sum.assign(m, 0.0);
+  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, va.n, 4096), [&](const tbb::blocked_range<int>& r) {
+    Scratch& s = scratch.local();
+    if (s.sum.size() != m) s.sum.assign(m, 0.0);  // a thread that joined after pass one
+    for (int i = r.begin(); i < r.end(); ++i) {
+      int end = ptr[i];
+      for (int p = va.ptr[i]; p < va.ptr[i + 1]; ++p)
+        for (int q = vb.ptr[va.idx[p]]; q < vb.ptr[va.idx[p] + 1]; ++q) {
+          const int j = vb.idx[q];
+          if (s.mark[j] != i) {
+            s.mark[j] = i;
+            s.sum[j] = 0.0;
+            idx[end++] = j;
+          }
+          s.sum[j] += va.val[p] * vb.val[q];
+        }
+      std::sort(idx.begin() + ptr[i], idx.begin() + end);
+      for (int k = ptr[i]; k < end; ++k) val[k] = s.sum[idx[k]];
+    }
+  });
+  return Eigen::Map<const RowMajorMatrix>(va.n, static_cast<Eigen::Index>(m),
+                                          static_cast<Eigen::Index>(idx.size()), ptr.data(),
+                                          idx.data(), val.data());
 }
 
 //! One column of A x = b, preconditioned by the hierarchy: CG or right-preconditioned BiCGSTAB
@@ -301,8 +360,7 @@ AmgHierarchy::AmgHierarchy(const RowMajorMatrix& A) {
     Level level;
     level.p = smoothed_prolongator(a, inv_diag, agg, count);
     level.r = level.p.transpose();
-    RowMajorMatrix ap = a * level.p;
-    RowMajorMatrix coarse = level.r * ap;
+    RowMajorMatrix coarse = product(level.r, product(a, level.p));
     level.a = std::move(a);
     level.inv_diag = std::move(inv_diag);
     levels_.push_back(std::move(level));
