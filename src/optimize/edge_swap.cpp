@@ -48,17 +48,24 @@ namespace {
 
 using namespace optimize_detail;
 
-//! body(i) for i in [0, count), in parallel from a few thousand on: the rounds' loops are short,
-//! a thread start costs far less than a round (TBB runs on from the first evaluations).
+//! body(begin, end) over chunks of [0, count), in parallel from a few thousand on: the rounds'
+//! loops are short, a thread start costs far less than a round (TBB runs on from the first
+//! evaluations).
 template <class Body>
-void for_each_index(std::size_t count, const Body& body) {
-  auto chunk = [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i) body(i);
-  };
+void for_each_chunk(std::size_t count, const Body& body) {
+  auto chunk = [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); };
   if (count >= 4096)
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), chunk);
   else
     chunk(tbb::blocked_range<std::size_t>(0, count));
+}
+
+//! body(i) for i in [0, count), as for_each_chunk.
+template <class Body>
+void for_each_index(std::size_t count, const Body& body) {
+  for_each_chunk(count, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) body(i);
+  });
 }
 
 //! One vertex's share of the functional (thesis 2.3.2): F1 |H̄|²/S, F2 |H̄|, F3 the integral of
@@ -409,15 +416,15 @@ namespace {
 //! parallel on long lists: the evaluations only read.
 void evaluate_edges(const SwapOptimizer& opt, std::span<const int> edges,
                     std::vector<double>& gain) {
-  tbb::enumerable_thread_specific<SwapCandidate> scratch;
-  for_each_index(edges.size(), [&](std::size_t i) {
-    SwapCandidate& s = scratch.local();
-    gain[edges[i]] = opt.evaluate(edges[i], s) && opt.worth_it(s) ? s.gain : 0.0;
+  for_each_chunk(edges.size(), [&](std::size_t begin, std::size_t end) {
+    SwapCandidate s;
+    for (std::size_t i = begin; i < end; ++i)
+      gain[edges[i]] = opt.evaluate(edges[i], s) && opt.worth_it(s) ? s.gain : 0.0;
   });
 }
 
-//! The candidates (edges of positive swap value, ascending) whose value is the largest at each of
-//! the four corners of their quad, ties to the smallest edge id: the swaps of one round. Any two
+//! The candidates (edges of positive swap value, in any order) whose value is the largest at each
+//! of the four corners of their quad, ties to the smallest edge id: the swaps of one round. Any two
 //! of them have no corner in common, and the largest value of all is among them.
 std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> candidates,
                                 const std::vector<double>& gain, std::vector<std::uint64_t>& best,
@@ -462,6 +469,7 @@ std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> c
   std::vector<int> round;
   for (std::size_t i = 0; i < count; ++i)
     if (chosen[i]) round.push_back(candidates[i]);
+  tbb::parallel_sort(round.begin(), round.end());  // the candidates' order is the schedule's
   return round;
 }
 
@@ -483,10 +491,16 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
   std::vector<std::uint64_t> best(num_vertices, 0);
   std::vector<int> owner(num_vertices, std::numeric_limits<int>::max());
   std::vector<int> swapped, changed, merged;
+  std::vector<int> listed(edges, -1);  // per edge: the last round that re-evaluated it
   std::vector<SwapCandidate> swaps;
-  tbb::enumerable_thread_specific<std::vector<int>> changed_by_thread;
+  struct Changed {
+    std::vector<int> edges, scratch;
+  };
+  tbb::enumerable_thread_specific<Changed> changed_by_thread;
   double reported = 0.0;
-  while (!candidates.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps)) {
+  for (int round_id = 0;
+       !candidates.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps);
+       ++round_id) {
     std::vector<int> round = round_of_swaps(opt, candidates, gain, best, owner);
     // re-checked: a valence or an edge elsewhere may have changed since the value was found
     swaps.resize(round.size());
@@ -507,20 +521,28 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
     }
     swaps.resize(keep);
     for_each_index(swaps.size(), [&](std::size_t i) { opt.apply(swaps[i]); });
-    for (auto& list : changed_by_thread) list.clear();
-    for_each_index(swaps.size(),
-                   [&](std::size_t i) { opt.changed_edges(swaps[i], changed_by_thread.local()); });
+    for (auto& c : changed_by_thread) c.edges.clear();
+    for_each_chunk(swaps.size(), [&](std::size_t begin, std::size_t end) {
+      Changed& c = changed_by_thread.local();
+      for (std::size_t i = begin; i < end; ++i) {
+        c.scratch.clear();
+        opt.changed_edges(swaps[i], c.scratch);
+        for (const int e : c.scratch)  // each edge once, whichever thread lists it first
+          if (std::atomic_ref<int>(listed[e]).exchange(round_id, std::memory_order_relaxed) !=
+              round_id)
+            c.edges.push_back(e);
+      }
+    });
     changed.clear();
-    for (const auto& list : changed_by_thread)
-      changed.insert(changed.end(), list.begin(), list.end());
-    tbb::parallel_sort(changed.begin(), changed.end());
-    changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+    for (const auto& c : changed_by_thread)
+      changed.insert(changed.end(), c.edges.begin(), c.edges.end());
     evaluate_edges(opt, changed, gain);
     result.evaluations += changed.size();
-    merged.clear();
-    std::set_union(candidates.begin(), candidates.end(), changed.begin(), changed.end(),
-                   std::back_inserter(merged));
-    std::erase_if(merged, [&](int e) { return gain[e] <= 0.0; });
+    merged.clear();  // the candidates left as they were, then the re-evaluated ones
+    for (const int e : candidates)
+      if (gain[e] > 0.0 && listed[e] != round_id) merged.push_back(e);
+    for (const int e : changed)
+      if (gain[e] > 0.0) merged.push_back(e);
     candidates.swap(merged);
     if (options.progress) {
       reported = std::max(reported, 1.0 - static_cast<double>(candidates.size()) / initial);
@@ -554,8 +576,9 @@ void renumber_vertices_by_triangles(HalfedgeArrays& m) {
   for (int v = 0; v < n; ++v)
     if (new_of_old[v] < 0) new_of_old[v] = next++;
   std::vector<double> positions(m.positions.size());
-  for (int v = 0; v < n; ++v)
+  for_each_index(n, [&](std::size_t v) {
     for (int k = 0; k < 3; ++k) positions[3 * new_of_old[v] + k] = m.positions[3 * v + k];
+  });
   m.positions = std::move(positions);
 }
 
@@ -587,27 +610,27 @@ std::vector<int> renumber_faces_spatially(HalfedgeArrays& m) {
   }
   const Vec3 scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1) / 3.0;
   std::vector<std::pair<std::uint64_t, int>> keys(faces);
-  for (int f = 0; f < faces; ++f) {
+  for_each_index(faces, [&](std::size_t f) {
     const Vec3 c =
         (m.point(m.tri[3 * f]) + m.point(m.tri[3 * f + 1]) + m.point(m.tri[3 * f + 2]) - 3.0 * lo)
             .cwiseProduct(scale);
     const auto cell = [](double x) {  // clamped: an overflowing extent gives inf or NaN
       return x > 0.0 ? std::uint32_t(std::min(x, double((1 << 21) - 1))) : 0u;
     };
-    keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), f};
-  }
+    keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), static_cast<int>(f)};
+  });
   tbb::parallel_sort(keys.begin(), keys.end());  // the keys differ: the same order on any threads
   std::vector<int> new_face(faces);
-  for (int f = 0; f < faces; ++f) new_face[keys[f].second] = f;
+  for_each_index(faces, [&](std::size_t f) { new_face[keys[f].second] = static_cast<int>(f); });
   auto new_slot = [&](int h) { return h < 0 ? -1 : 3 * new_face[h / 3] + h % 3; };
   const int slots = 3 * faces;
   std::vector<int> tri(slots), opp(slots), old_edge_of(slots);
-  for (int h = 0; h < slots; ++h) {
-    const int s = new_slot(h);
+  for_each_index(slots, [&](std::size_t h) {  // a permutation: each slot written once
+    const int s = new_slot(static_cast<int>(h));
     tri[s] = m.tri[h];
     opp[s] = new_slot(m.opp[h]);
     old_edge_of[s] = m.edge_of[h];
-  }
+  });
   std::vector<int> new_edge(m.num_edges(), -1), mesh_edge;
   mesh_edge.reserve(m.num_edges());
   m.edge_half.assign(m.num_edges(), -1);
