@@ -1,7 +1,7 @@
 // mercator: command-line entry point. Dispatches to the subcommands (one file each).
+#include "../program/allocator_tuning.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "../program/allocator_tuning.hpp"
 
 #include <iostream>
 
