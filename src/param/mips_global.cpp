@@ -35,6 +35,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 //! From this many movable vertices on, the Hessian is factored in two halves on two threads
 //! (SparseCholesky's split).
 constexpr int kSplitVertices = 20000;
+//! Below this many movable vertices the Hessian is ordered by CHOLMOD's AMD instead of the nested
+//! dissection of the vertex graph: unwrap's merge trials and split halves, thousands of faces
+//! each and solved in one or two Newton iterations, spent more on the dissection than on the
+//! factorizations it makes cheaper.
+constexpr int kNestedDissectionVertices = 5000;
 //! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
 //! of the last fresh Newton step's decrease: it costs about a tenth of a fresh step (0.09-0.12 s
 //! against 1.0-1.4 s on lion-head-loop2), and a fresh step near the minimum gains less than
@@ -323,6 +328,11 @@ struct GlobalNewton::Impl {
   // balanced first split on large levels; then the symbolic analysis, once for all iterations.
   void analyze() {
     const int nb = num_vars / 2;
+    if (nb < kNestedDissectionVertices) {  // CHOLMOD's AMD
+      cholesky = std::make_unique<SparseCholesky>(LowerPattern{num_vars, col_start, row_index},
+                                                  NestedDissection{});
+      return;
+    }
     std::vector<Eigen::Triplet<double, int>> edges;
     edges.reserve(row_index.size() / 4);
     for (int m = 0; m < nb; ++m)
