@@ -119,11 +119,19 @@ Neighbourhoods restricted_rows(const Neighbourhoods& graph, const LocalPatch& p)
   Neighbourhoods rows;
   const int n = static_cast<int>(p.global.size());
   rows.offsets.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    for (const int w : graph.of(p.global[i]))
-      if (const int l = p.local_of[w]; l >= 0) rows.ids.push_back(l);
-    rows.offsets[i + 1] = static_cast<int>(rows.ids.size());
-  }
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int i = range.begin(); i < range.end(); ++i)
+      for (const int w : graph.of(p.global[i])) rows.offsets[i + 1] += p.local_of[w] >= 0;
+  });
+  for (int i = 0; i < n; ++i) rows.offsets[i + 1] += rows.offsets[i];
+  rows.ids.resize(rows.offsets[n]);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int i = range.begin(); i < range.end(); ++i) {
+      int k = rows.offsets[i];
+      for (const int w : graph.of(p.global[i]))
+        if (const int l = p.local_of[w]; l >= 0) rows.ids[k++] = l;
+    }
+  });
   return rows;
 }
 
@@ -137,25 +145,31 @@ void symmetric_adjacency(FlatMesh& mesh, std::vector<double>& values) {
     return std::find(ids.begin() + offsets[u], ids.begin() + offsets[u + 1], v) !=
            ids.begin() + offsets[u + 1];
   };
+  std::vector<std::uint8_t> missing(ids.size());  // entry (v, u) whose u lacks v in its row
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      for (int k = offsets[v]; k < offsets[v + 1]; ++k) missing[k] = !has(ids[k], v);
+  });
   std::vector<int> extra(n, 0);
-  for (int v = 0; v < n; ++v)
-    for (int k = offsets[v]; k < offsets[v + 1]; ++k) extra[ids[k]] += !has(ids[k], v);
+  for (std::size_t k = 0; k < ids.size(); ++k) extra[ids[k]] += missing[k];
   std::vector<int> new_offsets(n + 1, 0);
   for (int v = 0; v < n; ++v)
     new_offsets[v + 1] = new_offsets[v] + (offsets[v + 1] - offsets[v]) + extra[v];
   std::vector<int> new_ids(new_offsets[n]);
   std::vector<double> new_values(new_offsets[n], 0.0);
   std::vector<int> fill(n);
-  for (int v = 0; v < n; ++v) {
-    std::copy(ids.begin() + offsets[v], ids.begin() + offsets[v + 1],
-              new_ids.begin() + new_offsets[v]);
-    std::copy(values.begin() + offsets[v], values.begin() + offsets[v + 1],
-              new_values.begin() + new_offsets[v]);
-    fill[v] = new_offsets[v] + (offsets[v + 1] - offsets[v]);
-  }
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) {
+      std::copy(ids.begin() + offsets[v], ids.begin() + offsets[v + 1],
+                new_ids.begin() + new_offsets[v]);
+      std::copy(values.begin() + offsets[v], values.begin() + offsets[v + 1],
+                new_values.begin() + new_offsets[v]);
+      fill[v] = new_offsets[v] + (offsets[v + 1] - offsets[v]);
+    }
+  });
   for (int v = 0; v < n; ++v)
     for (int k = offsets[v]; k < offsets[v + 1]; ++k)
-      if (const int u = ids[k]; !has(u, v)) new_ids[fill[u]++] = v;
+      if (missing[k]) new_ids[fill[ids[k]]++] = v;
   mesh.adjacency_offsets = std::move(new_offsets);
   mesh.adjacency = std::move(new_ids);
   values = std::move(new_values);
