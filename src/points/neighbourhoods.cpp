@@ -129,6 +129,7 @@ Neighbourhoods build(std::span<const Vec3> points, const points_detail::KdTree& 
   graph.k = kind == NeighbourhoodKind::knn ? k : 0;
   graph.radius = kind == NeighbourhoodKind::ball ? radius : 0.0;
   symmetrize(directed_neighbourhoods(points, tree, kind, k, radius), graph);
+  (void)graph_components(graph, &graph.components);
   return graph;
 }
 
@@ -174,9 +175,7 @@ Neighbourhoods build_neighbourhoods(std::span<const Vec3> points,
        {options.k, std::max(options.k, 15), std::max(options.k, 20), std::max(options.k, 30)}) {
     if (k != graph.k || graph.offsets.empty())
       graph = build(points, tree, NeighbourhoodKind::knn, k, 0.0);
-    int components = 0;
-    (void)graph_components(graph, &components);
-    if (components == 1) break;
+    if (graph.components == 1) break;
   }
   return graph;
 }

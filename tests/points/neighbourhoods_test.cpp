@@ -98,6 +98,7 @@ TEST(BuildNeighbourhoods, ComponentsSeparateDistantClustersAndAutomaticJoinsThem
   int count = 0;
   const auto comp = graph_components(g, &count);
   EXPECT_EQ(count, 2);
+  EXPECT_EQ(g.components, 2);
   for (int v = 0; v < 60; ++v) EXPECT_EQ(comp[v], v < 30 ? 0 : 1);
   // automatic raises k until E is connected: 15 and 20 stay in the own cluster of 29 others,
   // the 30 nearest must include a point of the other cluster
@@ -106,6 +107,7 @@ TEST(BuildNeighbourhoods, ComponentsSeparateDistantClustersAndAutomaticJoinsThem
   EXPECT_EQ(a.k, 30);
   (void)graph_components(a, &count);
   EXPECT_EQ(count, 1);
+  EXPECT_EQ(a.components, 1);
 }
 
 TEST(BuildNeighbourhoods, AutomaticKeepsKWhenTheGraphIsConnected) {

@@ -30,6 +30,7 @@ struct Neighbourhoods {
   NeighbourhoodKind kind = NeighbourhoodKind::knn;  //!< what was used (never automatic)
   int k = 0;                                        //!< knn: the k used
   double radius = 0.0;                              //!< ball: the radius used
+  int components = 0;  //!< connected components of E (graph_components' count; 1: connected)
 
   [[nodiscard]] int size() const { return offsets.empty() ? 0 : int(offsets.size()) - 1; }
   [[nodiscard]] std::span<const int> of(int v) const {
