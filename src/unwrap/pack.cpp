@@ -6,11 +6,11 @@
 // quarter turns of a turn turned from its runs) into the free texels of a
 // bitset, holes and other charts' bays included, so that charts nest by shape. Placements are
 // searched coarse to fine (blocks of a few texels first, then texels near the best block
-// offsets); per texture column the lowest free gap of each power-of-two size bounds a
-// placement's height from below. The scale comes from the height a packing uses, every variant
-// packing each scale on the same footprints (in parallel, compared in a fixed order, so that the
-// result does not depend on the threads); the packing of the largest scale, stretched to the
-// padding, wins.
+// offsets); per texture column the lowest free gap of each size (powers of two and 1.5 times)
+// bounds a placement's height from below. The scale comes from the height a packing uses, every
+// variant packing each scale on the same footprints (in parallel, compared in a fixed order, so
+// that the result does not depend on the threads); the packing of the largest scale, stretched to
+// the padding, wins.
 #include "unwrap/detail/pack_detail.hpp"
 #include "unwrap/detail/unwrap_detail.hpp"
 
@@ -319,9 +319,7 @@ void set_runs(Footprint& fp, const std::vector<int>& start,
   fp.bottom_sum = 0;
   for (int i : fp.probe) {
     const int length = fp.runs[fp.run_start[i]][1] - fp.runs[fp.run_start[i]][0] + 1;
-    const int level =
-        std::min(kGapLevels - 1, static_cast<int>(std::bit_width(unsigned(length))) - 1);
-    fp.probe_bottom.push_back({i, fp.bottom(i), level});
+    fp.probe_bottom.push_back({i, fp.bottom(i), gap_level(length)});
     fp.bottom_sum += fp.bottom(i);
   }
   if (!fp.probe.empty()) {

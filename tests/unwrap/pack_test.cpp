@@ -372,6 +372,37 @@ TEST(PackCharts, BoundedPlacementSearchEqualsExhaustiveSearch) {
   EXPECT_GT(overflowing, 0);  // ... up into the overflow
 }
 
+TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
+  // gap_level(L) is the largest level whose size is at most L, and after random fills every
+  // column's gap_free(level) is the lowest cell that starts gap_size(level) free cells (those
+  // above the ceiling endless), counted here cell by cell.
+  for (int length = 1; length <= 5000; ++length) {
+    const int level = gap_level(length);
+    EXPECT_LE(gap_size(level), length) << length;
+    if (level + 1 < kGapLevels) EXPECT_GT(gap_size(level + 1), length) << length;
+  }
+  constexpr int kWidth = 5, kHeight = 300;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> column(0, kWidth - 1), cell(0, kHeight - 1), run(0, 40);
+  Occupancy occupancy(kWidth, kHeight);
+  std::vector<std::vector<bool>> occupied(kWidth, std::vector<bool>(kHeight, false));
+  for (int fill = 0; fill < 60; ++fill) {
+    const int x = column(rng), lo = cell(rng), hi = std::min(kHeight - 1, lo + run(rng));
+    occupancy.fill(x, lo, hi);
+    occupancy.refresh(x);
+    for (int j = lo; j <= hi; ++j) occupied[x][j] = true;
+    for (int level = 0; level < kGapLevels; ++level) {
+      int want = 0;  // the lowest cell that starts gap_size(level) free cells
+      for (;; ++want) {
+        int end = want;  // the first occupied cell at or above want
+        while (end < kHeight && !occupied[x][end]) ++end;
+        if (end == kHeight || end - want >= gap_size(level)) break;
+      }
+      EXPECT_EQ(occupancy.gap_free(level)[x], want) << fill << " " << level;
+    }
+  }
+}
+
 TEST(PackCharts, QuarterTurnOfAFootprintIsTheFootprintOfTheTurnedChart) {
   // Stars (bays, spikes) at random turns, sizes and dilations: the footprint turned by its runs
   // must be the one rasterized from the boundary at the angle a quarter turn on (same grid,

@@ -17,8 +17,19 @@ namespace mercator::unwrap_detail {
 //! Added to the score of a placement above the square (a packing with room above it, whose
 //! height tells the next scale, still keeps charts inside where they fit).
 constexpr double kOverflow = 1e9;
-//! Gap sizes 1, 2, 4 .. 2^(kGapLevels - 1) cells tracked per texture column.
-constexpr int kGapLevels = 12;
+//! Gap sizes 1, 2, 3, 4, 6, 8, 12 .. 2048 cells (powers of two and 1.5 times them) tracked per
+//! texture column: the finer sizes bound more placements from below before their runs are tested.
+constexpr int kGapLevels = 22;
+//! The cells of a gap of that level.
+constexpr int gap_size(int level) {
+  return level == 0 ? 1 : level % 2 == 1 ? 1 << ((level + 1) / 2) : 3 << (level / 2 - 1);
+}
+//! The highest level whose gap size is at most length (>= 1).
+constexpr int gap_level(int length) {
+  const int b = static_cast<int>(std::bit_width(unsigned(length))) - 1;
+  const int level = b == 0 ? 0 : 2 * b - 1 + (length >= (3 << (b - 1)) ? 1 : 0);
+  return std::min(kGapLevels - 1, level);
+}
 //! Column offsets are ruled out kWindow at a time first (from the least free gap over a window).
 constexpr int kWindow = 8;
 
@@ -32,8 +43,8 @@ struct Footprint {
   int top_max = 0;                       //!< highest occupied cell of all columns
   //! Occupied columns, lowest bottom first (they bound a placement's height early).
   std::vector<int> probe;
-  //! Per probe column: column, bottom, and the gap level its lowest run needs (2^level cells at
-  //! most its length).
+  //! Per probe column: column, bottom, and the gap level its lowest run needs (the largest gap_size
+  //! at most its length).
   std::vector<std::array<int, 3>> probe_bottom;
   //! Whether the occupied columns are probe_first .. probe_last, all of them (then the waste of a
   //! placement has a lower bound from the texture's ceilings), and the sum of their bottoms.
@@ -75,8 +86,8 @@ class Occupancy {
         ceiling_sum_(width + 1, 0),
         window_min_(std::size_t(kGapLevels) * width, 0) {}
   [[nodiscard]] int width() const { return width_; }
-  //! Per column the lowest cell that starts a free gap of at least 2^level cells (level 0: the
-  //! lowest free cell).
+  //! Per column the lowest cell that starts a free gap of at least gap_size(level) cells
+  //! (level 0: the lowest free cell).
   [[nodiscard]] const int* gap_free(int level) const {
     return gap_free_.data() + std::size_t(level) * width_;
   }
@@ -161,7 +172,8 @@ class Occupancy {
     for (int pos = 0; level < kGapLevels;) {
       const int a = next(pos, false);
       const int b = a >= ceiling_[x] ? std::numeric_limits<int>::max() : next(a, true);
-      while (level < kGapLevels && (b == std::numeric_limits<int>::max() || (1 << level) <= b - a))
+      while (level < kGapLevels &&
+             (b == std::numeric_limits<int>::max() || gap_size(level) <= b - a))
         gap_free_[std::size_t(level++) * width_ + x] = a;
       pos = b;
     }
