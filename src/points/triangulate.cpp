@@ -773,8 +773,7 @@ PointTriangulation triangulate_once(std::span<const Vec3> input,
   result.neighbourhood_kind = graph.kind;
   result.k = graph.k;
   result.radius = graph.radius;
-  int components = 0;
-  (void)graph_components(graph, &components);
+  const int components = graph.components;  // counted by build_neighbourhoods
   if (components > 1)
     throw InputError("the connectivity graph of the points has " + std::to_string(components) +
                      " components; use larger neighbourhoods (a larger k or radius)");

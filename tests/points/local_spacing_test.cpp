@@ -57,9 +57,10 @@ void expect_brute_force(std::span<const Vec3> points, const Neighbourhoods& grap
     }
     EXPECT_NEAR(frames.spacing[v], mean, 1e-12 * mean) << "point " << v;
     EXPECT_EQ(spacing[v], frames.spacing[v]) << "point " << v;
-    if (m >= 2)  // three points or more span a plane
+    if (m >= 2) {  // three points or more span a plane
       EXPECT_GT(std::abs(frames.normal[v].dot(fit_plane(plane_points).normal)), 1.0 - 1e-9)
           << "point " << v;
+    }
   }
 }
 
