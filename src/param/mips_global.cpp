@@ -323,9 +323,10 @@ struct GlobalNewton::Impl {
     });
   }
 
-  // Nested-dissection ordering of the vertex graph (the 2 x 2 blocks of a vertex stay together,
-  // and the graph is a quarter of the variable graph's size), expanded to the variables, with a
-  // balanced first split on large levels; then the symbolic analysis, once for all iterations.
+  // Nested-dissection ordering of the vertex graph (CHOLMOD's AMD below kNestedDissectionVertices;
+  // the 2 x 2 blocks of a vertex stay together, and the graph is a quarter of the variable
+  // graph's size), expanded to the variables, with a balanced first split on large levels; then
+  // the symbolic analysis, once for all iterations.
   void analyze() {
     const int nb = num_vars / 2;
     if (nb < kNestedDissectionVertices) {  // CHOLMOD's AMD

@@ -658,7 +658,8 @@ struct Packed {
 };
 
 //! Every chart in every turn any variant tries, at one scale: in blocks (all), and in texels
-//! (rasterized the first time a packing asks, shared by the variants' packings).
+//! (rasterized or quarter-turned the first time a packing asks, shared by the variants'
+//! packings).
 class Turned {
  public:
   Turned(const ChartShapes& shapes, double scale, int g) : shapes_(shapes), scale_(scale) {

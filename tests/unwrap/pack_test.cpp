@@ -271,7 +271,7 @@ TEST(PackCharts, RunsAreIdenticalOnAnyNumberOfThreads) {
     charts.push_back(chart_from_cells({{0, 0}, {1, 0}, {1, 1}}, 1.0 + 0.1 * i, 0.7 * i, faces));
   std::vector<std::array<Vec2, 3>> a(faces);
   const PackResult ra = pack_charts(charts, 128, 2.0, a);
-  // The same again, and on one and on four threads (the packings run in parallel).
+  // The same again, and on one and on at most four threads (the packings run in parallel).
   for (int threads : {0, 1, 4}) {
     SCOPED_TRACE(threads);
     std::optional<tbb::global_control> limit;

@@ -64,8 +64,8 @@ struct Footprint {
                                   double angle, double dilation);
 
 //! fp turned a quarter turn counter-clockwise, cell (i, j) to (height - 1 - j, i): the footprint
-//! that rasterize() gives at angle + pi / 2, from fp's runs (rows become columns) instead of the
-//! boundary.
+//! that rasterize() gives at angle + pi / 2 (up to ties on cell borders), from fp's runs (rows
+//! become columns) instead of the boundary.
 [[nodiscard]] Footprint quarter_turn(const Footprint& fp);
 
 struct Placement {
