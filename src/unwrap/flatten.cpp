@@ -178,12 +178,48 @@ std::vector<Vec2> average_corners(const LocalMesh& local,
   return uv;
 }
 
+//! An early map fails clearly when its boundary overlaps or its area distortion is this many times
+//! over the bound: the remaining Newton iterations lower E_M by a few tenths of a percent there.
+constexpr double kClearAreaDistortion = 1.25;
+
+bool fails_clearly(const FaceGraph& g, const std::vector<int>& faces, double area,
+                   const LocalMesh& local, const std::vector<Vec2>& uv,
+                   const UnwrapOptions& options) {
+  if (boundary_overlaps(uv, boundary_segments(g, faces, local))) return true;
+  if (!(options.max_area_distortion > 0.0)) return false;
+  double uv_area = 0.0;
+  for (const auto& c : local.corners) {
+    const Vec2 e1 = uv[c[1]] - uv[c[0]], e2 = uv[c[2]] - uv[c[0]];
+    uv_area += 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+  }
+  return area_distortion_p99(g, faces, local, uv, uv_area, area) >
+         kClearAreaDistortion * options.max_area_distortion;
+}
+
+//! The hierarchical MIPS of a cold chart; above kEarlyJudgeFaces it stops at its first
+//! finest-level iteration when that map fails clearly (the chart is split, the halves start from
+//! it).
+std::vector<Vec2> cold_mips(const FaceGraph& g, const std::vector<int>& faces, double area,
+                            const LocalMesh& local, const SurfaceMesh& mesh,
+                            const std::vector<Vec2>& start, const UnwrapOptions& options,
+                            const MipsOptions& mips) {
+  MipsSolver solver(mesh, start, mips);
+  if (faces.size() > kEarlyJudgeFaces) {
+    while (solver.level() + 1 < solver.levels() && solver.step()) {
+    }
+    if (!solver.finished() && fails_clearly(g, faces, area, local, solver.uv(), options))
+      return solver.uv();
+  }
+  return solver.finish().uv;
+}
+
 //! Free-boundary MIPS of the chart. From a flip-free warm start (two flattened charts glued
 //! together, or the map of the failed chart this one is half of: near the minimum of E_M)
 //! projected Newton alone converges in a few iterations; otherwise the shape-preserving map onto a
 //! circle (eq. 1.17) starts the hierarchical optimizer (thesis 1.3.3), except for a merge trial of
 //! more than kColdMergeFaces faces. Throws Error when neither can start or that trial cannot.
-std::vector<Vec2> mips_map(const LocalMesh& local, const SurfaceMesh& mesh,
+std::vector<Vec2> mips_map(const FaceGraph& g, const std::vector<int>& faces, double area,
+                           const LocalMesh& local, const SurfaceMesh& mesh,
                            const UnwrapOptions& options,
                            const std::vector<std::array<Vec2, 3>>* start, StartUse use) {
   MipsOptions mips;
@@ -204,7 +240,7 @@ std::vector<Vec2> mips_map(const LocalMesh& local, const SurfaceMesh& mesh,
     }
   }
   std::vector<Vec2> uv = parameterize_linear(mesh).uv;
-  if (!any_flipped(local, uv)) uv = optimize_mips(mesh, uv, mips).uv;
+  if (!any_flipped(local, uv)) uv = cold_mips(g, faces, area, local, mesh, uv, options, mips);
   return uv;
 }
 
@@ -351,7 +387,7 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   }
   std::vector<Vec2> uv;
   try {
-    uv = mips_map(local, mesh, options, start, use);
+    uv = mips_map(g, chart.faces, chart.area, local, mesh, options, start, use);
   } catch (const Error&) {
     chart.failure = "flip";  // degenerate faces: the linear map or MIPS could not start
     return chart;

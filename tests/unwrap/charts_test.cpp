@@ -7,6 +7,8 @@
 #include "unwrap/detail/unwrap_detail.hpp"
 
 #include <mercator/io/mesh_io.hpp>
+#include <mercator/param/linear.hpp>
+#include <mercator/param/mips.hpp>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -271,6 +273,82 @@ TEST(UnwrapCharts, MergeTrialStartsColdOnlyWhenSmall) {
   EXPECT_TRUE(refused.uv.empty());
   const FlatChart polished = flatten_chart(large, all_faces(large), options, &large_start);
   EXPECT_TRUE(polished.ok) << polished.failure;
+}
+
+//! Area-weighted 99th percentile of max(r, 1/r), r = (uv area share) / (3D area share) per face.
+double area_ratio_p99(const FaceGraph& g, const std::vector<std::array<Vec2, 3>>& uv) {
+  std::vector<double> uv_area(g.num_faces);
+  double uv_total = 0.0, total = 0.0;
+  for (int f = 0; f < g.num_faces; ++f) {
+    const Vec2 e1 = uv[f][1] - uv[f][0], e2 = uv[f][2] - uv[f][0];
+    uv_area[f] = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
+    uv_total += uv_area[f];
+    total += g.area[f];
+  }
+  std::vector<std::pair<double, double>> ratio_area;
+  for (int f = 0; f < g.num_faces; ++f) {
+    const double r = (uv_area[f] / uv_total) / (g.area[f] / total);
+    ratio_area.emplace_back(std::max(r, 1.0 / r), g.area[f]);
+  }
+  std::sort(ratio_area.begin(), ratio_area.end());
+  double acc = 0.0;
+  for (const auto& [r, a] : ratio_area)
+    if ((acc += a) >= 0.99 * total) return r;
+  return ratio_area.back().first;
+}
+
+TEST(UnwrapCharts, LargeColdChartThatFailsClearlyIsSplitBeforeMipsConverges) {
+  // A tube of radius 1 and length 3 closed by a low cone (no crease), just above kEarlyJudgeFaces
+  // faces: a disc whose conformal maps shrink the tube's far end by about e^-3, so every low-E_M
+  // map is far over the area distortion bound. The chart fails "distortion" like the fully
+  // converged map (optimize_mips here), keeping a whole flip-free map for the halves, and that map
+  // is the early one: its E_M is above the converged E_M.
+  const int na = 220, lid = 35, tube = 105;
+  const double h = 2.0 * M_PI / na;
+  std::vector<Point3> points{{0.0, 0.0, 3.8}};
+  for (int j = 1; j <= lid + tube; ++j)
+    for (int i = 0; i < na; ++i) {
+      const double a = h * i, r = j <= lid ? double(j) / lid : 1.0;
+      const double z = j <= lid ? 3.0 + 0.8 * (1.0 - r) : 3.0 - h * (j - lid);
+      points.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+  auto id = [&](int i, int j) { return j == 0 ? 0 : 1 + (j - 1) * na + i % na; };
+  std::vector<std::array<int, 3>> tris;
+  for (int i = 0; i < na; ++i) tris.push_back({0, id(i, 1), id(i + 1, 1)});
+  for (int j = 1; j < lid + tube; ++j)
+    for (int i = 0; i < na; ++i) {
+      tris.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      tris.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  ASSERT_GT(tris.size(), kEarlyJudgeFaces);
+  const SurfaceMesh cup = mesh_of(points, tris);
+  const FaceGraph g = build_face_graph(cup, {});
+  const UnwrapOptions options;
+  const FlatChart chart = flatten_chart(g, all_faces(g), options);
+  EXPECT_FALSE(chart.ok);
+  EXPECT_EQ(chart.failure, "distortion");
+  ASSERT_EQ(chart.faces, all_faces(g));  // chart.uv[f] is face f's
+  ASSERT_EQ(chart.uv.size(), tris.size());
+  MipsOptions mips;
+  mips.seed = options.seed;
+  mips.tolerance = options.mips_tolerance;
+  const auto full = optimize_mips(cup, parameterize_linear(cup).uv, mips).uv;
+  std::vector<std::array<Vec2, 3>> full_uv(tris.size());
+  double early_energy = 0.0, full_energy = 0.0;
+  for (int f = 0; f < g.num_faces; ++f) {
+    const auto& uv = chart.uv[f];
+    EXPECT_EQ(CGAL::orientation(K::Point_2(uv[0].x(), uv[0].y()), K::Point_2(uv[1].x(), uv[1].y()),
+                                K::Point_2(uv[2].x(), uv[2].y())),
+              CGAL::LEFT_TURN);
+    for (int k = 0; k < 3; ++k) full_uv[f][k] = full[g.tri[3 * f + k]];
+    const Vec3 p0 = g.point(g.tri[3 * f]), p1 = g.point(g.tri[3 * f + 1]),
+               p2 = g.point(g.tri[3 * f + 2]);
+    early_energy += mips_triangle_energy(p0, p1, p2, uv[0], uv[1], uv[2]) * g.area[f];
+    full_energy +=
+        mips_triangle_energy(p0, p1, p2, full_uv[f][0], full_uv[f][1], full_uv[f][2]) * g.area[f];
+  }
+  EXPECT_GT(area_ratio_p99(g, full_uv), options.max_area_distortion);
+  EXPECT_GT(early_energy, (1.0 + 1e-4) * full_energy);  // 0.9% above; the full solve 5e-7
 }
 
 TEST(UnwrapCharts, StartRefusedForItsHullFillFailsAfterMipsToo) {

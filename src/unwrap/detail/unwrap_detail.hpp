@@ -105,6 +105,13 @@ struct FlatChart {
 //! it).
 enum class StartUse { polish, pretest };
 
+//! A cold chart of more than this many faces is judged once its hierarchy reaches the input mesh
+//! (the map is then whole and flip-free, one Newton iteration from the coarse levels' start) and
+//! split at once when it fails clearly there (a boundary overlap, or 1.25 times the area
+//! distortion bound): on lion-head loop3 the grown charts of 63k-121k faces spent 1.8-3.3 s each
+//! in MIPS and five of six then failed; no chart of the smaller bench meshes is that large.
+constexpr std::size_t kEarlyJudgeFaces = 60000;
+
 //! Shape-preserving map onto a circle, then free-boundary MIPS; checks flips (exact orientation),
 //! boundary self-overlap (exact segment tests) and the mean E_2 against max_distortion.
 //! start (optional): uv per corner of faces (faces[i] has corners (*start)[i]; a vertex's corners
