@@ -388,12 +388,18 @@ Parameterization solve_patch(const FlatMesh& mesh, const WeightRows& weights,
                              const BoundaryParameterization& border, const SolverOptions& solver) {
   if (solver.kind == SolverKind::direct)
     return solve_linear_map(mesh, weights, border.vertices, border.uv, solver);
+  std::string why = "did not converge";
   try {
     Parameterization map = solve_linear_map(mesh, weights, border.vertices, border.uv, solver);
     if (map.stats.converged) return map;
-  } catch (const SolverError&) {
+  } catch (const SolverError& e) {
+    why = e.what();
   }
-  return solve_linear_map(mesh, weights, border.vertices, border.uv, SolverOptions{});
+  Parameterization map = solve_linear_map(mesh, weights, border.vertices, border.uv, {});
+  map.warnings.push_back("the " + to_string(solver.kind) + " solve of a patch of " +
+                         std::to_string(mesh.num_vertices) + " points " + why +
+                         "; solved it directly");
+  return map;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // A point's local spacing and plane from its nearest neighbours in E (thesis 2.2.1's N_v).
 #include "points/detail/local_spacing.hpp"
 
+#include <mercator/error.hpp>
 #include <mercator/param/boundary.hpp>
 
 #include "core/parallel.hpp"
@@ -9,12 +10,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 
 namespace mercator::points_detail {
 
 LocalFrames local_frames(std::span<const Vec3> points, const Neighbourhoods& graph, bool normals) {
   const int n = graph.size();
+  if (static_cast<std::size_t>(n) != points.size())
+    throw InputError("local_frames: the neighbourhoods have " + std::to_string(n) + " rows for " +
+                     std::to_string(points.size()) + " points; build them on the same points");
   LocalFrames frames{std::vector<double>(points.size(), 0.0), {}};
   if (normals) frames.normal.assign(points.size(), Vec3::UnitZ());
   struct Scratch {

@@ -139,7 +139,7 @@ std::vector<std::vector<int>> patch_members(const SpherePartition& part) {
 
 int non_manifold_edges(const std::vector<Triangle>& tris, int n) {
   // per smaller end, the larger ends of its edges (a counting sort); an edge in three or more
-  // triangles is a value three or more times in its row (rows of a few entries)
+  // triangles is a run of three or more equal values in its sorted row
   auto proper = [](const Triangle& t) { return t[0] != t[1] && t[1] != t[2] && t[2] != t[0]; };
   std::vector<int> offsets(n + 1, 0);
   for (const Triangle& t : tris)
@@ -155,11 +155,13 @@ int non_manifold_edges(const std::vector<Triangle>& tris, int n) {
       n, 0,
       [&](const tbb::blocked_range<int>& range, int count) {
         for (int v = range.begin(); v < range.end(); ++v) {
-          const int* row = ends.data() + offsets[v];
-          const int size = offsets[v + 1] - offsets[v];
-          for (int i = 0; i < size; ++i) {
-            if (std::find(row, row + i, row[i]) != row + i) continue;  // counted at its first
-            count += std::count(row + i, row + size, row[i]) >= 3;
+          int* row = ends.data() + offsets[v];
+          int* const row_end = ends.data() + offsets[v + 1];
+          std::sort(row, row_end);  // rows are disjoint: sorted in parallel
+          for (int* run = row; run != row_end;) {
+            int* const next = std::upper_bound(run, row_end, *run);
+            count += next - run >= 3;
+            run = next;
           }
         }
         return count;

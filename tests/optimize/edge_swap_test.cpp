@@ -23,9 +23,9 @@ constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2
                                          SmoothnessFunctional::gauss_curvature_l1};
 
 // The parallel rounds: the same swaps (so the same triangles and the same functional, bit for
-// bit) on 1, 2 and 4 threads. The scrambled icosphere has over 20000 candidates in its first
-// rounds, so they run in parallel where threads are allowed; the functional after equals the
-// independent CGAL recomputation.
+// bit) on 1, 2 and 4 threads. The scrambled icosphere has far more than 4096 candidates in its
+// first rounds (for_each_chunk's grain), so they run in parallel where threads are allowed; the
+// functional after equals the independent CGAL recomputation.
 TEST(EdgeSwap, SameSwapsOnAnyNumberOfThreads) {
   SurfaceMesh start = icosphere(5, 1.0);
   scramble(start, 12000, 9);

@@ -30,7 +30,9 @@ struct Neighbourhoods {
   NeighbourhoodKind kind = NeighbourhoodKind::knn;  //!< what was used (never automatic)
   int k = 0;                                        //!< knn: the k used
   double radius = 0.0;                              //!< ball: the radius used
-  int components = 0;  //!< connected components of E (graph_components' count; 1: connected)
+  //! connected components of E (graph_components' count; 1: connected), as build_neighbourhoods
+  //! counts them; 0 in a graph made otherwise (not counted)
+  int components = 0;
 
   [[nodiscard]] int size() const { return offsets.empty() ? 0 : int(offsets.size()) - 1; }
   [[nodiscard]] std::span<const int> of(int v) const {
