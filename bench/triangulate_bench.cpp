@@ -13,8 +13,8 @@
 // Usage: bench_triangulate [data-dir=../shared/data] [out-dir=bench-out] [repetitions=3]
 //                          [peers=bench/triangulate_peers.py] [only=clouds whose name has this]
 //                          [open3d=1]
-#include "bench_util.hpp"
 #include "../apps/program/allocator_tuning.hpp"
+#include "bench_util.hpp"
 
 #include <mercator/core/polygon_soup.hpp>
 #include <mercator/core/topology.hpp>
@@ -355,7 +355,12 @@ int main(int argc, char** argv) {
   std::fflush(stdout);  // before the first fork: a child's exit would print the buffer again
   for (const CloudCase& c : cases) {
     if (c.name.find(only) == std::string::npos) continue;
-    const std::size_t n = read_point_cloud(c.cloud).points.size();
+    // counted in a child: the reader's TBB threads started here would leave every forked
+    // child without worker threads (one core)
+    const auto n = static_cast<std::size_t>(bench::run_values_in_child(1, [&] {
+                                              return std::vector<double>{
+                                                  double(read_point_cloud(c.cloud).points.size())};
+                                            }).values[0]);
     for (const auto& [name, method] :
          {std::pair<std::string, std::function<PolygonSoup(const std::vector<Vec3>&)>>{
               "mercator triangulate", run_mercator},
