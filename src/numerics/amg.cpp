@@ -114,7 +114,8 @@ std::vector<int> aggregate(const RowMajorMatrix& a, const std::vector<double>& i
 }
 
 //! P = (I - omega D^-1 A) P0, P0 the aggregates' indicator columns, omega = 4 / (3 rho) with
-//! rho >= rho(D^-1 A) by Gershgorin's discs (Vanek et al.: damped Jacobi smoothing of P0).
+//! rho >= rho(D^-1 A) by Gershgorin's discs (Vanek et al.: damped Jacobi smoothing of P0). The
+//! rows in parallel (each on its own: the same on any number of threads).
 RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<double>& inv_diag,
                                     const std::vector<int>& agg, int count) {
   const CsrView v = view(a);
@@ -125,28 +126,47 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
     rho = std::max(rho, s * std::abs(inv_diag[i]));
   }
   const double omega = 4.0 / (3.0 * rho);
-  std::vector<int> ptr(static_cast<std::size_t>(v.n) + 1, 0), idx;
-  std::vector<double> val;
-  idx.reserve(static_cast<std::size_t>(v.ptr[v.n]));
-  val.reserve(idx.capacity());
-  std::vector<std::pair<int, double>> row;
-  for (int i = 0; i < v.n; ++i) {
+  using Row = std::vector<std::pair<int, double>>;
+  tbb::enumerable_thread_specific<Row> scratch;
+  // Row i of P: (agg[i], 1) and (agg[j], -omega a_ij / a_ii) for its entries, merged by column.
+  auto merged_row = [&](int i, Row& row) {
     row.clear();
     row.emplace_back(agg[i], 1.0);
     for (int p = v.ptr[i]; p < v.ptr[i + 1]; ++p)
       row.emplace_back(agg[v.idx[p]], -omega * inv_diag[i] * v.val[p]);
     std::sort(row.begin(), row.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::size_t end = 0;
     for (std::size_t k = 0; k < row.size(); ++k) {
-      if (k > 0 && row[k].first == row[k - 1].first) {
-        val.back() += row[k].second;
+      if (k > 0 && row[k].first == row[end - 1].first) {
+        row[end - 1].second += row[k].second;
       } else {
-        idx.push_back(row[k].first);
-        val.push_back(row[k].second);
+        row[end++] = row[k];
       }
     }
-    ptr[i + 1] = static_cast<int>(idx.size());
-  }
+    row.resize(end);
+  };
+  std::vector<int> ptr(static_cast<std::size_t>(v.n) + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, v.n, 4096), [&](const tbb::blocked_range<int>& r) {
+    Row& row = scratch.local();
+    for (int i = r.begin(); i < r.end(); ++i) {
+      merged_row(i, row);
+      ptr[i + 1] = static_cast<int>(row.size());
+    }
+  });
+  for (int i = 0; i < v.n; ++i) ptr[i + 1] += ptr[i];
+  std::vector<int> idx(static_cast<std::size_t>(ptr[v.n]));
+  std::vector<double> val(idx.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, v.n, 4096), [&](const tbb::blocked_range<int>& r) {
+    Row& row = scratch.local();
+    for (int i = r.begin(); i < r.end(); ++i) {
+      merged_row(i, row);
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        idx[ptr[i] + k] = row[k].first;
+        val[ptr[i] + k] = row[k].second;
+      }
+    }
+  });
   return Eigen::Map<const RowMajorMatrix>(v.n, count, static_cast<Eigen::Index>(idx.size()),
                                           ptr.data(), idx.data(), val.data());
 }
@@ -345,10 +365,14 @@ void check_diagonal(const RowMajorMatrix& rows, bool symmetric) {
 
 }  // namespace
 
-AmgHierarchy::AmgHierarchy(const RowMajorMatrix& A) {
-  RowMajorMatrix a = A;
+// Eigen 3.4's SparseMatrix has no move constructor or move assignment (std::move copies it), so
+// the levels are built in place and matrices handed on by swap; the finest is A itself.
+AmgHierarchy::AmgHierarchy(const RowMajorMatrix& A) : finest_(&A) {
+  levels_.reserve(kMaxLevels);
+  RowMajorMatrix coarser;  // the matrix of the level being coarsened, from level 1 on
   double total = 0.0;
   for (;;) {
+    const RowMajorMatrix& a = levels_.empty() ? A : coarser;
     total += static_cast<double>(a.nonZeros());
     const auto n = static_cast<int>(a.rows());
     if (n <= kCoarsest || static_cast<int>(levels_.size()) + 1 >= kMaxLevels) break;
@@ -357,21 +381,26 @@ AmgHierarchy::AmgHierarchy(const RowMajorMatrix& A) {
     std::vector<int> agg = aggregate(a, inv_diag, kStrength, count);
     if (count > kStall * n) agg = aggregate(a, inv_diag, 0.0, count);
     if (count > kStall * n) break;
-    Level level;
-    level.p = smoothed_prolongator(a, inv_diag, agg, count);
+    Level& level = levels_.emplace_back();
+    RowMajorMatrix p = smoothed_prolongator(a, inv_diag, agg, count);
+    level.p.swap(p);
     level.r = level.p.transpose();
     RowMajorMatrix coarse = product(level.r, product(a, level.p));
-    level.a = std::move(a);
+    if (levels_.size() > 1) level.a.swap(coarser);
     level.inv_diag = std::move(inv_diag);
-    levels_.push_back(std::move(level));
-    a = std::move(coarse);
+    coarser.swap(coarse);
   }
+  const RowMajorMatrix& a = levels_.empty() ? A : coarser;
   coarse_n_ = static_cast<int>(a.rows());
   if (coarse_n_ > kMaxDense)
     throw SolverError("amg: the coarsening stalled at " + std::to_string(coarse_n_) +
                       " unknowns; use --solver direct");
   coarse_.compute(Eigen::MatrixXd(a));
   complexity_ = total / static_cast<double>(std::max<Eigen::Index>(A.nonZeros(), 1));
+}
+
+const RowMajorMatrix& AmgHierarchy::matrix(int l) const {
+  return l == 0 ? *finest_ : levels_[static_cast<std::size_t>(l)].a;
 }
 
 AmgHierarchy::Workspace AmgHierarchy::workspace() const {
@@ -381,7 +410,8 @@ AmgHierarchy::Workspace AmgHierarchy::workspace() const {
   w.b.resize(levels);
   w.r.resize(levels);
   for (std::size_t l = 0; l < levels; ++l) {
-    const auto n = static_cast<std::size_t>(l < levels_.size() ? levels_[l].a.rows() : coarse_n_);
+    const auto n = static_cast<std::size_t>(l < levels_.size() ? matrix(static_cast<int>(l)).rows()
+                                                               : coarse_n_);
     if (l > 0) {
       w.x[l].assign(n, 0.0);
       w.b[l].assign(n, 0.0);
@@ -403,7 +433,7 @@ void AmgHierarchy::cycle(int l, const double* b, double* x, Workspace& w) const 
     return;
   }
   const Level& level = levels_[l];
-  const CsrView a = view(level.a);
+  const CsrView a = view(matrix(l));
   const double* inv = level.inv_diag.data();
   // Forward Gauss-Seidel from zero: x_j = 0 for the rows not yet visited, the diagonal included.
   std::fill(x, x + a.n, 0.0);
@@ -413,7 +443,7 @@ void AmgHierarchy::cycle(int l, const double* b, double* x, Workspace& w) const 
     x[i] = s * inv[i];
   }
   double* res = w.r[l].data();
-  multiply(level.a, x, res, false);
+  multiply(matrix(l), x, res, false);
   for (int i = 0; i < a.n; ++i) res[i] = b[i] - res[i];
   double* bc = w.b[l + 1].data();
   double* xc = w.x[l + 1].data();

@@ -22,7 +22,8 @@ class AmgHierarchy {
     std::vector<std::vector<double>> x, b, r;
   };
 
-  //! \pre A square, by rows, every diagonal entry non-zero.
+  //! \pre A square, by rows, every diagonal entry non-zero; A outlives the hierarchy (its
+  //! finest level, not copied).
   explicit AmgHierarchy(const RowMajorMatrix& A);
 
   //! z = M^{-1} r (one V-cycle from zero).
@@ -34,13 +35,15 @@ class AmgHierarchy {
 
  private:
   struct Level {
-    RowMajorMatrix a;  //!< this level's matrix
+    RowMajorMatrix a;  //!< this level's matrix (empty on level 0: *finest_)
     RowMajorMatrix p;  //!< prolongator to it from the next coarser level
     RowMajorMatrix r;  //!< P^T
     std::vector<double> inv_diag;
   };
   void cycle(int level, const double* b, double* x, Workspace& w) const;
+  [[nodiscard]] const RowMajorMatrix& matrix(int level) const;
 
+  const RowMajorMatrix* finest_;
   std::vector<Level> levels_;  //!< finest first; the coarsest matrix is in coarse_
   Eigen::PartialPivLU<Eigen::MatrixXd> coarse_;
   int coarse_n_ = 0;
