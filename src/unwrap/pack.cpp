@@ -19,6 +19,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -785,10 +786,12 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
     if (p.x >= 0 && p.score < best.score) best = p, chosen = turn;
   };
   if (candidates.empty()) {  // every turn at every offset
+    // In an empty texture every offset scores the same (y 0, the same waste): the leftmost wins.
+    const bool only_left = texture.empty;
     for (int turn : turns) {
       const Footprint& fp = turned.fine(c, turn);
       if (fp.width > shapes.usable || fp.height > limit) continue;
-      consider(turn, all_offsets(shapes.usable - fp.width));
+      consider(turn, only_left ? std::vector<int>{0} : all_offsets(shapes.usable - fp.width));
     }
   }
   for (const Candidate& k : candidates) {
@@ -805,9 +808,11 @@ int place_chart(const ChartShapes& shapes, const Turned& turned, int c,
   return best.x >= 0 && best.top <= limit ? chosen : -1;
 }
 
-//! Places the charts largest first into a texture usable texels wide and `limit` high.
+//! Places the charts largest first into a texture usable texels wide and `limit` high. Stops
+//! (not placed) once the charts placed reach above the square and above `lowest_top`: a packing
+//! that can neither fit nor lower the least height that another packing used.
 Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& variant, int limit,
-                int g) {
+                int g, const std::atomic<long>* lowest_top = nullptr) {
   const std::size_t n = shapes.boundary.size();
   Packed packed;
   packed.footprints.resize(n);
@@ -823,6 +828,7 @@ Packed try_pack(const ChartShapes& shapes, const Turned& turned, const Variant& 
     packed.top = std::max(packed.top, best.top);
     packed.footprints[c] = chosen;
     packed.placements[c] = best;
+    if (lowest_top && packed.top > shapes.usable && packed.top > lowest_top->load()) return packed;
   }
   packed.placed = true;
   return packed;
@@ -883,8 +889,17 @@ ScaledPack search_scale(const ChartShapes& shapes, double s, int margin, int res
   for (int i = 0; i < kPackings || (best.achieved == 0.0 && i < 60); ++i) {
     const Turned turned(shapes, s, g);
     std::vector<Packed> packs(kCount);
+    // A packing that does not fit only tells the next scale, from the least height of all: it
+    // stops once above one that another packing used (the least stays the same), in the last
+    // round once above the square.
+    const bool last = i + 1 >= kPackings && best.achieved > 0.0;
+    std::atomic<long> lowest_top(last ? 0 : std::numeric_limits<long>::max());
     tbb::parallel_for(0, kCount, [&](int v) {
-      packs[v] = try_pack(shapes, turned, kVariants[v], 2 * usable, g);
+      packs[v] = try_pack(shapes, turned, kVariants[v], 2 * usable, g, &lowest_top);
+      if (!packs[v].placed) return;
+      for (long t = lowest_top.load();
+           packs[v].top < t && !lowest_top.compare_exchange_weak(t, packs[v].top);) {
+      }
     });
     long top = std::numeric_limits<long>::max();
     bool fits = false;

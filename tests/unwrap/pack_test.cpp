@@ -372,6 +372,31 @@ TEST(PackCharts, BoundedPlacementSearchEqualsExhaustiveSearch) {
   EXPECT_GT(overflowing, 0);  // ... up into the overflow
 }
 
+TEST(PackCharts, InAnEmptyTextureTheLeftmostOffsetWins) {
+  // The first chart of a packing is placed at offset 0 only: every offset scores the same in an
+  // empty texture, so the exhaustive search's placement (lowest score, then leftmost) is there.
+  constexpr int kWidth = 96, kHeight = 160, kFit = 120;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(0, 2 * kPi), size(5.0, 30.0);
+  std::uniform_int_distribution<int> corners(5, 11);
+  const Texture texture(kWidth, kHeight, 1);
+  const std::vector<std::vector<bool>> occupied(kWidth, std::vector<bool>(kHeight, false));
+  for (int chart = 0; chart < 20; ++chart) {
+    SCOPED_TRACE(chart);
+    const Footprint fp = rasterize(random_star(rng, corners(rng)), size(rng), angle(rng), 1.0);
+    for (double waste_weight : {1.0, 0.0}) {
+      const Placement want = exhaustive_placement(occupied, fp, kHeight, kFit, waste_weight);
+      double bound = std::numeric_limits<double>::infinity();
+      const Placement got = place_lowest(texture.fine, fp, kHeight, kFit, waste_weight, bound, {0});
+      EXPECT_EQ(want.x, 0) << waste_weight;
+      EXPECT_EQ(want.y, 0) << waste_weight;
+      EXPECT_EQ(got.x, want.x) << waste_weight;
+      EXPECT_EQ(got.y, want.y) << waste_weight;
+      EXPECT_NEAR(got.score, want.score, 1e-9 * want.score) << waste_weight;
+    }
+  }
+}
+
 TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
   // gap_level(L) is the largest level whose size is at most L, and after random fills every
   // column's gap_free(level) is the lowest cell that starts gap_size(level) free cells (those

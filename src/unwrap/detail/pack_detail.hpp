@@ -210,7 +210,9 @@ struct Texture {
         g(block) {}
   Occupancy fine, coarse;
   int g;
+  bool empty = true;  //!< no chart placed yet
   void fill(const Footprint& fp, const Placement& at) {
+    empty = false;
     for (int i = 0; i < fp.width; ++i) {
       const int x = at.x + i;
       for (int r = fp.run_start[i]; r < fp.run_start[i + 1]; ++r) {
