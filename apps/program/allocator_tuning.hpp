@@ -2,6 +2,8 @@
 // library: process-wide state that a program chooses for itself.
 #pragma once
 
+#include <cstdlib>  // defines __GLIBC__ (features.h) before the test below
+
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
