@@ -5,10 +5,12 @@
 #include <mercator/core/flat_mesh.hpp>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 #include <Eigen/Geometry>
 #include <mercator/error.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -442,6 +444,12 @@ std::array<int, 2> blocked_edge_inside(const FaceGraph& g, const std::vector<int
   return {-1, -1};
 }
 
+std::string topology_failure(const FaceGraph& g, const std::vector<int>& faces) {
+  if (!is_disc(g, faces)) return "disc";
+  if (blocked_edge_inside(g, faces)[0] >= 0) return "seam";
+  return {};
+}
+
 std::array<std::vector<int>, 2> split_in_two(const FaceGraph& g, const std::vector<int>& faces) {
   ScratchIndex mark(g.num_faces);
   int a = -1, b = -1;
@@ -540,6 +548,22 @@ std::vector<std::array<int, 2>> pick_disjoint_pairs(const ChartAdjacency& adj,
     pairs.push_back({c.a, c.b});
   }
   return pairs;
+}
+
+//! work(i) for every i of `order`, on all threads, each free thread taking the next index (so the
+//! first, most costly ones start first and no core idles at the end of a round while the other
+//! solves its largest trial); each call isolated, so that a thread waiting for its own nested
+//! work never starts another index inside it. The caller stores results by index: they do not
+//! depend on the schedule.
+template <class Work>
+void run_in_order(const std::vector<std::size_t>& order, const Work& work) {
+  std::atomic<std::size_t> next{0};
+  const int workers = std::max(
+      1, std::min(tbb::this_task_arena::max_concurrency(), static_cast<int>(order.size())));
+  tbb::parallel_for(0, workers, [&](int) {
+    for (std::size_t k = next++; k < order.size(); k = next++)
+      tbb::this_task_arena::isolate([&] { work(order[k]); });
+  });
 }
 
 //! A pair is flattened only when the two flat charts, glued along their shared vertices by the
@@ -814,7 +838,9 @@ int merge_flat_charts(const FaceGraph& g, std::vector<FlatChart>& charts,
         chart_adjacency(g, owner, static_cast<int>(charts.size())), charts, ids, failed, budget);
     if (pairs.empty()) break;
     std::vector<FlatChart> merged(pairs.size());
-    tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
+    std::vector<std::size_t> largest_first(pairs.size());  // pairs are smallest union first
+    std::iota(largest_first.rbegin(), largest_first.rend(), std::size_t(0));
+    run_in_order(largest_first, [&](std::size_t i) {
       const FlatChart& a = charts[pairs[i][0]];
       const FlatChart& b = charts[pairs[i][1]];
       const Glue glue = glue_pair(g, owner, a, b, pairs[i][0], pairs[i][1]);

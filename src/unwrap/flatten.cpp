@@ -357,14 +357,8 @@ FlatChart flatten_chart(const FaceGraph& g, std::vector<int> faces, const Unwrap
   FlatChart chart;
   chart.faces = std::move(faces);
   for (int f : chart.faces) chart.area += g.area[f];
-  if (!is_disc(g, chart.faces)) {
-    chart.failure = "disc";
-    return chart;
-  }
-  if (blocked_edge_inside(g, chart.faces)[0] >= 0) {
-    chart.failure = "seam";  // the chart went around the end of a crease or user seam
-    return chart;
-  }
+  chart.failure = topology_failure(g, chart.faces);
+  if (!chart.failure.empty()) return chart;
   const LocalMesh local = number_vertices(g, chart.faces);
   if (start && use == StartUse::pretest) {
     const std::vector<Vec2> uv = average_corners(local, *start);

@@ -102,16 +102,52 @@ bool split_order(const DoneChart& a, const DoneChart& b) {
   return a.lineage < b.lineage;
 }
 
-//! Flattens all charts in parallel, splitting every failed one in two and trying again; a half
-//! starts its MIPS from the failed chart's map (projected Newton from near its minimum). The
-//! halves join the running loop at once (no round waits for its largest chart while a core
-//! idles); the charts are then put in split order (split_order), the same for any schedule,
-//! before they are merged.
-std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
-                                   const UnwrapOptions& options, FlattenStats& stats) {
-  std::vector<PendingChart> pending;
+//! Splits every grown chart that cannot be one chart as it is (topology_failure: no disc, or a
+//! blocked edge inside) until all pieces can, in parallel and before any MIPS: these splits need
+//! no flattening, so the flattening below sees every piece at once and starts with the largest.
+std::vector<PendingChart> split_until_charts(const FaceGraph& g,
+                                             const std::vector<std::vector<int>>& grown,
+                                             FlattenStats& stats) {
+  std::vector<PendingChart> pieces, pending;
   for (std::size_t i = 0; i < grown.size(); ++i)
     pending.push_back({grown[i], {}, {static_cast<int>(i)}});
+  std::mutex mutex;  // pieces and stats
+  tbb::parallel_for_each(
+      pending.begin(), pending.end(), [&](PendingChart& p, tbb::feeder<PendingChart>& feeder) {
+        const std::string failure = p.faces.size() > 1 ? topology_failure(g, p.faces) : "";
+        if (failure.empty()) {
+          const std::lock_guard<std::mutex> lock(mutex);
+          pieces.push_back(std::move(p));
+          return;
+        }
+        {
+          const std::lock_guard<std::mutex> lock(mutex);
+          ++(failure == "disc" ? stats.splits_not_disc : stats.splits_flatten);
+        }
+        auto halves = split_in_two(g, p.faces);
+        for (int h = 0; h < 2; ++h) {
+          std::vector<int> lineage = p.lineage;
+          lineage.push_back(h);
+          feeder.add({std::move(halves[h]), {}, std::move(lineage)});
+        }
+      });
+  // Largest first (then split order: the same list for any schedule), so that no core idles
+  // at the end while the other solves a large chart.
+  std::sort(pieces.begin(), pieces.end(), [](const PendingChart& a, const PendingChart& b) {
+    if (a.faces.size() != b.faces.size()) return a.faces.size() > b.faces.size();
+    return a.lineage < b.lineage;
+  });
+  return pieces;
+}
+
+//! Flattens all charts in parallel, splitting every failed one in two and trying again; a half
+//! starts its MIPS from the failed chart's map (projected Newton from near its minimum). The
+//! charts start largest first and the halves join the running loop at once (no round waits for
+//! its largest chart while a core idles); the charts are then put in split order (split_order),
+//! the same for any schedule, before they are merged.
+std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
+                                   const UnwrapOptions& options, FlattenStats& stats) {
+  std::vector<PendingChart> pending = split_until_charts(g, grown, stats);
   std::vector<DoneChart> finished;
   std::mutex mutex;  // finished, stats and the progress callback
   const double total = g.num_faces;

@@ -267,16 +267,21 @@ TEST(Unwrap, SeededRunsAreIdentical) {
 }
 
 TEST(Unwrap, SameAtlasOnOneThreadAsOnAll) {
-  // Charts finish in an order that depends on the schedule (halves join the running loop); the
-  // atlas must not.
+  // Charts finish in an order that depends on the schedule (disc splits, halves joining the
+  // running loop, merge trials taken by whichever thread is free); the atlas must not.
   const SurfaceMesh mesh = load("eight.off");
   const Unwrap all = unwrap(mesh);
-  Unwrap one;
-  tbb::task_arena(1).execute([&] { one = unwrap(mesh); });
-  EXPECT_EQ(all.chart_of_face, one.chart_of_face);
-  ASSERT_EQ(all.corner_uv.size(), one.corner_uv.size());
-  for (std::size_t f = 0; f < all.corner_uv.size(); ++f)
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(all.corner_uv[f][k], one.corner_uv[f][k]) << f;
+  ASSERT_GT(all.splits_not_disc, 0);  // genus 2: the schedule-dependent paths all run
+  ASSERT_GT(all.splits_flatten, 0);
+  ASSERT_GT(all.merges, 0);
+  for (const int threads : {1, 3}) {
+    Unwrap other;
+    tbb::task_arena(threads).execute([&] { other = unwrap(mesh); });
+    EXPECT_EQ(all.chart_of_face, other.chart_of_face) << threads;
+    ASSERT_EQ(all.corner_uv.size(), other.corner_uv.size());
+    for (std::size_t f = 0; f < all.corner_uv.size(); ++f)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(all.corner_uv[f][k], other.corner_uv[f][k]) << f;
+  }
 }
 
 TEST(Unwrap, GivenChartCountAndPadding) {

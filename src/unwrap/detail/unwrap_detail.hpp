@@ -74,6 +74,11 @@ int merge_tiny_charts(const FaceGraph& graph, std::vector<int>& chart_of_face, i
 //! has zero or two chart-boundary edges), one boundary loop and Euler characteristic 1.
 [[nodiscard]] bool is_disc(const FaceGraph& graph, const std::vector<int>& faces);
 
+//! Why the faces cannot be one chart before any flattening: "disc" (is_disc fails), "seam" (a
+//! blocked edge inside, blocked_edge_inside: the chart went around the end of a crease or user
+//! seam), or empty when they can.
+[[nodiscard]] std::string topology_failure(const FaceGraph& graph, const std::vector<int>& faces);
+
 //! Two halves grown from two far-apart faces of the chart (at least two faces), or from the two
 //! faces of a blocked edge inside it when it has one (a crease or user seam the chart went
 //! around), so that the halves meet there.
