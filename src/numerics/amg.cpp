@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -435,11 +437,11 @@ void AmgHierarchy::cycle(int l, const double* b, double* x, Workspace& w) const 
   const Level& level = levels_[l];
   const CsrView a = view(matrix(l));
   const double* inv = level.inv_diag.data();
-  // Forward Gauss-Seidel from zero: x_j = 0 for the rows not yet visited, the diagonal included.
-  std::fill(x, x + a.n, 0.0);
+  // Forward Gauss-Seidel from zero: x_j = 0 for the rows not yet visited, the diagonal included,
+  // so only the entries left of the diagonal count (each row's columns are ascending).
   for (int i = 0; i < a.n; ++i) {
     double s = b[i];
-    for (int p = a.ptr[i]; p < a.ptr[i + 1]; ++p) s -= a.val[p] * x[a.idx[p]];
+    for (int p = a.ptr[i]; p < a.ptr[i + 1] && a.idx[p] < i; ++p) s -= a.val[p] * x[a.idx[p]];
     x[i] = s * inv[i];
   }
   double* res = w.r[l].data();
@@ -472,17 +474,23 @@ LinearSolveResult solve_amg(const SparseMatrix& A, const RowMajorMatrix& rows,
   const int n = static_cast<int>(A.rows()), k = static_cast<int>(B.cols());
   const double bnorm = B.norm() > 0.0 ? B.norm() : 1.0;
   const std::vector<double> thresholds2 = residual_thresholds2(B, options.tolerance);
-  std::vector<AmgColumn> columns;
-  columns.reserve(static_cast<std::size_t>(k));
-  for (int c = 0; c < k; ++c)
-    columns.emplace_back(amg, rows, B.col(c).data(), x0 ? x0->col(c).data() : nullptr,
-                         thresholds2[static_cast<std::size_t>(c)], options.symmetric);
+  // Each column's vectors are allocated (and first touched) by the thread that solves it.
+  std::vector<std::optional<AmgColumn>> slots(static_cast<std::size_t>(k));
+  auto start = [&](int c) {
+    slots[c].emplace(amg, rows, B.col(c).data(), x0 ? x0->col(c).data() : nullptr,
+                     thresholds2[static_cast<std::size_t>(c)], options.symmetric);
+  };
   auto run = [&](AmgColumn& column) {
     while (!column.done() && column.iterations() < options.max_iterations) column.step();
   };
-  if (!options.record_trace && !options.progress) {
-    tbb::parallel_for(0, k, [&](int c) { run(columns[c]); });
-  } else {
+  const bool lockstep = options.record_trace || options.progress;
+  tbb::parallel_for(0, k, [&](int c) {
+    start(c);
+    if (!lockstep) run(*slots[c]);
+  });
+  std::vector<std::reference_wrapper<AmgColumn>> columns;
+  for (auto& slot : slots) columns.emplace_back(*slot);
+  if (lockstep) {
     // Lockstep, one sample per iteration over all columns (thesis Fig. 1.19-1.23).
     double reference_error0 = 0.0;
     auto sample = [&](int it) {
@@ -496,7 +504,7 @@ LinearSolveResult solve_amg(const SparseMatrix& A, const RowMajorMatrix& rows,
           for (int i = 0; i < n; ++i) {
             double d2 = 0.0;
             for (int c = 0; c < k; ++c) {
-              const double d = columns[c].x()[i] - (*options.reference)(i, c);
+              const double d = columns[c].get().x()[i] - (*options.reference)(i, c);
               d2 += d * d;
             }
             e += std::sqrt(d2);
@@ -525,8 +533,8 @@ LinearSolveResult solve_amg(const SparseMatrix& A, const RowMajorMatrix& rows,
 
   result.x.resize(n, k);
   for (int c = 0; c < k; ++c) {
-    result.x.col(c) = Eigen::Map<const Eigen::VectorXd>(columns[c].x().data(), n);
-    result.stats.iterations = std::max(result.stats.iterations, columns[c].iterations());
+    result.x.col(c) = Eigen::Map<const Eigen::VectorXd>(columns[c].get().x().data(), n);
+    result.stats.iterations = std::max(result.stats.iterations, columns[c].get().iterations());
   }
   check_iterative_solution(A, B, result.x, thresholds2, result.stats);
   return result;
