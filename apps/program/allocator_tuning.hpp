@@ -4,6 +4,9 @@
 
 #include <cstdlib>  // defines __GLIBC__ (features.h) before the test below
 
+#if defined(__gnu_linux__) && !defined(__GLIBC__)
+#error "__GLIBC__ is not defined yet: the settings below would be compiled out"
+#endif
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
