@@ -115,23 +115,34 @@ std::vector<std::array<int, 3>> by_smallest_corner(const std::vector<std::array<
 }
 
 // Rows of E restricted to the patch, as local ids (flat: one allocation, not one per point).
+// Each row is written once, at its place among E's whole rows (the patch's id lookups are the
+// cost: random accesses), then the rows are packed unless none lost an entry (a disc of the
+// whole cloud).
 Neighbourhoods restricted_rows(const Neighbourhoods& graph, const LocalPatch& p) {
-  Neighbourhoods rows;
   const int n = static_cast<int>(p.global.size());
+  std::vector<int> whole(n + 1, 0);  // offsets of E's rows of the patch points, end to end
+  for (int i = 0; i < n; ++i)
+    whole[i + 1] = whole[i] + static_cast<int>(graph.of(p.global[i]).size());
+  Neighbourhoods rows;
+  rows.ids.resize(whole[n]);
   rows.offsets.assign(n + 1, 0);
   core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
-    for (int i = range.begin(); i < range.end(); ++i)
-      for (const int w : graph.of(p.global[i])) rows.offsets[i + 1] += p.local_of[w] >= 0;
-  });
-  for (int i = 0; i < n; ++i) rows.offsets[i + 1] += rows.offsets[i];
-  rows.ids.resize(rows.offsets[n]);
-  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
     for (int i = range.begin(); i < range.end(); ++i) {
-      int k = rows.offsets[i];
+      int k = whole[i];
       for (const int w : graph.of(p.global[i]))
         if (const int l = p.local_of[w]; l >= 0) rows.ids[k++] = l;
+      rows.offsets[i + 1] = k - whole[i];
     }
   });
+  for (int i = 0; i < n; ++i) rows.offsets[i + 1] += rows.offsets[i];
+  if (rows.offsets[n] == whole[n]) return rows;
+  std::vector<int> packed(rows.offsets[n]);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int i = range.begin(); i < range.end(); ++i)
+      std::copy_n(rows.ids.begin() + whole[i], rows.offsets[i + 1] - rows.offsets[i],
+                  packed.begin() + rows.offsets[i]);
+  });
+  rows.ids = std::move(packed);
   return rows;
 }
 

@@ -57,9 +57,10 @@ inline constexpr int kIterativeFrom = 200000;
 //! The solver of (1.15) for a patch of `free_points` interior points: the direct factorization
 //! below kIterativeFrom; from there on (the factorization's fill grows faster than n) CG /
 //! BiCGSTAB preconditioned by smoothed-aggregation AMG to a relative residual of 1e-6, which
-//! moves the parameter points by far less than their spacing (the 2D Delaunay triangulation of
-//! a 1M-point cloud changes only at ties: 287 of 2M triangles). A solve that does not converge
-//! is redone directly.
+//! moves the parameter points by far less than their spacing (1M lion sample: by at most 1.1e-4
+//! on the unit circle, ~1/20 of the spacing; 1038 of its 2M Delaunay triangles differ from the
+//! direct solve's; 1e-5 would change 6815, 1e-4 92806). A solve that does not converge is
+//! redone directly.
 [[nodiscard]] SolverOptions patch_solver(int free_points);
 
 struct HeightFieldTriangulation {
