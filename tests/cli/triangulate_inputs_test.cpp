@@ -38,32 +38,19 @@ void expect_closed_over_every_point(const fs::path& out, const fs::path& report,
   EXPECT_EQ(j["non_manifold_vertices"], 0);
 }
 
-// oni.pwn through the binary: a closed manifold over every point with `expected_genus`, or with
-// the report's genus where that is -1.
-void expect_oni_closed_over_every_point(const std::string& scratch, int expected_genus) {
-  const fs::path dir = scratch_dir(scratch);
+// The PWN reader through the binary: oni.pwn (genus 0) is a closed genus-0 manifold over every
+// point. Its tetrahedron partition has ~4% long edges, so the advancing-front surface is tried,
+// whose facets vary from run to run (CGAL breaks ties by heap address): one of them keeps a false
+// handle 2.91 local spacings around, which kFalseHandleRatio must cut in every build.
+TEST(CliTriangulateInputs, PwnCloudIsClosedGenusZeroOverEveryPoint) {
+  const fs::path dir = scratch_dir("triangulate-pwn");
   const fs::path out = dir / "oni.off", report = dir / "r.json";
   const CliRun r = run_cli({"triangulate", points_path("oni.pwn").string(), "-o", out.string(),
                             "--report", report.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const int genus =
-      expected_genus >= 0 ? expected_genus : int(nlohmann::json::parse(slurp(report))["genus"]);
   expect_closed_over_every_point(out, report,
-                                 read_point_cloud(points_path("oni.pwn")).points.size(), genus);
+                                 read_point_cloud(points_path("oni.pwn")).points.size(), 0);
   fs::remove_all(dir);
-}
-
-// The PWN reader through the binary; the genus itself is asserted by the disabled test below.
-TEST(CliTriangulateInputs, PwnCloudIsClosedOverEveryPoint) {
-  expect_oni_closed_over_every_point("triangulate-pwn", -1);
-}
-
-// Known defect (open): oni is genus 0, and the Release build gives genus 0, but the ASan+UBSan
-// build gives genus 1 (its tetrahedron partition has ~4% long edges, and the advancing-front
-// surface that replaces it keeps a handle after its repair), as did one Release run under
-// load. Enable once the fallback's decision no longer depends on the build.
-TEST(CliTriangulateInputs, DISABLED_PwnOniIsGenusZeroInEveryBuild) {
-  expect_oni_closed_over_every_point("triangulate-pwn-genus", 0);
 }
 
 TEST(CliTriangulateInputs, PlyCloudGivesTheTriangulationOfTheSamePointsAsXyz) {

@@ -67,10 +67,12 @@ struct ShortHandle {
 
 //! A false handle's meridian is at most this many local spacings (at the cycle's first point)
 //! long: tunnels thinner than the sampling, as advancing front makes across thin gaps. Shortest
-//! non-separating cycles of the sweep's first surfaces, in local spacings: elk's false ones from
-//! 1.16, true handles eight 4.9, elephant 4.1, knot1 none below 6 (a surface's mean edge length
-//! is 0.80-0.96 of the local spacing; in those units camel's false ones were 1.1 and 4.4, left).
-inline constexpr double kFalseHandleRatio = 2.0;
+//! non-separating cycles of the surfaces after the other cuts, in local spacings: false ones elk
+//! from 1.16, oni 2.91; true handles elephant 4.30, eight 4.89, elk 5.69, kitten 9.38, knot1 9.99
+//! (camel's false one at 4.4 is left to the tube rules). CGAL's advancing front breaks ties
+//! between its candidates by heap address, so the same cloud's surface varies from run to run
+//! (oni: 2833 or 2834 facets, the 2.91 handle in one of them): the rules must hold for either.
+inline constexpr double kFalseHandleRatio = 3.5;
 
 //! A triangle of the reconstruction with an edge longer than this many times the mean local
 //! spacing of its two points (local_frames) is not supported by the cloud; a tube of them is
