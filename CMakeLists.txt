@@ -69,10 +69,13 @@ if(MERCATOR_TESTS)
 endif()
 
 set(MERCATOR_MODULES)
-# mercator_module(NAME [DEPS module...] [LIBS target...])
+# mercator_module(NAME [DEPS module...] [LIBS target...] [EXCLUDE regex])
 function(mercator_module name)
-  cmake_parse_arguments(ARG "" "" "DEPS;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "EXCLUDE" "DEPS;LIBS" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS src/${name}/*.cpp)
+  if(ARG_EXCLUDE)
+    list(FILTER sources EXCLUDE REGEX "${ARG_EXCLUDE}")
+  endif()
   if(NOT sources)
     return()
   endif()
@@ -121,11 +124,57 @@ mercator_module(points DEPS core numerics metrics param optimize LIBS TBB::tbb)
 mercator_module(atlas DEPS core numerics metrics param LIBS TBB::tbb)    # thesis 1.4
 mercator_module(remesh DEPS core numerics metrics param atlas LIBS TBB::tbb)
 mercator_module(unwrap DEPS core numerics metrics param atlas render LIBS TBB::tbb)
-mercator_module(spline DEPS core numerics metrics param remesh render
-                LIBS TBB::tbb PkgConfig::CLP TKernel TKMath TKG3d TKG2d TKGeomBase TKBRep TKTopAlgo
-                     TKShHealing TKXSBase TKSTEP TKIGES)
-if(TARGET mercator_spline)  # OpenCASCADE's headers, for the exporter's .cpp only
-  target_include_directories(mercator_spline SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+mercator_module(spline DEPS core numerics metrics param remesh render LIBS TBB::tbb PkgConfig::CLP
+                EXCLUDE "/cad_export[^/]*\\.cpp$")
+
+# STEP / IGES export (src/spline/cad_export*.cpp), the only code that uses OpenCASCADE, whose 18
+# shared libraries cost ~50 ms of loading and static constructors in every process that maps them.
+# Compiled once (position-independent) into two targets:
+#  - mercator_cad: a static module library like the others, in mercator::mercator, so a program
+#    that links the library calls write_step / write_iges as before (and maps OpenCASCADE only if it
+#    calls them: the linker takes cad_export.o only then);
+#  - mercator_cad_module: libmercator_cad.so in <libdir>/mercator, which the CLI dlopens
+#    (RTLD_LOCAL) on its first STEP / IGES output, found relative to the binary in the build tree
+#    and in the install tree alike; it exports one C entry point (src/spline/cad_export_module.cpp).
+set(MERCATOR_OCCT_LIBS TKernel TKMath TKG3d TKG2d TKGeomBase TKBRep TKTopAlgo TKShHealing TKXSBase
+                       TKSTEP TKIGES)
+file(RELATIVE_PATH MERCATOR_CAD_MODULE_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/mercator)
+cmake_path(SET MERCATOR_CAD_MODULE_BUILD_DIR NORMALIZE
+           "${CMAKE_BINARY_DIR}/bin/${MERCATOR_CAD_MODULE_FROM_BIN}")  # the CLI is in bin/
+function(mercator_cad_settings target)
+  target_include_directories(${target} PRIVATE src include)
+  target_include_directories(${target} SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_compile_options(${target} PRIVATE ${MERCATOR_WARNINGS})
+  target_compile_definitions(${target} PRIVATE MERCATOR_VERSION="${PROJECT_VERSION}"
+                                               CGAL_DISABLE_ROUNDING_MATH_CHECK)
+  target_link_libraries(${target} PRIVATE CGAL::CGAL Eigen3::Eigen ${MERCATOR_OCCT_LIBS})
+endfunction()
+add_library(mercator_cad_objects OBJECT src/spline/cad_export.cpp)
+set_target_properties(mercator_cad_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+mercator_cad_settings(mercator_cad_objects)
+
+add_library(mercator_cad STATIC $<TARGET_OBJECTS:mercator_cad_objects>
+                                src/spline/cad_export_readback.cpp)  # + the tests' read-back
+mercator_cad_settings(mercator_cad)
+target_link_libraries(mercator_cad PUBLIC mercator_pch)
+
+add_library(mercator_cad_module MODULE $<TARGET_OBJECTS:mercator_cad_objects>
+                                       src/spline/cad_export_module.cpp)
+mercator_cad_settings(mercator_cad_module)
+set_target_properties(mercator_cad_module PROPERTIES
+  OUTPUT_NAME mercator_cad
+  LIBRARY_OUTPUT_DIRECTORY ${MERCATOR_CAD_MODULE_BUILD_DIR})
+# the entry point only; everything else binds inside the module (nothing leaks into the host)
+target_link_options(mercator_cad_module PRIVATE
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/spline/cad_export_module.map)
+if(NOT MERCATOR_SANITIZE AND NOT MERCATOR_FUZZ)
+  target_link_options(mercator_cad_module PRIVATE -Wl,--no-undefined)
+endif()
+set_property(TARGET mercator_cad_module APPEND PROPERTY LINK_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/src/spline/cad_export_module.map)
+if(TARGET test_spline)
+  target_link_libraries(test_spline PRIVATE mercator_cad)
 endif()
 foreach(m IN ITEMS param atlas optimize points remesh spline unwrap)  # these tests read the shared meshes
   if(TARGET test_${m})
@@ -134,7 +183,7 @@ foreach(m IN ITEMS param atlas optimize points remesh spline unwrap)  # these te
 endforeach()
 
 add_library(mercator INTERFACE)
-target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES})
+target_link_libraries(mercator INTERFACE ${MERCATOR_MODULES} mercator_cad)
 
 # Paths for the tests go through a generated header, not -D flags, so tests can reuse the PCH.
 file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/generated/test_paths.hpp CONTENT
@@ -145,16 +194,21 @@ file(GLOB MERCATOR_APP_SOURCES CONFIGURE_DEPENDS apps/mercator/*.cpp)
 add_executable(mercator_cli ${MERCATOR_APP_SOURCES})
 set_target_properties(mercator_cli PROPERTIES OUTPUT_NAME mercator
                                               RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(mercator_cli PRIVATE mercator mercator_program CLI11::CLI11
-                                           nlohmann_json::nlohmann_json)
+# every module but mercator_cad: STEP / IGES go through the module, loaded when written
+target_link_libraries(mercator_cli PRIVATE ${MERCATOR_MODULES} mercator_program CLI11::CLI11
+                                           nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_include_directories(mercator_cli PRIVATE src)  # spline/detail/cad_module_abi.hpp
+target_compile_definitions(mercator_cli PRIVATE
+                           MERCATOR_CAD_MODULE="${MERCATOR_CAD_MODULE_FROM_BIN}/libmercator_cad.so")
 target_precompile_headers(mercator_cli REUSE_FROM mercator_pch)
+add_dependencies(mercator_cli mercator_cad_module)
 
 if(MERCATOR_TESTS)
   # tests/cli runs the real binary (and links the library only for helpers).
   file(GLOB MERCATOR_CLI_TESTS CONFIGURE_DEPENDS tests/cli/*.cpp)
   if(MERCATOR_CLI_TESTS)
     add_executable(test_cli ${MERCATOR_CLI_TESTS})
-    target_include_directories(test_cli PRIVATE tests ${CMAKE_BINARY_DIR}/generated)
+    target_include_directories(test_cli PRIVATE tests src ${CMAKE_BINARY_DIR}/generated)  # src: CAD read-back
     target_link_libraries(test_cli PRIVATE mercator mercator_program GTest::gtest GTest::gtest_main
                                            nlohmann_json::nlohmann_json)
     target_precompile_headers(test_cli REUSE_FROM mercator_pch)
@@ -169,8 +223,9 @@ endif()
 # the module libraries (static: no -fPIC cost on the default build, one link of the consumer,
 # no ABI promise yet), the CMake package (mercator::mercator) and a pkg-config file.
 install(TARGETS mercator_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS mercator_cad_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/mercator)
 install(DIRECTORY include/mercator DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS mercator mercator_pch ${MERCATOR_MODULES} EXPORT mercatorTargets
+install(TARGETS mercator mercator_pch ${MERCATOR_MODULES} mercator_cad EXPORT mercatorTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 set(MERCATOR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mercator)
 install(EXPORT mercatorTargets NAMESPACE mercator:: DESTINATION ${MERCATOR_CMAKE_DIR})
@@ -183,7 +238,7 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/mercatorConfigVersion.cmake
 install(FILES ${CMAKE_BINARY_DIR}/mercatorConfig.cmake ${CMAKE_BINARY_DIR}/mercatorConfigVersion.cmake
               cmake/FindSuiteSparse.cmake DESTINATION ${MERCATOR_CMAKE_DIR})
 # pkg-config: the modules in link order (each after those that use it), then what they need.
-set(MERCATOR_PC_MODULES mercator_pch ${MERCATOR_MODULES})
+set(MERCATOR_PC_MODULES mercator_pch ${MERCATOR_MODULES} mercator_cad)
 list(REVERSE MERCATOR_PC_MODULES)
 list(TRANSFORM MERCATOR_PC_MODULES PREPEND -l)
 list(JOIN MERCATOR_PC_MODULES " " MERCATOR_PC_MODULES)

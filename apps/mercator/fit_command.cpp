@@ -1,5 +1,6 @@
 // mercator fit INPUT -o OUT.(step|igs|obj|json): a smooth bicubic B-spline surface fitted to a
 // disc-like mesh or to x y z [u v] points (thesis ch. 4).
+#include "cad_module.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "outputs.hpp"
@@ -322,10 +323,19 @@ void register_outputs(const FitArgs& a, OutputSet& files) {
   }
 }
 
+bool is_step(const FitArgs& a) {
+  const std::string ext = lower_extension(a.output);
+  return ext == ".step" || ext == ".stp";
+}
+
+bool is_iges(const FitArgs& a) {
+  const std::string ext = lower_extension(a.output);
+  return ext == ".igs" || ext == ".iges";
+}
+
 void write_surface(const FitArgs& a, const BSplineSurface& s, const CadExportOptions& cad) {
   const std::string ext = lower_extension(a.output);
-  if (ext == ".step" || ext == ".stp") write_step(a.output, s, cad);
-  if (ext == ".igs" || ext == ".iges") write_iges(a.output, s, cad);
+  if (is_step(a) || is_iges(a)) write_cad_file(a.output, s, cad, is_step(a));
   if (ext == ".obj")
     write_tessellation_obj(a.output, s, a.tessellate,
                            a.colour == "mean" ? CurvatureColour::mean : CurvatureColour::gaussian);
@@ -434,6 +444,7 @@ int run_fit(const FitArgs& a) {
   FitOptions options = fit_options(a);
   OutputSet files;
   register_outputs(a, files);
+  if (is_step(a) || is_iges(a)) load_cad_module();  // before the work: a missing module exits 2
   const auto io_start = std::chrono::steady_clock::now();
   FitInput data = is_text_points(a.input) ? read_text_points(a) : read_mesh_input(a);
   if (!data.mesh && data.params.empty()) data = triangulate_cloud(a, data);

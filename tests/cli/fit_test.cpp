@@ -2,6 +2,7 @@
 // with an independent evaluation of the written control points; meshes, x y z [u v] text, IRLS
 // plots and STEP output; every bad input exits 2 with one line and writes nothing.
 #include "cli/cli_runner.hpp"
+#include "cli/surface_json.hpp"
 
 #include <mercator/spline/bspline.hpp>
 
@@ -39,16 +40,6 @@ std::vector<Vec3> write_franke(const fs::path& path, int n, bool uv) {
     out << '\n';
   }
   return points;
-}
-
-BSplineSurface surface_from_json(const nlohmann::json& j) {
-  const int m = j["grid"][0], n = j["grid"][1];
-  const std::vector<double> ku = j["knots_u"], kv = j["knots_v"];
-  BSplineSurface s = make_uniform_bspline(m, n, ku.at(3), ku.at(m), kv.at(3), kv.at(n));
-  for (int i = 0; i < m * n; ++i)
-    s.control_points[i] =
-        Vec3(j["control_points"][i][0], j["control_points"][i][1], j["control_points"][i][2]);
-  return s;
 }
 
 TEST(CliFit, HeightFieldToJsonAgreesWithTheReport) {
