@@ -12,12 +12,16 @@ fail() { echo "install_test: FAIL: $*" >&2; exit 1; }
 
 cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log" || { cat "$tmp/install.log"; fail "cmake --install"; }
 prefix=$tmp/prefix
-for f in bin/mercator include/mercator/param/linear.hpp lib/libmercator_core.a \
-         lib/libmercator_numerics.a lib/cmake/mercator/mercatorConfig.cmake \
+for f in bin/mercator lib/mercator/libmercator_cad.so include/mercator/param/linear.hpp \
+         lib/libmercator_core.a lib/libmercator_numerics.a lib/libmercator_cad.a \
+         lib/cmake/mercator/mercatorConfig.cmake \
          lib/cmake/mercator/mercatorConfigVersion.cmake lib/pkgconfig/mercator.pc; do
   [[ -e $prefix/$f ]] || fail "$f is not installed"
 done
 if find "$prefix/include" -path '*detail*' | grep -q .; then fail "a detail/ header is installed"; fi
+# The installed CLI finds its CAD export module (lib/mercator, loaded on a STEP output).
+"$prefix/bin/mercator" fit "$mesh" -o "$tmp/s.step" --grid 8x8 > "$tmp/fit.log" 2>&1 || { cat "$tmp/fit.log"; fail "fit -o s.step with the installed binary"; }
+head -c 13 "$tmp/s.step" | grep -q '^ISO-10303-21;' || fail "the installed binary's s.step is not STEP"
 
 # 1. CMake: find_package(mercator) only.
 args=(-S "$source/examples/consumer" -B "$tmp/consumer" -DCMAKE_PREFIX_PATH="$prefix")
