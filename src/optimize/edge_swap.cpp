@@ -124,11 +124,6 @@ class SwapOptimizer {
     });
     return !found;
   }
-  //! The quad's corners (a, b, c, d) of interior edge e, as evaluate names them.
-  [[nodiscard]] std::array<int, 4> quad(int e) const {
-    const int h = m_.edge_half[e];
-    return {m_.tri[h], m_.tri[next_half(h)], m_.tri[prev_half(h)], m_.tri[prev_half(m_.opp[h])]};
-  }
   //! Swaps s.e. Writes only the two triangles, the slots facing them and the per-vertex values
   //! of the quad's corners: swaps without a common corner may be applied at the same time.
   void apply(const SwapCandidate& s);
@@ -412,31 +407,44 @@ double smoothness_functional(const SurfaceMesh& mesh, SmoothnessFunctional f) {
 
 namespace {
 
+//! An edge of positive swap value and its quad's corners (a, b, c, d), as evaluate found them.
+//! A swap changes the quads of its own edge and the four quad edges only, and those are
+//! evaluated again (changed_edges), so a candidate's corners stay current.
+struct Candidate {
+  int e = -1;
+  std::array<int, 4> quad{};
+};
+
 //! Swap value of each listed edge on the current triangles (0: forbidden or no gain), in
-//! parallel on long lists: the evaluations only read.
-void evaluate_edges(const SwapOptimizer& opt, std::span<const int> edges,
-                    std::vector<double>& gain) {
+//! parallel on long lists (the evaluations only read); the edges of positive value are appended
+//! to `out` with their quads, in the list's order.
+void evaluate_edges(const SwapOptimizer& opt, std::span<const int> edges, std::vector<double>& gain,
+                    std::vector<Candidate>& out) {
+  std::vector<std::array<int, 4>> quads(edges.size());
   for_each_chunk(edges.size(), [&](std::size_t begin, std::size_t end) {
     SwapCandidate s;
-    for (std::size_t i = begin; i < end; ++i)
-      gain[edges[i]] = opt.evaluate(edges[i], s) && opt.worth_it(s) ? s.gain : 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      const bool positive = opt.evaluate(edges[i], s) && opt.worth_it(s);
+      gain[edges[i]] = positive ? s.gain : 0.0;
+      if (positive) quads[i] = {s.a, s.b, s.c, s.d};
+    }
   });
+  for (std::size_t i = 0; i < edges.size(); ++i)
+    if (gain[edges[i]] > 0.0) out.push_back({edges[i], quads[i]});
 }
 
-//! The candidates (edges of positive swap value, in any order) whose value is the largest at each
-//! of the four corners of their quad, ties to the smallest edge id: the swaps of one round. Any two
-//! of them have no corner in common, and the largest value of all is among them.
-std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> candidates,
+//! The candidates (in any order) whose value is the largest at each of the four corners of their
+//! quad, ties to the smallest edge id: the swaps of one round. Any two of them have no corner in
+//! common, and the largest value of all is among them.
+std::vector<int> round_of_swaps(std::span<const Candidate> candidates,
                                 const std::vector<double>& gain, std::vector<std::uint64_t>& best,
                                 std::vector<int>& owner) {
   const std::size_t count = candidates.size();
-  std::vector<std::array<int, 4>> quads(count);
   auto each = [count](const auto& body) { for_each_index(count, body); };
   // positive doubles order as their bit patterns
-  auto bits = [&](std::size_t i) { return std::bit_cast<std::uint64_t>(gain[candidates[i]]); };
+  auto bits = [&](std::size_t i) { return std::bit_cast<std::uint64_t>(gain[candidates[i].e]); };
   each([&](std::size_t i) {
-    quads[i] = opt.quad(candidates[i]);
-    for (const int v : quads[i]) {
+    for (const int v : candidates[i].quad) {
       std::atomic_ref<std::uint64_t> b(best[v]);
       for (std::uint64_t seen = b.load(std::memory_order_relaxed);
            bits(i) > seen && !b.compare_exchange_weak(seen, bits(i), std::memory_order_relaxed);) {
@@ -444,23 +452,24 @@ std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> c
     }
   });
   each([&](std::size_t i) {
-    for (const int v : quads[i])
+    const int e = candidates[i].e;
+    for (const int v : candidates[i].quad)
       if (std::atomic_ref<std::uint64_t>(best[v]).load(std::memory_order_relaxed) == bits(i)) {
         std::atomic_ref<int> o(owner[v]);
         for (int seen = o.load(std::memory_order_relaxed);
-             candidates[i] < seen &&
-             !o.compare_exchange_weak(seen, candidates[i], std::memory_order_relaxed);) {
+             e < seen && !o.compare_exchange_weak(seen, e, std::memory_order_relaxed);) {
         }
       }
   });
   std::vector<std::uint8_t> chosen(count, 0);
   each([&](std::size_t i) {
-    chosen[i] = std::all_of(quads[i].begin(), quads[i].end(), [&](int v) {
-      return std::atomic_ref<int>(owner[v]).load(std::memory_order_relaxed) == candidates[i];
+    const auto& q = candidates[i].quad;
+    chosen[i] = std::all_of(q.begin(), q.end(), [&](int v) {
+      return std::atomic_ref<int>(owner[v]).load(std::memory_order_relaxed) == candidates[i].e;
     });
   });
   each([&](std::size_t i) {  // reset for the next round (the same values from any thread)
-    for (const int v : quads[i]) {
+    for (const int v : candidates[i].quad) {
       std::atomic_ref<std::uint64_t>(best[v]).store(0, std::memory_order_relaxed);
       std::atomic_ref<int>(owner[v]).store(std::numeric_limits<int>::max(),
                                            std::memory_order_relaxed);
@@ -468,7 +477,7 @@ std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> c
   });
   std::vector<int> round;
   for (std::size_t i = 0; i < count; ++i)
-    if (chosen[i]) round.push_back(candidates[i]);
+    if (chosen[i]) round.push_back(candidates[i].e);
   tbb::parallel_sort(round.begin(), round.end());  // the candidates' order is the schedule's
   return round;
 }
@@ -481,16 +490,16 @@ std::vector<int> round_of_swaps(const SwapOptimizer& opt, std::span<const int> c
 //! Returns the swapped edges in order.
 std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
                                 const EdgeSwapOptions& options, EdgeSwapResult& result) {
-  std::vector<int> candidates(edges);
-  std::iota(candidates.begin(), candidates.end(), 0);
+  std::vector<int> changed(edges);
+  std::iota(changed.begin(), changed.end(), 0);
   std::vector<double> gain(edges, 0.0);
-  evaluate_edges(opt, candidates, gain);
+  std::vector<Candidate> candidates, merged;
+  evaluate_edges(opt, changed, gain, candidates);
   result.evaluations = static_cast<std::size_t>(edges);
-  std::erase_if(candidates, [&](int e) { return gain[e] <= 0.0; });
   const double initial = std::max<double>(1.0, static_cast<double>(candidates.size()));
   std::vector<std::uint64_t> best(num_vertices, 0);
   std::vector<int> owner(num_vertices, std::numeric_limits<int>::max());
-  std::vector<int> swapped, changed, merged;
+  std::vector<int> swapped;
   std::vector<int> listed(edges, -1);  // per edge: the last round that re-evaluated it
   std::vector<SwapCandidate> swaps;
   struct Changed {
@@ -501,7 +510,7 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
   for (int round_id = 0;
        !candidates.empty() && (options.max_swaps == 0 || swapped.size() < options.max_swaps);
        ++round_id) {
-    std::vector<int> round = round_of_swaps(opt, candidates, gain, best, owner);
+    std::vector<int> round = round_of_swaps(candidates, gain, best, owner);
     // re-checked: a valence or an edge elsewhere may have changed since the value was found
     swaps.resize(round.size());
     std::vector<std::uint8_t> valid(round.size(), 0);
@@ -536,13 +545,11 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
     changed.clear();
     for (const auto& c : changed_by_thread)
       changed.insert(changed.end(), c.edges.begin(), c.edges.end());
-    evaluate_edges(opt, changed, gain);
-    result.evaluations += changed.size();
     merged.clear();  // the candidates left as they were, then the re-evaluated ones
-    for (const int e : candidates)
-      if (gain[e] > 0.0 && listed[e] != round_id) merged.push_back(e);
-    for (const int e : changed)
-      if (gain[e] > 0.0) merged.push_back(e);
+    for (const Candidate& c : candidates)
+      if (gain[c.e] > 0.0 && listed[c.e] != round_id) merged.push_back(c);
+    evaluate_edges(opt, changed, gain, merged);
+    result.evaluations += changed.size();
     candidates.swap(merged);
     if (options.progress) {
       reported = std::max(reported, 1.0 - static_cast<double>(candidates.size()) / initial);
