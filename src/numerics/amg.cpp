@@ -148,7 +148,8 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
     }
     row.resize(end);
   };
-  std::vector<int> ptr(static_cast<std::size_t>(v.n) + 1, 0);
+  RowMajorMatrix prolongator(v.n, count);  // filled in place: no copy
+  int* ptr = prolongator.outerIndexPtr();
   tbb::parallel_for(tbb::blocked_range<int>(0, v.n, 4096), [&](const tbb::blocked_range<int>& r) {
     Row& row = scratch.local();
     for (int i = r.begin(); i < r.end(); ++i) {
@@ -157,8 +158,9 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
     }
   });
   for (int i = 0; i < v.n; ++i) ptr[i + 1] += ptr[i];
-  std::vector<int> idx(static_cast<std::size_t>(ptr[v.n]));
-  std::vector<double> val(idx.size());
+  prolongator.resizeNonZeros(ptr[v.n]);
+  int* idx = prolongator.innerIndexPtr();
+  double* val = prolongator.valuePtr();
   tbb::parallel_for(tbb::blocked_range<int>(0, v.n, 4096), [&](const tbb::blocked_range<int>& r) {
     Row& row = scratch.local();
     for (int i = r.begin(); i < r.end(); ++i) {
@@ -169,8 +171,7 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
       }
     }
   });
-  return Eigen::Map<const RowMajorMatrix>(v.n, count, static_cast<Eigen::Index>(idx.size()),
-                                          ptr.data(), idx.data(), val.data());
+  return prolongator;
 }
 
 //! C = A B row by row (Gustavson), the rows in parallel: each row's entries are summed in the
@@ -185,7 +186,8 @@ RowMajorMatrix product(const RowMajorMatrix& a, const RowMajorMatrix& b) {
   tbb::enumerable_thread_specific<Scratch> scratch([m] {
     return Scratch{std::vector<int>(m, -1), {}};
   });
-  std::vector<int> ptr(static_cast<std::size_t>(va.n) + 1, 0);
+  RowMajorMatrix c(va.n, static_cast<Eigen::Index>(m));  // filled in place: no copy of C
+  int* ptr = c.outerIndexPtr();
   tbb::parallel_for(tbb::blocked_range<int>(0, va.n, 4096), [&](const tbb::blocked_range<int>& r) {
     std::vector<int>& mark = scratch.local().mark;
     for (int i = r.begin(); i < r.end(); ++i) {
@@ -200,8 +202,9 @@ RowMajorMatrix product(const RowMajorMatrix& a, const RowMajorMatrix& b) {
     }
   });
   for (int i = 0; i < va.n; ++i) ptr[i + 1] += ptr[i];
-  std::vector<int> idx(static_cast<std::size_t>(ptr[va.n]));
-  std::vector<double> val(idx.size());
+  c.resizeNonZeros(ptr[va.n]);
+  int* idx = c.innerIndexPtr();
+  double* val = c.valuePtr();
   for (Scratch& s : scratch) {
     std::fill(s.mark.begin(), s.mark.end(), -1);
     s.sum.assign(m, 0.0);
@@ -221,13 +224,11 @@ RowMajorMatrix product(const RowMajorMatrix& a, const RowMajorMatrix& b) {
           }
           s.sum[j] += va.val[p] * vb.val[q];
         }
-      std::sort(idx.begin() + ptr[i], idx.begin() + end);
+      std::sort(idx + ptr[i], idx + end);
       for (int k = ptr[i]; k < end; ++k) val[k] = s.sum[idx[k]];
     }
   });
-  return Eigen::Map<const RowMajorMatrix>(va.n, static_cast<Eigen::Index>(m),
-                                          static_cast<Eigen::Index>(idx.size()), ptr.data(),
-                                          idx.data(), val.data());
+  return c;
 }
 
 //! One column of A x = b, preconditioned by the hierarchy: CG or right-preconditioned BiCGSTAB
