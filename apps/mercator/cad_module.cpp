@@ -1,3 +1,4 @@
+// Loads libmercator_cad.so beside the binary and writes STEP / IGES through its C entry point.
 #include "cad_module.hpp"
 
 #include "cli_common.hpp"
