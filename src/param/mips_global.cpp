@@ -38,9 +38,10 @@ constexpr int kSplitVertices = 20000;
 //! Below this many movable vertices the Hessian is ordered by CHOLMOD's AMD instead of the nested
 //! dissection of the vertex graph: unwrap's merge trials and split halves, thousands of faces
 //! each and solved in one or two Newton iterations, spent more on the dissection than on the
-//! factorizations it makes cheaper (from 5,000 to 20,000 vertices: unwrap lion-head loop2 process
-//! CPU 7.19 -> 6.91 s, loop3 33.1 -> 30.5 s; the same as the two-thread split's threshold).
+//! factorizations it makes cheaper (measured on unwrap's lion-head loop2 and loop3). Every
+//! dissected Hessian is therefore also split in two (kSplitVertices).
 constexpr int kNestedDissectionVertices = kSplitVertices;
+static_assert(kNestedDissectionVertices >= kSplitVertices);
 //! A step with the previous Hessian's factor is kept if it decreases E_M by at least this share
 //! of the last fresh Newton step's decrease: it costs about a tenth of a fresh step (0.09-0.12 s
 //! against 1.0-1.4 s on lion-head-loop2), and a fresh step near the minimum gains less than

@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
+#include <list>
 #include <mutex>
 #include <unordered_map>
 
@@ -147,7 +149,11 @@ std::vector<PendingChart> split_until_charts(const FaceGraph& g,
 //! the same for any schedule, before they are merged.
 std::vector<FlatChart> flatten_all(const FaceGraph& g, const std::vector<std::vector<int>>& grown,
                                    const UnwrapOptions& options, FlattenStats& stats) {
-  std::vector<PendingChart> pending = split_until_charts(g, grown, stats);
+  // a list, not a vector: tbb::parallel_for_each hands a random-access range out in halves (the
+  // second thread would start from the smallest pieces), forward iterators in order, a few at once
+  std::vector<PendingChart> pieces = split_until_charts(g, grown, stats);
+  std::list<PendingChart> pending(std::make_move_iterator(pieces.begin()),
+                                  std::make_move_iterator(pieces.end()));
   std::vector<DoneChart> finished;
   std::mutex mutex;  // finished, stats and the progress callback
   const double total = g.num_faces;

@@ -404,7 +404,9 @@ TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
   for (int length = 1; length <= 5000; ++length) {
     const int level = gap_level(length);
     EXPECT_LE(gap_size(level), length) << length;
-    if (level + 1 < kGapLevels) EXPECT_GT(gap_size(level + 1), length) << length;
+    if (level + 1 < kGapLevels) {
+      EXPECT_GT(gap_size(level + 1), length) << length;
+    }
   }
   constexpr int kWidth = 5, kHeight = 300;
   std::mt19937 rng(11);

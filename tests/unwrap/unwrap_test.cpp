@@ -18,6 +18,7 @@
 #include <Eigen/SVD>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include <test_data.hpp>
@@ -271,11 +272,15 @@ TEST(Unwrap, SameAtlasOnOneThreadAsOnAll) {
   // running loop, merge trials taken by whichever thread is free); the atlas must not.
   const SurfaceMesh mesh = load("eight.off");
   const Unwrap all = unwrap(mesh);
-  ASSERT_GT(all.splits_not_disc, 0);  // genus 2: the schedule-dependent paths all run
+  // genus 2: splits and merges happen (the counts also hold the splits before any flattening
+  // and the tiny charts' merges, so they do not prove each parallel path ran)
+  ASSERT_GT(all.splits_not_disc, 0);
   ASSERT_GT(all.splits_flatten, 0);
   ASSERT_GT(all.merges, 0);
   for (const int threads : {1, 3}) {
     Unwrap other;
+    // 3 threads even on a 2-core machine (a task_arena alone gets no more workers than cores)
+    const tbb::global_control allowed(tbb::global_control::max_allowed_parallelism, threads);
     tbb::task_arena(threads).execute([&] { other = unwrap(mesh); });
     EXPECT_EQ(all.chart_of_face, other.chart_of_face) << threads;
     ASSERT_EQ(all.corner_uv.size(), other.corner_uv.size());

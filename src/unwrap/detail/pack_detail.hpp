@@ -210,7 +210,7 @@ struct Texture {
         g(block) {}
   Occupancy fine, coarse;
   int g;
-  bool empty = true;  //!< no chart placed yet
+  bool empty = true;  //!< no chart placed yet: kept by fill only, write fine/coarse through it
   void fill(const Footprint& fp, const Placement& at) {
     empty = false;
     for (int i = 0; i < fp.width; ++i) {
