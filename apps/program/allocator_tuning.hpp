@@ -4,7 +4,7 @@
 
 #include <cstdlib>  // defines __GLIBC__ (features.h) before the test below
 
-#if defined(__gnu_linux__) && !defined(__GLIBC__)
+#if __has_include(<gnu/libc-version.h>) && !defined(__GLIBC__)  // glibc, its macro not yet seen
 #error "__GLIBC__ is not defined yet: the settings below would be compiled out"
 #endif
 #ifdef __GLIBC__

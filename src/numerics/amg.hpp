@@ -22,9 +22,13 @@ class AmgHierarchy {
     std::vector<std::vector<double>> x, b, r;
   };
 
-  //! \pre A square, by rows, every diagonal entry non-zero; A outlives the hierarchy (its
-  //! finest level, not copied).
+  //! \pre A square, by rows, compressed with each row's columns ascending (the forward sweep
+  //! stops at the diagonal), every diagonal entry non-zero; A outlives the hierarchy (its finest
+  //! level, not copied: a temporary, or a copy of the hierarchy, would leave it dangling).
   explicit AmgHierarchy(const RowMajorMatrix& A);
+  AmgHierarchy(RowMajorMatrix&&) = delete;
+  AmgHierarchy(const AmgHierarchy&) = delete;
+  AmgHierarchy& operator=(const AmgHierarchy&) = delete;
 
   //! z = M^{-1} r (one V-cycle from zero).
   void apply(const double* r, double* z, Workspace& w) const;

@@ -853,5 +853,31 @@ TEST(SurfaceRepair, CutsATubeOfUnsupportedTrianglesAcrossAGap) {
   EXPECT_FALSE(whole->repair.any());
 }
 
+// kFalseHandleRatio's margin: tubes five points around whose meridian is as long as oni's false
+// handle (2.91 local spacings) and as elephant's shortest true one (4.30). The first is cut, the
+// surface repaired to genus 0; the second is kept as it is.
+TEST(SurfaceRepair, CutsAMeridianOfThreeSpacingsKeepsOneOfFourAndAHalf) {
+  const auto meridian_in_spacings = [](const Torus& t) {
+    const std::vector<ShortHandle> h = short_handles(t.points, spacing_of(t.points), t.tris, 12.0);
+    return h.size() == 1 && h[0].cycle.size() == 5 ? h[0].length / h[0].spacing : -1.0;
+  };
+  const Torus thin = torus(60, 5, 0.2), fat = torus(100, 5, 0.3);
+  const double thin_ratio = meridian_in_spacings(thin), fat_ratio = meridian_in_spacings(fat);
+  EXPECT_GT(thin_ratio, 2.6);
+  EXPECT_LT(thin_ratio, 3.2);
+  EXPECT_GT(fat_ratio, 4.0);
+  EXPECT_LT(fat_ratio, 4.6);
+  const std::optional<ClosedSurface> cut =
+      repaired_closed_surface(thin.points, nearest_ten(thin.points), thin.tris);
+  ASSERT_TRUE(cut);
+  EXPECT_EQ(cut->genus, 0);
+  EXPECT_EQ(cut->repair.cut_handles, 1);
+  const std::optional<ClosedSurface> kept =
+      repaired_closed_surface(fat.points, nearest_ten(fat.points), fat.tris);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->genus, 1);
+  EXPECT_FALSE(kept->repair.any());
+}
+
 }  // namespace
 }  // namespace mercator::points_detail
