@@ -131,13 +131,17 @@ mercator_module(spline DEPS core numerics metrics param remesh render LIBS TBB::
 # shared libraries cost ~50 ms of loading and static constructors in every process that maps them.
 # Compiled once (position-independent) into two targets:
 #  - mercator_cad: a static module library like the others, in mercator::mercator, so a program
-#    that links the library calls write_step / write_iges as before (and maps OpenCASCADE only if it
-#    calls them: the linker takes cad_export.o only then);
+#    that links the library calls write_step / write_iges as before (and, linked with --as-needed,
+#    maps OpenCASCADE only if it calls them: the linker takes cad_export.o only then);
 #  - mercator_cad_module: libmercator_cad.so in <libdir>/mercator, which the CLI dlopens
 #    (RTLD_LOCAL) on its first STEP / IGES output, found relative to the binary in the build tree
 #    and in the install tree alike; it exports one C entry point (src/spline/cad_export_module.cpp).
 set(MERCATOR_OCCT_LIBS TKernel TKMath TKG3d TKG2d TKGeomBase TKBRep TKTopAlgo TKShHealing TKXSBase
                        TKSTEP TKIGES)
+if(IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  message(FATAL_ERROR "CMAKE_INSTALL_BINDIR and CMAKE_INSTALL_LIBDIR must be relative to the prefix "
+                      "(the CLI finds its CAD module from bin/ through the relative path between them)")
+endif()
 file(RELATIVE_PATH MERCATOR_CAD_MODULE_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/mercator)
 cmake_path(SET MERCATOR_CAD_MODULE_BUILD_DIR NORMALIZE

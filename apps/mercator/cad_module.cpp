@@ -1,4 +1,5 @@
-// Loads libmercator_cad.so beside the binary and writes STEP / IGES through its C entry point.
+// Loads libmercator_cad.so from MERCATOR_CAD_MODULE (../lib/mercator relative to the binary's
+// folder) and writes STEP / IGES through its C entry point.
 #include "cad_module.hpp"
 
 #include "cli_common.hpp"
@@ -41,8 +42,6 @@ std::filesystem::path module_path() {
 
 CadModuleWrite open_module() {
   const std::filesystem::path path = module_path();
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw unusable(path, "is missing");
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
     const char* why = dlerror();
@@ -52,9 +51,10 @@ CadModuleWrite open_module() {
       reinterpret_cast<CadModuleVersion>(dlsym(handle, spline_detail::kCadModuleVersion));
   const auto write =
       reinterpret_cast<CadModuleWrite>(dlsym(handle, spline_detail::kCadModuleWrite));
-  if (version == nullptr || write == nullptr || std::strcmp(version(), MERCATOR_VERSION) != 0) {
+  if (version == nullptr || write == nullptr || version() != spline_detail::cad_module_identity()) {
     dlclose(handle);
-    throw unusable(path, "is not the one of mercator " MERCATOR_VERSION);
+    throw unusable(
+        path, "is not the one of this mercator (" + spline_detail::cad_module_identity() + ")");
   }
   return write;  // the module stays loaded until the process ends
 }

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <string>
 
 namespace {
 
@@ -26,7 +27,8 @@ int fail(CadStatus status, const char* what, char* message, std::size_t capacity
 }  // namespace
 
 extern "C" const char* mercator_cad_version() {
-  return MERCATOR_VERSION;
+  static const std::string identity = mercator::spline_detail::cad_module_identity();
+  return identity.c_str();
 }
 
 extern "C" int mercator_cad_write(CadFormat format, const char* path,

@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <fstream>
 #include <random>
 #include <set>
 #include <string>
@@ -53,6 +55,11 @@ CliRun run_binary(const fs::path& binary, const std::vector<std::string>& args,
   }
   fs::remove_all(dir);
   return run;
+}
+
+bool maps_prefix(const std::set<std::string>& mapped, const std::string& prefix) {
+  return std::any_of(mapped.begin(), mapped.end(),
+                     [&](const std::string& name) { return name.starts_with(prefix); });
 }
 
 std::vector<std::string> occt_or_module(const std::set<std::string>& mapped) {
@@ -106,13 +113,13 @@ TEST(CliCadModule, OnlyCadOutputsMapOpenCascade) {
     std::set<std::string> mapped;
     const CliRun r = run_binary(cli_path(), args, &mapped);
     EXPECT_EQ(r.exit_code, 0) << args[0];
-    EXPECT_TRUE(mapped.contains("libtbb.so.12")) << args[0] << ": the trace read nothing";
+    EXPECT_TRUE(maps_prefix(mapped, "libtbb.so")) << args[0] << ": the trace read nothing";
     EXPECT_EQ(occt_or_module(mapped), std::vector<std::string>{}) << args[0];
   }
   std::set<std::string> mapped;  // and a STEP output does load them
   EXPECT_EQ(run_binary(cli_path(), fit_nefertiti(dir / "s.step"), &mapped).exit_code, 0);
   EXPECT_TRUE(mapped.contains("libmercator_cad.so"));
-  EXPECT_TRUE(mapped.contains("libTKSTEP.so.7"));
+  EXPECT_TRUE(maps_prefix(mapped, "libTKSTEP.so"));
   fs::remove_all(dir);
 }
 
@@ -133,6 +140,14 @@ TEST(CliCadModule, WithoutTheModuleCadOutputsExitTwoAndWriteNothing) {
   }
   EXPECT_EQ(run_binary(binary, fit_nefertiti(dir / "s.json")).exit_code, 0);  // needs no module
   EXPECT_TRUE(fs::exists(dir / "s.json"));
+  // a file where the module should be that is no shared library: refused the same way
+  fs::create_directories(dir / "lib" / "mercator");
+  std::ofstream(dir / "lib" / "mercator" / "libmercator_cad.so") << "not a shared library\n";
+  const CliRun r = run_binary(binary, fit_nefertiti(dir / "t.step"));
+  EXPECT_EQ(r.exit_code, 2);
+  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("cannot be loaded"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "t.step"));
   fs::remove_all(dir);
 }
 
