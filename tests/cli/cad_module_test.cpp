@@ -34,28 +34,21 @@ std::vector<std::string> fit_nefertiti(const fs::path& out, bool trim = false) {
   return args;
 }
 
-//! Runs `binary args...` from the source folder, its output kept in the caller's own scratch
-//! folder (tests run in parallel processes); with `mapped`, the dynamic loader traces every
+//! Runs `binary args...` from the source folder; with `mapped`, the dynamic loader traces every
 //! shared object it maps (at start-up and by dlopen) to stderr and their file names go there.
-CliRun run_binary(const fs::path& scratch, const fs::path& binary,
-                  const std::vector<std::string>& args, std::set<std::string>* mapped = nullptr) {
-  const fs::path dir = scratch / "run";
-  fs::create_directories(dir);
+CliRun run_binary(const fs::path& binary, const std::vector<std::string>& args,
+                  std::set<std::string>* mapped = nullptr) {
   std::vector<std::string> words = {"env"};
   if (mapped) words.push_back("LD_DEBUG=files");
   words.push_back(binary.string());
   words.insert(words.end(), args.begin(), args.end());
-  const int status = std::system(shell_line(source_dir(), words, dir / "out", dir / "err").c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.err = slurp(dir / "err");
+  const CliRun run = run_command(words);
   for (const std::string& line : run.err_lines()) {
     const std::size_t at = line.find("file=");
     if (mapped == nullptr || at == std::string::npos) continue;
     const std::size_t end = line.find(" [", at);
     mapped->insert(fs::path(line.substr(at + 5, end - at - 5)).filename().string());
   }
-  fs::remove_all(dir);
   return run;
 }
 
@@ -113,13 +106,13 @@ TEST(CliCadModule, OnlyCadOutputsMapOpenCascade) {
       fit_nefertiti(dir / "s.json")};
   for (const auto& args : commands) {
     std::set<std::string> mapped;
-    const CliRun r = run_binary(dir, cli_path(), args, &mapped);
+    const CliRun r = run_binary(cli_path(), args, &mapped);
     EXPECT_EQ(r.exit_code, 0) << args[0];
     EXPECT_TRUE(maps_prefix(mapped, "libtbb.so")) << args[0] << ": the trace read nothing";
     EXPECT_EQ(occt_or_module(mapped), std::vector<std::string>{}) << args[0];
   }
   std::set<std::string> mapped;  // and a STEP output does load them
-  EXPECT_EQ(run_binary(dir, cli_path(), fit_nefertiti(dir / "s.step"), &mapped).exit_code, 0);
+  EXPECT_EQ(run_binary(cli_path(), fit_nefertiti(dir / "s.step"), &mapped).exit_code, 0);
   EXPECT_TRUE(mapped.contains("libmercator_cad.so"));
   EXPECT_TRUE(maps_prefix(mapped, "libTKSTEP.so"));
   fs::remove_all(dir);
@@ -133,20 +126,20 @@ TEST(CliCadModule, WithoutTheModuleCadOutputsExitTwoAndWriteNothing) {
   fs::create_hard_link(cli_path(), binary, linked);
   if (linked) fs::copy_file(cli_path(), binary);
   for (const char* name : {"s.step", "s.igs"}) {
-    const CliRun r = run_binary(dir, binary, fit_nefertiti(dir / name));
+    const CliRun r = run_binary(binary, fit_nefertiti(dir / name));
     EXPECT_EQ(r.exit_code, 2) << name;
     ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
     EXPECT_NE(r.err.find("libmercator_cad.so"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("cmake --install"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / name));
   }
-  EXPECT_EQ(run_binary(dir, binary, fit_nefertiti(dir / "s.json")).exit_code,
+  EXPECT_EQ(run_binary(binary, fit_nefertiti(dir / "s.json")).exit_code,
             0);  // needs no module
   EXPECT_TRUE(fs::exists(dir / "s.json"));
   // a file where the module should be that is no shared library: refused the same way
   fs::create_directories(dir / "lib" / "mercator");
   std::ofstream(dir / "lib" / "mercator" / "libmercator_cad.so") << "not a shared library\n";
-  const CliRun r = run_binary(dir, binary, fit_nefertiti(dir / "t.step"));
+  const CliRun r = run_binary(binary, fit_nefertiti(dir / "t.step"));
   EXPECT_EQ(r.exit_code, 2);
   ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
   EXPECT_NE(r.err.find("cannot be loaded"), std::string::npos) << r.err;

@@ -60,14 +60,13 @@ inline std::string shell_line(const std::filesystem::path& cwd,
   return cmd;
 }
 
-//! Runs `mercator args...` from the source folder (so ../shared/data paths work).
-inline CliRun run_cli(const std::vector<std::string>& args) {
+//! Runs `words` (a program and its arguments) from the source folder (so ../shared/data paths
+//! work), its output in a folder of its own (tests run in parallel processes).
+inline CliRun run_command(const std::vector<std::string>& words) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("mercator-cli-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
   std::filesystem::create_directories(dir);
-  std::vector<std::string> words{cli_path().string()};
-  words.insert(words.end(), args.begin(), args.end());
   const std::string cmd = shell_line(source_dir(), words, dir / "out", dir / "err");
   const int status = std::system(cmd.c_str());
   CliRun run;
@@ -76,6 +75,13 @@ inline CliRun run_cli(const std::vector<std::string>& args) {
   run.err = slurp(dir / "err");
   std::filesystem::remove_all(dir);
   return run;
+}
+
+//! Runs `mercator args...` from the source folder.
+inline CliRun run_cli(const std::vector<std::string>& args) {
+  std::vector<std::string> words{cli_path().string()};
+  words.insert(words.end(), args.begin(), args.end());
+  return run_command(words);
 }
 
 }  // namespace mercator::testing
