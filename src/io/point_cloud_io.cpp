@@ -224,15 +224,15 @@ void write_point_cloud(const std::filesystem::path& path, const PointCloud& clou
       if (normals) w.put("property double nx\nproperty double ny\nproperty double nz\n");
       w.put("end_header\n");
     }
-    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    w.put_items(cloud.points.size(), [&](auto& b, std::size_t i) {
       const Point3& p = cloud.points[i];
-      w.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z());
+      b.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z());
       if (normals) {
         const Vector3& n = cloud.normals[i];
-        w.put(' ').num(n.x()).put(' ').num(n.y()).put(' ').num(n.z());
+        b.put(' ').num(n.x()).put(' ').num(n.y()).put(' ').num(n.z());
       }
-      w.put('\n');
-    }
+      b.put('\n');
+    });
     w.flush();
     if (!os) throw IOError(path.string() + ": write failed (disk full?)");
   });

@@ -9,6 +9,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <span>
 #include <utility>
 
 namespace mercator {
@@ -20,11 +21,17 @@ using io_detail::BufferedWriter;
 static_assert(std::endian::native == std::endian::little,
               "the binary writers assume a little-endian host");
 
-// Compact vertex numbering (skips removed vertices) and the faces as corner lists.
+// Compact vertex numbering (skips removed vertices) and the faces as flat corner lists.
 struct Indexed {
   std::vector<int> index;  // by Vertex::idx()
   std::vector<Vertex> vertices;
-  std::vector<std::vector<int>> faces;
+  std::vector<int> corners;             // the faces' corners, face after face
+  std::vector<std::size_t> face_start;  // face f is corners[face_start[f], face_start[f + 1])
+
+  [[nodiscard]] std::size_t face_count() const { return face_start.size() - 1; }
+  [[nodiscard]] std::span<const int> face(std::size_t f) const {
+    return std::span<const int>(corners).subspan(face_start[f], face_start[f + 1] - face_start[f]);
+  }
 };
 
 Indexed index_mesh(const SurfaceMesh& mesh) {
@@ -35,14 +42,14 @@ Indexed index_mesh(const SurfaceMesh& mesh) {
     out.index[v.idx()] = static_cast<int>(out.vertices.size());
     out.vertices.push_back(v);
   }
-  out.faces.reserve(mesh.number_of_faces());
+  out.corners.reserve(3 * mesh.number_of_faces());
+  out.face_start.reserve(mesh.number_of_faces() + 1);
+  out.face_start.push_back(0);
   for (const Face f : mesh.faces()) {
-    std::vector<int> corners;
-    corners.reserve(3);
     for (const Vertex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      corners.push_back(out.index[v.idx()]);
+      out.corners.push_back(out.index[v.idx()]);
     }
-    out.faces.push_back(std::move(corners));
+    out.face_start.push_back(out.corners.size());
   }
   return out;
 }
@@ -53,16 +60,17 @@ void check_stream(std::ostream& os, const std::filesystem::path& path) {
 
 void write_off(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix) {
   BufferedWriter w(os);
-  w.put("OFF\n").num(ix.vertices.size()).put(' ').num(ix.faces.size()).put(" 0\n");
-  for (const Vertex v : ix.vertices) {
-    const Point3& p = mesh.point(v);
-    w.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
-  }
-  for (const auto& f : ix.faces) {
-    w.num(f.size());
-    for (int c : f) w.put(' ').num(c);
-    w.put('\n');
-  }
+  w.put("OFF\n").num(ix.vertices.size()).put(' ').num(ix.face_count()).put(" 0\n");
+  w.put_items(ix.vertices.size(), [&](auto& b, std::size_t i) {
+    const Point3& p = mesh.point(ix.vertices[i]);
+    b.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
+  });
+  w.put_items(ix.face_count(), [&](auto& b, std::size_t f) {
+    const std::span<const int> corners = ix.face(f);
+    b.num(corners.size());
+    for (int c : corners) b.put(' ').num(c);
+    b.put('\n');
+  });
   w.flush();
 }
 
@@ -72,23 +80,26 @@ void write_obj(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
   BufferedWriter w(os);
   w.put("# written by mercator\n");
   if (!mtl_name.empty()) w.put("mtllib ").put(mtl_name).put('\n');
-  for (const Vertex v : ix.vertices) {
-    const Point3& p = mesh.point(v);
-    w.put("v ").num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
-  }
+  w.put_items(ix.vertices.size(), [&](auto& b, std::size_t i) {
+    const Point3& p = mesh.point(ix.vertices[i]);
+    b.put("v ").num(p.x()).put(' ').num(p.y()).put(' ').num(p.z()).put('\n');
+  });
   if (uv != nullptr) {
-    for (const Vec2& t : *uv) w.put("vt ").num(t.x()).put(' ').num(t.y()).put('\n');
+    w.put_items(uv->size(), [&](auto& b, std::size_t i) {
+      const Vec2& t = (*uv)[i];
+      b.put("vt ").num(t.x()).put(' ').num(t.y()).put('\n');
+    });
   }
   // Per-corner UVs: one vt per distinct (vertex, UV) pair, in order of first use.
   std::vector<std::array<int, 3>> corner_vt;
   if (corner_uv != nullptr) {
     std::vector<std::vector<std::pair<Vec2, int>>> seen(ix.vertices.size());
-    corner_vt.resize(ix.faces.size());
+    corner_vt.resize(ix.face_count());
     int count = 0;
-    for (std::size_t f = 0; f < ix.faces.size(); ++f) {
+    for (std::size_t f = 0; f < ix.face_count(); ++f) {
       for (int k = 0; k < 3; ++k) {
-        // FlatMesh corner k; ix.faces lists target(halfedge(f)) first, source(halfedge(f)) last
-        const int v = ix.faces[f][(k + 2) % 3];
+        // FlatMesh corner k; ix.face lists target(halfedge(f)) first, source(halfedge(f)) last
+        const int v = ix.face(f)[(k + 2) % 3];
         const Vec2& t = (*corner_uv)[f][k];
         auto& list = seen[v];
         const auto it = std::find_if(list.begin(), list.end(),
@@ -105,23 +116,23 @@ void write_obj(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
   }
   if (!mtl_name.empty()) w.put("usemtl material0\n");
   if (corner_uv != nullptr) {
-    for (std::size_t f = 0; f < ix.faces.size(); ++f) {
+    for (std::size_t f = 0; f < ix.face_count(); ++f) {
       w.put('f');
       for (int k = 0; k < 3; ++k)
-        w.put(' ').num(ix.faces[f][(k + 2) % 3] + 1).put('/').num(corner_vt[f][k] + 1);
+        w.put(' ').num(ix.face(f)[(k + 2) % 3] + 1).put('/').num(corner_vt[f][k] + 1);
       w.put('\n');
     }
     w.flush();
     return;
   }
-  for (const auto& f : ix.faces) {
-    w.put('f');
-    for (int c : f) {
-      w.put(' ').num(c + 1);
-      if (uv != nullptr) w.put('/').num(c + 1);
+  w.put_items(ix.face_count(), [&](auto& b, std::size_t f) {
+    b.put('f');
+    for (int c : ix.face(f)) {
+      b.put(' ').num(c + 1);
+      if (uv != nullptr) b.put('/').num(c + 1);
     }
-    w.put('\n');
-  }
+    b.put('\n');
+  });
   w.flush();
 }
 
@@ -132,41 +143,44 @@ void write_ply(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix,
   w.put("comment written by mercator\nelement vertex ").num(ix.vertices.size()).put('\n');
   w.put("property double x\nproperty double y\nproperty double z\n");
   if (uv != nullptr) w.put("property double u\nproperty double v\n");
-  w.put("element face ").num(ix.faces.size()).put('\n');
+  w.put("element face ").num(ix.face_count()).put('\n');
   w.put("property list uchar int vertex_indices\nend_header\n");
-  for (std::size_t i = 0; i < ix.vertices.size(); ++i) {
+  for (std::size_t f = 0; f < ix.face_count(); ++f) {
+    if (const std::size_t n = ix.face(f).size(); n > 255) {
+      throw InputError(path.string() + ": face " + std::to_string(f) + " has " + std::to_string(n) +
+                       " corners; PLY lists hold at most 255");
+    }
+  }
+  w.put_items(ix.vertices.size(), [&](auto& b, std::size_t i) {
     const Point3& p = mesh.point(ix.vertices[i]);
     if (binary) {
-      w.raw(p.x()).raw(p.y()).raw(p.z());
-      if (uv != nullptr) w.raw((*uv)[i].x()).raw((*uv)[i].y());
+      b.raw(p.x()).raw(p.y()).raw(p.z());
+      if (uv != nullptr) b.raw((*uv)[i].x()).raw((*uv)[i].y());
     } else {
-      w.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z());
-      if (uv != nullptr) w.put(' ').num((*uv)[i].x()).put(' ').num((*uv)[i].y());
-      w.put('\n');
+      b.num(p.x()).put(' ').num(p.y()).put(' ').num(p.z());
+      if (uv != nullptr) b.put(' ').num((*uv)[i].x()).put(' ').num((*uv)[i].y());
+      b.put('\n');
     }
-  }
-  for (std::size_t f = 0; f < ix.faces.size(); ++f) {
-    const auto& corners = ix.faces[f];
-    if (corners.size() > 255) {
-      throw InputError(path.string() + ": face " + std::to_string(f) + " has " +
-                       std::to_string(corners.size()) + " corners; PLY lists hold at most 255");
-    }
+  });
+  w.put_items(ix.face_count(), [&](auto& b, std::size_t f) {
+    const std::span<const int> corners = ix.face(f);
     if (binary) {
-      w.raw(static_cast<std::uint8_t>(corners.size()));
-      for (int c : corners) w.raw(static_cast<std::int32_t>(c));
+      b.raw(static_cast<std::uint8_t>(corners.size()));
+      for (int c : corners) b.raw(static_cast<std::int32_t>(c));
     } else {
-      w.num(corners.size());
-      for (int c : corners) w.put(' ').num(c);
-      w.put('\n');
+      b.num(corners.size());
+      for (int c : corners) b.put(' ').num(c);
+      b.put('\n');
     }
-  }
+  });
   w.flush();
 }
 
 void write_stl(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix, bool binary) {
   BufferedWriter w(os);
   std::size_t triangles = 0;
-  for (const auto& f : ix.faces) triangles += f.size() >= 3 ? f.size() - 2 : 0;
+  for (std::size_t f = 0; f < ix.face_count(); ++f)
+    triangles += ix.face(f).size() >= 3 ? ix.face(f).size() - 2 : 0;
   if (binary) {
     std::string header = "binary STL written by mercator";
     header.resize(80, ' ');
@@ -174,7 +188,8 @@ void write_stl(std::ostream& os, const SurfaceMesh& mesh, const Indexed& ix, boo
   } else {
     w.put("solid mercator\n");
   }
-  for (const auto& f : ix.faces) {
+  for (std::size_t i = 0; i < ix.face_count(); ++i) {
+    const std::span<const int> f = ix.face(i);
     for (std::size_t k = 1; k + 1 < f.size(); ++k) {  // fan for polygons
       const Point3 p[3] = {mesh.point(ix.vertices[f[0]]), mesh.point(ix.vertices[f[k]]),
                            mesh.point(ix.vertices[f[k + 1]])};
@@ -240,8 +255,8 @@ void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
   }
   const Indexed ix = index_mesh(mesh);
   if (options.corner_uv != nullptr) {
-    for (std::size_t f = 0; f < ix.faces.size(); ++f)
-      if (ix.faces[f].size() != 3)
+    for (std::size_t f = 0; f < ix.face_count(); ++f)
+      if (ix.face(f).size() != 3)
         throw InputError(path.string() + ": face " + std::to_string(f) +
                          " is not a triangle; per-corner UVs need a triangle mesh");
   }

@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 #include <Eigen/Geometry>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -594,6 +596,51 @@ TEST_F(MeshIo, RoundTripOffObjPlyOffKeepsEverything) {
     EXPECT_TRUE(back.uv.empty());
     current = back.mesh;
   }
+}
+
+// Above 16 384 vertices or faces the writers format blocks of them in parallel: the bytes must be
+// those of the serial loop written out here (std::to_chars, shortest round trip), on one thread
+// and on all, across several blocks and a partial last one.
+TEST_F(MeshIo, BigMeshesAreWrittenAsByASerialLoop) {
+  SurfaceMesh grid;
+  const int n = 150;  // 22 500 vertices, 44 402 faces: two blocks of vertices, three of faces
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      grid.add_vertex(Point3(i / 7.0, j * 0.1, std::sin(i * 0.37 + j) * 1e-3));
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const auto at = [&](int a, int b) {
+        return Vertex(static_cast<Vertex::size_type>(b * n + a));
+      };
+      grid.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      grid.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  }
+  const auto text = [](double x) {
+    char buffer[32];
+    return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
+  };
+  std::string expected = "OFF\n";
+  expected += std::to_string(grid.number_of_vertices()) + ' ' +
+              std::to_string(grid.number_of_faces()) + " 0\n";
+  for (const Vertex v : grid.vertices()) {
+    const Point3& p = grid.point(v);
+    expected.append(text(p.x())).append(" ").append(text(p.y())).append(" ").append(text(p.z()));
+    expected += '\n';
+  }
+  for (const Face f : grid.faces()) {
+    expected += "3";
+    for (const Vertex v : CGAL::vertices_around_face(grid.halfedge(f), grid))
+      expected.append(" ").append(std::to_string(v.idx()));
+    expected += "\n";
+  }
+  write_mesh(dir_ / "all.off", grid);
+  EXPECT_TRUE(read_bytes(dir_ / "all.off") == expected);
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    write_mesh(dir_ / "one.off", grid);
+  }
+  EXPECT_TRUE(read_bytes(dir_ / "one.off") == expected);
 }
 
 TEST_F(MeshIo, UvsSurviveObjAndPly) {
