@@ -12,7 +12,7 @@
 
 namespace mercator::io_detail {
 
-std::string read_file_bytes(const std::filesystem::path& path) {
+FileBytes read_file_bytes(const std::filesystem::path& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) {
@@ -26,25 +26,27 @@ std::string read_file_bytes(const std::filesystem::path& path) {
   if (!file) {
     throw IOError(path.string() + ": cannot open: " + std::strerror(errno));
   }
-  // Read straight into the string when the size is known (one copy), then whatever follows.
-  std::string bytes;
+  // Read straight into the buffer when the size is known (one copy); a file that grows, or whose
+  // size is unknown (a pipe), doubles the buffer as it is read.
+  std::size_t expected = 0;
   if (std::fseek(file.get(), 0, SEEK_END) == 0) {
     const long size = std::ftell(file.get());
     std::fseek(file.get(), 0, SEEK_SET);
-    if (size > 0) {
-      bytes.resize(static_cast<std::size_t>(size));
-      bytes.resize(std::fread(bytes.data(), 1, bytes.size(), file.get()));
-    }
+    if (size > 0) expected = static_cast<std::size_t>(size);
   }
-  char chunk[1 << 16];
+  FileBytes bytes(expected + 1);  // the extra byte tells the end from a file that grew
+  std::size_t size = 0;
   while (true) {
-    const std::size_t got = std::fread(chunk, 1, sizeof chunk, file.get());
-    bytes.append(chunk, got);
-    if (got < sizeof chunk) break;
+    size += std::fread(bytes.data() + size, 1, bytes.capacity() - size, file.get());
+    if (size < bytes.capacity()) break;
+    FileBytes larger(2 * bytes.capacity() + (std::size_t{1} << 16));
+    std::memcpy(larger.data(), bytes.data(), size);
+    bytes = std::move(larger);
   }
   if (std::ferror(file.get())) {
     throw IOError(path.string() + ": read failed: " + std::strerror(errno));
   }
+  bytes.set_size(size);
   return bytes;
 }
 

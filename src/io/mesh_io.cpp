@@ -41,8 +41,8 @@ MeshFileContent read_mesh_file_from_buffer(std::string_view data, MeshFormat for
 
 MeshFileContent read_mesh_file(const std::filesystem::path& path) {
   const MeshFormat format = mesh_format_from_path(path);
-  const std::string bytes = io_detail::read_file_bytes(path);
-  return read_mesh_file_from_buffer(bytes, format, path.string());
+  const io_detail::FileBytes bytes = io_detail::read_file_bytes(path);
+  return read_mesh_file_from_buffer(bytes.view(), format, path.string());
 }
 
 }  // namespace mercator

@@ -115,15 +115,17 @@ PointCloud parse_xyz(std::string_view data, const std::string& name, bool need_n
     if (c != 0) columns = c;
   }
   if (failed || columns == 0) return parse_xyz_piece(data, name, need_normals, columns, false);
-  PointCloud cloud = std::move(parts[0]);
-  std::size_t count = 0;
-  for (const PointCloud& part : parts) count += part.points.size();
-  cloud.points.reserve(count);
-  if (columns == 6) cloud.normals.reserve(count);
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    cloud.points.insert(cloud.points.end(), parts[i].points.begin(), parts[i].points.end());
-    cloud.normals.insert(cloud.normals.end(), parts[i].normals.begin(), parts[i].normals.end());
-  }
+  std::vector<std::size_t> start(parts.size() + 1, 0);  // where each part goes in the cloud
+  for (std::size_t i = 0; i < parts.size(); ++i) start[i + 1] = start[i] + parts[i].points.size();
+  PointCloud cloud;
+  cloud.points.resize(start.back());
+  if (columns == 6) cloud.normals.resize(start.back());
+  tbb::parallel_for(std::size_t{0}, parts.size(), [&](std::size_t i) {
+    std::copy(parts[i].points.begin(), parts[i].points.end(),
+              cloud.points.begin() + static_cast<std::ptrdiff_t>(start[i]));
+    std::copy(parts[i].normals.begin(), parts[i].normals.end(),
+              cloud.normals.begin() + static_cast<std::ptrdiff_t>(start[i]));
+  });
   return cloud;
 }
 
@@ -184,16 +186,10 @@ PointCloud parse_ply_cloud(std::string_view data, const std::string& name) {
 
 PointCloud read_point_cloud(const std::filesystem::path& path) {
   const CloudFormat format = cloud_format(path);
-  const std::string bytes = io_detail::read_file_bytes(path);
+  const io_detail::FileBytes file = io_detail::read_file_bytes(path);
+  const std::string_view bytes = file.view();
   const std::string name = path.string();
-  bool blank = true;
-  for (char c : bytes) {
-    if (!io_detail::is_space(c)) {
-      blank = false;
-      break;
-    }
-  }
-  if (blank) fail(name, "empty file");
+  if (std::all_of(bytes.begin(), bytes.end(), io_detail::is_space)) fail(name, "empty file");
   switch (format) {
     case CloudFormat::xyz:
       return parse_xyz(bytes, name, false);

@@ -5,10 +5,12 @@
 #include "test_data.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <charconv>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -150,4 +152,21 @@ TEST_F(PointCloudIo, LargeTextsInPiecesKeepOrderAndLineNumbers) {
   expect_error<InputError>(
       [&] { (void)read_point_cloud(file("mixed.xyz", text + "1 2 3 0 0 1\n")); },
       {"mixed.xyz", "line " + last + " has 6 columns, line 2 has 3"});
+}
+
+// A named pipe has no size to read up front: the reader grows its buffer as the bytes come.
+TEST_F(PointCloudIo, ReadsAPipeWhoseSizeIsUnknown) {
+  std::string text;
+  std::vector<Point3> expected;
+  for (int i = 0; i < 5000; ++i) {  // ~150 KB: the buffer grows from one byte three times
+    const Point3 p(i * 0.25, std::sin(i), -1.0 / (i + 1));
+    expected.push_back(p);
+    text += fmt_exact(p.x()) + " " + fmt_exact(p.y()) + " " + fmt_exact(p.z()) + "\n";
+  }
+  const fs::path pipe = dir_ / "pipe.xyz";
+  ASSERT_EQ(mkfifo(pipe.c_str(), 0600), 0);
+  std::thread writer([&] { write_bytes(pipe, text); });
+  const PointCloud cloud = read_point_cloud(pipe);
+  writer.join();
+  EXPECT_EQ(cloud.points, expected);
 }

@@ -9,14 +9,31 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 
 namespace mercator::io_detail {
 
+//! A file's bytes in a buffer that is not zeroed before the read fills it.
+class FileBytes {
+ public:
+  FileBytes() = default;
+  explicit FileBytes(std::size_t capacity)
+      : data_(new char[capacity]), capacity_(capacity) {}  // default-initialised: not zeroed
+  [[nodiscard]] char* data() { return data_.get(); }
+  [[nodiscard]] std::size_t capacity() const { return capacity_; }
+  void set_size(std::size_t size) { size_ = size; }
+  [[nodiscard]] std::string_view view() const { return {data_.get(), size_}; }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  std::size_t capacity_ = 0, size_ = 0;
+};
+
 //! The whole file as bytes.
 //! \throw IOError if it is missing, a directory or unreadable.
-[[nodiscard]] std::string read_file_bytes(const std::filesystem::path& path);
+[[nodiscard]] FileBytes read_file_bytes(const std::filesystem::path& path);
 
 //! Throws InputError "name: what".
 [[noreturn]] void fail(const std::string& name, const std::string& what);
