@@ -11,6 +11,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -93,33 +94,71 @@ DirectedRows directed_neighbourhoods(std::span<const Vec3> points,
   return rows;
 }
 
-// E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id: the reverse rows
-// R_w = {v : w in N_v} by a counting sort over v ascending (so sorted), then row v of E the
-// merge of N_v (sorted by directed_neighbourhoods) and R_v without duplicates.
-void symmetrize(const DirectedRows& rows, Neighbourhoods& graph) {
+// Row starts from row sizes (offsets[v + 1] holds the size of row v on entry).
+void sizes_to_offsets(std::vector<int>& offsets) {
+  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+}
+
+// R_w = {v : w in N_v}, each row sorted: counted and filled with atomic slots, in parallel.
+DirectedRows reverse_rows(const DirectedRows& rows) {
   const int n = static_cast<int>(rows.offsets.size()) - 1;
   DirectedRows reverse;
   reverse.offsets.assign(n + 1, 0);
-  for (const int w : rows.ids) ++reverse.offsets[w + 1];
-  for (int v = 0; v < n; ++v) reverse.offsets[v + 1] += reverse.offsets[v];
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      for (const int w : rows.of(v))
+        std::atomic_ref<int>(reverse.offsets[w + 1]).fetch_add(1, std::memory_order_relaxed);
+  });
+  sizes_to_offsets(reverse.offsets);
   reverse.ids.resize(rows.ids.size());
   std::vector<int> fill(reverse.offsets.begin(), reverse.offsets.end() - 1);
-  for (int v = 0; v < n; ++v)
-    for (const int w : rows.of(v)) reverse.ids[fill[w]++] = v;
-  graph.offsets.assign(n + 1, 0);
-  graph.ids.clear();
-  graph.ids.reserve(2 * rows.ids.size());
-  for (int v = 0; v < n; ++v) {
-    const auto a = rows.of(v), b = reverse.of(v);
-    std::size_t i = 0, j = 0;
-    while (i < a.size() || j < b.size()) {
-      const int x = j == b.size() || (i < a.size() && a[i] <= b[j]) ? a[i] : b[j];
-      i += i < a.size() && a[i] == x;
-      j += j < b.size() && b[j] == x;
-      graph.ids.push_back(x);
-    }
-    graph.offsets[v + 1] = static_cast<int>(graph.ids.size());
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      for (const int w : rows.of(v))
+        reverse.ids[std::atomic_ref<int>(fill[w]).fetch_add(1, std::memory_order_relaxed)] = v;
+  });
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int w = range.begin(); w < range.end(); ++w)
+      std::sort(reverse.ids.begin() + reverse.offsets[w],
+                reverse.ids.begin() + reverse.offsets[w + 1]);
+  });
+  return reverse;
+}
+
+// The sorted union of two sorted rows, each id once, passed to out(id) in order.
+template <class Out>
+void merge_rows(std::span<const int> a, std::span<const int> b, const Out& out) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() || j < b.size()) {
+    const int x = j == b.size() || (i < a.size() && a[i] <= b[j]) ? a[i] : b[j];
+    i += i < a.size() && a[i] == x;
+    j += j < b.size() && b[j] == x;
+    out(x);
   }
+}
+
+// E = {[v, w] : w in N_v or v in N_w} as CSR, rows sorted by id: row v of E is the merge of N_v
+// (sorted by directed_neighbourhoods) and R_v without duplicates, sized in one parallel pass and
+// written in a second.
+void symmetrize(const DirectedRows& rows, Neighbourhoods& graph) {
+  const int n = static_cast<int>(rows.offsets.size()) - 1;
+  const DirectedRows reverse = reverse_rows(rows);
+  graph.offsets.assign(n + 1, 0);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) {
+      int size = 0;
+      merge_rows(rows.of(v), reverse.of(v), [&](int) { ++size; });
+      graph.offsets[v + 1] = size;
+    }
+  });
+  sizes_to_offsets(graph.offsets);
+  graph.ids.resize(graph.offsets[n]);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) {
+      int* out = graph.ids.data() + graph.offsets[v];
+      merge_rows(rows.of(v), reverse.of(v), [&](int x) { *out++ = x; });
+    }
+  });
 }
 
 Neighbourhoods build(std::span<const Vec3> points, const points_detail::KdTree& tree,
@@ -135,25 +174,56 @@ Neighbourhoods build(std::span<const Vec3> points, const points_detail::KdTree& 
 
 }  // namespace
 
+namespace {
+
+// Root of v's set in a union-find forest whose roots are their sets' smallest ids, halving the
+// path on the way (safe under concurrent finds and links: a parent only ever moves to a smaller
+// id).
+int find_root(std::vector<int>& parent, int v) {
+  while (true) {
+    const int p = std::atomic_ref<int>(parent[v]).load(std::memory_order_relaxed);
+    const int g = std::atomic_ref<int>(parent[p]).load(std::memory_order_relaxed);
+    if (p == g) return p;
+    int expected = p;
+    std::atomic_ref<int>(parent[v]).compare_exchange_weak(expected, g, std::memory_order_relaxed);
+    v = g;
+  }
+}
+
+// Joins the sets of v and w: the larger root is linked under the smaller.
+void unite(std::vector<int>& parent, int v, int w) {
+  while (true) {
+    int a = find_root(parent, v), b = find_root(parent, w);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    int expected = a;  // a is still a root: link it
+    if (std::atomic_ref<int>(parent[a]).compare_exchange_strong(expected, b,
+                                                                std::memory_order_relaxed))
+      return;
+    v = a, w = b;
+  }
+}
+
+}  // namespace
+
 std::vector<int> graph_components(const Neighbourhoods& graph, int* count) {
   const int n = graph.size();
-  std::vector<int> component(n, -1), stack;
-  int next = 0;
-  for (int s = 0; s < n; ++s) {
-    if (component[s] >= 0) continue;
-    component[s] = next;
-    stack.assign(1, s);
-    while (!stack.empty()) {
-      const int v = stack.back();
-      stack.pop_back();
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
       for (const int w : graph.of(v))
-        if (component[w] < 0) {
-          component[w] = next;
-          stack.push_back(w);
-        }
-    }
-    ++next;
-  }
+        if (w < v) unite(parent, v, w);
+  });
+  // every root is its set's smallest id: numbering the roots in id order numbers the components
+  // by smallest point id
+  std::vector<int> component(n);
+  int next = 0;
+  for (int v = 0; v < n; ++v) component[v] = parent[v] == v ? next++ : -1;
+  core_detail::for_range(n, [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      if (component[v] < 0) component[v] = component[find_root(parent, v)];
+  });
   if (count) *count = next;
   return component;
 }

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -108,6 +109,43 @@ TEST(BuildNeighbourhoods, ComponentsSeparateDistantClustersAndAutomaticJoinsThem
   (void)graph_components(a, &count);
   EXPECT_EQ(count, 1);
   EXPECT_EQ(a.components, 1);
+}
+
+// Above 20 000 points E is symmetrized and its components found in parallel: E must still be
+// sorted, duplicate-free and symmetric, and the components those of a breadth-first search from
+// each unvisited point in id order (numbered by smallest point id), on ids shuffled over clusters.
+TEST(BuildNeighbourhoods, LargeGraphsAreSymmetricAndTheirComponentsMatchABreadthFirstSearch) {
+  std::vector<Vec3> p;
+  for (int c = 0; c < 250; ++c)
+    for (const auto& x : random_cloud(100, 100 + c)) p.push_back(x + Vec3(10.0 * c, 0.0, 0.0));
+  std::shuffle(p.begin(), p.end(), std::mt19937(11));
+  const Neighbourhoods g = build_neighbourhoods(p, {NeighbourhoodKind::knn, 6, 0.0});
+  const int n = g.size();
+  for (int v = 0; v < n; ++v) {
+    const auto row = g.of(v);
+    ASSERT_TRUE(std::adjacent_find(row.begin(), row.end(), std::greater_equal<>()) == row.end())
+        << "row " << v << " is not strictly increasing";
+    for (const int w : row) {
+      const auto back = g.of(w);
+      ASSERT_TRUE(std::binary_search(back.begin(), back.end(), v)) << v << "-" << w;
+    }
+  }
+  std::vector<int> expected(n, -1), queue;
+  int components = 0;
+  for (int s = 0; s < n; ++s) {
+    if (expected[s] >= 0) continue;
+    expected[s] = components;
+    queue.assign(1, s);
+    for (std::size_t i = 0; i < queue.size(); ++i)
+      for (const int w : g.of(queue[i]))
+        if (expected[w] < 0) expected[w] = components, queue.push_back(w);
+    ++components;
+  }
+  int count = 0;
+  EXPECT_EQ(graph_components(g, &count), expected);
+  EXPECT_EQ(count, components);
+  EXPECT_EQ(g.components, components);
+  EXPECT_GE(components, 250);  // no edge between clusters 10 apart
 }
 
 TEST(BuildNeighbourhoods, AutomaticKeepsKWhenTheGraphIsConnected) {
