@@ -48,26 +48,6 @@ namespace {
 
 using namespace optimize_detail;
 
-//! body(begin, end) over chunks of [0, count), in parallel from a few thousand on: the rounds'
-//! loops are short, a thread start costs far less than a round (TBB runs on from the first
-//! evaluations).
-template <class Body>
-void for_each_chunk(std::size_t count, const Body& body) {
-  auto chunk = [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); };
-  if (count >= 4096)
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), chunk);
-  else
-    chunk(tbb::blocked_range<std::size_t>(0, count));
-}
-
-//! body(i) for i in [0, count), as for_each_chunk.
-template <class Body>
-void for_each_index(std::size_t count, const Body& body) {
-  for_each_chunk(count, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) body(i);
-  });
-}
-
 //! One vertex's share of the functional (thesis 2.3.2): F1 |H̄|²/S, F2 |H̄|, F3 the integral of
 //! |κ1| + |κ2| (2|H̄| where K̄ >= 0, else 2 sqrt(|H̄|² - S K̄)); boundary vertices 2|H̄| in F3.
 double vertex_term(SmoothnessFunctional f, double mean, double gauss, double area, bool boundary) {
@@ -567,104 +547,16 @@ double functional_of(const HalfedgeArrays& m, SmoothnessFunctional f) {
   return smoothness_functional(curvatures_of(m, f == SmoothnessFunctional::mean_curvature_l1), f);
 }
 
-//! Renumbers the vertices of m in the order the triangles first use them (isolated vertices
-//! last). The swaps read per-vertex arrays at the corners of neighbouring triangles; with a
-//! cloud's vertex order (shuffled input) those reads miss the cache, in triangle order they are
-//! near each other. Edge ids and halfedge slots are kept, so the swaps (values, heap order,
-//! write-back) are the same.
-void renumber_vertices_by_triangles(HalfedgeArrays& m) {
-  const int n = m.num_vertices;
-  std::vector<int> new_of_old(n, -1);
-  int next = 0;
-  for (int& v : m.tri) {
-    if (new_of_old[v] < 0) new_of_old[v] = next++;
-    v = new_of_old[v];
-  }
-  for (int v = 0; v < n; ++v)
-    if (new_of_old[v] < 0) new_of_old[v] = next++;
-  std::vector<double> positions(m.positions.size());
-  for_each_index(n, [&](std::size_t v) {
-    for (int k = 0; k < 3; ++k) positions[3 * new_of_old[v] + k] = m.positions[3 * v + k];
-  });
-  m.positions = std::move(positions);
-}
-
-// Interleaves the low 21 bits of x, y, z (Morton / Z-order code).
-std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  auto spread = [](std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  return spread(x) | spread(y) << 1 | spread(z) << 2;
-}
-
-//! Renumbers the triangles of m in Z-order of their centroids, and the edges in the order the
-//! renumbered halfedges first use them. A triangulation's face and edge order is rarely spatial
-//! (CGAL's face containers reuse freed slots), so the swaps' reads of the faces and edges
-//! around an edge, and the heap's slots, jump through memory; in Z-order they are near each
-//! other. Returns the mesh's edge index of each new edge id (for the write-back).
-std::vector<int> renumber_faces_spatially(HalfedgeArrays& m) {
-  const int faces = m.num_faces();
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int v = 0; v < m.num_vertices; ++v) {
-    lo = lo.cwiseMin(m.point(v));
-    hi = hi.cwiseMax(m.point(v));
-  }
-  const Vec3 scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1) / 3.0;
-  std::vector<std::pair<std::uint64_t, int>> keys(faces);
-  for_each_index(faces, [&](std::size_t f) {
-    const Vec3 c =
-        (m.point(m.tri[3 * f]) + m.point(m.tri[3 * f + 1]) + m.point(m.tri[3 * f + 2]) - 3.0 * lo)
-            .cwiseProduct(scale);
-    const auto cell = [](double x) {  // clamped: an overflowing extent gives inf or NaN
-      return x > 0.0 ? std::uint32_t(std::min(x, double((1 << 21) - 1))) : 0u;
-    };
-    keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), static_cast<int>(f)};
-  });
-  tbb::parallel_sort(keys.begin(), keys.end());  // the keys differ: the same order on any threads
-  std::vector<int> new_face(faces);
-  for_each_index(faces, [&](std::size_t f) { new_face[keys[f].second] = static_cast<int>(f); });
-  auto new_slot = [&](int h) { return h < 0 ? -1 : 3 * new_face[h / 3] + h % 3; };
-  const int slots = 3 * faces;
-  std::vector<int> tri(slots), opp(slots), old_edge_of(slots);
-  for_each_index(slots, [&](std::size_t h) {  // a permutation: each slot written once
-    const int s = new_slot(static_cast<int>(h));
-    tri[s] = m.tri[h];
-    opp[s] = new_slot(m.opp[h]);
-    old_edge_of[s] = m.edge_of[h];
-  });
-  std::vector<int> new_edge(m.num_edges(), -1), mesh_edge;
-  mesh_edge.reserve(m.num_edges());
-  m.edge_half.assign(m.num_edges(), -1);
-  for (int s = 0; s < slots; ++s) {
-    int& e = new_edge[old_edge_of[s]];
-    if (e < 0) {
-      e = static_cast<int>(mesh_edge.size());
-      mesh_edge.push_back(old_edge_of[s]);
-      m.edge_half[e] = s;
-    }
-    old_edge_of[s] = e;
-  }
-  for (int e = 0; e < m.num_edges(); ++e)  // edges without a triangle keep their place at the end
-    if (new_edge[e] < 0) mesh_edge.push_back(e);
-  m.tri = std::move(tri);
-  m.opp = std::move(opp);
-  m.edge_of = std::move(old_edge_of);
-  return mesh_edge;
-}
-
 }  // namespace
 
 EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  HalfedgeArrays m = halfedges_from_mesh(mesh);
-  const std::vector<int> mesh_edge = renumber_faces_spatially(m);
-  renumber_vertices_by_triangles(m);
+  // In the mesh's order (a cloud's vertices, CGAL's reused face slots) the swaps' reads of the
+  // triangles, edges and vertices around an edge jump through memory; in Z-order they are near
+  // each other.
+  SpatialHalfedges spatial = spatial_halfedges_from_mesh(mesh);
+  HalfedgeArrays& m = spatial.arrays;
+  const std::vector<int>& mesh_edge = spatial.mesh_edge;
   EdgeSwapResult result;
   SwapOptimizer opt(m, options.functional);
   // F2 from the optimizer's edge terms: no second pass of normals and dihedral angles

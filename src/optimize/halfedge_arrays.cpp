@@ -3,10 +3,14 @@
 
 #include <mercator/error.hpp>
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
+#include <utility>
 
 namespace mercator::optimize_detail {
 namespace {
@@ -20,6 +24,74 @@ void check_finite(const std::vector<double>& positions) {
 
 std::string edge_name(int a, int b) {
   return "(" + std::to_string(a) + ", " + std::to_string(b) + ")";
+}
+
+[[noreturn]] void throw_not_a_triangle(Face f) {
+  throw InputError("face " + std::to_string(f.idx()) +
+                   " is not a triangle; triangulate the mesh first");
+}
+
+//! The halfedges of face f from halfedge(f) on; false if f is not a triangle.
+bool triangle_halfedges(const SurfaceMesh& mesh, Face f, std::array<Halfedge, 3>& out) {
+  Halfedge h = mesh.halfedge(f);
+  for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+    if (k > 0 && h == mesh.halfedge(f)) return false;
+    out[k] = h;
+  }
+  return h == mesh.halfedge(f);
+}
+
+//! The positions of the mesh's vertices, flat. \throw InputError for removed elements or a
+//! non-finite coordinate.
+std::vector<double> flat_positions(const SurfaceMesh& mesh) {
+  if (mesh.has_garbage())
+    throw InputError("the mesh has removed elements; call collect_garbage() first");
+  std::vector<double> positions(3 * static_cast<std::size_t>(mesh.number_of_vertices()));
+  for_each_index(mesh.number_of_vertices(), [&](std::size_t v) {
+    const Point3& p = mesh.point(Vertex(static_cast<SurfaceMesh::size_type>(v)));
+    for (int k = 0; k < 3; ++k) positions[3 * v + k] = p[k];
+  });
+  check_finite(positions);
+  return positions;
+}
+
+// Interleaves the low 21 bits of x, y, z (Morton / Z-order code).
+std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  auto spread = [](std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
+
+//! (Z-order code of the centroid, face) of each triangle given by its corners, sorted.
+std::vector<std::pair<std::uint64_t, int>> faces_in_z_order(const std::vector<double>& positions,
+                                                            const std::vector<int>& corners) {
+  auto point = [&](int v) {
+    return Vec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+  };
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t v = 0; v < positions.size() / 3; ++v) {
+    lo = lo.cwiseMin(point(static_cast<int>(v)));
+    hi = hi.cwiseMax(point(static_cast<int>(v)));
+  }
+  const Vec3 scale = (hi - lo).cwiseMax(1e-300).cwiseInverse() * double((1 << 21) - 1) / 3.0;
+  std::vector<std::pair<std::uint64_t, int>> keys(corners.size() / 3);
+  for_each_index(keys.size(), [&](std::size_t f) {
+    const int* t = &corners[3 * f];
+    const Vec3 c = (point(t[0]) + point(t[1]) + point(t[2]) - 3.0 * lo).cwiseProduct(scale);
+    const auto cell = [](double x) {  // clamped: an overflowing extent gives inf or NaN
+      return x > 0.0 ? std::uint32_t(std::min(x, double((1 << 21) - 1))) : 0u;
+    };
+    keys[f] = {morton_code(cell(c.x()), cell(c.y()), cell(c.z())), static_cast<int>(f)};
+  });
+  tbb::parallel_sort(keys.begin(), keys.end());  // the keys differ: the same order on any threads
+  return keys;
 }
 
 }  // namespace
@@ -83,16 +155,9 @@ HalfedgeArrays halfedges_from_triangles(const std::vector<double>& positions,
 }
 
 HalfedgeArrays halfedges_from_mesh(const SurfaceMesh& mesh) {
-  if (mesh.has_garbage())
-    throw InputError("the mesh has removed elements; call collect_garbage() first");
   HalfedgeArrays m;
+  m.positions = flat_positions(mesh);
   m.num_vertices = static_cast<int>(mesh.number_of_vertices());
-  m.positions.resize(3 * static_cast<std::size_t>(m.num_vertices));
-  for (Vertex v : mesh.vertices()) {
-    const Point3& p = mesh.point(v);
-    for (int k = 0; k < 3; ++k) m.positions[3 * v.idx() + k] = p[k];
-  }
-  check_finite(m.positions);
   const std::size_t faces = mesh.number_of_faces();
   m.tri.resize(3 * faces);
   m.opp.assign(3 * faces, -1);
@@ -100,26 +165,88 @@ HalfedgeArrays halfedges_from_mesh(const SurfaceMesh& mesh) {
   m.edge_half.assign(mesh.number_of_edges(), -1);
   std::vector<int> slot(mesh.number_of_halfedges(), -1);  // CGAL halfedge -> our halfedge
   for (Face f : mesh.faces()) {
-    Halfedge h = mesh.halfedge(f);
-    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
-      if (k > 0 && h == mesh.halfedge(f))
-        throw InputError("face " + std::to_string(f.idx()) +
-                         " is not a triangle; triangulate the mesh first");
+    std::array<Halfedge, 3> hs;
+    if (!triangle_halfedges(mesh, f, hs)) throw_not_a_triangle(f);
+    for (int k = 0; k < 3; ++k) {
       const int s = static_cast<int>(3 * f.idx()) + k;
-      m.tri[s] = static_cast<int>(mesh.source(h).idx());
-      m.edge_of[s] = static_cast<int>(mesh.edge(h).idx());
-      m.edge_half[mesh.edge(h).idx()] = s;
-      slot[h.idx()] = s;
+      m.tri[s] = static_cast<int>(mesh.source(hs[k]).idx());
+      m.edge_of[s] = static_cast<int>(mesh.edge(hs[k]).idx());
+      m.edge_half[mesh.edge(hs[k]).idx()] = s;
+      slot[hs[k].idx()] = s;
     }
-    if (h != mesh.halfedge(f))
-      throw InputError("face " + std::to_string(f.idx()) +
-                       " is not a triangle; triangulate the mesh first");
   }
   for (Halfedge h : mesh.halfedges()) {
     const int s = slot[h.idx()];
     if (s >= 0) m.opp[s] = slot[mesh.opposite(h).idx()];
   }
   return m;
+}
+
+SpatialHalfedges spatial_halfedges_from_mesh(const SurfaceMesh& mesh) {
+  SpatialHalfedges out;
+  HalfedgeArrays& m = out.arrays;
+  std::vector<double> positions = flat_positions(mesh);
+  const int n = static_cast<int>(mesh.number_of_vertices());
+  const int faces = static_cast<int>(mesh.number_of_faces());
+  // face f's halfedges and corners at 3f..3f+2, in the mesh's face order
+  std::vector<int> half(3 * static_cast<std::size_t>(faces)), corner(half.size());
+  std::vector<std::uint8_t> triangle(faces, 1);
+  for_each_index(faces, [&](std::size_t f) {
+    std::array<Halfedge, 3> hs;
+    triangle[f] = triangle_halfedges(mesh, Face(static_cast<SurfaceMesh::size_type>(f)), hs);
+    for (int k = 0; k < 3 && triangle[f]; ++k) {
+      half[3 * f + k] = static_cast<int>(hs[k].idx());
+      corner[3 * f + k] = static_cast<int>(mesh.source(hs[k]).idx());
+    }
+  });
+  if (const auto bad = std::find(triangle.begin(), triangle.end(), 0); bad != triangle.end())
+    throw_not_a_triangle(Face(static_cast<SurfaceMesh::size_type>(bad - triangle.begin())));
+  const auto keys = faces_in_z_order(positions, corner);
+  std::vector<int> slot(mesh.number_of_halfedges(), -1);  // CGAL halfedge -> our halfedge
+  for_each_index(faces, [&](std::size_t i) {
+    for (int k = 0; k < 3; ++k) slot[half[3 * keys[i].second + k]] = static_cast<int>(3 * i) + k;
+  });
+  const std::size_t slots = half.size();
+  std::vector<int> mesh_edge_of(slots);
+  m.tri.resize(slots);
+  m.opp.resize(slots);
+  for_each_index(slots, [&](std::size_t s) {
+    const std::size_t old = 3 * static_cast<std::size_t>(keys[s / 3].second) + s % 3;
+    const Halfedge h(static_cast<SurfaceMesh::size_type>(half[old]));
+    m.tri[s] = corner[old];
+    m.opp[s] = slot[mesh.opposite(h).idx()];
+    mesh_edge_of[s] = static_cast<int>(mesh.edge(h).idx());
+  });
+  const int edges = static_cast<int>(mesh.number_of_edges());
+  std::vector<int> new_edge(edges, -1);
+  out.mesh_edge.reserve(edges);
+  m.edge_half.assign(edges, -1);
+  m.edge_of.resize(slots);
+  for (std::size_t s = 0; s < slots; ++s) {
+    int& e = new_edge[mesh_edge_of[s]];
+    if (e < 0) {
+      e = static_cast<int>(out.mesh_edge.size());
+      out.mesh_edge.push_back(mesh_edge_of[s]);
+      m.edge_half[e] = static_cast<int>(s);
+    }
+    m.edge_of[s] = e;
+  }
+  for (int e = 0; e < edges; ++e)  // edges without a triangle keep their place at the end
+    if (new_edge[e] < 0) out.mesh_edge.push_back(e);
+  std::vector<int> new_vertex(n, -1);
+  int next = 0;
+  for (int& v : m.tri) {
+    if (new_vertex[v] < 0) new_vertex[v] = next++;
+    v = new_vertex[v];
+  }
+  for (int v = 0; v < n; ++v)
+    if (new_vertex[v] < 0) new_vertex[v] = next++;
+  m.num_vertices = n;
+  m.positions.resize(positions.size());
+  for_each_index(n, [&](std::size_t v) {
+    for (int k = 0; k < 3; ++k) m.positions[3 * new_vertex[v] + k] = positions[3 * v + k];
+  });
+  return out;
 }
 
 void swap_edge(HalfedgeArrays& m, int e) {

@@ -5,6 +5,7 @@
 #include <mercator/core/surface_mesh.hpp>
 #include <mercator/optimize/curvature.hpp>
 
+#include <tbb/parallel_for.h>
 #include <Eigen/Geometry>
 
 #include <array>
@@ -13,6 +14,26 @@
 #include <vector>
 
 namespace mercator::optimize_detail {
+
+//! body(begin, end) over chunks of [0, count), in parallel from a few thousand on: the swap
+//! rounds' loops are short, a thread start costs far less than a round (TBB runs on from the
+//! first evaluations).
+template <class Body>
+void for_each_chunk(std::size_t count, const Body& body) {
+  auto chunk = [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); };
+  if (count >= 4096)
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), chunk);
+  else
+    chunk(tbb::blocked_range<std::size_t>(0, count));
+}
+
+//! body(i) for i in [0, count), as for_each_chunk.
+template <class Body>
+void for_each_index(std::size_t count, const Body& body) {
+  for_each_chunk(count, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) body(i);
+  });
+}
 
 //! Halfedge h = 3 f + k of triangle f runs from tri[h] to tri[next_half(h)].
 [[nodiscard]] inline int next_half(int h) {
@@ -46,6 +67,19 @@ struct HalfedgeArrays {
 //! edge indices, so swapping edge e here matches CGAL::Euler::flip_edge of edge e there.
 //! \throw InputError for removed elements, non-triangle faces, non-finite coordinates.
 [[nodiscard]] HalfedgeArrays halfedges_from_mesh(const SurfaceMesh& mesh);
+
+//! Arrays of a mesh laid out for the swaps' memory reads, and the way back to the mesh.
+struct SpatialHalfedges {
+  HalfedgeArrays arrays;
+  std::vector<int> mesh_edge;  //!< the mesh's edge index of each edge id
+};
+
+//! The arrays of halfedges_from_mesh renumbered for locality: triangles in Z-order of their
+//! centroids (ties impossible: by face index), edges in the order the triangles' halfedges first
+//! use them (edges without a triangle last), vertices in the order the triangles first use them
+//! (isolated ones last). Built in one pass, in parallel.
+//! \throw InputError as halfedges_from_mesh.
+[[nodiscard]] SpatialHalfedges spatial_halfedges_from_mesh(const SurfaceMesh& mesh);
 
 //! Swaps interior edge e between triangles (a, b, c) and (b, a, d) to (c, d): the triangle of
 //! edge_half(e) becomes (c, d, b), the other (d, c, a); edge e keeps its id.
