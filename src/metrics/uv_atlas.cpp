@@ -22,7 +22,15 @@ namespace {
 using P2 = Kernel::Point_2;
 using CornerUv = std::vector<std::array<Vec2, 3>>;
 
+// Orientation of (a, b, c): the floating-point determinant where its sign is certain (Shewchuk's
+// error bound of orient2d, widened as in remesh/locator.cpp; the last term keeps products that
+// may have underflowed out), else 0 for two equal points, else CGAL's exact predicate.
 int orientation_sign(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double l = (b.x() - a.x()) * (c.y() - a.y()), r = (b.y() - a.y()) * (c.x() - a.x());
+  const double det = l - r, bound = 1e-15 * (std::abs(l) + std::abs(r)) + 1e-290;
+  if (det > bound) return 1;
+  if (-det > bound) return -1;
+  if (c == a || c == b || a == b) return 0;  // corners that faces share: no exact arithmetic
   return static_cast<int>(CGAL::orientation(P2(a.x(), a.y()), P2(b.x(), b.y()), P2(c.x(), c.y())));
 }
 
@@ -239,26 +247,48 @@ std::vector<std::pair<int, int>> overlapping_pairs(const CornerUv& uv,
 
 // ------------------------------------------------------------------------------ coverage
 
-// Share of the pixel centres of [0,1]^2 inside some closed uv triangle.
+// Share of the pixel centres of [0,1]^2 inside some closed uv triangle. Along a pixel row the
+// side of a triangle's edge changes once (the orientation is affine in x), so the centres inside
+// are one run: per edge its end near the edge's crossing of the row, confirmed or moved by the
+// exact orientation of the centres at the end; the run's pixels are then set without tests.
 double coverage_of(const CornerUv& uv, const std::vector<int>& orientation, int resolution) {
   const int n = resolution;
   std::vector<std::uint8_t> covered(std::size_t(n) * n, 0);
   auto centre = [n](int i) { return (i + 0.5) / n; };
   auto first_pixel = [n](double v) { return std::clamp(int(std::ceil(v * n - 0.5)), 0, n); };
   auto last_pixel = [n](double v) { return std::clamp(int(std::floor(v * n - 0.5)), -1, n - 1); };
+  // Column v (a whole number) clamped to [lo, hi]; NaN gives lo.
+  auto column = [](double v, int lo, int hi) {
+    return v >= hi ? hi : v > lo ? static_cast<int>(v) : lo;
+  };
   for (std::size_t f = 0; f < uv.size(); ++f) {
     if (orientation[f] == 0) continue;
     const std::array<Vec2, 3> t = ccw(uv[f], orientation[f]);
     const Box b = box_of(t);
     for (int j = first_pixel(b.y0); j <= last_pixel(b.y1); ++j) {
-      for (int i = first_pixel(b.x0); i <= last_pixel(b.x1); ++i) {
-        std::uint8_t& pixel = covered[std::size_t(j) * n + i];
-        if (pixel) continue;
-        const Vec2 p(centre(i), centre(j));
-        if (orientation_sign(t[0], t[1], p) >= 0 && orientation_sign(t[1], t[2], p) >= 0 &&
-            orientation_sign(t[2], t[0], p) >= 0)
-          pixel = 1;
+      const double y = centre(j);
+      int lo = first_pixel(b.x0), hi = last_pixel(b.x1);  // the run so far
+      for (int k = 0; k < 3 && lo <= hi; ++k) {
+        const Vec2 &p = t[k], &q = t[(k + 1) % 3];
+        auto inside = [&](int i) { return orientation_sign(p, q, Vec2(centre(i), y)) >= 0; };
+        if (p.y() == q.y()) {  // the same side all along the row
+          if (!inside(lo)) hi = lo - 1;
+          continue;
+        }
+        const double x = (p.x() + (q.x() - p.x()) * (y - p.y()) / (q.y() - p.y())) * n - 0.5;
+        if (p.y() > q.y()) {  // inside from the crossing on: the first such centre, or hi + 1
+          int i = column(std::ceil(x), lo, hi + 1);
+          while (i > lo && inside(i - 1)) --i;
+          while (i <= hi && !inside(i)) ++i;
+          lo = i;
+        } else {  // inside up to the crossing: the last such centre, or lo - 1
+          int i = column(std::floor(x), lo - 1, hi);
+          while (i < hi && inside(i + 1)) ++i;
+          while (i >= lo && !inside(i)) --i;
+          hi = i;
+        }
       }
+      if (lo <= hi) std::fill_n(covered.begin() + std::ptrdiff_t(j) * n + lo, hi - lo + 1, 1);
     }
   }
   const std::size_t count = std::count(covered.begin(), covered.end(), std::uint8_t{1});

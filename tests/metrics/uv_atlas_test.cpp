@@ -243,6 +243,49 @@ TEST(MeasureUvAtlas, CoverageCountsPixelCentresOfTheUnion) {
   EXPECT_DOUBLE_EQ(measure_uv_atlas(grid, square, options).coverage, 1.0);
 }
 
+// Against a pixel-by-pixel count with CGAL's exact orientation, on small random triangles
+// whose corners are often pixel centres (edges through centres, horizontal and vertical edges)
+// and on slivers along such edges, some reaching out of the square.
+TEST(MeasureUvAtlas, CoverageEqualsAnExactCountPerPixel) {
+  const int r = 37;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> offset(-0.25, 0.25), anywhere(-0.1, 1.1);
+  std::uniform_int_distribution<int> step(-6, 6);
+  std::vector<Tri> tris;
+  while (tris.size() < 80) {
+    const Vec2 base(anywhere(random), anywhere(random));
+    const Vec2 snapped((std::floor(base.x() * r) + 0.5) / r, (std::floor(base.y() * r) + 0.5) / r);
+    Tri t;
+    for (Vec2& p : t)
+      p = random() % 2 == 0 ? Vec2(snapped + Vec2(step(random), step(random)) / r)
+                            : Vec2(base + Vec2(offset(random), offset(random)));
+    if (random() % 4 == 0) t[2] = Vec2(0.5 * (t[0] + t[1]) + Vec2(1e-9, -1e-9));  // a sliver
+    const double area = signed_area({t[0], t[1], t[2]});
+    if (area == 0.0) continue;
+    if (area < 0.0) std::swap(t[1], t[2]);  // as triangle_soup orients its faces
+    tris.push_back(t);
+  }
+  int inside = 0;
+  for (int j = 0; j < r; ++j)
+    for (int i = 0; i < r; ++i) {
+      const Kernel::Point_2 p((i + 0.5) / r, (j + 0.5) / r);
+      inside += std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
+        for (int k = 0; k < 3; ++k) {
+          const Vec2 &a = t[k], &b = t[(k + 1) % 3];
+          if (CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()), p) ==
+              CGAL::RIGHT_TURN)
+            return false;
+        }
+        return true;
+      });
+    }
+  UvAtlasOptions options;
+  options.resolution = r;
+  EXPECT_GT(inside, r * r / 4);
+  EXPECT_LT(inside, r * r);
+  EXPECT_EQ(measure_uv_atlas(triangle_soup(tris), tris, options).coverage, inside / double(r * r));
+}
+
 TEST(MeasureUvAtlas, TexelDensitySpreadAndAreaDistortion) {
   // Two charts of equal 3D area: one at scale 0.2, one at 0.4 -> densities 0.04 and 0.16.
   const SurfaceMesh mesh = grid_mesh(1, 1);
