@@ -82,6 +82,8 @@ constexpr double kRelativeTolerance = 1e-10;
 //! A new triangle whose twice area is below this times its longest squared edge is degenerate
 //! (a sliver): such swaps are forbidden.
 constexpr double kDegenerate = 1e-12;
+//! The valence kept for a pinched vertex (below any count: no swap changes it).
+constexpr int kPinched = std::numeric_limits<int>::min() / 2;
 
 class SwapOptimizer {
  public:
@@ -114,12 +116,11 @@ class SwapOptimizer {
   [[nodiscard]] double mean_curvature_l1() const {
     return 0.5 * std::accumulate(term_.begin(), term_.end(), 0.0);
   }
-  [[nodiscard]] int pinched_vertices() const {
-    return static_cast<int>(std::count(pinched_.begin(), pinched_.end(), 1));
-  }
+  [[nodiscard]] int pinched_vertices() const { return pinched_vertices_; }
 
  private:
   void measure_all();
+  //! Gives the pinched vertices the valence kPinched.
   void find_pinched_vertices();
   //! F2 = 1/2 Σ_e ||e|| |β|: the five edges of the butterfly change (thesis 2.3.2). The new β
   //! are first bounded from below by their sines (DihedralSides::lower_bound): a swap that
@@ -141,8 +142,11 @@ class SwapOptimizer {
   std::vector<double> angle_, voronoi_;      // per halfedge slot: its source corner
   std::vector<double> length_, term_;        // per edge: ||e||, ||e|| |β| (0 on the boundary)
   std::vector<double> mean_, gauss_, area_;  // per vertex: |H̄|, K̄, S
+  // Per vertex; kPinched at a vertex where two fans meet (never swapped at): evaluate reads one
+  // array for both tests.
   std::vector<int> valence_;
-  std::vector<std::uint8_t> boundary_, pinched_;
+  std::vector<std::uint8_t> boundary_;
+  int pinched_vertices_ = 0;
 };
 
 void SwapOptimizer::measure_all() {
@@ -224,13 +228,15 @@ void SwapOptimizer::find_pinched_vertices() {
     ++corners[m_.tri[s]];
     if (first[m_.tri[s]] < 0) first[m_.tri[s]] = s;
   }
-  pinched_.assign(n, 0);
+  std::vector<std::uint8_t> pinched(n, 0);
   for_each_index(n, [&](std::size_t v) {
     if (first[v] < 0) return;
     int fan = 0;
     for_each_outgoing(first[v], [&fan](int) { ++fan; });
-    pinched_[v] = fan != corners[v];
+    pinched[v] = fan != corners[v];
   });
+  for (int v = 0; v < n; ++v)
+    if (pinched[v]) valence_[v] = kPinched, ++pinched_vertices_;
 }
 
 bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
@@ -241,8 +247,8 @@ bool SwapOptimizer::evaluate(int e, SwapCandidate& s) const {
   const int h1 = next_half(h), h2 = prev_half(h), g1 = next_half(g), g2 = prev_half(g);
   s.e = e;
   s.a = m_.tri[h], s.b = m_.tri[h1], s.c = m_.tri[h2], s.d = m_.tri[g2];
-  if (s.c == s.d || valence_[s.a] <= 3 || valence_[s.b] <= 3) return false;
-  if (pinched_[s.a] || pinched_[s.b] || pinched_[s.c] || pinched_[s.d]) return false;
+  if (s.c == s.d || valence_[s.a] <= 3 || valence_[s.b] <= 3) return false;  // or pinched
+  if (valence_[s.c] == kPinched || valence_[s.d] == kPinched) return false;
   const Vec3 pa = m_.point(s.a), pb = m_.point(s.b), pc = m_.point(s.c), pd = m_.point(s.d);
   // F2 reads normals only: the angles and Voronoi areas (six atan2) are for F1 and F3.
   s.t1 = per_vertex_ ? measure_triangle(pc, pd, pb) : measure_normal(pc, pd, pb);
