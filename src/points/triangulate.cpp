@@ -15,6 +15,8 @@
 #include "points/detail/sphere.hpp"
 
 #include <CGAL/boost/graph/Euler_operations.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_sort.h>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -35,9 +37,12 @@ struct Merged {
   int merged = 0;
 };
 
-// Points within 1e-12 of the bounding box diagonal of an earlier point join it. The points
-// within that distance of p lie in p's slab of x within it: found by binary search in the points
-// sorted by x (a kd-tree of the whole cloud for this took 7% of the time at 1M points).
+// Points within 1e-12 of the bounding box diagonal of an earlier point join it: in id order, a
+// point not yet joined keeps its place and takes the points not yet joined whose x lies in
+// [x - tolerance, x + tolerance] and that lie within the tolerance of it. Those close pairs are
+// found in parallel by scanning the points sorted along the bounding box's longest axis (a
+// kd-tree of the whole cloud for this took 7% of the time at 1M points; the longest axis keeps a
+// flat cloud's slabs thin); the joining, in id order, visits only the points of a pair.
 Merged merge_duplicates(std::span<const Vec3> input) {
   Merged m;
   Vec3 lo = input[0], hi = input[0];
@@ -46,25 +51,61 @@ Merged merge_duplicates(std::span<const Vec3> input) {
     hi = hi.cwiseMax(p);
   }
   const double tolerance = 1e-12 * (hi - lo).norm();
-  std::vector<std::pair<double, std::uint32_t>> by_x(input.size());
-  for (std::size_t i = 0; i < input.size(); ++i)
-    by_x[i] = {input[i].x(), static_cast<std::uint32_t>(i)};
-  std::sort(by_x.begin(), by_x.end());
-  m.vertex_of_point.assign(input.size(), -1);
-  for (std::size_t i = 0; i < input.size(); ++i) {
-    if (m.vertex_of_point[i] >= 0) continue;
-    const int id = static_cast<int>(m.points.size());
-    m.vertex_of_point[i] = id;
-    m.points.push_back(input[i]);
-    const double x = input[i].x();
-    auto it = std::lower_bound(by_x.begin(), by_x.end(),
-                               std::pair<double, std::uint32_t>{x - tolerance, 0});
-    for (; it != by_x.end() && it->first <= x + tolerance; ++it)
-      if (const std::uint32_t j = it->second;
-          m.vertex_of_point[j] < 0 && (input[j] - input[i]).squaredNorm() < tolerance * tolerance) {
-        m.vertex_of_point[j] = id;
-        ++m.merged;
-      }
+  Eigen::Index axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  const auto n = static_cast<std::uint32_t>(input.size());
+  std::vector<std::pair<double, std::uint32_t>> sorted(n);
+  core_detail::for_range(n, [&](const tbb::blocked_range<std::uint32_t>& range) {
+    for (std::uint32_t i = range.begin(); i < range.end(); ++i) sorted[i] = {input[i][axis], i};
+  });
+  tbb::parallel_sort(sorted.begin(), sorted.end());  // ids make the keys unique: one result
+  // i takes j: j's x in i's window, and the distance below the tolerance
+  const auto takes = [&](std::uint32_t i, std::uint32_t j) {
+    const double x = input[i].x(), y = input[j].x();
+    return y >= x - tolerance && y <= x + tolerance &&
+           (input[j] - input[i]).squaredNorm() < tolerance * tolerance;
+  };
+  // pairs a < b (by id) either of which may take the other; the scan's window of 2 tolerances
+  // holds every pair closer than one tolerance, rounded
+  tbb::enumerable_thread_specific<std::vector<std::pair<std::uint32_t, std::uint32_t>>> found;
+  core_detail::for_range(
+      tolerance > 0.0 ? n : 0, [&](const tbb::blocked_range<std::uint32_t>& range) {
+        auto& pairs = found.local();
+        for (std::uint32_t k = range.begin(); k < range.end(); ++k)
+          for (std::uint32_t l = k + 1; l < n && sorted[l].first <= sorted[k].first + 2 * tolerance;
+               ++l) {
+            const auto [a, b] = std::minmax(sorted[k].second, sorted[l].second);
+            if (takes(a, b) || takes(b, a)) pairs.emplace_back(a, b);
+          }
+      });
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // both ways, by id
+  for (const auto& part : found)
+    for (const auto& [a, b] : part) {
+      pairs.emplace_back(a, b);
+      pairs.emplace_back(b, a);
+    }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> taken_by(n, -1);  // the earlier point that took a point, by id
+  for (std::size_t first = 0; first < pairs.size();) {
+    const std::uint32_t i = pairs[first].first;
+    std::size_t last = first;
+    while (last < pairs.size() && pairs[last].first == i) ++last;
+    if (taken_by[i] < 0)
+      for (std::size_t q = first; q < last; ++q)
+        if (const std::uint32_t j = pairs[q].second; j > i && taken_by[j] < 0 && takes(i, j))
+          taken_by[j] = static_cast<int>(i);
+    first = last;
+  }
+  m.vertex_of_point.resize(n);
+  m.points.reserve(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (taken_by[i] >= 0) {
+      m.vertex_of_point[i] = m.vertex_of_point[taken_by[i]];
+      ++m.merged;
+    } else {
+      m.vertex_of_point[i] = static_cast<int>(m.points.size());
+      m.points.push_back(input[i]);
+    }
   }
   return m;
 }

@@ -474,6 +474,34 @@ TEST(TriangulatePoints, DuplicatesAreMergedWithAWarning) {
   expect_disc_over(r, points);
 }
 
+// Above 20 000 points the close pairs are found in parallel: a copy joins the earliest point it
+// lies within 1e-12 of the bounding box diagonal of, also when the copy comes first.
+TEST(TriangulatePoints, DuplicatesOfABigCloudJoinTheirEarliestPoint) {
+  const PointCloud cloud = read_point_cloud(testing::points_path("sphere_20k.xyz"));
+  std::vector<Vec3> points;
+  for (const Point3& p : cloud.points) points.emplace_back(p.x(), p.y(), p.z());
+  const std::size_t n = points.size();
+  Vec3 lo = points[0], hi = points[0];
+  for (const Vec3& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec3 within = Vec3(0.3, -0.2, 0.1) * 1e-12 * (hi - lo).norm();  // 0.37 of the tolerance
+  for (std::size_t i = 0; i < 6; ++i)
+    points.push_back(points[1000 * i] + (i % 2 ? within : Vec3::Zero().eval()));
+  points.insert(points.begin(), points[7000] - within);  // a copy before its original
+  TriangulateOptions o;
+  o.optimize.reset();
+  const PointTriangulation r = triangulate_points(points, o);
+  EXPECT_EQ(r.merged_points, 7);
+  ASSERT_EQ(r.mesh.number_of_vertices(), n);
+  EXPECT_EQ(r.vertex_of_point[7001], r.vertex_of_point[0]);
+  EXPECT_EQ(r.vertex_of_point[0], 0);
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(r.vertex_of_point[n + 1 + i], r.vertex_of_point[1 + 1000 * i]) << i;
+  for (std::size_t i = 0; i <= n; ++i) {
+    if (i == 7001) continue;
+    EXPECT_EQ(r.vertex_of_point[i], static_cast<int>(i < 7001 ? i : i - 1)) << i;
+  }
+}
+
 TEST(TriangulatePoints, ADisconnectedGraphNamesTheComponentsAndTheFix) {
   auto points = vertices_of("three_peaks.off");
   const std::size_t n = points.size();
