@@ -468,14 +468,19 @@ std::vector<int> round_of_swaps(std::span<const Candidate> candidates,
   return round;
 }
 
+//! The swapped edges in order, round after round, and where each round ends in that list.
+struct SwapSchedule {
+  std::vector<int> edges;
+  std::vector<std::size_t> round_end;
+};
+
 //! The greedy swaps of thesis 2.3.2 in rounds: each round applies the swaps of round_of_swaps at
 //! once. Swaps without a common corner change none of each other's values, forbidden-swap tests
 //! or data (the butterfly and the 2-neighbourhood of Fig. 2.18 lie in the triangles at the quad's
 //! corners), so a round is the same as its swaps done one after another in any order: the
 //! functional falls by the sum of their values, and the swaps do not depend on the threads.
-//! Returns the swapped edges in order.
-std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
-                                const EdgeSwapOptions& options, EdgeSwapResult& result) {
+SwapSchedule swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
+                            const EdgeSwapOptions& options, EdgeSwapResult& result) {
   std::vector<int> changed(edges);
   std::iota(changed.begin(), changed.end(), 0);
   std::vector<double> gain(edges, 0.0);
@@ -485,7 +490,8 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
   const double initial = std::max<double>(1.0, static_cast<double>(candidates.size()));
   std::vector<std::uint64_t> best(num_vertices, 0);
   std::vector<int> owner(num_vertices, std::numeric_limits<int>::max());
-  std::vector<int> swapped;
+  SwapSchedule schedule;
+  std::vector<int>& swapped = schedule.edges;
   std::vector<int> listed(edges, -1);  // per edge: the last round that re-evaluated it
   std::vector<SwapCandidate> swaps;
   struct Changed {
@@ -515,6 +521,7 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
       }
     }
     swaps.resize(keep);
+    schedule.round_end.push_back(swapped.size());
     for_each_index(swaps.size(), [&](std::size_t i) { opt.apply(swaps[i]); });
     for (auto& c : changed_by_thread) c.edges.clear();
     for_each_chunk(swaps.size(), [&](std::size_t begin, std::size_t end) {
@@ -545,7 +552,7 @@ std::vector<int> swap_in_rounds(SwapOptimizer& opt, int num_vertices, int edges,
   if (options.max_swaps != 0 && swapped.size() >= options.max_swaps && !candidates.empty())
     result.warnings.push_back("stopped at max_swaps = " + std::to_string(options.max_swaps) +
                               " with swaps left that lower the functional");
-  return swapped;
+  return schedule;
 }
 
 //! The functional of m's triangles from scratch (F1, F3: F2 reads the optimizer's edge terms).
@@ -568,16 +575,23 @@ EdgeSwapResult optimize_edge_swaps(SurfaceMesh& mesh, const EdgeSwapOptions& opt
   // F2 from the optimizer's edge terms: no second pass of normals and dihedral angles
   const bool f2 = options.functional == SmoothnessFunctional::mean_curvature_l1;
   result.functional_before = f2 ? opt.mean_curvature_l1() : functional_of(m, options.functional);
-  const std::vector<int> swapped =
-      swap_in_rounds(opt, m.num_vertices, m.num_edges(), options, result);
+  const SwapSchedule schedule = swap_in_rounds(opt, m.num_vertices, m.num_edges(), options, result);
   if (const int pinched = opt.pinched_vertices())
     result.warnings.push_back(std::to_string(pinched) +
                               " non-manifold vertices (two fans meet): their edges were not "
                               "swapped; split them into manifold vertices to optimize there");
-  for (int e : swapped)  // write back: the same swaps, in order, on the mesh's edges
-    CGAL::Euler::flip_edge(mesh.halfedge(Edge(static_cast<SurfaceMesh::size_type>(mesh_edge[e]))),
-                           mesh);
-  result.swaps = swapped.size();
+  // Write back: the same swaps on the mesh's edges, round after round. A round's swaps share no
+  // vertex and CGAL's flip of an edge touches only its two faces, their six halfedges and the
+  // edge's two vertices, so a round's flips run in parallel.
+  std::size_t begin = 0;
+  for (const std::size_t end : schedule.round_end) {
+    for_each_index(end - begin, [&](std::size_t i) {
+      const auto e = static_cast<SurfaceMesh::size_type>(mesh_edge[schedule.edges[begin + i]]);
+      CGAL::Euler::flip_edge(mesh.halfedge(Edge(e)), mesh);
+    });
+    begin = end;
+  }
+  result.swaps = schedule.edges.size();
   result.functional_after = f2 ? opt.mean_curvature_l1() : functional_of(m, options.functional);
   if (options.progress) options.progress(1.0);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
