@@ -598,12 +598,12 @@ TEST_F(MeshIo, RoundTripOffObjPlyOffKeepsEverything) {
   }
 }
 
-// Above 16 384 vertices or faces the writers format blocks of them in parallel: the bytes must be
-// those of the serial loop written out here (std::to_chars, shortest round trip), on one thread
-// and on all, across several blocks and a partial last one.
-TEST_F(MeshIo, BigMeshesAreWrittenAsByASerialLoop) {
+// The faces indexed into one flat array: the bytes of the serial loop written out here
+// (std::to_chars, shortest round trip), on all threads and on one. (The blocks formatted in
+// parallel from 262 144 items on: PointCloudIo.BigCloudsAreWrittenAsByASerialLoop.)
+TEST_F(MeshIo, MeshesAreWrittenAsByASerialLoop) {
   SurfaceMesh grid;
-  const int n = 150;  // 22 500 vertices, 44 402 faces: two blocks of vertices, three of faces
+  const int n = 150;  // 22 500 vertices, 44 402 faces
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
       grid.add_vertex(Point3(i / 7.0, j * 0.1, std::sin(i * 0.37 + j) * 1e-3));

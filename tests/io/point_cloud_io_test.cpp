@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <tbb/global_control.h>
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -169,4 +171,32 @@ TEST_F(PointCloudIo, ReadsAPipeWhoseSizeIsUnknown) {
   const PointCloud cloud = read_point_cloud(pipe);
   writer.join();
   EXPECT_EQ(cloud.points, expected);
+}
+
+// From 262 144 points on the writer formats blocks of them in parallel: the bytes must be those
+// of the serial loop written out here, on all threads and on one, over 17 blocks, the last partial.
+TEST_F(PointCloudIo, BigCloudsAreWrittenAsByASerialLoop) {
+  PointCloud cloud;
+  cloud.points.reserve(270000);
+  std::string expected;
+  expected.reserve(270000 * 48);
+  for (int i = 0; i < 270000; ++i) {
+    cloud.points.emplace_back(i / 7.0, std::sin(i) * 1e-3, -i * 1e9);
+    const Point3& p = cloud.points.back();
+    expected.append(fmt_exact(p.x())).append(" ").append(fmt_exact(p.y())).append(" ");
+    expected.append(fmt_exact(p.z())).append("\n");
+  }
+  const auto bytes_of = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes(fs::file_size(path), '\0');
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return bytes;
+  };
+  write_point_cloud(dir_ / "all.xyz", cloud);
+  EXPECT_TRUE(bytes_of(dir_ / "all.xyz") == expected);
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    write_point_cloud(dir_ / "one.xyz", cloud);
+  }
+  EXPECT_TRUE(bytes_of(dir_ / "one.xyz") == expected);
 }

@@ -62,7 +62,11 @@ class TextBlock : public TextAppender<TextBlock> {
  public:
   TextBlock& after_append() { return *this; }
   [[nodiscard]] std::string_view text() const { return buffer_; }
-  void clear() { buffer_.clear(); }
+  //! Empties the block, keeping room for `bytes` (no regrowth while a block is formatted).
+  void clear(std::size_t bytes) {
+    buffer_.clear();
+    buffer_.reserve(bytes);
+  }
 };
 
 class BufferedWriter : public TextAppender<BufferedWriter> {
@@ -80,12 +84,15 @@ class BufferedWriter : public TextAppender<BufferedWriter> {
     out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
     buffer_.clear();
   }
-  //! Items [0, count) formatted by format(TextBlock&, i): blocks of items formatted in parallel
-  //! and written in order, so the bytes are those of a serial loop on any thread count.
+  //! Items [0, count) formatted by format(TextBlock&, i): from 262 144 items on, blocks of items
+  //! formatted in parallel and written in order, so the bytes are those of a serial loop on any
+  //! thread count (lion 100k's 300k lines: 0.033 s CPU serial, 0.057 in blocks).
   template <class Format>
   void put_items(std::size_t count, const Format& format) {
-    constexpr std::size_t kItems = 16384, kBlocks = 32;  // ~1 MB of text per block
-    if (count <= kItems) {                               // one block: no tasks
+    // ~1 MB of text per block; 128 bytes an item hold 5 doubles of 24 characters
+    constexpr std::size_t kItems = 16384, kBlocks = 32, kBlockBytes = 128 * kItems,
+                          kParallelItems = 16 * kItems;
+    if (count < kParallelItems) {  // below: the tasks cost more CPU than they save
       for (std::size_t i = 0; i < count; ++i) format(*this, i);
       return;
     }
@@ -95,7 +102,7 @@ class BufferedWriter : public TextAppender<BufferedWriter> {
       const std::size_t used = std::min(kBlocks, (count - first + kItems - 1) / kItems);
       tbb::parallel_for(std::size_t{0}, used, [&](std::size_t b) {
         TextBlock& block = blocks[b];
-        block.clear();
+        block.clear(kBlockBytes);
         const std::size_t begin = first + b * kItems, end = std::min(count, begin + kItems);
         for (std::size_t i = begin; i < end; ++i) format(block, i);
       });
