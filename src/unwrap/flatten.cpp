@@ -196,15 +196,16 @@ bool fails_clearly(const FaceGraph& g, const std::vector<int>& faces, double are
          kClearAreaDistortion * options.max_area_distortion;
 }
 
-//! The hierarchical MIPS of a cold chart; above kEarlyJudgeFaces it stops at its first
-//! finest-level iteration when that map fails clearly (the chart is split, the halves start from
-//! it).
-std::vector<Vec2> cold_mips(const FaceGraph& g, const std::vector<int>& faces, double area,
-                            const LocalMesh& local, const SurfaceMesh& mesh,
-                            const std::vector<Vec2>& start, const UnwrapOptions& options,
-                            const MipsOptions& mips) {
+//! MIPS of the chart from start (hierarchical from a cold start, global Newton from a warm one);
+//! above kEarlyJudgeFaces it stops at its first finest-level iteration when that map fails clearly
+//! (the chart is split, the halves start from it).
+std::vector<Vec2> judged_mips(const FaceGraph& g, const std::vector<int>& faces, double area,
+                              const LocalMesh& local, const SurfaceMesh& mesh,
+                              const std::vector<Vec2>& start, const UnwrapOptions& options,
+                              const MipsOptions& mips) {
   MipsSolver solver(mesh, start, mips);
   if (faces.size() > kEarlyJudgeFaces) {
+    if (solver.levels() == 1) solver.step();  // warm: one Newton iteration
     while (solver.level() + 1 < solver.levels() && solver.step()) {
     }
     if (!solver.finished() && fails_clearly(g, faces, area, local, solver.uv(), options))
@@ -231,7 +232,7 @@ std::vector<Vec2> mips_map(const FaceGraph& g, const std::vector<int>& faces, do
     if (!any_flipped(local, uv)) {
       mips.optimizer = MipsOptimizer::global;
       try {
-        return optimize_mips(mesh, uv, mips).uv;
+        return judged_mips(g, faces, area, local, mesh, uv, options, mips);
       } catch (const Error&) {
         if (!may_start_cold(local.corners.size(), use)) throw;
         // not flip-free in floating point after all: start cold
@@ -240,7 +241,7 @@ std::vector<Vec2> mips_map(const FaceGraph& g, const std::vector<int>& faces, do
     }
   }
   std::vector<Vec2> uv = parameterize_linear(mesh).uv;
-  if (!any_flipped(local, uv)) uv = cold_mips(g, faces, area, local, mesh, uv, options, mips);
+  if (!any_flipped(local, uv)) uv = judged_mips(g, faces, area, local, mesh, uv, options, mips);
   return uv;
 }
 

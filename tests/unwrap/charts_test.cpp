@@ -297,7 +297,7 @@ double area_ratio_p99(const FaceGraph& g, const std::vector<std::array<Vec2, 3>>
   return ratio_area.back().first;
 }
 
-TEST(UnwrapCharts, LargeColdChartThatFailsClearlyIsSplitBeforeMipsConverges) {
+TEST(UnwrapCharts, LargeChartThatFailsClearlyIsSplitBeforeMipsConverges) {
   // A tube of radius 1 and length 3 closed by a low cone (no crease), just above kEarlyJudgeFaces
   // faces: a disc whose conformal maps shrink the tube's far end by about e^-3, so every low-E_M
   // map is far over the area distortion bound. The chart fails "distortion" like the fully
@@ -349,6 +349,30 @@ TEST(UnwrapCharts, LargeColdChartThatFailsClearlyIsSplitBeforeMipsConverges) {
   }
   EXPECT_GT(area_ratio_p99(g, full_uv), options.max_area_distortion);
   EXPECT_GT(early_energy, (1.0 + 1e-4) * full_energy);  // 0.9% above; the full solve 5e-7
+
+  // The early map as a warm start (a half of a larger failed chart starts so): judged after its
+  // first Newton iteration, it fails there too, and its map is that iteration's, not the
+  // converged one.
+  const FlatChart warm = flatten_chart(g, all_faces(g), options, &chart.uv);
+  EXPECT_FALSE(warm.ok);
+  EXPECT_EQ(warm.failure, "distortion");
+  ASSERT_EQ(warm.uv.size(), tris.size());
+  std::vector<Vec2> start(points.size());
+  for (int f = 0; f < g.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) start[g.tri[3 * f + k]] = chart.uv[f][k];
+  mips.optimizer = MipsOptimizer::global;
+  MipsSolver one(cup, start, mips);
+  ASSERT_TRUE(one.step());
+  ASSERT_FALSE(one.finished());
+  const auto converged = optimize_mips(cup, start, mips).uv;
+  double one_error = 0.0, converged_error = 0.0;
+  for (int f = 0; f < g.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = g.tri[3 * f + k];
+      one_error = std::max(one_error, (warm.uv[f][k] - one.uv()[v]).norm());
+      converged_error = std::max(converged_error, (warm.uv[f][k] - converged[v]).norm());
+    }
+  EXPECT_LT(one_error, 1e-3 * converged_error) << one_error << " " << converged_error;
 }
 
 TEST(UnwrapCharts, StartRefusedForItsHullFillFailsAfterMipsToo) {
