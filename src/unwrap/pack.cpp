@@ -320,7 +320,7 @@ void set_runs(Footprint& fp, const std::vector<int>& start,
   fp.bottom_sum = 0;
   for (int i : fp.probe) {
     const int length = fp.runs[fp.run_start[i]][1] - fp.runs[fp.run_start[i]][0] + 1;
-    fp.probe_bottom.push_back({i, fp.bottom(i), gap_level(length)});
+    fp.probe_bottom.push_back({i, fp.bottom(i), i * kGapLevels + gap_level(length)});
     fp.bottom_sum += fp.bottom(i);
   }
   if (!fp.probe.empty()) {
@@ -512,9 +512,8 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   std::vector<int>& holed = holed_columns;
   holed.clear();
   if (fp.probe_bottom.empty()) return {};
-  const int* gap[kGapLevels];  // per gap level its row, from column x
-  for (int level = 0; level < kGapLevels; ++level) gap[level] = occupied.gap_free(level) + x;
-  auto lowest = [&](const std::array<int, 3>& p) { return gap[p[2]][p[0]]; };
+  const int* gap = occupied.gap_row(x);  // probe entries index it directly
+  auto lowest = [&](const std::array<int, 3>& p) { return gap[p[2]]; };
   // The column that ruled out the last offset tried first (neighbouring offsets share it).
   if (const auto& p = fp.probe_bottom[hint]; lowest(p) - p[1] > y_max) return {};
   for (int k = 0; k < static_cast<int>(fp.probe_bottom.size()); ++k) {
@@ -555,7 +554,7 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
         waste += occupied.free_below(x + i, y + fp.bottom(i)) - (y + fp.bottom(i) - ceiling[i]);
       if (double(waste) > room) return {};
     } else {
-      for (const auto& [i, bottom, level] : fp.probe_bottom) {
+      for (const auto& [i, bottom, entry] : fp.probe_bottom) {
         waste += occupied.free_below(x + i, y + bottom);
         if (double(waste) > room) return {};
       }
@@ -573,19 +572,16 @@ namespace {
 class BlockBounds {
  public:
   BlockBounds(const Occupancy& occupied, const Footprint& fp)
-      : fp_(fp), blocks_(occupied.width() / kWindow + 1) {
-    for (int level = 0; level < kGapLevels; ++level)
-      window_min_[level] = occupied.window_min(level);
-  }
+      : occupied_(occupied), fp_(fp), blocks_(occupied.width() / kWindow + 1) {}
   //! At most the y of fp's lowest placement at offset x; above y_max when that is.
   int lower(int x, long y_max) {
     const int probes = static_cast<int>(fp_.probe_bottom.size());
     if (probes == 0) return std::numeric_limits<int>::max();
-    const int x0 = x - x % kWindow;
+    const int* window = occupied_.window_row(x - x % kWindow);
     Block& b = blocks_[x / kWindow];
     auto at = [&](int k) {
       const auto& p = fp_.probe_bottom[k];
-      return window_min_[p[2]][x0 + p[0]] - p[1];
+      return window[p[2]] - p[1];
     };
     b.y = std::max(b.y, at(hint_));  // the column that ruled out the last block, first
     while (b.y <= y_max && b.probed < probes) {
@@ -600,7 +596,7 @@ class BlockBounds {
   struct Block {
     int y = 0, probed = 0;  //!< the bound from probe columns 0 .. probed - 1 (and others)
   };
-  const int* window_min_[kGapLevels];  //!< the texture's rows of window minima per gap level
+  const Occupancy& occupied_;
   const Footprint& fp_;
   std::vector<Block> blocks_;
   int hint_ = 0;

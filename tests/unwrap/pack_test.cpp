@@ -399,8 +399,8 @@ TEST(PackCharts, InAnEmptyTextureTheLeftmostOffsetWins) {
 
 TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
   // gap_level(L) is the largest level whose size is at most L, and after random fills every
-  // column's gap_free(level) is the lowest cell that starts gap_size(level) free cells (those
-  // above the ceiling endless), counted here cell by cell.
+  // column's gap_row entry of each level is the lowest cell that starts gap_size(level) free cells
+  // (those above the ceiling endless), counted here cell by cell.
   for (int length = 1; length <= 5000; ++length) {
     const int level = gap_level(length);
     EXPECT_LE(gap_size(level), length) << length;
@@ -425,7 +425,7 @@ TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
         while (end < kHeight && !occupied[x][end]) ++end;
         if (end == kHeight || end - want >= gap_size(level)) break;
       }
-      EXPECT_EQ(occupancy.gap_free(level)[x], want) << fill << " " << level;
+      EXPECT_EQ(occupancy.gap_row(x)[level], want) << fill << " " << level;
     }
   }
 }

@@ -43,8 +43,8 @@ struct Footprint {
   int top_max = 0;                       //!< highest occupied cell of all columns
   //! Occupied columns, lowest bottom first (they bound a placement's height early).
   std::vector<int> probe;
-  //! Per probe column: column, bottom, and the gap level its lowest run needs (the largest gap_size
-  //! at most its length).
+  //! Per probe column: column, bottom, and column * kGapLevels + the gap level its lowest run needs
+  //! (the largest gap_size at most its length): its entry in Occupancy's per-column gap rows.
   std::vector<std::array<int, 3>> probe_bottom;
   //! Whether the occupied columns are probe_first .. probe_last, all of them (then the waste of a
   //! placement has a lower bound from the texture's ceilings), and the sum of their bottoms.
@@ -86,10 +86,11 @@ class Occupancy {
         ceiling_sum_(width + 1, 0),
         window_min_(std::size_t(kGapLevels) * width, 0) {}
   [[nodiscard]] int width() const { return width_; }
-  //! Per column the lowest cell that starts a free gap of at least gap_size(level) cells
-  //! (level 0: the lowest free cell).
-  [[nodiscard]] const int* gap_free(int level) const {
-    return gap_free_.data() + std::size_t(level) * width_;
+  //! Column x's row of kGapLevels entries: per level the lowest cell that starts a free gap of at
+  //! least gap_size(level) cells (level 0: the lowest free cell). Rows are contiguous, so column
+  //! x + i's entry of a level is gap_row(x)[i * kGapLevels + level].
+  [[nodiscard]] const int* gap_row(int x) const {
+    return gap_free_.data() + std::size_t(x) * kGapLevels;
   }
   //! One above the highest occupied cell of column x (0 when it has none).
   [[nodiscard]] int ceiling(int x) const { return ceiling_[x]; }
@@ -98,21 +99,21 @@ class Occupancy {
   [[nodiscard]] long ceiling_sum(int x0, int x1) const {
     return ceiling_sum_[x1] - ceiling_sum_[x0];
   }
-  //! Per column x the least gap_free(level) of columns x .. x + kWindow - 1 (as of the last
-  //! summarize()): a lower bound for the kWindow offsets of a block at once.
-  [[nodiscard]] const int* window_min(int level) const {
-    return window_min_.data() + std::size_t(level) * width_;
+  //! Per column x and level the least gap_row entry of columns x .. x + kWindow - 1 (as of the
+  //! last summarize()), laid out as gap_row: a lower bound for the kWindow offsets of a block.
+  [[nodiscard]] const int* window_row(int x) const {
+    return window_min_.data() + std::size_t(x) * kGapLevels;
   }
   //! Brings ceiling_sum and window_min up to date after columns x0 .. x1 - 1 changed.
   void summarize(int x0, int x1) {
     for (int x = x0; x < width_; ++x) ceiling_sum_[x + 1] = ceiling_sum_[x] + ceiling_[x];
-    for (int level = 0; level < kGapLevels; ++level) {
-      const int* gap = gap_free(level);
-      int* out = window_min_.data() + std::size_t(level) * width_;
-      for (int x = std::max(0, x0 - kWindow + 1); x < x1; ++x) {
-        int m = gap[x];
-        for (int k = x + 1; k < std::min(width_, x + kWindow); ++k) m = std::min(m, gap[k]);
-        out[x] = m;
+    for (int x = std::max(0, x0 - kWindow + 1); x < x1; ++x) {
+      int* out = window_min_.data() + std::size_t(x) * kGapLevels;
+      std::copy_n(gap_row(x), kGapLevels, out);
+      for (int k = x + 1; k < std::min(width_, x + kWindow); ++k) {
+        const int* gap = gap_row(k);
+        for (int level = 0; level < kGapLevels; ++level)
+          out[level] = std::min(out[level], gap[level]);
       }
     }
   }
@@ -174,7 +175,7 @@ class Occupancy {
       const int b = a >= ceiling_[x] ? std::numeric_limits<int>::max() : next(a, true);
       while (level < kGapLevels &&
              (b == std::numeric_limits<int>::max() || gap_size(level) <= b - a))
-        gap_free_[std::size_t(level++) * width_ + x] = a;
+        gap_free_[std::size_t(x) * kGapLevels + level++] = a;
       pos = b;
     }
   }
@@ -183,10 +184,10 @@ class Occupancy {
   int width_;
   int words_;
   std::vector<std::uint64_t> bits_;
-  std::vector<int> gap_free_;  //!< kGapLevels rows of width_
+  std::vector<int> gap_free_;  //!< width_ rows of kGapLevels
   std::vector<int> ceiling_;
   std::vector<long> ceiling_sum_;  //!< prefix sums of ceiling_
-  std::vector<int> window_min_;    //!< kGapLevels rows of width_
+  std::vector<int> window_min_;    //!< width_ rows of kGapLevels
 };
 
 //! The highest y of a footprint top_max + 1 high whose placement can score below bound.
