@@ -244,13 +244,30 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structu
   return true;
 }
 
-//! SupernodalLu's solution in the order of cholesky_plan (its balanced first split gives the
-//! two threads equal subtrees), refined once where its residual is not small; false (result
-//! untouched) when a pivot was too small for elimination without pivoting.
+//! Structurally symmetric LU systems below this many unknowns are ordered by AMD on the whole
+//! matrix: there the Cholesky plan's bisection and CAMD on its sides cost more than they save
+//! in the factorization. The lion-head clouds' shape-preserving systems (points/disc_patch,
+//! allocator settings of the programs, solver wall medians of alternated runs at load 6-8):
+//! 50k points 0.079 s with AMD against 0.116 s (6 runs each), 100k 0.16 against 0.37 (16), 190k
+//! 0.69 against 0.65 (6); less process CPU at 50k and 100k.
+constexpr Eigen::Index kLuAmdBelow = 150000;
+
+//! SupernodalLu's order: AMD (empty) below kLuAmdBelow unknowns unless `choice` forces an
+//! ordering or the split, else the order of cholesky_plan (its balanced first split gives the
+//! two threads equal subtrees).
+std::vector<int> lu_order(const SparseMatrix& A, const DirectSolverChoice& choice) {
+  if (choice.ordering == DirectOrdering::automatic && choice.split == DirectSplit::automatic &&
+      A.rows() < kLuAmdBelow)
+    return {};
+  return planned_order(A, choice).perm;
+}
+
+//! SupernodalLu's solution in lu_order, refined once where its residual is not small; false
+//! (result untouched) when a pivot was too small for elimination without pivoting.
 bool solve_supernodal_lu(const SparseMatrix& A, const Eigen::MatrixXd& B, std::vector<int> mirror,
                          const DirectSolverChoice& choice, LinearSolveResult& result) {
   auto t0 = std::chrono::steady_clock::now();
-  SupernodalLu lu(A, planned_order(A, choice).perm, std::move(mirror));
+  SupernodalLu lu(A, lu_order(A, choice), std::move(mirror));
   if (!lu.factorize(A)) return false;
   result.stats.seconds_factorize = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();

@@ -44,7 +44,7 @@ struct ConvergenceSample {
 //! How a direct solve orders and factors A. `automatic` chooses by size (ALGORITHMS.md
 //! "Solvers"); the forced choices exist for benchmarks and tests.
 enum class DirectOrdering {
-  automatic,          //!< AMD below 60k unknowns, our nested dissection from there on
+  automatic,          //!< AMD below 60k unknowns (LU: 150k), our nested dissection from there on
   amd,                //!< AMD, and (symmetric) no split unless `split` is `on`
   nested_dissection,  //!< our nested dissection, fully dissected
 };
