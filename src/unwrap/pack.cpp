@@ -516,16 +516,18 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   auto lowest = [&](const std::array<int, 3>& p) { return gap[p[2]]; };
   // The column that ruled out the last offset tried first (neighbouring offsets share it).
   if (const auto& p = fp.probe_bottom[hint]; lowest(p) - p[1] > y_max) return {};
-  for (int k = 0; k < static_cast<int>(fp.probe_bottom.size()); ++k) {
-    const auto& p = fp.probe_bottom[k];
-    const int free = lowest(p);
-    y = std::max(y, free - p[1]);
+  // The bound first (most offsets end here), then the holed columns of an offset that passed it.
+  const std::array<int, 3>* probes = fp.probe_bottom.data();
+  const int count = static_cast<int>(fp.probe_bottom.size());
+  for (int k = 0; k < count; ++k) {
+    y = std::max(y, lowest(probes[k]) - probes[k][1]);
     if (y > y_max) {
       hint = k;
       return {};
     }
-    if (ceiling[p[0]] > free) holed.push_back(p[0]);
   }
+  for (int k = 0; k < count; ++k)
+    if (ceiling[probes[k][0]] > lowest(probes[k])) holed.push_back(probes[k][0]);
   for (bool moved = !holed.empty(); moved;) {
     moved = false;
     for (int i : holed)
@@ -583,13 +585,15 @@ class BlockBounds {
       const auto& p = fp_.probe_bottom[k];
       return window[p[2]] - p[1];
     };
-    b.y = std::max(b.y, at(hint_));  // the column that ruled out the last block, first
-    while (b.y <= y_max && b.probed < probes) {
-      b.y = std::max(b.y, at(b.probed));
-      if (b.y > y_max) hint_ = b.probed;
-      ++b.probed;
+    int y = std::max(b.y, at(hint_));  // the column that ruled out the last block, first
+    int k = b.probed;
+    while (y <= y_max && k < probes) {
+      y = std::max(y, at(k));
+      if (y > y_max) hint_ = k;
+      ++k;
     }
-    return b.y;
+    b.y = y, b.probed = k;
+    return y;
   }
 
  private:
