@@ -52,9 +52,11 @@ std::vector<Vec3> load_points(const std::string& path) {
   try {
     if (is_mesh_file(path)) {
       const MeshFileContent content = read_mesh_file(path);
+      points.reserve(content.soup.points.size());
       for (const Point3& p : content.soup.points) points.emplace_back(p.x(), p.y(), p.z());
     } else {
       const PointCloud cloud = read_point_cloud(path);
+      points.reserve(cloud.points.size());
       for (const Point3& p : cloud.points) points.emplace_back(p.x(), p.y(), p.z());
     }
   } catch (const Error& e) {
