@@ -476,6 +476,25 @@ Footprint quarter_turn(const Footprint& fp) {
   return out;
 }
 
+Footprint half_turn(const Footprint& fp) {
+  Footprint out;
+  out.angle = fp.angle + kPi / 2 + kPi / 2;  // as two quarter turns add it
+  out.cos = -fp.cos, out.sin = -fp.sin;
+  out.width = fp.width, out.height = fp.height;
+  out.origin = Vec2(-fp.origin.x() - fp.width, -fp.origin.y() - fp.height);
+  std::vector<int> start(fp.width + 1, 0);
+  std::vector<std::array<int, 2>> spans;
+  spans.reserve(fp.runs.size());
+  for (int i = 0; i < fp.width; ++i) {  // column i holds column width - 1 - i's runs, mirrored
+    const int from = fp.width - 1 - i;
+    for (int r = fp.run_start[from + 1]; r-- > fp.run_start[from];)
+      spans.push_back({fp.height - 1 - fp.runs[r][1], fp.height - 1 - fp.runs[r][0]});
+    start[i + 1] = static_cast<int>(spans.size());
+  }
+  set_runs(out, start, spans);
+  return out;
+}
+
 long highest_y(double bound, int height, int fit_height, int top_max) {
   const bool over = bound >= kOverflow;
   const long y =
@@ -678,9 +697,9 @@ class Turned {
     const double block_dilation = (reach + (g - 1) * std::sqrt(0.5)) / g - std::sqrt(0.5);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
       for (int turn = 0; turn < first_[c + 1] - first_[c]; ++turn) {
-        const int from = quarter_turn_of(turn);
+        const auto [from, half] = turned_from(turn);
         coarse_[first_[c] + turn] =
-            from >= 0 ? quarter_turn(coarse_[first_[c] + from])
+            from >= 0 ? turned_by(coarse_[first_[c] + from], half)
                       : rasterize(shapes.coarse_boundary[c], scale / g,
                                   angle(static_cast<int>(c), turn), block_dilation);
       }
@@ -690,8 +709,8 @@ class Turned {
   [[nodiscard]] const Footprint& fine(int c, int turn) const {
     const int k = first_[c] + turn;
     std::call_once(once_[k], [&] {
-      const int from = quarter_turn_of(turn);
-      fine_[k] = from >= 0 ? quarter_turn(fine(c, from))
+      const auto [from, half] = turned_from(turn);
+      fine_[k] = from >= 0 ? turned_by(fine(c, from), half)
                            : rasterize(shapes_.boundary[c], scale_, angle(c, turn),
                                        dilation(shapes_.tolerance));
     });
@@ -699,12 +718,22 @@ class Turned {
   }
 
  private:
-  //! The turn that `turn` is a quarter turn of (its footprint turned, not rasterized), or -1:
-  //! turns 4 .. kMaxTurns - 1 are those of turn - kMaxTurns / 4, each edge angle's last three
-  //! those of the one before.
-  [[nodiscard]] static int quarter_turn_of(int turn) {
-    if (turn < kMaxTurns) return turn >= kMaxTurns / 4 ? turn - kMaxTurns / 4 : -1;
-    return (turn - kMaxTurns) % 4 != 0 ? turn - 1 : -1;
+  //! The turn whose footprint `turn`'s is turned from (not rasterized), or -1, and whether by a
+  //! half turn (else a quarter turn): turns kMaxTurns / 4 .. kMaxTurns / 2 - 1 are quarter turns
+  //! of turn - kMaxTurns / 4, the rest half turns of turn - kMaxTurns / 2; each edge angle's
+  //! second a quarter turn of its first, its last two half turns of its first two.
+  [[nodiscard]] static std::pair<int, bool> turned_from(int turn) {
+    if (turn < kMaxTurns) {
+      if (turn >= kMaxTurns / 2) return {turn - kMaxTurns / 2, true};
+      return {turn >= kMaxTurns / 4 ? turn - kMaxTurns / 4 : -1, false};
+    }
+    const int q = (turn - kMaxTurns) % 4;
+    return q == 0   ? std::pair(-1, false)
+           : q == 1 ? std::pair(turn - 1, false)
+                    : std::pair(turn - 2, true);
+  }
+  [[nodiscard]] static Footprint turned_by(const Footprint& fp, bool half) {
+    return half ? half_turn(fp) : quarter_turn(fp);
   }
   //! Turns 0 .. kMaxTurns - 1 from the minimum-area box, then the edge angles.
   [[nodiscard]] double angle(int c, int turn) const {

@@ -433,7 +433,7 @@ TEST(PackCharts, GapLevelsTrackTheLowestFreeGapOfEachSize) {
 TEST(PackCharts, QuarterTurnOfAFootprintIsTheFootprintOfTheTurnedChart) {
   // Stars (bays, spikes) at random turns, sizes and dilations: the footprint turned by its runs
   // must be the one rasterized from the boundary at the angle a quarter turn on (same grid,
-  // same cells), and four quarter turns give back the footprint.
+  // same cells), four quarter turns give back the footprint, and a half turn equals two.
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> angle(0, 2 * kPi), size(3.0, 40.0), dilation(0.0, 3.0);
   std::uniform_int_distribution<int> corners(5, 13);
@@ -458,6 +458,25 @@ TEST(PackCharts, QuarterTurnOfAFootprintIsTheFootprintOfTheTurnedChart) {
     EXPECT_EQ(back.origin, fp.origin);
     EXPECT_EQ(back.runs, fp.runs);
     EXPECT_EQ(back.run_start, fp.run_start);
+    // A half turn is two quarter turns in every field the packing reads.
+    for (const Footprint* from : {&fp, &turned}) {
+      const Footprint half = half_turn(*from), twice = quarter_turn(quarter_turn(*from));
+      EXPECT_EQ(half.angle, twice.angle);
+      EXPECT_EQ(half.cos, twice.cos);
+      EXPECT_EQ(half.sin, twice.sin);
+      EXPECT_EQ(half.width, twice.width);
+      EXPECT_EQ(half.height, twice.height);
+      EXPECT_EQ(half.origin, twice.origin);
+      EXPECT_EQ(half.run_start, twice.run_start);
+      EXPECT_EQ(half.runs, twice.runs);
+      EXPECT_EQ(half.top_max, twice.top_max);
+      EXPECT_EQ(half.probe, twice.probe);
+      EXPECT_EQ(half.probe_bottom, twice.probe_bottom);
+      EXPECT_EQ(half.probe_contiguous, twice.probe_contiguous);
+      EXPECT_EQ(half.probe_first, twice.probe_first);
+      EXPECT_EQ(half.probe_last, twice.probe_last);
+      EXPECT_EQ(half.bottom_sum, twice.bottom_sum);
+    }
   }
 }
 

@@ -68,6 +68,10 @@ struct Footprint {
 //! become columns) instead of the boundary.
 [[nodiscard]] Footprint quarter_turn(const Footprint& fp);
 
+//! fp turned a half turn, cell (i, j) to (width - 1 - i, height - 1 - j): quarter_turn twice
+//! (the same cells, origin, angle, cosine and sine), from fp's columns and runs reversed.
+[[nodiscard]] Footprint half_turn(const Footprint& fp);
+
 struct Placement {
   int x = -1, y = -1;
   long top = std::numeric_limits<long>::max();
