@@ -115,9 +115,11 @@ std::vector<int> aggregate(const RowMajorMatrix& a, const std::vector<double>& i
   return agg;
 }
 
-//! P = (I - omega D^-1 A) P0, P0 the aggregates' indicator columns, omega = 4 / (3 rho) with
-//! rho >= rho(D^-1 A) by Gershgorin's discs (Vanek et al.: damped Jacobi smoothing of P0). The
-//! rows in parallel (each on its own: the same on any number of threads).
+//! P = (I - omega D^-1 A) P0, P0 the aggregates' indicator columns, omega = 1.6 / rho with
+//! rho >= rho(D^-1 A) by Gershgorin's discs (Vanek et al.: damped Jacobi smoothing of P0, their
+//! 4 / (3 rho) for the exact rho, which the bound exceeds, e.g. 2 for a convex-combination
+//! system 1.15: fewer iterations with 1.6 on every system measured, ALGORITHMS.md). The rows in
+//! parallel (each on its own: the same on any number of threads).
 RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<double>& inv_diag,
                                     const std::vector<int>& agg, int count) {
   const CsrView v = view(a);
@@ -127,7 +129,7 @@ RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<d
     for (int p = v.ptr[i]; p < v.ptr[i + 1]; ++p) s += std::abs(v.val[p]);
     rho = std::max(rho, s * std::abs(inv_diag[i]));
   }
-  const double omega = 4.0 / (3.0 * rho);
+  const double omega = 1.6 / rho;
   using Row = std::vector<std::pair<int, double>>;
   tbb::enumerable_thread_specific<Row> scratch;
   // Row i of P: (agg[i], 1) and (agg[j], -omega a_ij / a_ii) for its entries, merged by column.
