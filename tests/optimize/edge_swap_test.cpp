@@ -8,6 +8,7 @@
 #include "optimize/detail/halfedge_arrays.hpp"
 #include "optimize/optimize_test_util.hpp"
 
+#include <CGAL/boost/graph/helpers.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -22,25 +23,29 @@ constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2
                                          SmoothnessFunctional::mean_curvature_l1,
                                          SmoothnessFunctional::gauss_curvature_l1};
 
+// The faces of m as vertex triples, each rotated to start at its smallest vertex, sorted.
+std::vector<std::array<int, 3>> faces_of(const SurfaceMesh& m) {
+  std::vector<std::array<int, 3>> faces;
+  for (Face f : m.faces()) {
+    EXPECT_EQ(m.degree(f), 3u);
+    std::array<int, 3> t{};
+    int k = 0;
+    for (Vertex v : CGAL::vertices_around_face(m.halfedge(f), m))
+      if (k < 3) t[k++] = static_cast<int>(v);
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    faces.push_back(t);
+  }
+  std::sort(faces.begin(), faces.end());
+  return faces;
+}
+
 // The parallel rounds: the same swaps (so the same triangles and the same functional, bit for
-// bit) on 1, 2 and 4 threads. The scrambled icosphere has far more than 4096 candidates in its
-// first rounds (for_each_chunk's grain), so they run in parallel where threads are allowed; the
-// functional after equals the independent CGAL recomputation.
+// bit) on 1, 2 and 4 threads. The scrambled icosphere's candidates are evaluated in parallel
+// chunks (for_each_chunk's grain is 4096); the functional after equals the independent CGAL
+// recomputation.
 TEST(EdgeSwap, SameSwapsOnAnyNumberOfThreads) {
   SurfaceMesh start = icosphere(5, 1.0);
   scramble(start, 12000, 9);
-  auto faces_of = [](const SurfaceMesh& m) {
-    std::vector<std::array<int, 3>> faces;
-    for (Face f : m.faces()) {
-      std::array<int, 3> t{};
-      int k = 0;
-      for (Vertex v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = static_cast<int>(v);
-      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-      faces.push_back(t);
-    }
-    std::sort(faces.begin(), faces.end());
-    return faces;
-  };
   for (SmoothnessFunctional f : kAll) {
     std::vector<std::array<int, 3>> first_faces;
     EdgeSwapResult first;
@@ -60,6 +65,30 @@ TEST(EdgeSwap, SameSwapsOnAnyNumberOfThreads) {
       EXPECT_EQ(r.functional_after, first.functional_after) << to_string(f) << " " << threads;
       EXPECT_TRUE(faces_of(m) == first_faces) << to_string(f) << " " << threads;
     }
+  }
+}
+
+// The write-back flips a round's swaps on the SurfaceMesh in parallel once a round has 4096 of
+// them: the scrambled level-7 icosphere's first rounds have more. The mesh after is a valid
+// halfedge structure with the same faces on 1 and 2 threads.
+TEST(EdgeSwap, ParallelWriteBackGivesTheSameValidMesh) {
+  SurfaceMesh start = icosphere(7, 1.0);
+  scramble(start, 40000, 4);
+  std::vector<std::array<int, 3>> first_faces;
+  for (int threads : {1, 2}) {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    SurfaceMesh m = start;
+    const EdgeSwapResult r =
+        optimize_edge_swaps(m, {.functional = SmoothnessFunctional::mean_curvature_l1});
+    EXPECT_GT(r.swaps, 20000u);
+    EXPECT_TRUE(CGAL::is_valid_polygon_mesh(m));
+    EXPECT_NEAR(r.functional_after,
+                smoothness_functional(m, SmoothnessFunctional::mean_curvature_l1),
+                1e-9 * r.functional_after);
+    if (threads == 1)
+      first_faces = faces_of(m);
+    else
+      EXPECT_TRUE(faces_of(m) == first_faces);
   }
 }
 
