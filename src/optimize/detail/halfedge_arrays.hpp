@@ -64,7 +64,7 @@ struct HalfedgeArrays {
                                                       const std::vector<int>& triangles);
 
 //! Face f of the mesh becomes slots 3f..3f+2 starting at halfedge(f); edge ids are the mesh's
-//! edge indices, so swapping edge e here matches CGAL::Euler::flip_edge of edge e there.
+//! edge indices (the curvatures' layout; the swaps use spatial_halfedges_from_mesh).
 //! \throw InputError for removed elements, non-triangle faces, non-finite coordinates.
 [[nodiscard]] HalfedgeArrays halfedges_from_mesh(const SurfaceMesh& mesh);
 
@@ -77,7 +77,8 @@ struct SpatialHalfedges {
 //! The arrays of halfedges_from_mesh renumbered for locality: triangles in Z-order of their
 //! centroids (ties impossible: by face index), edges in the order the triangles' halfedges first
 //! use them (edges without a triangle last), vertices in the order the triangles first use them
-//! (isolated ones last). Built in one pass, in parallel.
+//! (isolated ones last). The faces are gathered, sorted and permuted in parallel; the edge and
+//! vertex numbering is one serial scan each.
 //! \throw InputError as halfedges_from_mesh.
 [[nodiscard]] SpatialHalfedges spatial_halfedges_from_mesh(const SurfaceMesh& mesh);
 
