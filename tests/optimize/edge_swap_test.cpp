@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <numbers>
 #include <random>
+#include <set>
 
 namespace mercator::testing {
 namespace {
@@ -22,6 +23,13 @@ namespace {
 constexpr SmoothnessFunctional kAll[] = {SmoothnessFunctional::mean_curvature_l2,
                                          SmoothnessFunctional::mean_curvature_l1,
                                          SmoothnessFunctional::gauss_curvature_l1};
+
+std::array<double, 3> as_array(const Vec3& p) {
+  return {p.x(), p.y(), p.z()};
+}
+std::array<double, 3> as_array(const Point3& p) {
+  return {p.x(), p.y(), p.z()};
+}
 
 // The faces of m as vertex triples, each rotated to start at its smallest vertex, sorted.
 std::vector<std::array<int, 3>> faces_of(const SurfaceMesh& m) {
@@ -90,6 +98,55 @@ TEST(EdgeSwap, ParallelWriteBackGivesTheSameValidMesh) {
     else
       EXPECT_TRUE(faces_of(m) == first_faces);
   }
+}
+
+// The swaps' Z-ordered arrays describe the mesh they came from: opposite halfedges pair up and
+// run backwards, each edge id names one mesh edge (mesh_edge a permutation) with the same two
+// end points, and the triangles are the mesh's faces as point triples (vertices renumbered).
+TEST(SpatialHalfedges, DescribeTheMeshTheyCameFrom) {
+  SurfaceMesh mesh = shared_mesh("mesh_with_border.off");
+  scramble(mesh, 400, 3);
+  const optimize_detail::SpatialHalfedges s = optimize_detail::spatial_halfedges_from_mesh(mesh);
+  const optimize_detail::HalfedgeArrays& a = s.arrays;
+  ASSERT_EQ(a.num_faces(), static_cast<int>(mesh.number_of_faces()));
+  ASSERT_EQ(a.num_edges(), static_cast<int>(mesh.number_of_edges()));
+  ASSERT_EQ(a.num_vertices, static_cast<int>(mesh.number_of_vertices()));
+  using optimize_detail::next_half;
+  for (int h = 0; h < 3 * a.num_faces(); ++h) {
+    const int e = a.edge_of[h];
+    EXPECT_TRUE(a.edge_half[e] == h || a.edge_half[e] == a.opp[h]) << h;
+    if (a.opp[h] < 0) continue;
+    EXPECT_EQ(a.opp[a.opp[h]], h);
+    EXPECT_EQ(a.edge_of[a.opp[h]], e);
+    EXPECT_EQ(a.tri[a.opp[h]], a.tri[next_half(h)]);
+    EXPECT_EQ(a.tri[next_half(a.opp[h])], a.tri[h]);
+  }
+  std::vector<int> seen(mesh.number_of_edges(), 0);
+  for (int e = 0; e < a.num_edges(); ++e) {
+    const int me = s.mesh_edge[e];
+    ASSERT_TRUE(me >= 0 && me < static_cast<int>(seen.size()));
+    ++seen[me];
+    const Edge edge(static_cast<SurfaceMesh::size_type>(me));
+    const std::set<std::array<double, 3>> ends{as_array(mesh.point(mesh.vertex(edge, 0))),
+                                               as_array(mesh.point(mesh.vertex(edge, 1)))};
+    const int h = a.edge_half[e];
+    ASSERT_GE(h, 0);
+    const std::set<std::array<double, 3>> ours{as_array(a.point(a.tri[h])),
+                                               as_array(a.point(a.tri[next_half(h)]))};
+    EXPECT_EQ(ends, ours) << e;
+  }
+  EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));
+  std::multiset<std::set<std::array<double, 3>>> faces, ours;
+  for (Face f : mesh.faces()) {
+    std::set<std::array<double, 3>> t;
+    for (Vertex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      t.insert(as_array(mesh.point(v)));
+    faces.insert(t);
+  }
+  for (int f = 0; f < a.num_faces(); ++f)
+    ours.insert({as_array(a.point(a.tri[3 * f])), as_array(a.point(a.tri[3 * f + 1])),
+                 as_array(a.point(a.tri[3 * f + 2]))});
+  EXPECT_EQ(faces, ours);
 }
 
 TEST(DihedralSides, LowerBoundNeverExceedsTheAngle) {
