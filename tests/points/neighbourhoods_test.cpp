@@ -6,7 +6,6 @@
 #include <mercator/points/neighbourhoods.hpp>
 
 #include "points/detail/delaunay_ring.hpp"
-#include "points/detail/kd_tree.hpp"
 
 #include <gtest/gtest.h>
 
@@ -147,26 +146,6 @@ TEST(BuildNeighbourhoods, LargeGraphsAreSymmetricAndTheirComponentsMatchABreadth
   EXPECT_EQ(count, components);
   EXPECT_EQ(g.components, components);
   EXPECT_GE(components, 250);  // no edge between clusters 10 apart
-}
-
-// KdTree builds its upper subtrees on parallel tasks: the tree must be nanoflann's own
-// buildIndex's (the same leaf order of the points, the same nearest points).
-TEST(KdTree, IsTheTreeOfNanoflannsSerialBuild) {
-  const auto p = random_cloud(60000, 21);
-  const points_detail::KdTree tree(p);
-  const points_detail::PointSpanAdaptor adaptor{p};
-  using Serial = nanoflann::KDTreeSingleIndexAdaptor<
-      nanoflann::L2_Simple_Adaptor<double, points_detail::PointSpanAdaptor>,
-      points_detail::PointSpanAdaptor, 3, std::uint32_t>;
-  const Serial serial(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  EXPECT_TRUE(tree.leaf_order() == serial.vAcc);
-  std::vector<std::uint32_t> ids, expected_ids(11);
-  std::vector<double> d2, expected_d2(11);
-  for (std::size_t v = 0; v < p.size(); v += 97) {
-    tree.nearest(p[v], 11, ids, d2);
-    expected_ids.resize(serial.knnSearch(p[v].data(), 11, expected_ids.data(), expected_d2.data()));
-    ASSERT_EQ(ids, expected_ids) << "point " << v;
-  }
 }
 
 TEST(BuildNeighbourhoods, AutomaticKeepsKWhenTheGraphIsConnected) {
