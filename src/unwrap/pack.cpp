@@ -538,15 +538,26 @@ Placement lowest_at(const Occupancy& occupied, const Footprint& fp, int x, int h
   // The bound first (most offsets end here), then the holed columns of an offset that passed it.
   const std::array<int, 3>* probes = fp.probe_bottom.data();
   const int count = static_cast<int>(fp.probe_bottom.size());
-  for (int k = 0; k < count; ++k) {
-    y = std::max(y, lowest(probes[k]) - probes[k][1]);
+  auto bound = [&](int k) { return lowest(probes[k]) - probes[k][1]; };
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {  // four columns per test (independent loads, one branch)
+    const int m = std::max(std::max(bound(k), bound(k + 1)), std::max(bound(k + 2), bound(k + 3)));
+    if (std::max(y, m) > y_max) {
+      while (std::max(y, bound(k)) <= y_max) ++k;  // the first column above y_max
+      hint = k;
+      return {};
+    }
+    y = std::max(y, m);
+  }
+  for (; k < count; ++k) {
+    y = std::max(y, bound(k));
     if (y > y_max) {
       hint = k;
       return {};
     }
   }
-  for (int k = 0; k < count; ++k)
-    if (ceiling[probes[k][0]] > lowest(probes[k])) holed.push_back(probes[k][0]);
+  for (const auto& p : fp.probe_bottom)
+    if (ceiling[p[0]] > lowest(p)) holed.push_back(p[0]);
   for (bool moved = !holed.empty(); moved;) {
     moved = false;
     for (int i : holed)
