@@ -6,6 +6,7 @@
 #include <mercator/points/neighbourhoods.hpp>
 
 #include "points/detail/delaunay_ring.hpp"
+#include "points/detail/kd_tree.hpp"
 
 #include <gtest/gtest.h>
 
@@ -146,6 +147,55 @@ TEST(BuildNeighbourhoods, LargeGraphsAreSymmetricAndTheirComponentsMatchABreadth
   EXPECT_EQ(count, components);
   EXPECT_EQ(g.components, components);
   EXPECT_GE(components, 250);  // no edge between clusters 10 apart
+}
+
+// Past kSplitPoints the tree is two nanoflann indices over the halves of the cloud: the k
+// nearest and the ball of every query, in the cloud and off it, on the split plane and beside
+// it, equal a brute-force search (the k-th distance to 1e-15; the ball exactly), and the leaf
+// order names every point once.
+TEST(KdTree, SplitHalvesAnswerLikeABruteForceSearch) {
+  const std::size_t n = points_detail::KdTree::kSplitPoints + 1234;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> cloud(n);
+  for (Vec3& p : cloud) p = Vec3(3.0 * u(rng), u(rng), 0.5 * u(rng));  // x is the longest axis
+  const points_detail::KdTree tree(cloud);
+  std::vector<std::uint32_t> order = tree.leaf_order();
+  std::sort(order.begin(), order.end());
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(order[i], i);
+  std::vector<double> xs(n);
+  for (std::size_t i = 0; i < n; ++i) xs[i] = cloud[i].x();
+  std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(n / 2), xs.end());
+  const double split = xs[n / 2];
+  std::vector<Vec3> queries;
+  for (int i = 0; i < 300; ++i) queries.push_back(cloud[static_cast<std::size_t>(i) * 97]);
+  for (int i = 0; i < 300; ++i)  // on and near the split plane, where both halves answer
+    queries.emplace_back(split + (i % 3 - 1) * 1e-3 * (i / 3 % 10), u(rng), 0.5 * u(rng));
+  std::vector<std::uint32_t> ids;
+  std::vector<double> d2;
+  std::vector<std::pair<std::uint32_t, double>> hits;
+  std::vector<double> all(n);
+  for (const Vec3& q : queries) {
+    for (std::size_t i = 0; i < n; ++i) all[i] = (cloud[i] - q).squaredNorm();
+    std::vector<double> sorted = all;
+    std::nth_element(sorted.begin(), sorted.begin() + 11, sorted.end());
+    std::sort(sorted.begin(), sorted.begin() + 12);
+    tree.nearest(q, 12, ids, d2);
+    ASSERT_EQ(ids.size(), 12u);
+    for (int j = 0; j < 12; ++j) {
+      EXPECT_NEAR(d2[j], sorted[j], 1e-15);
+      EXPECT_NEAR(all[ids[j]], sorted[j], 1e-15);
+    }
+    EXPECT_EQ(std::set<std::uint32_t>(ids.begin(), ids.end()).size(), 12u);
+    const double r2 = 0.01;
+    tree.within(q, r2, hits);
+    std::set<std::uint32_t> found, expected;
+    for (const auto& [i, d] : hits) found.insert(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (all[i] < r2) expected.insert(static_cast<std::uint32_t>(i));
+    EXPECT_EQ(found, expected);
+    EXPECT_EQ(found.size(), hits.size());
+  }
 }
 
 TEST(BuildNeighbourhoods, AutomaticKeepsKWhenTheGraphIsConnected) {
