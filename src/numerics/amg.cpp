@@ -115,11 +115,11 @@ std::vector<int> aggregate(const RowMajorMatrix& a, const std::vector<double>& i
   return agg;
 }
 
-//! P = (I - omega D^-1 A) P0, P0 the aggregates' indicator columns, omega = 1.6 / rho with
-//! rho >= rho(D^-1 A) by Gershgorin's discs (Vanek et al.: damped Jacobi smoothing of P0, their
-//! 4 / (3 rho) for the exact rho, which the bound exceeds, e.g. 2 for a convex-combination
-//! system 1.15: fewer iterations with 1.6 on every system measured, ALGORITHMS.md). The rows in
-//! parallel (each on its own: the same on any number of threads).
+//! P = (I - omega D^-1 A) P0, P0 the aggregates' indicator columns (Vanek et al.: damped
+//! Jacobi smoothing of P0). rho >= rho(D^-1 A) is Gershgorin's bound, which exceeds the exact rho
+//! that Vanek's 4 / (3 rho) assumes (it is 2 for the convex-combination systems, thesis eq.
+//! 1.15); omega = 1.6 / rho took fewer iterations on every system measured (commit 325e30e).
+//! The rows in parallel (each on its own: the same on any number of threads).
 RowMajorMatrix smoothed_prolongator(const RowMajorMatrix& a, const std::vector<double>& inv_diag,
                                     const std::vector<int>& agg, int count) {
   const CsrView v = view(a);

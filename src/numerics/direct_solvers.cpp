@@ -246,10 +246,8 @@ bool solve_umfpack(const SparseMatrix& A, const Eigen::MatrixXd& B, bool structu
 
 //! Structurally symmetric LU systems below this many unknowns are ordered by AMD on the whole
 //! matrix: there the Cholesky plan's bisection and CAMD on its sides cost more than they save
-//! in the factorization. The lion-head clouds' shape-preserving systems (points/disc_patch,
-//! allocator settings of the programs, solver wall medians of alternated runs at load 6-8):
-//! 50k points 0.079 s with AMD against 0.116 s (6 runs each), 100k 0.16 against 0.37 (16), 190k
-//! 0.69 against 0.65 (6); less process CPU at 50k and 100k.
+//! in the factorization (measured on lion-head clouds' shape-preserving systems of 50k, 100k
+//! and 190k points: AMD wins at the first two; commit 536d6d5).
 constexpr Eigen::Index kLuAmdBelow = 150000;
 
 //! SupernodalLu's order: AMD (empty) below kLuAmdBelow unknowns unless `choice` forces an
