@@ -89,8 +89,10 @@ class BufferedWriter : public TextAppender<BufferedWriter> {
   //! thread count (lion 100k's 300k lines: 0.033 s CPU serial, 0.057 in blocks).
   template <class Format>
   void put_items(std::size_t count, const Format& format) {
-    // ~1 MB of text per block; 128 bytes an item hold 5 doubles of 24 characters
-    constexpr std::size_t kItems = 16384, kBlocks = 32, kBlockBytes = 128 * kItems,
+    // 160 bytes an item hold the longest line written: a cloud point with its normal, 6 doubles
+    // of at most 24 characters and 6 separators (150 bytes). So a block reserves 2.5 MiB and
+    // never regrows; the 32 blocks reserve 80 MiB, resident as far as their text goes.
+    constexpr std::size_t kItems = 16384, kBlocks = 32, kBlockBytes = 160 * kItems,
                           kParallelItems = 16 * kItems;
     if (count < kParallelItems) {  // below: the tasks cost more CPU than they save
       for (std::size_t i = 0; i < count; ++i) format(*this, i);
