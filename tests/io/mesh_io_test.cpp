@@ -598,12 +598,14 @@ TEST_F(MeshIo, RoundTripOffObjPlyOffKeepsEverything) {
   }
 }
 
-// The faces indexed into one flat array: the bytes of the serial loop written out here
-// (std::to_chars, shortest round trip), on all threads and on one. (The blocks formatted in
-// parallel from 262 144 items on: PointCloudIo.BigCloudsAreWrittenAsByASerialLoop.)
+// The faces indexed into one flat array: the bytes of the serial loops written out here
+// (std::to_chars, shortest round trip) for OFF, OBJ and the bodies of ascii and binary PLY, on all
+// threads and on one. The grid's 270 400 vertices and 538 722 faces pass the 262 144 items from
+// which the writers format blocks in parallel: 17 blocks of vertices, the last partial, and two
+// rounds of blocks of faces, the second one partial block.
 TEST_F(MeshIo, MeshesAreWrittenAsByASerialLoop) {
   SurfaceMesh grid;
-  const int n = 150;  // 22 500 vertices, 44 402 faces
+  const int n = 520;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
       grid.add_vertex(Point3(i / 7.0, j * 0.1, std::sin(i * 0.37 + j) * 1e-3));
@@ -616,31 +618,58 @@ TEST_F(MeshIo, MeshesAreWrittenAsByASerialLoop) {
       grid.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
     }
   }
+  ASSERT_GT(grid.number_of_vertices(), 262144u);
   const auto text = [](double x) {
     char buffer[32];
     return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
   };
-  std::string expected = "OFF\n";
-  expected += std::to_string(grid.number_of_vertices()) + ' ' +
-              std::to_string(grid.number_of_faces()) + " 0\n";
+  std::string body;  // OFF's and ascii PLY's lines after the header
+  std::string binary;
+  std::string obj = "# written by mercator\n";
   for (const Vertex v : grid.vertices()) {
     const Point3& p = grid.point(v);
-    expected.append(text(p.x())).append(" ").append(text(p.y())).append(" ").append(text(p.z()));
-    expected += '\n';
+    const std::string line = text(p.x()) + ' ' + text(p.y()) + ' ' + text(p.z()) + '\n';
+    body += line;
+    obj.append("v ").append(line);
+    for (int k = 0; k < 3; ++k) append_scalar(binary, p[k]);
   }
   for (const Face f : grid.faces()) {
-    expected += "3";
-    for (const Vertex v : CGAL::vertices_around_face(grid.halfedge(f), grid))
-      expected.append(" ").append(std::to_string(v.idx()));
-    expected += "\n";
+    body += "3";
+    obj += "f";
+    append_scalar(binary, std::uint8_t{3});
+    for (const Vertex v : CGAL::vertices_around_face(grid.halfedge(f), grid)) {
+      body.append(" ").append(std::to_string(v.idx()));
+      obj.append(" ").append(std::to_string(v.idx() + 1));
+      append_scalar(binary, static_cast<std::int32_t>(v.idx()));
+    }
+    body += "\n";
+    obj += "\n";
   }
-  write_mesh(dir_ / "all.off", grid);
-  EXPECT_TRUE(read_bytes(dir_ / "all.off") == expected);
+  const std::string off = "OFF\n" + std::to_string(grid.number_of_vertices()) + ' ' +
+                          std::to_string(grid.number_of_faces()) + " 0\n" + body;
+  const auto ends_with = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  const auto write_all = [&](const std::string& tag) {
+    write_mesh(dir_ / (tag + ".off"), grid);
+    write_mesh(dir_ / (tag + ".obj"), grid);
+    write_mesh(dir_ / (tag + ".ply"), grid);
+    WriteMeshOptions options;
+    options.binary = true;
+    write_mesh(dir_ / (tag + "_bin.ply"), grid, options);
+  };
+  write_all("all");
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    write_mesh(dir_ / "one.off", grid);
+    write_all("one");
   }
-  EXPECT_TRUE(read_bytes(dir_ / "one.off") == expected);
+  for (const char* tag : {"all", "one"}) {
+    const std::string t = tag;
+    EXPECT_TRUE(read_bytes(dir_ / (t + ".off")) == off) << tag;
+    EXPECT_TRUE(read_bytes(dir_ / (t + ".obj")) == obj) << tag;
+    EXPECT_TRUE(ends_with(read_bytes(dir_ / (t + ".ply")), "end_header\n" + body)) << tag;
+    EXPECT_TRUE(ends_with(read_bytes(dir_ / (t + "_bin.ply")), "end_header\n" + binary)) << tag;
+  }
 }
 
 TEST_F(MeshIo, UvsSurviveObjAndPly) {
