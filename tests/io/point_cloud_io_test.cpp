@@ -4,10 +4,13 @@
 #include "io/io_test_util.hpp"
 #include "test_data.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -160,16 +163,32 @@ TEST_F(PointCloudIo, LargeTextsInPiecesKeepOrderAndLineNumbers) {
 TEST_F(PointCloudIo, ReadsAPipeWhoseSizeIsUnknown) {
   std::string text;
   std::vector<Point3> expected;
-  for (int i = 0; i < 5000; ++i) {  // ~150 KB: the buffer grows from one byte three times
+  for (int i = 0; i < 5000; ++i) {  // ~150 KB: the buffer grows from one byte more than once
     const Point3 p(i * 0.25, std::sin(i), -1.0 / (i + 1));
     expected.push_back(p);
     text += fmt_exact(p.x()) + " " + fmt_exact(p.y()) + " " + fmt_exact(p.z()) + "\n";
   }
   const fs::path pipe = dir_ / "pipe.xyz";
   ASSERT_EQ(mkfifo(pipe.c_str(), 0600), 0);
-  std::thread writer([&] { write_bytes(pipe, text); });
-  const PointCloud cloud = read_point_cloud(pipe);
-  writer.join();
+  std::atomic<bool> written = false;
+  std::thread writer([&] {
+    write_bytes(pipe, text);
+    written = true;
+  });
+  PointCloud cloud;
+  try {
+    cloud = read_point_cloud(pipe);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+    // Release the writer, whether it waits for a reader to open the FIFO or writes into it.
+    const int fd = open(pipe.c_str(), O_RDONLY | O_NONBLOCK);
+    char sink[4096];
+    while (fd >= 0 && !written) {
+      if (read(fd, sink, sizeof sink) <= 0) std::this_thread::yield();
+    }
+    if (fd >= 0) close(fd);
+  }
+  writer.join();  // on every path: a joinable thread destroyed while unwinding aborts the binary
   EXPECT_EQ(cloud.points, expected);
 }
 
