@@ -5,6 +5,8 @@
 #include <mercator/error.hpp>
 #include <mercator/metrics/distortion.hpp>
 
+#include "core/orientation.hpp"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -19,19 +21,14 @@ namespace mercator {
 
 namespace {
 
-using P2 = Kernel::Point_2;
 using CornerUv = std::vector<std::array<Vec2, 3>>;
 
-// Orientation of (a, b, c): the floating-point determinant where its sign is certain (Shewchuk's
-// error bound of orient2d, widened as in remesh/locator.cpp; the last term keeps products that
-// may have underflowed out), else 0 for two equal points, else CGAL's exact predicate.
+// Orientation of (a, b, c): the filtered determinant (core/orientation.hpp), else 0 for two equal
+// points, else CGAL's exact predicate.
 int orientation_sign(const Vec2& a, const Vec2& b, const Vec2& c) {
-  const double l = (b.x() - a.x()) * (c.y() - a.y()), r = (b.y() - a.y()) * (c.x() - a.x());
-  const double det = l - r, bound = 1e-15 * (std::abs(l) + std::abs(r)) + 1e-290;
-  if (det > bound) return 1;
-  if (-det > bound) return -1;
+  if (const int s = core_detail::orientation_filtered(a, b, c); s != 0) return s;
   if (c == a || c == b || a == b) return 0;  // corners that faces share: no exact arithmetic
-  return static_cast<int>(CGAL::orientation(P2(a.x(), a.y()), P2(b.x(), b.y()), P2(c.x(), c.y())));
+  return core_detail::orientation_exact(a, b, c);
 }
 
 // The mesh as flat arrays: corner 3f+k is the k-th vertex of face f; edge 3f+k runs from corner
@@ -255,8 +252,14 @@ double coverage_of(const CornerUv& uv, const std::vector<int>& orientation, int 
   const int n = resolution;
   std::vector<std::uint8_t> covered(std::size_t(n) * n, 0);
   auto centre = [n](int i) { return (i + 0.5) / n; };
-  auto first_pixel = [n](double v) { return std::clamp(int(std::ceil(v * n - 0.5)), 0, n); };
-  auto last_pixel = [n](double v) { return std::clamp(int(std::floor(v * n - 0.5)), -1, n - 1); };
+  // The first and last pixel centre at or after / before v, clamped in double before the
+  // conversion (a far corner's v * n may not fit an int).
+  auto first_pixel = [n](double v) {
+    return static_cast<int>(std::clamp(std::ceil(v * n - 0.5), 0.0, double(n)));
+  };
+  auto last_pixel = [n](double v) {
+    return static_cast<int>(std::clamp(std::floor(v * n - 0.5), -1.0, double(n - 1)));
+  };
   // Column v (a whole number) clamped to [lo, hi]; NaN gives lo.
   auto column = [](double v, int lo, int hi) {
     return v >= hi ? hi : v > lo ? static_cast<int>(v) : lo;

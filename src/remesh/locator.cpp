@@ -1,6 +1,8 @@
 // Point location for lifting remesh vertices with phi (thesis 3.2.2).
 #include "remesh/detail/locator.hpp"
 
+#include "core/orientation.hpp"
+
 #include <CGAL/enum.h>
 
 #include <algorithm>
@@ -11,15 +13,10 @@
 namespace mercator::remesh_detail {
 namespace {
 
-// Orientation of (a, b, c): the floating-point determinant where its sign is certain (Shewchuk's
-// error bound of orient2d, a little widened), else CGAL's exact predicate.
+// Orientation of (a, b, c): the filtered determinant, else CGAL's exact predicate
+// (core/orientation.hpp).
 CGAL::Orientation orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
-  const double l = (b.x() - a.x()) * (c.y() - a.y()), r = (b.y() - a.y()) * (c.x() - a.x());
-  const double det = l - r, bound = 1e-15 * (std::abs(l) + std::abs(r));
-  if (det > bound) return CGAL::LEFT_TURN;
-  if (-det > bound) return CGAL::RIGHT_TURN;
-  return CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()),
-                           Kernel::Point_2(c.x(), c.y()));
+  return static_cast<CGAL::Orientation>(core_detail::orientation_sign(a, b, c));
 }
 
 // Walk steps before locate(p, hint) falls back to the grid.

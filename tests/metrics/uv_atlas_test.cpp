@@ -286,6 +286,32 @@ TEST(MeasureUvAtlas, CoverageEqualsAnExactCountPerPixel) {
   EXPECT_EQ(measure_uv_atlas(triangle_soup(tris), tris, options).coverage, inside / double(r * r));
 }
 
+// Corners far out of the square (v * n beyond an int) still cover the pixels inside: against
+// an exact count per pixel centre.
+TEST(MeasureUvAtlas, CoverageOfTrianglesReachingFarOutOfTheSquare) {
+  const int r = 256;  // 1e7 * 256 > INT_MAX
+  const std::vector<Tri> tris = {{Vec2(0.1, 0.1), Vec2(1e7, 0.4), Vec2(0.2, 0.7)},
+                                 {Vec2(0.5, 0.2), Vec2(0.8, 0.3), Vec2(0.6, 1e7)}};
+  int inside = 0;
+  for (int j = 0; j < r; ++j)
+    for (int i = 0; i < r; ++i) {
+      const Kernel::Point_2 p((i + 0.5) / r, (j + 0.5) / r);
+      inside += std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
+        for (int k = 0; k < 3; ++k) {
+          const Vec2 &a = t[k], &b = t[(k + 1) % 3];
+          if (CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()), p) ==
+              CGAL::RIGHT_TURN)
+            return false;
+        }
+        return true;
+      });
+    }
+  UvAtlasOptions options;
+  options.resolution = r;
+  EXPECT_GT(inside, r * r / 4);
+  EXPECT_EQ(measure_uv_atlas(triangle_soup(tris), tris, options).coverage, inside / double(r * r));
+}
+
 TEST(MeasureUvAtlas, TexelDensitySpreadAndAreaDistortion) {
   // Two charts of equal 3D area: one at scale 0.2, one at 0.4 -> densities 0.04 and 0.16.
   const SurfaceMesh mesh = grid_mesh(1, 1);
