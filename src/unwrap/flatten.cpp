@@ -196,16 +196,19 @@ bool fails_clearly(const FaceGraph& g, const std::vector<int>& faces, double are
          kClearAreaDistortion * options.max_area_distortion;
 }
 
-//! MIPS of the chart from start (hierarchical from a cold start, global Newton from a warm one);
-//! above kEarlyJudgeFaces it stops at its first finest-level iteration when that map fails clearly
-//! (the chart is split, the halves start from it).
+//! MIPS of the chart from start (mips.optimizer: hierarchical from a cold start, global Newton from
+//! a warm one); above kEarlyJudgeFaces the map is judged once it is on the input mesh (cold) or
+//! after its first Newton iteration (warm) and returned at once when it fails clearly (the chart
+//! is split, the halves start from it).
 std::vector<Vec2> judged_mips(const FaceGraph& g, const std::vector<int>& faces, double area,
                               const LocalMesh& local, const SurfaceMesh& mesh,
                               const std::vector<Vec2>& start, const UnwrapOptions& options,
                               const MipsOptions& mips) {
   MipsSolver solver(mesh, start, mips);
   if (faces.size() > kEarlyJudgeFaces) {
-    if (solver.levels() == 1) solver.step();  // warm: one Newton iteration
+    // Warm (the global optimizer): one Newton iteration from the start; cold: up to the input mesh
+    // (a hierarchy of one level is there from the start).
+    if (mips.optimizer == MipsOptimizer::global) solver.step();
     while (solver.level() + 1 < solver.levels() && solver.step()) {
     }
     if (!solver.finished() && fails_clearly(g, faces, area, local, solver.uv(), options))

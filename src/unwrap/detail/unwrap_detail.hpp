@@ -111,10 +111,11 @@ struct FlatChart {
 enum class StartUse { polish, pretest };
 
 //! A chart of more than this many faces is judged once its map is whole and flip-free on the input
-//! mesh (cold: when its hierarchy reaches it, one Newton iteration from the coarse levels' start;
-//! warm: after its first Newton iteration from the start) and split at once when it fails clearly
-//! there (a boundary overlap, or 1.25 times the area distortion bound): on lion-head loop3 the
-//! grown charts of 63k-121k faces spent 1.8-3.3 s each in MIPS and five of six then failed, and
+//! mesh (cold, the hierarchical optimizer: when its hierarchy reaches it, one Newton iteration from
+//! the coarse levels' start, or its start for a hierarchy of one level; warm, the global
+//! optimizer: after its first Newton iteration from the start) and split at once when it fails
+//! clearly there (a boundary overlap, or 1.25 times the area distortion bound): on lion-head loop3
+//! the grown charts of 63k-121k faces spent 1.8-3.3 s each in MIPS and five of six then failed, and
 //! the six warm halves of 64k-75k faces judged so all failed after the full solve too; no chart of
 //! the smaller bench meshes is that large.
 constexpr std::size_t kEarlyJudgeFaces = 60000;
