@@ -25,6 +25,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <tuple>
 
 namespace mercator {
 namespace {
@@ -42,7 +43,11 @@ struct Merged {
 // [x - tolerance, x + tolerance] and that lie within the tolerance of it. Those close pairs are
 // found in parallel by scanning the points sorted along the bounding box's longest axis (a
 // kd-tree of the whole cloud for this took 7% of the time at 1M points; the longest axis keeps a
-// flat cloud's slabs thin); the joining, in id order, visits only the points of a pair.
+// flat cloud's slabs thin); the joining, in id order, visits only the points of a pair. Exact
+// copies of a point share its fate under the rule (whoever takes the earliest copy takes the
+// others, or the earliest takes them), so they join the earliest copy and only the earliest
+// copies are scanned: m copies cost m, not m(m-1)/2 pairs (scanner exports write (0,0,0) for
+// every missing return).
 Merged merge_duplicates(std::span<const Vec3> input) {
   Merged m;
   Vec3 lo = input[0], hi = input[0];
@@ -53,27 +58,52 @@ Merged merge_duplicates(std::span<const Vec3> input) {
   const double tolerance = 1e-12 * (hi - lo).norm();
   Eigen::Index axis = 0;
   (hi - lo).maxCoeff(&axis);
+  const auto b_axis = (axis + 1) % 3, c_axis = (axis + 2) % 3;
   const auto n = static_cast<std::uint32_t>(input.size());
-  std::vector<std::pair<double, std::uint32_t>> sorted(n);
+  // by (axis value, the other coordinates, id): exact copies are adjacent, the earliest first
+  struct Key {
+    double a, b, c;
+    std::uint32_t id;
+    bool operator<(const Key& o) const {
+      return std::tie(a, b, c, id) < std::tie(o.a, o.b, o.c, o.id);
+    }
+  };
+  std::vector<Key> keys(n);
   core_detail::for_range(n, [&](const tbb::blocked_range<std::uint32_t>& range) {
-    for (std::uint32_t i = range.begin(); i < range.end(); ++i) sorted[i] = {input[i][axis], i};
+    for (std::uint32_t i = range.begin(); i < range.end(); ++i)
+      keys[i] = {input[i][axis], input[i][b_axis], input[i][c_axis], i};
   });
-  tbb::parallel_sort(sorted.begin(), sorted.end());  // ids make the keys unique: one result
+  tbb::parallel_sort(keys.begin(), keys.end());  // ids make the keys unique: one result
+  std::vector<int> taken_by(n, -1);              // the earlier point that took a point, by id
+  // the earliest copies by axis value; a later copy is taken by its earliest (with a tolerance
+  // of 0 nothing is within it, not even a copy)
+  std::vector<std::pair<double, std::uint32_t>> sorted;
+  sorted.reserve(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const Key& key = keys[k];
+    if (k > 0 && tolerance > 0.0 && key.a == keys[k - 1].a && key.b == keys[k - 1].b &&
+        key.c == keys[k - 1].c)
+      taken_by[key.id] = static_cast<int>(sorted.back().second);
+    else
+      sorted.emplace_back(key.a, key.id);
+  }
+  std::vector<Key>().swap(keys);
+  const auto heads = static_cast<std::uint32_t>(sorted.size());
   // i takes j: j's x in i's window, and the distance below the tolerance
   const auto takes = [&](std::uint32_t i, std::uint32_t j) {
     const double x = input[i].x(), y = input[j].x();
     return y >= x - tolerance && y <= x + tolerance &&
            (input[j] - input[i]).squaredNorm() < tolerance * tolerance;
   };
-  // pairs a < b (by id) either of which may take the other; the scan's window of 2 tolerances
-  // holds every pair closer than one tolerance, rounded
+  // pairs a < b (by id) of earliest copies either of which may take the other; the scan's window
+  // of 2 tolerances holds every pair closer than one tolerance, rounded
   tbb::enumerable_thread_specific<std::vector<std::pair<std::uint32_t, std::uint32_t>>> found;
   core_detail::for_range(
-      tolerance > 0.0 ? n : 0, [&](const tbb::blocked_range<std::uint32_t>& range) {
+      tolerance > 0.0 ? heads : 0, [&](const tbb::blocked_range<std::uint32_t>& range) {
         auto& pairs = found.local();
         for (std::uint32_t k = range.begin(); k < range.end(); ++k)
-          for (std::uint32_t l = k + 1; l < n && sorted[l].first <= sorted[k].first + 2 * tolerance;
-               ++l) {
+          for (std::uint32_t l = k + 1;
+               l < heads && sorted[l].first <= sorted[k].first + 2 * tolerance; ++l) {
             const auto [a, b] = std::minmax(sorted[k].second, sorted[l].second);
             if (takes(a, b) || takes(b, a)) pairs.emplace_back(a, b);
           }
@@ -85,7 +115,6 @@ Merged merge_duplicates(std::span<const Vec3> input) {
       pairs.emplace_back(b, a);
     }
   std::sort(pairs.begin(), pairs.end());
-  std::vector<int> taken_by(n, -1);  // the earlier point that took a point, by id
   for (std::size_t first = 0; first < pairs.size();) {
     const std::uint32_t i = pairs[first].first;
     std::size_t last = first;

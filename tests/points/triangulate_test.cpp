@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -486,12 +487,19 @@ TEST(TriangulatePoints, DuplicatesOfABigCloudJoinTheirEarliestPoint) {
   const Vec3 within = Vec3(0.3, -0.2, 0.1) * 1e-12 * (hi - lo).norm();  // 0.37 of the tolerance
   for (std::size_t i = 0; i < 6; ++i)
     points.push_back(points[1000 * i] + (i % 2 ? within : Vec3::Zero().eval()));
+  // a chain in steps of 0.6 of the tolerance along x: A takes B, and C, within the tolerance of
+  // B but not of A, keeps its own vertex (joining the nearest earlier point would give C to B)
+  const Vec3 step = Vec3(0.6e-12 * (hi - lo).norm(), 0.0, 0.0);
+  points.push_back(points[3000] + step);
+  points.push_back(points[3000] + 2 * step);
   points.insert(points.begin(), points[7000] - within);  // a copy before its original
   TriangulateOptions o;
   o.optimize.reset();
   const PointTriangulation r = triangulate_points(points, o);
-  EXPECT_EQ(r.merged_points, 7);
-  ASSERT_EQ(r.mesh.number_of_vertices(), n);
+  EXPECT_EQ(r.merged_points, 8);
+  ASSERT_EQ(r.mesh.number_of_vertices(), n + 1);
+  EXPECT_EQ(r.vertex_of_point[n + 7], r.vertex_of_point[3001]);  // B joins A
+  EXPECT_EQ(r.vertex_of_point[n + 8], static_cast<int>(n));      // C keeps its own vertex
   EXPECT_EQ(r.vertex_of_point[7001], r.vertex_of_point[0]);
   EXPECT_EQ(r.vertex_of_point[0], 0);
   for (std::size_t i = 0; i < 6; ++i)
@@ -500,6 +508,72 @@ TEST(TriangulatePoints, DuplicatesOfABigCloudJoinTheirEarliestPoint) {
     if (i == 7001) continue;
     EXPECT_EQ(r.vertex_of_point[i], static_cast<int>(i < 7001 ? i : i - 1)) << i;
   }
+}
+
+// The rule applied serially, pair by pair: in id order a point not yet joined takes the later
+// points not yet joined in its x window and within the tolerance. Returns vertex_of_point.
+std::vector<int> merged_by_the_rule(std::span<const Vec3> points) {
+  Vec3 lo = points[0], hi = points[0];
+  for (const Vec3& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double tolerance = 1e-12 * (hi - lo).norm();
+  std::vector<int> taken_by(points.size(), -1), vertex(points.size());
+  int vertices = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (taken_by[i] >= 0) {
+      vertex[i] = vertex[taken_by[i]];
+      continue;
+    }
+    vertex[i] = vertices++;
+    const double x = points[i].x();
+    for (std::size_t j = i + 1; j < points.size(); ++j)
+      if (taken_by[j] < 0 && points[j].x() >= x - tolerance && points[j].x() <= x + tolerance &&
+          (points[j] - points[i]).squaredNorm() < tolerance * tolerance)
+        taken_by[j] = static_cast<int>(i);
+  }
+  return vertex;
+}
+
+// Exact copies (scanner exports write (0,0,0) for every missing return) join their earliest
+// copy in time linear in the copies: 20 000 copies of one point would be 2e8 close pairs. A
+// small case equals the rule applied pair by pair: copies of a point taken by an earlier one
+// (B) go with it, copies of a point that keeps its vertex (C) join C, a copy first keeps its
+// place.
+TEST(TriangulatePoints, ExactCopiesJoinTheirEarliestCopyInLinearTime) {
+  {
+    auto points = vertices_of("three_peaks.off");
+    Vec3 lo = points[0], hi = points[0];
+    for (const Vec3& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Vec3 step = Vec3(0.6e-12 * (hi - lo).norm(), 0.0, 0.0);
+    const Vec3 a = points[30], b = a + step, c = a + 2 * step, d = points[40];
+    for (int i = 0; i < 40; ++i) points.push_back(points[10]);
+    points.push_back(b);
+    points.push_back(c);
+    for (int i = 0; i < 20; ++i) {
+      points.push_back(b);
+      points.push_back(c);
+      points.push_back(d - 0.5 * step);
+    }
+    points.insert(points.begin() + 5, d - 0.5 * step);  // the first of its copies, before d
+    TriangulateOptions o;
+    o.optimize.reset();
+    const PointTriangulation r = triangulate_points(points, o);
+    EXPECT_EQ(r.vertex_of_point, merged_by_the_rule(points));
+    EXPECT_EQ(r.merged_points, 40 + 1 + 20 * 3 + 1);  // d joins its copy inserted before it
+  }
+  const PointCloud cloud = read_point_cloud(testing::points_path("sphere_20k.xyz"));
+  std::vector<Vec3> points;
+  for (const Point3& p : cloud.points) points.emplace_back(p.x(), p.y(), p.z());
+  const std::size_t n = points.size();
+  for (std::size_t i = 0; i < 20000; ++i) points.push_back(points[5000]);
+  TriangulateOptions o;
+  o.optimize.reset();
+  const auto start = std::chrono::steady_clock::now();
+  const PointTriangulation r = triangulate_points(points, o);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
+  EXPECT_EQ(r.merged_points, 20000);
+  ASSERT_EQ(r.mesh.number_of_vertices(), n);
+  for (std::size_t i = n; i < points.size(); ++i)
+    ASSERT_EQ(r.vertex_of_point[i], r.vertex_of_point[5000]) << i;
 }
 
 TEST(TriangulatePoints, ADisconnectedGraphNamesTheComponentsAndTheFix) {
