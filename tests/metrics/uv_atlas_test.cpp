@@ -243,6 +243,25 @@ TEST(MeasureUvAtlas, CoverageCountsPixelCentresOfTheUnion) {
   EXPECT_DOUBLE_EQ(measure_uv_atlas(grid, square, options).coverage, 1.0);
 }
 
+// Pixel centres of an r x r raster inside (or on the edge of) any of the counter-clockwise
+// triangles, by exact orientation tests one centre at a time.
+int pixel_centres_inside(const std::vector<Tri>& tris, int r) {
+  int inside = 0;
+  for (int j = 0; j < r; ++j)
+    for (int i = 0; i < r; ++i) {
+      const Kernel::Point_2 p((i + 0.5) / r, (j + 0.5) / r);
+      inside += std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
+        for (int k = 0; k < 3; ++k) {
+          const Vec2 &a = t[k], &b = t[(k + 1) % 3];
+          if (CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()), p) ==
+              CGAL::RIGHT_TURN)
+            return false;
+        }
+        return true;
+      });
+    }
+  return inside;
+}
 // Against a pixel-by-pixel count with CGAL's exact orientation, on small random triangles
 // whose corners are often pixel centres (edges through centres, horizontal and vertical edges)
 // and on slivers along such edges, some reaching out of the square.
@@ -265,20 +284,7 @@ TEST(MeasureUvAtlas, CoverageEqualsAnExactCountPerPixel) {
     if (area < 0.0) std::swap(t[1], t[2]);  // as triangle_soup orients its faces
     tris.push_back(t);
   }
-  int inside = 0;
-  for (int j = 0; j < r; ++j)
-    for (int i = 0; i < r; ++i) {
-      const Kernel::Point_2 p((i + 0.5) / r, (j + 0.5) / r);
-      inside += std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
-        for (int k = 0; k < 3; ++k) {
-          const Vec2 &a = t[k], &b = t[(k + 1) % 3];
-          if (CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()), p) ==
-              CGAL::RIGHT_TURN)
-            return false;
-        }
-        return true;
-      });
-    }
+  const int inside = pixel_centres_inside(tris, r);
   UvAtlasOptions options;
   options.resolution = r;
   EXPECT_GT(inside, r * r / 4);
@@ -292,20 +298,7 @@ TEST(MeasureUvAtlas, CoverageOfTrianglesReachingFarOutOfTheSquare) {
   const int r = 256;  // 1e7 * 256 > INT_MAX
   const std::vector<Tri> tris = {{Vec2(0.1, 0.1), Vec2(1e7, 0.4), Vec2(0.2, 0.7)},
                                  {Vec2(0.5, 0.2), Vec2(0.8, 0.3), Vec2(0.6, 1e7)}};
-  int inside = 0;
-  for (int j = 0; j < r; ++j)
-    for (int i = 0; i < r; ++i) {
-      const Kernel::Point_2 p((i + 0.5) / r, (j + 0.5) / r);
-      inside += std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
-        for (int k = 0; k < 3; ++k) {
-          const Vec2 &a = t[k], &b = t[(k + 1) % 3];
-          if (CGAL::orientation(Kernel::Point_2(a.x(), a.y()), Kernel::Point_2(b.x(), b.y()), p) ==
-              CGAL::RIGHT_TURN)
-            return false;
-        }
-        return true;
-      });
-    }
+  const int inside = pixel_centres_inside(tris, r);
   UvAtlasOptions options;
   options.resolution = r;
   EXPECT_GT(inside, r * r / 4);
