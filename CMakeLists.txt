@@ -34,6 +34,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(ZLIB REQUIRED)  # the checker texture's PNG (render/png_writer.cpp)
 find_package(Threads REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)  # Chebyshev fits as LPs (thesis 4.3.5)
 find_package(OpenCASCADE REQUIRED)                   # STEP / IGES export of B-spline surfaces
@@ -115,7 +116,7 @@ include(SerialCholmod)  # CHOLMOD's factorization without OpenMP, for our calls 
 mercator_serial_cholmod(mercator_numerics)
 mercator_module(metrics DEPS core numerics LIBS TBB::tbb)
 mercator_module(param DEPS core numerics metrics LIBS SuiteSparse::SuiteSparse TBB::tbb)
-mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO)
+mercator_module(render DEPS core metrics LIBS PkgConfig::CAIRO ZLIB::ZLIB)
 if(TARGET test_render)  # the render tests decode PNGs with cairo
   target_link_libraries(test_render PRIVATE PkgConfig::CAIRO)
 endif()

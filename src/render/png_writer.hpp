@@ -1,5 +1,5 @@
 // Private helper of the render module: PNG files of two-colour images (the checkerboard
-// texture) without cairo and a general-purpose deflate.
+// texture) without cairo's RGB24 surface: one bit per pixel, compressed by zlib.
 #pragma once
 
 #include <array>
@@ -13,8 +13,7 @@ using Rgb8 = std::array<std::uint8_t, 3>;
 
 //! The bytes of a PNG of a width x height image of two colours: one bit per pixel, rows top
 //! to bottom, (width + 7) / 8 bytes per row, the leftmost pixel in a byte's highest bit; bit 0
-//! is colours[0]. Compressed by a deflate of fixed Huffman codes whose matches are the row above
-//! and the last occurrence of the next three bytes (rows that repeat cost a few bits each).
+//! is colours[0]. The rows are compressed by zlib.
 [[nodiscard]] std::string two_colour_png(int width, int height,
                                          const std::vector<std::uint8_t>& bits,
                                          const std::array<Rgb8, 2>& colours);

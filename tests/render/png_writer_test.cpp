@@ -57,9 +57,9 @@ TEST(TwoColourPng, CairoDecodesEveryPixel) {
 }
 
 // Rows of random bytes that copy earlier rows far back: 1024 bytes a row with its filter byte, so
-// row y - k is k * 1024 bytes back, the largest distance codes (26-29: 9216, 13312, 20480 and
-// 32768, the whole window). In the second image each row repeats the row 32 above shifted by one
-// byte, 32769 bytes back: just out of the window, which zlib refuses to decode.
+// row y - k is k * 1024 bytes back (9216 to 32768, the whole deflate window). In the second image
+// each row repeats the row 32 above shifted by one byte, 32769 bytes back: just out of the window.
+// Both decode to their pixels.
 TEST(TwoColourPng, CairoDecodesDistancesUpToTheWindow) {
   const fs::path dir = testing::scratch_dir("render-png-writer-window");
   const std::array<Rgb8, 2> colours = {Rgb8{12, 200, 7}, Rgb8{255, 0, 128}};
